@@ -1,0 +1,99 @@
+"""Mesh equality: graph isomorphism of edge graphs with 'boundary' edges and 'pole' vertices.
+
+:func:`is_isomorphic` and :func:`isomorphisms` use networkx's VF2, as in the paper.
+:func:`canonical_key` gives an exact hashable key of the isomorphism class from a canonical
+labelling with BLISS (through igraph). BLISS colours vertices only, so every boundary edge is
+subdivided by an extra vertex of its own colour; poles get a third colour. The subdivided
+coloured graph determines the edge graph with its labels and back, so two meshes get equal keys
+exactly when their labelled edge graphs are isomorphic.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import igraph
+import networkx as nx
+import numpy as np
+from networkx.algorithms.isomorphism import GraphMatcher
+
+from grammar_evo.mesh import QuadMesh
+
+_VERTEX, _POLE, _BOUNDARY_EDGE = 0, 1, 2
+
+
+def mesh_graph(mesh: QuadMesh) -> nx.Graph:
+    """Return the edge graph of a mesh: edges carry ``boundary`` (bool), vertices ``pole``."""
+    g = nx.Graph()
+    poles = mesh.poles
+    g.add_nodes_from((v, {"pole": v in poles}) for v in range(mesh.n_vertices))
+    bnd = mesh.boundary_edges
+    g.add_edges_from((u, v, {"boundary": (u, v) in bnd}) for (u, v) in mesh.edges)
+    return g
+
+
+def _invariants(mesh: QuadMesh) -> tuple:
+    """Cheap isomorphism invariants: counts and the sorted (valence, boundary, pole) list."""
+    bnd = mesh.boundary_vertices
+    poles = mesh.poles
+    sig = sorted((val, v in bnd, v in poles) for v, val in enumerate(mesh.valences))
+    return (mesh.n_vertices, len(mesh.edges), len(mesh.boundary_edges), len(poles), tuple(sig))
+
+
+def _matcher(a: QuadMesh, b: QuadMesh) -> GraphMatcher:
+    return GraphMatcher(
+        mesh_graph(a),
+        mesh_graph(b),
+        node_match=lambda x, y: x["pole"] == y["pole"],
+        edge_match=lambda x, y: x["boundary"] == y["boundary"],
+    )
+
+
+def is_isomorphic(a: QuadMesh, b: QuadMesh) -> bool:
+    """Return True when the labelled edge graphs of ``a`` and ``b`` are isomorphic (VF2)."""
+    if _invariants(a) != _invariants(b):
+        return False
+    return _matcher(a, b).is_isomorphic()
+
+
+def isomorphisms(a: QuadMesh, b: QuadMesh) -> Iterator[dict[int, int]]:
+    """Yield every vertex bijection ``a → b`` preserving edges, boundary edges and poles."""
+    if _invariants(a) != _invariants(b):
+        return
+    yield from _matcher(a, b).isomorphisms_iter()
+
+
+def _coloured_graph(mesh: QuadMesh) -> tuple[int, list[tuple[int, int]], list[int]]:
+    n = mesh.n_vertices
+    colours = [_VERTEX] * n
+    for p in mesh.poles:
+        colours[p] = _POLE
+    bnd = mesh.boundary_edges
+    edges = []
+    extra = n
+    for (u, v) in mesh.edges:
+        if (u, v) in bnd:
+            edges.append((u, extra))
+            edges.append((extra, v))
+            colours.append(_BOUNDARY_EDGE)
+            extra += 1
+        else:
+            edges.append((u, v))
+    return extra, edges, colours
+
+
+def canonical_key(mesh: QuadMesh) -> bytes:
+    """Return an exact key of the isomorphism class of ``mesh``: equal keys iff isomorphic."""
+    n, edges, colours = _coloured_graph(mesh)
+    g = igraph.Graph(n=n, edges=edges)
+    perm = np.asarray(g.canonical_permutation(color=colours), dtype=np.int64)
+    e = perm[np.asarray(edges, dtype=np.int64)]
+    e.sort(axis=1)
+    order = np.lexsort((e[:, 1], e[:, 0]))
+    relabelled = np.empty(n, dtype=np.int64)
+    relabelled[perm] = np.asarray(colours, dtype=np.int64)
+    header = np.array([n, len(edges)], dtype=np.int64)
+    return b"".join(
+        (header.tobytes(), relabelled.astype(np.int8).tobytes(),
+         e[order].astype(np.int32).tobytes())
+    )

@@ -1,0 +1,176 @@
+"""Strips: maximal chains of faces linked through opposite edges.
+
+In a quad ``(a, b, c, d)`` the edges at positions 0 and 2, ``(a, b)`` and ``(c, d)``, are
+opposite, and so are those at positions 1 and 3. In a pseudo-quad ``(a, b, p, p)`` the edge
+``(a, b)`` is opposite the degenerate ``(p, p)``, where a strip ends at the pole, and ``(b, p)``
+is opposite ``(p, a)``, where a strip turns around the pole.
+
+A strip crosses each of its faces in a *direction*, 0 (positions 0 and 2) or 1 (positions 1 and
+3); a self-crossing strip crosses a face in both. Rungs are oriented so that their first vertices
+form the strip's left side and their second vertices its right side.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import networkx as nx
+
+if TYPE_CHECKING:
+    from grammar_evo.mesh import QuadMesh
+
+Edge = tuple[int, int]
+
+BOUNDARY = "boundary"
+POLE = "pole"
+
+
+@dataclass(frozen=True)
+class Strip:
+    """One strip.
+
+    Attributes
+    ----------
+    faces : tuple of int
+        Faces in order along the strip (a face appears twice where the strip crosses itself).
+    directions : tuple of int
+        The direction (0 or 1) in which each face is crossed.
+    rungs : tuple of (int, int)
+        Oriented rungs (left, right); ``len(faces) + 1`` for an open strip, ``len(faces)`` for
+        a closed one (rung i enters face i). A rung ``(p, p)`` is a pole end.
+    closed : bool
+    ends : tuple of str
+        ``("boundary" | "pole", ...)`` at the start and the end; empty for a closed strip.
+    """
+
+    faces: tuple[int, ...]
+    directions: tuple[int, ...]
+    rungs: tuple[Edge, ...]
+    closed: bool
+    ends: tuple[str, ...]
+
+    @property
+    def crossings(self) -> tuple[tuple[int, int], ...]:
+        """``(face, direction)`` pairs of the strip."""
+        return tuple(zip(self.faces, self.directions, strict=True))
+
+    @property
+    def is_self_crossing(self) -> bool:
+        return len(set(self.faces)) < len(self.faces)
+
+    @property
+    def sides(self) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        """Left and right side polyedges (vertex paths; repeated vertices around a pole
+        collapsed; for a closed strip the path is cyclic and does not repeat its start)."""
+        return (_collapse([r[0] for r in self.rungs]), _collapse([r[1] for r in self.rungs]))
+
+
+def _collapse(path: list[int]) -> tuple[int, ...]:
+    out = [v for i, v in enumerate(path) if i == 0 or v != path[i - 1]]
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class StripStructure:
+    """The strips of a mesh and the maps from faces and edges to them.
+
+    Attributes
+    ----------
+    strips : tuple of Strip
+    face_strips : tuple of (int, int)
+        For each face, the strip crossing it in direction 0 and in direction 1.
+    edge_strip : dict
+        Undirected edge ``(u, v)``, ``u < v`` → the strip of which it is a rung.
+    """
+
+    strips: tuple[Strip, ...]
+    face_strips: tuple[tuple[int, int], ...]
+    edge_strip: dict[Edge, int]
+
+    def __len__(self) -> int:
+        return len(self.strips)
+
+    def __getitem__(self, i: int) -> Strip:
+        return self.strips[i]
+
+    def __iter__(self):
+        return iter(self.strips)
+
+
+def _walk(mesh: QuadMesh, face: int, pos: int, start: tuple[int, int]):
+    """Walk from ``face`` entered through edge position ``pos`` until a boundary, a pole or
+    back to ``start``; return (crossings, exit rungs, end)."""
+    faces = mesh.faces
+    he = mesh.halfedges
+    crossings = []
+    rungs = []
+    while True:
+        crossings.append((face, pos % 2))
+        f = faces[face]
+        x, y = f[(pos + 2) % 4], f[(pos + 3) % 4]
+        rungs.append((y, x))
+        if x == y:
+            return crossings, rungs, POLE
+        twin = he.get((y, x))
+        if twin is None:
+            return crossings, rungs, BOUNDARY
+        face, pos = twin
+        if (face, pos % 2) == start:
+            return crossings, rungs, None
+        if len(crossings) > 2 * len(faces):
+            raise RuntimeError("strip walk did not terminate")  # unreachable on a valid mesh
+
+
+def find_strips(mesh: QuadMesh) -> StripStructure:
+    """Return the strip structure of ``mesh``; strips are numbered in order of their first
+    face and direction."""
+    faces = mesh.faces
+    owner: dict[tuple[int, int], int] = {}
+    strips: list[Strip] = []
+    for f0 in range(len(faces)):
+        for d in (0, 1):
+            if (f0, d) in owner:
+                continue
+            face = faces[f0]
+            entry = (face[d], face[d + 1])
+            fwd, fwd_rungs, end = _walk(mesh, f0, d, (f0, d))
+            if end is None:
+                crossings = fwd
+                rungs = [entry, *fwd_rungs[:-1]]
+                ends: tuple[str, ...] = ()
+            else:
+                bwd, bwd_rungs, start_end = _walk(mesh, f0, d + 2, (f0, d))
+                crossings = bwd[:0:-1] + fwd
+                rungs = [(b, a) for (a, b) in reversed(bwd_rungs)] + fwd_rungs
+                ends = (start_end, end)
+            index = len(strips)
+            for c in crossings:
+                owner[c] = index
+            strips.append(
+                Strip(
+                    faces=tuple(c[0] for c in crossings),
+                    directions=tuple(c[1] for c in crossings),
+                    rungs=tuple(rungs),
+                    closed=end is None,
+                    ends=ends,
+                )
+            )
+    face_strips = tuple((owner[(f, 0)], owner[(f, 1)]) for f in range(len(faces)))
+    edge_strip: dict[Edge, int] = {}
+    for s, strip in enumerate(strips):
+        for (a, b) in strip.rungs:
+            if a != b:
+                edge_strip[(a, b) if a < b else (b, a)] = s
+    return StripStructure(tuple(strips), face_strips, edge_strip)
+
+
+def strip_graph(mesh: QuadMesh) -> nx.MultiGraph:
+    """Return the strip graph: a node per strip, an edge per face between its two strips
+    (a self-loop where a strip crosses itself), with the face as edge attribute ``face``."""
+    structure = mesh.strips
+    g = nx.MultiGraph()
+    g.add_nodes_from(range(len(structure)))
+    for f, (s0, s1) in enumerate(structure.face_strips):
+        g.add_edge(s0, s1, face=f)
+    return g
