@@ -86,7 +86,10 @@ def canonical_key(mesh: QuadMesh) -> bytes:
     """Return an exact key of the isomorphism class of ``mesh``: equal keys iff isomorphic."""
     n, edges, colours = _coloured_graph(mesh)
     g = igraph.Graph(n=n, edges=edges)
-    perm = np.asarray(g.canonical_permutation(color=colours), dtype=np.int64)
+    # igraph's vector lists, for each canonical position, the vertex placed there
+    order_of = np.asarray(g.canonical_permutation(color=colours), dtype=np.int64)
+    perm = np.empty(n, dtype=np.int64)
+    perm[order_of] = np.arange(n)
     e = perm[np.asarray(edges, dtype=np.int64)]
     e.sort(axis=1)
     order = np.lexsort((e[:, 1], e[:, 0]))
