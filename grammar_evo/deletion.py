@@ -212,3 +212,32 @@ def _merged_positions(mesh: QuadMesh, root: list[int], used: list[int]) -> np.nd
         group = members[r]
         out[i] = xyz[group[0]] if len(group) == 1 else xyz[group].mean(axis=0)
     return out
+
+
+def surviving_strips(mesh: QuadMesh, deletion: Deletion) -> dict[int, int]:
+    """Return old strip → new strip for the strips of ``mesh`` that survive ``deletion``.
+
+    Raises
+    ------
+    ValueError
+        If the deletion has no valid result mesh.
+    """
+    if deletion.mesh is None:
+        raise ValueError(f"the deletion has no result mesh: {deletion.reason}")
+    new = deletion.mesh
+    vmap = deletion.vertex_map
+    new_edge_strip = new.strips.edge_strip
+    old = mesh.strips
+    out: dict[int, int] = {}
+    for of in deletion.face_map:
+        face = mesh.faces[of]
+        for direction, s in enumerate(old.face_strips[of]):
+            if s in out:
+                continue
+            # one of the two rungs of the strip in this face survives as an edge
+            for pos in (direction, direction + 2):
+                a, b = vmap[face[pos]], vmap[face[(pos + 1) % 4]]
+                if a != b:
+                    out[s] = new_edge_strip[(a, b) if a < b else (b, a)]
+                    break
+    return out
