@@ -1,0 +1,33 @@
+"""The design problems, by name."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from grammar_evo.errors import ConfigError
+from grammar_evo.problem import DesignProblem
+
+
+def _toy(**params) -> DesignProblem:
+    from problems.toy import build_toy
+
+    return build_toy(**params)
+
+
+PROBLEMS: dict[str, Callable[..., DesignProblem]] = {"toy": _toy}
+
+
+def get_problem(name: str, **params) -> DesignProblem:
+    """Build a problem by name with its parameters.
+
+    Raises
+    ------
+    ConfigError
+        If the name is unknown or a parameter is not accepted.
+    """
+    if name not in PROBLEMS:
+        raise ConfigError(f"problem must be one of {sorted(PROBLEMS)}, got {name!r}")
+    try:
+        return PROBLEMS[name](**params)
+    except TypeError as err:
+        raise ConfigError(f"problem {name!r}: bad parameters {params}: {err}") from err

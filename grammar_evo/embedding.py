@@ -1,0 +1,104 @@
+"""Clean plan positions for a coarse mesh: boundary on a curve, interior by Tutte's embedding.
+
+Strip additions place new vertices roughly (a third of the way into faces), and repeated rules
+drift. A design problem redraws its meshes with :func:`embed_on_curve`: the outer boundary loop
+is spread along a closed curve, optionally with some vertices anchored at given curve
+parameters (the corners of a square), and every interior vertex is put at the mean of its
+neighbours (Tutte's barycentric embedding: planar, without fold-overs, for a convex boundary).
+Inner boundary loops (holes) are left to the barycentric solve as well.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from grammar_evo.mesh import QuadMesh
+
+Curve = Callable[[np.ndarray], np.ndarray]
+
+
+def ellipse(a: float, b: float) -> Curve:
+    """The ellipse of semi-axes ``a`` (x) and ``b`` (y), counter-clockwise, t in [0, 1)."""
+
+    def point(t: np.ndarray) -> np.ndarray:
+        angle = 2 * np.pi * np.asarray(t)
+        return np.column_stack([a * np.cos(angle), b * np.sin(angle)])
+
+    return point
+
+
+def square(side: float, center: tuple[float, float] = (0.0, 0.0)) -> Curve:
+    """The square of side ``side``, counter-clockwise from its lower-left corner: t = 0, 0.25,
+    0.5, 0.75 at the corners."""
+    cx, cy = center
+    h = side / 2
+    corners = np.array([(-h, -h), (h, -h), (h, h), (-h, h), (-h, -h)]) + (cx, cy)
+
+    def point(t: np.ndarray) -> np.ndarray:
+        t = np.mod(np.asarray(t, dtype=float), 1.0) * 4
+        k = np.minimum(t.astype(int), 3)
+        f = (t - k)[:, None]
+        return corners[k] * (1 - f) + corners[k + 1] * f
+
+    return point
+
+
+def outer_boundary(mesh: QuadMesh) -> tuple[int, ...]:
+    """The boundary loop of largest plan area (counter-clockwise)."""
+    def area(loop):
+        p = mesh.vertices[list(loop), :2]
+        return 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
+
+    return max(mesh.boundaries, key=lambda loop: abs(area(loop)))
+
+
+def boundary_parameters(mesh: QuadMesh, loop: tuple[int, ...],
+                        anchors: Mapping[int, float] | None = None) -> np.ndarray:
+    """Curve parameters of the loop's vertices: evenly spaced between anchors, or (without
+    anchors) evenly spaced with the offset that best matches the vertices' current angles."""
+    n = len(loop)
+    if not anchors:
+        xy = mesh.vertices[list(loop), :2] - mesh.vertices[list(loop), :2].mean(axis=0)
+        theta = np.arctan2(xy[:, 1], xy[:, 0]) / (2 * np.pi)
+        base = np.arange(n) / n
+        # circular mean of the offsets between current angles and the even spacing
+        shift = np.angle(np.exp(2j * np.pi * (theta - base)).mean()) / (2 * np.pi)
+        return np.mod(base + shift, 1.0)
+    pos = {v: i for i, v in enumerate(loop)}
+    fixed = sorted((pos[v], t % 1.0) for v, t in anchors.items())
+    params = np.empty(n)
+    for k, (i, ti) in enumerate(fixed):
+        j, tj = fixed[(k + 1) % len(fixed)]
+        steps = (j - i) % n or n
+        span = (tj - ti) % 1.0 or 1.0
+        for s in range(steps):
+            params[(i + s) % n] = (ti + span * s / steps) % 1.0
+    return params
+
+
+def embed_on_curve(mesh: QuadMesh, curve: Curve,
+                   anchors: Mapping[int, float] | None = None) -> QuadMesh:
+    """Return ``mesh`` with its outer boundary on ``curve`` and interior vertices at the mean
+    of their neighbours (z = 0)."""
+    loop = outer_boundary(mesh)
+    n = mesh.n_vertices
+    fixed = np.zeros(n, dtype=bool)
+    fixed[list(loop)] = True
+    xy = np.zeros((n, 2))
+    xy[list(loop)] = curve(boundary_parameters(mesh, loop, anchors))
+    e = np.asarray(mesh.edges)
+    rows = np.concatenate([e[:, 0], e[:, 1]])
+    cols = np.concatenate([e[:, 1], e[:, 0]])
+    adj = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    lap = sp.diags(np.asarray(adj.sum(axis=1)).ravel()) - adj
+    free = ~fixed
+    if free.any():
+        a = lap[free][:, free].tocsc()
+        rhs = -lap[free][:, fixed] @ xy[fixed]
+        solve = spla.factorized(a)
+        xy[free] = np.column_stack([solve(rhs[:, 0]), solve(rhs[:, 1])])
+    return mesh.with_vertices(np.column_stack([xy, np.zeros(n)]))

@@ -1,0 +1,43 @@
+"""A design problem: a design space, an evaluator and the names of its objectives."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+from grammar_evo.design import DesignSpace
+from grammar_evo.mesh import QuadMesh
+
+
+class EvaluationLike(Protocol):
+    """What an evaluator returns: metrics by name, validity with a reason, stage timings."""
+
+    metrics: dict[str, float]
+    valid: bool
+    reason: str | None
+
+
+class EvaluatorLike(Protocol):
+    def evaluate(self, mesh: QuadMesh) -> EvaluationLike: ...
+
+
+@dataclass(frozen=True)
+class DesignProblem:
+    """A problem to search: every objective is minimised.
+
+    Attributes
+    ----------
+    name : str
+    space : DesignSpace
+    evaluator : object with ``evaluate(mesh)``
+    objectives : tuple of str
+        Metric names, in objective order.
+    info : dict
+        Free description (how the supermesh was built, symmetry, references).
+    """
+
+    name: str
+    space: DesignSpace
+    evaluator: Any
+    objectives: tuple[str, ...]
+    info: dict = field(default_factory=dict, compare=False)
