@@ -82,14 +82,25 @@ def _coloured_graph(mesh: QuadMesh) -> tuple[int, list[tuple[int, int]], list[in
     return extra, edges, colours
 
 
-def canonical_key(mesh: QuadMesh) -> bytes:
-    """Return an exact key of the isomorphism class of ``mesh``: equal keys iff isomorphic."""
+def _canonical_labelling(mesh: QuadMesh):
     n, edges, colours = _coloured_graph(mesh)
     g = igraph.Graph(n=n, edges=edges)
     # igraph's vector lists, for each canonical position, the vertex placed there
     order_of = np.asarray(g.canonical_permutation(color=colours), dtype=np.int64)
     perm = np.empty(n, dtype=np.int64)
     perm[order_of] = np.arange(n)
+    return n, edges, colours, perm
+
+
+def canonical_labels(mesh: QuadMesh) -> np.ndarray:
+    """Return the canonical label of each vertex: isomorphic meshes get labellings under which
+    they are the same labelled graph."""
+    return _canonical_labelling(mesh)[3][: mesh.n_vertices]
+
+
+def canonical_key(mesh: QuadMesh) -> bytes:
+    """Return an exact key of the isomorphism class of ``mesh``: equal keys iff isomorphic."""
+    n, edges, colours, perm = _canonical_labelling(mesh)
     e = perm[np.asarray(edges, dtype=np.int64)]
     e.sort(axis=1)
     order = np.lexsort((e[:, 1], e[:, 0]))

@@ -59,3 +59,13 @@ def test_dense_compas_mesh_reduces_to_the_coarse_one(examples_dir):
     coarse = compas_example("coarse_quad_mesh_british_museum")
     assert is_isomorphic(reduce_density(dense), coarse)
     assert density_strips(coarse) == ()
+
+
+@settings(max_examples=60, deadline=None)
+@given(meshes(max_deletions=3))
+def test_local_precheck_never_rejects_a_density_strip(mesh):
+    from grammar_evo.density import _may_be_density
+
+    for s in range(mesh.n_strips):
+        if is_density_deletion(mesh, delete_strips(mesh, [s])):
+            assert _may_be_density(mesh, s)
