@@ -1,0 +1,145 @@
+"""The pillow-shaped gridshell of section 3.2: a steel frame on a Bézier surface.
+
+Workflow: densify to about 500 faces, relax in plan with the boundary sliding on the 10 m
+square (a coarse boundary vertex pinned on each corner), lift onto the pillow surface
+(:func:`~grammar_evo.geometry.surface.pillow_patch`, 2 m high), and analyse the frame whose
+nodes are the dense vertices and whose bars are the dense edges: CHS 114.3 × 4 inside, CHS
+457.2 × 6.3 on the boundary, steel S235, the four corner nodes pinned (translations fixed),
+second order. Load cases, solved together on one factorisation:
+
+* mesh load — 2 kN/m² downwards, lumped to the nodes by their 3D tributary areas;
+* point load — 100 kN downwards at the node nearest (in plan) to the centre of the square.
+
+Metrics, all to minimise: ``L`` — edge-length disparity ``(l_max - l_min) / l_tot`` of the
+lifted mesh (-); ``E_M`` and ``E_P`` — strain energies ``½ fᵀu`` under the mesh and the point
+load (J). Units are SI: m, N, Pa, J.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+
+from grammar_evo.evaluators.core import Evaluator, InvalidDesign, Stages
+from grammar_evo.evaluators.plan import check_pin, relaxed_plan
+from grammar_evo.geometry.areas import tributary_areas
+from grammar_evo.geometry.curves import BoundaryCurve, square
+from grammar_evo.geometry.metrics import edge_length_disparity
+from grammar_evo.geometry.relax import RelaxConfig
+from grammar_evo.geometry.surface import BezierPatch, pillow_patch
+from grammar_evo.mechanics import (
+    CHS_114_3X4,
+    CHS_457_2X6_3,
+    STEEL_S235,
+    FrameModel,
+    Material,
+    Section,
+    analyse,
+    support_mask,
+)
+from grammar_evo.mesh import QuadMesh
+
+
+@dataclass(frozen=True)
+class PillowConfig:
+    """Every parameter of the pillow evaluation (SI units).
+
+    Attributes
+    ----------
+    target_faces : int
+    boundary : BoundaryCurve
+        Plan boundary; its corners are the supports (default the square [0, 10]²).
+    surface : BezierPatch
+        The surface the relaxed plan is lifted onto (default the 2 m pillow over the square).
+    relax : RelaxConfig
+        Its ``corner_vertices`` names the coarse vertices on the corners (default: nearest).
+    pin : str
+        Other coarse boundary vertices held on the curve (see
+        :data:`grammar_evo.evaluators.plan.PIN_MODES`).
+    reject_concave : bool
+    material : Material
+    inner_section, boundary_section : Section
+    surface_load : float
+        Mesh load in N/m² of surface, downwards.
+    point_load : float
+        Point load in N, downwards.
+    load_point : tuple of float
+        Plan point whose nearest node takes the point load.
+    second_order : bool
+    analysis_tol : float
+        Relative convergence tolerance of the second-order iteration.
+    analysis_max_iter : int
+        Back-substitution budget of the second-order iteration per load case.
+    """
+
+    target_faces: int = 500
+    boundary: BoundaryCurve = field(default_factory=lambda: square(10.0))
+    surface: BezierPatch = field(default_factory=lambda: pillow_patch(10.0, 2.0))
+    relax: RelaxConfig = field(default_factory=RelaxConfig)
+    pin: str = "none"
+    reject_concave: bool = True
+    material: Material = STEEL_S235
+    inner_section: Section = CHS_114_3X4
+    boundary_section: Section = CHS_457_2X6_3
+    surface_load: float = 2e3
+    point_load: float = 100e3
+    load_point: tuple[float, float] = (5.0, 5.0)
+    second_order: bool = True
+    analysis_tol: float = 1e-8
+    analysis_max_iter: int = 50
+
+    def __post_init__(self) -> None:
+        check_pin(self.pin)
+
+
+class PillowEvaluator(Evaluator):
+    """Edge-length disparity and the strain energies under a mesh load and a point load."""
+
+    metric_names: ClassVar[tuple[str, ...]] = ("L", "E_M", "E_P")
+    units: ClassVar[dict[str, str]] = {"L": "-", "E_M": "J", "E_P": "J"}
+
+    def __init__(self, config: PillowConfig | None = None):
+        super().__init__(config or PillowConfig())
+
+    def _do(self, mesh: QuadMesh, stages: Stages) -> dict[str, float]:
+        cfg = self.config
+        relaxed = relaxed_plan(mesh, stages, target_faces=cfg.target_faces,
+                               boundary=cfg.boundary, relax_config=cfg.relax, pin=cfg.pin,
+                               reject_concave=cfg.reject_concave)
+        if relaxed.corners.size == 0:
+            raise InvalidDesign("the boundary curve has no corners to support the frame")
+        with stages.stage("surface"):
+            lifted = cfg.surface.lift(relaxed.mesh)
+        stages.keep("lifted", lifted)
+        with stages.stage("metrics"):
+            disparity = edge_length_disparity(lifted.vertices, lifted.edges)
+        with stages.stage("frame"):
+            model, loads, centre = self._frame(lifted, relaxed.corners)
+            result = analyse(model, loads, second_order=cfg.second_order,
+                             tol=cfg.analysis_tol, max_iter=cfg.analysis_max_iter)
+        stages.info.update(supports=relaxed.corners.tolist(), load_node=centre,
+                           analysis_iterations=result.iterations.tolist())
+        if not np.all(result.converged):
+            case = ("mesh load", "point load")[int(np.flatnonzero(~result.converged)[0])]
+            raise InvalidDesign(f"second-order analysis under the {case} did not converge in "
+                                f"{cfg.analysis_max_iter} iterations")
+        e_m, e_p = (float(e) for e in result.strain_energy)
+        return {"L": disparity, "E_M": e_m, "E_P": e_p}
+
+    def _frame(self, lifted, supports: np.ndarray) -> tuple[FrameModel, np.ndarray, int]:
+        """The frame model, its two load cases (2, n, 6) and the point-load node."""
+        cfg = self.config
+        n = lifted.n_vertices
+        section = np.zeros(lifted.n_edges, dtype=np.int64)
+        section[lifted.boundary_edges] = 1
+        model = FrameModel.from_sections(
+            lifted.vertices, lifted.edges, support_mask(n, pinned=supports),
+            (cfg.inner_section, cfg.boundary_section), section, cfg.material)
+        loads = np.zeros((2, n, 6))
+        loads[0, :, 2] = -cfg.surface_load * tributary_areas(lifted.vertices, lifted.faces)
+        plan = lifted.vertices[:, :2] - np.asarray(cfg.load_point, dtype=float)
+        centre = int(np.argmin(np.einsum("ij,ij->i", plan, plan)))
+        loads[1, centre, 2] = -cfg.point_load
+        return model, loads, centre

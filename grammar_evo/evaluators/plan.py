@@ -1,0 +1,61 @@
+"""The stages both evaluators share: densify the coarse mesh, relax it in plan on its boundary
+curve, and reject folded patterns."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from grammar_evo.evaluators.core import InvalidDesign, Stages
+from grammar_evo.geometry.boundary import coarse_corners
+from grammar_evo.geometry.curves import BoundaryCurve
+from grammar_evo.geometry.densify import densify, strip_density
+from grammar_evo.geometry.relax import RelaxConfig, RelaxResult, relax
+from grammar_evo.mesh import QuadMesh
+
+PIN_MODES = ("none", "corners", "boundary")
+"""Which coarse boundary vertices stay where they are placed on the curve, besides those on
+the curve's corners: none; the coarse corners (boundary vertices of a single coarse face);
+every coarse boundary vertex (the dense ones between them still slide)."""
+
+
+def check_pin(pin: str) -> None:
+    """Raise ValueError unless ``pin`` is one of :data:`PIN_MODES`."""
+    if pin not in PIN_MODES:
+        raise ValueError(f"pin must be one of {PIN_MODES}, got {pin!r}")
+
+
+def relaxed_plan(mesh: QuadMesh, stages: Stages, *, target_faces: int, boundary: BoundaryCurve,
+                 relax_config: RelaxConfig, pin: str, reject_concave: bool) -> RelaxResult:
+    """Densify ``mesh`` and relax it on ``boundary``, recording the stages "densify" and
+    "relax".
+
+    Raises
+    ------
+    InvalidDesign
+        If the relaxed plan has inverted (or, with ``reject_concave``, concave) faces.
+    GeometryError
+        If the boundary cannot be placed on the curve.
+    """
+    with stages.stage("densify"):
+        dense = densify(mesh, strip_density(mesh, target_faces))
+    stages.keep("dense", dense)
+    with stages.stage("relax"):
+        if pin == "corners":
+            pinned = dense.coarse_vertices[list(coarse_corners(mesh))]
+        elif pin == "boundary":
+            pinned = dense.coarse_vertices[sorted(mesh.boundary_vertices)]
+        else:
+            pinned = np.zeros(0, dtype=np.int64)
+        result = relax(dense, boundary, relax_config, pinned=pinned)
+    stages.keep("relaxed", result.mesh)
+    stages.info.update(density=dense.density, relax_iterations=result.iterations,
+                       relax_converged=result.converged, relax_residual=result.residual)
+    if result.inverted.size:
+        raise InvalidDesign(f"relaxation folded {result.inverted.size} faces (first: dense "
+                            f"face {int(result.inverted[0])} of coarse face "
+                            f"{int(dense.face_origin[result.inverted[0]])})")
+    if reject_concave and result.concave.size:
+        raise InvalidDesign(f"relaxation left {result.concave.size} concave faces (first: "
+                            f"dense face {int(result.concave[0])} of coarse face "
+                            f"{int(dense.face_origin[result.concave[0]])})")
+    return result

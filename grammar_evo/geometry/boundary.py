@@ -1,0 +1,141 @@
+"""Placing the outer boundary of a dense mesh on a boundary curve.
+
+Every coarse vertex of the outer loop goes to its closest curve point, or to the curve corner
+it is assigned to; the ``d - 1`` dense vertices between two consecutive coarse vertices are
+spaced evenly in arc length between them. Sliding vertices are then kept between the pinned
+vertices on either side of them (:func:`slide_bounds`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from grammar_evo.geometry.curves import BoundaryCurve
+from grammar_evo.geometry.dense import DenseMesh
+from grammar_evo.geometry.errors import GeometryError
+from grammar_evo.mesh import QuadMesh
+
+_CLAMP = 1e-9
+"""Fraction of the curve length kept between a sliding vertex and a pinned one."""
+
+
+def coarse_corners(mesh: QuadMesh) -> tuple[int, ...]:
+    """Return the coarse boundary vertices that belong to a single face (the mesh's corners)."""
+    return tuple(v for v in sorted(mesh.boundary_vertices) if len(mesh.vertex_faces(v)) == 1)
+
+
+def outer_loop(mesh: DenseMesh) -> np.ndarray:
+    """The boundary loop enclosing the largest plan area, oriented counter-clockwise."""
+    best, best_area = None, -1.0
+    for loop in mesh.boundary_loops:
+        p = mesh.vertices[loop, :2]
+        area = 0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
+        if abs(area) > best_area:
+            best, best_area, sign = loop, abs(area), area
+    if best is None:
+        raise GeometryError("the dense mesh has no boundary to put on the curve")
+    return best if sign > 0 else best[::-1].copy()
+
+
+def _assign_corners(mesh: DenseMesh, curve: BoundaryCurve, loop: np.ndarray, coarse: np.ndarray,
+                    corner_vertices: Sequence[int] | None) -> np.ndarray:
+    """Positions in ``coarse`` (indices into ``loop``) of the vertices put on the corners."""
+    corners = curve.corners
+    if corners.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    dense_ids = loop[coarse]
+    if corner_vertices is not None:
+        if len(corner_vertices) != corners.size:
+            raise GeometryError(f"{len(corner_vertices)} corner vertices given for a curve with "
+                                f"{corners.size} corners")
+        where = {int(v): i for i, v in enumerate(dense_ids)}
+        chosen = []
+        for v in corner_vertices:
+            dv = int(mesh.coarse_vertices[v]) if 0 <= v < mesh.coarse_vertices.size else -1
+            if dv not in where:
+                raise GeometryError(f"corner vertex {v} is not a coarse vertex of the outer "
+                                    "boundary")
+            chosen.append(where[dv])
+        return np.array(chosen, dtype=np.int64)
+    xy = mesh.vertices[dense_ids, :2]
+    dist = np.linalg.norm(xy[None, :, :] - curve.point(corners)[:, None, :], axis=2)
+    chosen = np.argmin(dist, axis=1)
+    values, counts = np.unique(chosen, return_counts=True)
+    if np.any(counts > 1):
+        v = int(dense_ids[values[counts > 1][0]])
+        raise GeometryError(f"two curve corners have the same closest coarse boundary vertex "
+                            f"{v}: the boundary has too few coarse vertices near the corners")
+    return chosen
+
+
+def place_boundary(mesh: DenseMesh, curve: BoundaryCurve,
+                   corner_vertices: Sequence[int] | None = None
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Place the outer boundary loop on ``curve``.
+
+    Returns
+    -------
+    loop : ndarray of int
+        The outer loop, counter-clockwise, starting at a coarse vertex (a corner if any).
+    params : ndarray
+        Unwrapped increasing arc-length parameters of the loop vertices.
+    corner_ids : ndarray of int
+        Dense vertices put on the curve corners.
+
+    Raises
+    ------
+    GeometryError
+        If the loop has no coarse vertex, the coarse vertices are not in order along the
+        curve, two of them land on the same point, or the corners cannot be assigned.
+    """
+    loop = outer_loop(mesh)
+    is_coarse = np.isin(loop, mesh.coarse_vertices)
+    coarse = np.flatnonzero(is_coarse)
+    if coarse.size == 0:
+        raise GeometryError("the outer boundary has no coarse vertex to place on the curve")
+    s = curve.project(mesh.vertices[loop[coarse], :2])
+    corner_pos = _assign_corners(mesh, curve, loop, coarse, corner_vertices)
+    s[corner_pos] = curve.corners
+    corner_ids = loop[coarse[corner_pos]]
+    # start the loop at the first corner vertex (or any coarse vertex)
+    first = int(corner_pos[0]) if corner_pos.size else 0
+    shift = int(coarse[first])
+    loop = np.roll(loop, -shift)
+    coarse = np.mod(np.roll(coarse, -first) - shift, loop.size)
+    s = np.roll(s, -first)
+    length = curve.length
+    gaps = np.mod(np.diff(np.append(s, s[0])), length)
+    if coarse.size == 1:
+        gaps = np.array([length])
+    if np.any(gaps <= 1e-9 * length):
+        i = int(np.flatnonzero(gaps <= 1e-9 * length)[0])
+        a, b = loop[coarse[i]], loop[coarse[(i + 1) % coarse.size]]
+        raise GeometryError(f"coarse boundary vertices {a} and {b} land on the same point of "
+                            "the boundary curve")
+    winding = gaps.sum() / length
+    if abs(winding - 1.0) > 1e-6:
+        raise GeometryError(f"the coarse boundary vertices wind {winding:.0f} times around the "
+                            "boundary curve: they are not in order along it")
+    knots = np.concatenate([[s[0]], s[0] + np.cumsum(gaps)])
+    ends = np.append(coarse, loop.size)
+    params = np.interp(np.arange(loop.size), ends, knots)
+    return loop, params, corner_ids
+
+
+def slide_bounds(params: np.ndarray, anchors: np.ndarray, length: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Arc-length bounds of each loop vertex between the anchors before and after it."""
+    n = params.size
+    if not anchors.any():
+        return np.full(n, -np.inf), np.full(n, np.inf)
+    index = np.arange(n)
+    last = np.maximum.accumulate(np.where(anchors, index, -1))
+    # a vertex before the first anchor follows the last anchor, one turn earlier
+    first_anchor, last_anchor = np.flatnonzero(anchors)[[0, -1]]
+    lo = np.where(last >= 0, params[np.maximum(last, 0)], params[last_anchor] - length)
+    nxt = np.minimum.accumulate(np.where(anchors, index, n)[::-1])[::-1]
+    hi = np.where(nxt < n, params[np.minimum(nxt, n - 1)], params[first_anchor] + length)
+    margin = _CLAMP * length
+    return lo + margin, hi - margin

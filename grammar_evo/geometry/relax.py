@@ -1,0 +1,240 @@
+"""Plan relaxation: area-weighted Laplacian smoothing with the boundary sliding on a curve.
+
+The outer boundary loop is placed on the curve (:func:`~grammar_evo.geometry.boundary.
+place_boundary`), then the mesh is smoothed to the fixed point of area-weighted Laplacian
+smoothing: every free vertex at the area-weighted mean ``Σ A_f c_f / Σ A_f`` of the centroids
+``c_f`` of its faces, every sliding boundary vertex where the tangential part of the move to
+that mean vanishes, never past the pinned vertices on either side of it. Holes (other
+boundary loops) stay where they are.
+
+Plain Jacobi smoothing needs over a thousand sweeps at 500 faces to settle within a millimetre
+(its slow modes are global), so :func:`relax` iterates a better map to the same fixed point:
+one exact solve of the frozen-area equations over the interior, then one over the sliding
+boundary (:mod:`grammar_evo.geometry.smoothing`), damped (undamped, area weighting makes the
+step overshoot and oscillate) and accelerated by Anderson mixing of the last few iterates.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from grammar_evo.geometry.areas import signed_plan_areas
+from grammar_evo.geometry.boundary import place_boundary, slide_bounds
+from grammar_evo.geometry.curves import BoundaryCurve
+from grammar_evo.geometry.dense import DenseMesh
+from grammar_evo.geometry.errors import GeometryError
+from grammar_evo.geometry.smoothing import SmoothingSystem
+
+
+@dataclass(frozen=True)
+class RelaxConfig:
+    """Parameters of :func:`relax`.
+
+    Attributes
+    ----------
+    iterations : int
+        Budget of iterations (each one interior solve and one boundary solve).
+    tolerance : float
+        Converged when the undamped step moves no vertex more than ``tolerance`` × the curve
+        length (1e-4: 4 mm on the 15 m × 10 m ellipse and on the 10 m square).
+    damping : float
+        Fraction of the step taken, in (0, 1].
+    history : int
+        Number of past iterates mixed by Anderson acceleration (0: none).
+    corner_vertices : tuple of int or None
+        Coarse vertices to put on the curve corners, in the curve's corner order; None picks
+        the coarse boundary vertex closest to each corner.
+    """
+
+    iterations: int = 40
+    tolerance: float = 1e-4
+    damping: float = 0.6
+    history: int = 5
+    corner_vertices: tuple[int, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.iterations < 0 or int(self.iterations) != self.iterations:
+            raise ValueError(f"iterations must be a non-negative integer, got {self.iterations}")
+        if self.tolerance < 0:
+            raise ValueError(f"tolerance must be non-negative, got {self.tolerance}")
+        if not 0 < self.damping <= 1:
+            raise ValueError(f"damping must be in (0, 1], got {self.damping}")
+        if self.history < 0 or int(self.history) != self.history:
+            raise ValueError(f"history must be a non-negative integer, got {self.history}")
+
+
+@dataclass(frozen=True, eq=False)
+class RelaxResult:
+    """Outcome of :func:`relax`.
+
+    Attributes
+    ----------
+    mesh : DenseMesh
+        The relaxed mesh, in plan (z = 0).
+    iterations : int
+        Iterations run.
+    converged : bool
+        Whether the tolerance was met within the budget.
+    residual : float
+        Largest vertex move of the last undamped step, in length units.
+    loop : ndarray of int
+        The outer boundary loop placed on the curve, counter-clockwise in plan.
+    params : ndarray
+        Arc-length parameters of the ``loop`` vertices, unwrapped.
+    corners : ndarray of int
+        Dense vertices put on the curve corners, in the curve's corner order.
+    pinned : ndarray of int
+        Dense vertices that did not move along the curve (corners and ``pinned``).
+    inverted : ndarray of int
+        Faces whose plan orientation is reversed, or that collapsed (see
+        :func:`orientation_defects`).
+    concave : ndarray of int
+        Faces, not inverted, with a reflex corner.
+    """
+
+    mesh: DenseMesh
+    iterations: int
+    converged: bool
+    residual: float
+    loop: np.ndarray
+    params: np.ndarray
+    corners: np.ndarray
+    pinned: np.ndarray
+    inverted: np.ndarray
+    concave: np.ndarray
+
+
+def orientation_defects(xy: np.ndarray, mesh: DenseMesh, tol: float = 1e-6
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """Return ``(inverted, concave)`` face indices of a counter-clockwise plan mesh.
+
+    A face is inverted when its signed area is at most ``tol`` × the mean face area or one of
+    its edges is at most ``tol`` × the mean edge length (it collapsed); concave when it is not
+    inverted but a corner turns clockwise by more than ``tol`` radians. A triangle is never
+    concave.
+    """
+    area = signed_plan_areas(xy, mesh.faces)
+    p = xy[mesh.faces]
+    e_out = np.roll(p, -1, axis=1) - p
+    length = np.hypot(e_out[..., 0], e_out[..., 1])
+    length[mesh.is_triangle, 2] = np.inf  # the padding edge (c, c)
+    finite = length[np.isfinite(length)]
+    collapsed = (length <= tol * (finite.mean() if finite.size else 1.0)).any(axis=1)
+    inverted = (area <= tol * (np.abs(area).mean() if area.size else 1.0)) | collapsed
+    e_in = np.roll(e_out, 1, axis=1)
+    cross = e_in[..., 0] * e_out[..., 1] - e_in[..., 1] * e_out[..., 0]
+    size = np.hypot(e_in[..., 0], e_in[..., 1]) * np.hypot(e_out[..., 0], e_out[..., 1])
+    reflex = (cross < -tol * size).any(axis=1) & ~mesh.is_triangle
+    return np.flatnonzero(inverted), np.flatnonzero(reflex & ~inverted)
+
+
+def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConfig(),
+          pinned: Sequence[int] = ()) -> RelaxResult:
+    """Return the plan relaxation of ``mesh`` with its outer boundary sliding on ``curve``.
+
+    Parameters
+    ----------
+    mesh : DenseMesh
+        A densified mesh (its coarse vertices must be known).
+    curve : BoundaryCurve
+    config : RelaxConfig
+    pinned : sequence of int
+        Dense vertices of the outer loop that stay where they are placed on the curve (in
+        addition to the corner vertices).
+
+    Raises
+    ------
+    GeometryError
+        From :func:`~grammar_evo.geometry.boundary.place_boundary`, for a pinned vertex off
+        the outer loop, or when the smoothing equations are singular. Inverted faces are
+        reported in the result, not raised.
+    """
+    loop, params, corner_ids = place_boundary(mesh, curve, config.corner_vertices)
+    pinned = np.asarray(pinned, dtype=np.int64).reshape(-1)
+    on_loop = np.isin(pinned, loop)
+    if not on_loop.all():
+        raise GeometryError(f"pinned vertex {int(pinned[~on_loop][0])} is not on the outer "
+                            "boundary")
+    anchors = np.isin(loop, np.concatenate([corner_ids, pinned]))
+    slide = ~anchors
+    lo, hi = slide_bounds(params, anchors, curve.length)
+    lo, hi = lo[slide], hi[slide]
+    system = SmoothingSystem(mesh, loop[slide])
+    xy = mesh.vertices[:, :2].copy()
+    xy[loop] = curve.point(params)
+    nf = system.free.size
+
+    def unpack(z: np.ndarray) -> np.ndarray:
+        out = xy.copy()
+        out[system.free] = z[:2 * nf].reshape(nf, 2)
+        out[system.sliding] = curve.point(z[2 * nf:])
+        return out
+
+    def step(z: np.ndarray) -> np.ndarray:
+        """One interior solve then one boundary solve from the state ``z``."""
+        at = unpack(z)
+        w = system.weights(at)
+        at[system.free] = system.interior_step(at, w)
+        s = z[2 * nf:]
+        shift = system.boundary_step(at, w, curve.tangent(s))
+        free = np.take(at, system.free, 0).reshape(-1)
+        return np.concatenate([free, np.clip(s + shift, lo, hi)])
+
+    z = np.concatenate([np.take(xy, system.free, 0).reshape(-1), params[slide]])
+    stop = config.tolerance * curve.length
+    history_z: list[np.ndarray] = []
+    history_g: list[np.ndarray] = []
+    done, residual = 0, np.inf
+    try:
+        while done < config.iterations:
+            done += 1
+            g = step(z)
+            residual = float(np.abs(g - z).max(initial=0.0))
+            if residual <= stop:
+                z = g
+                break
+            g = z + config.damping * (g - z)
+            z = _anderson(z, g, history_z, history_g, config.history)
+            z[2 * nf:] = np.clip(z[2 * nf:], lo, hi)
+    except np.linalg.LinAlgError as err:
+        raise GeometryError(f"the smoothing equations are singular: {err}") from err
+    xy = unpack(z)
+    params = params.copy()
+    params[slide] = z[2 * nf:]
+    relaxed = mesh.with_vertices(np.column_stack([xy, np.zeros(len(xy))]))
+    inverted, concave = orientation_defects(xy, relaxed)
+    return RelaxResult(mesh=relaxed, iterations=done, converged=residual <= stop,
+                       residual=residual, loop=loop, params=params, corners=corner_ids,
+                       pinned=loop[anchors],
+                       inverted=inverted, concave=concave)
+
+
+def _anderson(z: np.ndarray, g: np.ndarray, zs: list[np.ndarray], gs: list[np.ndarray],
+              depth: int) -> np.ndarray:
+    """Anderson-mixed next iterate from the map value ``g = G(z)`` and the stored history
+    (updated in place; the history is the caller's scratch state, not an input)."""
+    if depth == 0:
+        return g
+    zs.append(z)
+    gs.append(g)
+    if len(zs) > depth + 1:
+        zs.pop(0)
+        gs.pop(0)
+    if len(zs) < 2:
+        return g
+    f = np.array(gs) - np.array(zs)
+    df = np.diff(f, axis=0)
+    dg = np.diff(np.array(gs), axis=0)
+    # least squares min |f_k - df.T gamma| by its (tiny, regularised) normal equations
+    gram = df @ df.T
+    gram.flat[::gram.shape[0] + 1] += 1e-12 * np.trace(gram) + 1e-300
+    gamma = np.linalg.solve(gram, df @ f[-1])
+    mixed = g - gamma @ dg
+    if not np.all(np.isfinite(mixed)):
+        zs.clear()
+        gs.clear()
+        return g
+    return mixed

@@ -1,0 +1,118 @@
+"""The area-weighted smoothing equations of a dense mesh, solved block by block.
+
+Area-weighted Laplacian smoothing moves a vertex to ``Σ_f A_f c_f / Σ_f A_f`` over its faces
+(areas ``A_f``, vertex centroids ``c_f``). Since ``Σ_f A_f (x_v - c_f) = ∂E/∂x_v`` for
+
+    E(x) = Σ_f (A_f / k_f) Σ_{v<w in f} |x_v - x_w|² / 2      (k_f corners of face f),
+
+the smoothing's fixed point, with the areas frozen, is the minimiser of the quadratic ``E``:
+for a free vertex ``∂E/∂x_v = 0``, for a vertex sliding on a curve with tangent ``t``
+``t · ∂E/∂x_v = 0``. :class:`SmoothingSystem` gives the exact minimiser over the free vertices
+with the boundary held (one banded Cholesky solve, x and y sharing the factor) and over the
+sliding vertices' arc-length shifts with the interior held (a small dense solve).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg.lapack import dposv
+
+from grammar_evo.geometry.areas import signed_plan_areas
+from grammar_evo.geometry.banded import BandedPattern
+from grammar_evo.geometry.dense import DenseMesh
+
+PAIRS = np.array([(0, 1), (1, 2), (2, 3), (3, 0), (0, 2), (1, 3)])
+TRIANGLE_PAIRS = np.array([True, True, False, True, False, False])
+"""Corner pairs of a quad; of a triangle ``(a, b, c, c)`` only ``ab``, ``bc`` and ``ca``."""
+
+
+def corner_pairs(mesh: DenseMesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return ``(a, b, face)``: the two vertices and the face of every corner pair of every
+    face (a quad has six, its edges and diagonals; a triangle three)."""
+    keep = np.where(mesh.is_triangle[:, None], TRIANGLE_PAIRS, True)
+    face = np.broadcast_to(np.arange(mesh.n_faces)[:, None], keep.shape)[keep]
+    return mesh.faces[:, PAIRS[:, 0]][keep], mesh.faces[:, PAIRS[:, 1]][keep], face
+
+
+class SmoothingSystem:
+    """The smoothing equations of ``mesh`` with the boundary vertices ``sliding`` on a curve
+    and every other boundary vertex fixed.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        From :meth:`interior_step` when the interior equations are singular (a free vertex
+        whose faces all have zero area).
+    """
+
+    def __init__(self, mesh: DenseMesh, sliding: np.ndarray):
+        n = mesh.n_vertices
+        self.n = n
+        self.faces = mesh.faces
+        self.inv_corners = 1.0 / mesh.corner_count
+        self.pair_a, self.pair_b, self.pair_face = corner_pairs(mesh)
+        self.free = np.flatnonzero(~mesh.boundary_mask)
+        self.sliding = np.asarray(sliding, dtype=np.int64)
+        free_index = np.full(n, -1, dtype=np.int64)
+        free_index[self.free] = np.arange(self.free.size)
+        slide_index = np.full(n, -1, dtype=np.int64)
+        slide_index[self.sliding] = np.arange(self.sliding.size)
+        a, b = self.pair_a, self.pair_b
+        # Laplacian entries (v, w) with value ±weight of their pair
+        va, vb = np.concatenate([a, b, a, b]), np.concatenate([a, b, b, a])
+        self._sign = np.repeat([1.0, 1.0, -1.0, -1.0], a.size)
+        self._pair = np.tile(np.arange(a.size), 4)
+        ff = np.flatnonzero((free_index[va] >= 0) & (free_index[vb] >= 0))
+        self._ff = ff
+        order = mesh.vertex_order
+        order = free_index[order[free_index[order] >= 0]]
+        self.pattern = BandedPattern(self.free.size, free_index[va[ff]], free_index[vb[ff]],
+                                     order=order)
+        ss = np.flatnonzero((slide_index[va] >= 0) & (slide_index[vb] >= 0))
+        self._ss = ss
+        self._ss_a, self._ss_b = slide_index[va[ss]], slide_index[vb[ss]]
+        self._ss_slot = self._ss_a * self.sliding.size + self._ss_b
+
+    def weights(self, xy: np.ndarray) -> np.ndarray:
+        """Pair weights ``A_f / k_f`` (floored to keep zero-area faces from decoupling)."""
+        area = np.abs(signed_plan_areas(xy, self.faces))
+        area = np.maximum(area, 1e-12 * area.mean())
+        return (area * self.inv_corners)[self.pair_face]
+
+    def gradient(self, xy: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """``∂E/∂x`` (n, 2) with the weights frozen."""
+        a, b, n = self.pair_a, self.pair_b, self.n
+        out = np.empty((n, 2))
+        for k in (0, 1):
+            x = xy[:, k]
+            d = weights * (x[a] - x[b])
+            out[:, k] = np.bincount(a, d, n) - np.bincount(b, d, n)
+        return out
+
+    def interior_step(self, xy: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """Positions (nf, 2) of the free vertices minimising ``E`` with the boundary held."""
+        if self.free.size == 0:
+            return np.zeros((0, 2))
+        factor = self.pattern.factorise((self._sign * weights[self._pair])[self._ff])
+        step = self.pattern.solve(factor, -np.take(self.gradient(xy, weights), self.free, 0))
+        return np.take(xy, self.free, 0) + step
+
+    def boundary_step(self, xy: np.ndarray, weights: np.ndarray, tangents: np.ndarray
+                      ) -> np.ndarray:
+        """Arc-length shifts (ns,) of the sliding vertices minimising ``E`` with the interior
+        held and the curve replaced by its tangents."""
+        ns = self.sliding.size
+        if ns == 0:
+            return np.zeros(0)
+        t = tangents
+        value = (self._sign * weights[self._pair])[self._ss]
+        value = value * np.sum(np.take(t, self._ss_a, 0) * np.take(t, self._ss_b, 0), axis=1)
+        k = np.bincount(self._ss_slot, weights=value, minlength=ns * ns).reshape(ns, ns)
+        # a loop that nothing pins may turn as a whole: keep that mode determined
+        k.flat[::ns + 1] += 1e-10 * np.abs(k).max()
+        rhs = -np.sum(np.take(self.gradient(xy, weights), self.sliding, 0) * t, axis=1)
+        _, x, info = dposv(k, rhs, lower=0)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"boundary equations are not positive definite "
+                                        f"(LAPACK info {info})")
+        return x
