@@ -1,0 +1,113 @@
+"""Vectorised 3D Euler–Bernoulli beam element matrices.
+
+Every function works on all ``m`` elements at once and returns stacked arrays. Element DOFs
+are ordered ``[ux, uy, uz, rx, ry, rz]`` at the start node, then the same at the end node.
+
+Local axes: ``x`` runs from the start node to the end node. Local ``z`` is the global Z axis
+made orthogonal to ``x`` (so it points "up" for every non-vertical bar); for a vertical bar
+(``x`` within ``VERTICAL_TOL`` of ±Z) global X takes its place. Local ``y = z × x`` completes
+a right-handed triad. ``Iz`` governs bending in the local x-y plane, ``Iy`` in the x-z plane.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+VERTICAL_TOL = 1e-6
+"""A bar is vertical when the horizontal part of its unit axis is shorter than this (below
+it, orthogonalising global Z would amplify rounding in the local z axis)."""
+
+
+def local_axes(start: np.ndarray, end: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Element lengths and rotation matrices.
+
+    Parameters
+    ----------
+    start, end : ndarray, shape (m, 3)
+        Coordinates of the start and end nodes.
+
+    Returns
+    -------
+    length : ndarray, shape (m,)
+    rotation : ndarray, shape (m, 3, 3)
+        Rows are the local x, y, z unit vectors in global coordinates, so that
+        ``local = rotation @ global``.
+    """
+    axis = end - start
+    length = np.linalg.norm(axis, axis=1)
+    x = axis / length[:, None]
+    vertical = np.hypot(x[:, 0], x[:, 1]) < VERTICAL_TOL
+    reference = np.zeros_like(x)
+    reference[:, 2] = ~vertical
+    reference[:, 0] = vertical
+    z = reference - np.sum(reference * x, axis=1)[:, None] * x
+    z /= np.linalg.norm(z, axis=1)[:, None]
+    y = np.cross(z, x)
+    return length, np.stack([x, y, z], axis=1)
+
+
+def _fill_symmetric(values: dict[tuple[int, int], np.ndarray], m: int) -> np.ndarray:
+    k = np.zeros((m, 12, 12))
+    for (i, j), v in values.items():
+        k[:, i, j] = v
+        k[:, j, i] = v
+    return k
+
+
+def local_stiffness(
+    E: np.ndarray, G: np.ndarray, A: np.ndarray, Iy: np.ndarray, Iz: np.ndarray, J: np.ndarray,
+    length: np.ndarray,
+) -> np.ndarray:
+    """Local elastic stiffness matrices, shape (m, 12, 12), of prismatic Euler–Bernoulli beams."""
+    L = length
+    ea, gj = E * A / L, G * J / L
+    z12, z6, z4, z2 = 12 * E * Iz / L**3, 6 * E * Iz / L**2, 4 * E * Iz / L, 2 * E * Iz / L
+    y12, y6, y4, y2 = 12 * E * Iy / L**3, 6 * E * Iy / L**2, 4 * E * Iy / L, 2 * E * Iy / L
+    values = {
+        (0, 0): ea, (6, 6): ea, (0, 6): -ea,
+        (3, 3): gj, (9, 9): gj, (3, 9): -gj,
+        # bending in the local x-y plane: uy with rz
+        (1, 1): z12, (7, 7): z12, (1, 7): -z12,
+        (1, 5): z6, (1, 11): z6, (5, 7): -z6, (7, 11): -z6,
+        (5, 5): z4, (11, 11): z4, (5, 11): z2,
+        # bending in the local x-z plane: uz with ry (opposite sign coupling)
+        (2, 2): y12, (8, 8): y12, (2, 8): -y12,
+        (2, 4): -y6, (2, 10): -y6, (4, 8): y6, (8, 10): y6,
+        (4, 4): y4, (10, 10): y4, (4, 10): y2,
+    }
+    return _fill_symmetric(values, L.shape[0])
+
+
+def local_geometric_stiffness(
+    A: np.ndarray, Iy: np.ndarray, Iz: np.ndarray, length: np.ndarray
+) -> np.ndarray:
+    """Local consistent geometric stiffness per unit axial force, shape (m, 12, 12).
+
+    Multiplied by the axial force ``N`` (tension positive) this is the matrix PyNite's P-Delta
+    analysis uses: the cubic-Hermite bending terms ``N/L·[6/5, L/10, 2L²/15, −L²/30]`` in both
+    planes, an axial term ``N/L·[1, −1]`` and a torsional term ``N/L·(Iy + Iz)/A·[1, −1]``.
+    """
+    L = length
+    inv = 1.0 / L
+    a, b, c, d = 1.2 * inv, 0.1 * np.ones_like(L), 2.0 * L / 15.0, -L / 30.0
+    tor = (Iy + Iz) / A * inv
+    values = {
+        (0, 0): inv, (6, 6): inv, (0, 6): -inv,
+        (3, 3): tor, (9, 9): tor, (3, 9): -tor,
+        (1, 1): a, (7, 7): a, (1, 7): -a,
+        (1, 5): b, (1, 11): b, (5, 7): -b, (7, 11): -b,
+        (5, 5): c, (11, 11): c, (5, 11): d,
+        (2, 2): a, (8, 8): a, (2, 8): -a,
+        (2, 4): -b, (2, 10): -b, (4, 8): b, (8, 10): b,
+        (4, 4): c, (10, 10): c, (4, 10): d,
+    }
+    return _fill_symmetric(values, L.shape[0])
+
+
+def to_global(k_local: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """Rotate stacked local 12×12 matrices to global axes: ``Tᵀ k T``, ``T = diag(R, R, R, R)``."""
+    t = np.zeros(k_local.shape)
+    for b in range(4):
+        t[:, 3 * b:3 * b + 3, 3 * b:3 * b + 3] = rotation
+    # batched 12×12 matmuls beat a blockwise einsum by ~3x at m ≈ 1000
+    return np.swapaxes(t, 1, 2) @ k_local @ t

@@ -1,0 +1,274 @@
+"""Linear and second-order static analysis of 3D rigid-jointed Euler–Bernoulli frames.
+
+Units are SI throughout: m, N, N·m, Pa. DOFs per node are ``(ux, uy, uz, rx, ry, rz)`` in
+global axes; the element local axes are documented in :mod:`grammar_evo.mechanics.elements`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import scipy.sparse as sp
+
+from grammar_evo.mechanics.cholesky import (
+    BandedCholesky,
+    SingularMatrixError,
+    factorise_elements,
+    node_order,
+)
+from grammar_evo.mechanics.elements import (
+    local_axes,
+    local_geometric_stiffness,
+    local_stiffness,
+    to_global,
+)
+from grammar_evo.mechanics.exceptions import AnalysisError, FrameModelError
+from grammar_evo.mechanics.model import (
+    DOF_NAMES,
+    FrameModel,
+    point_load,
+    support_mask,
+    surface_load,
+)
+from grammar_evo.mechanics.second_order import ElementOperators, solve_second_order
+
+__all__ = [
+    "DOF_NAMES", "AnalysisError", "Assembly", "FrameModel", "FrameModelError", "FrameResult",
+    "analyse", "assemble", "factorise", "point_load", "support_mask", "surface_load",
+]
+
+_LINEAR_RESIDUAL_TOL = 1e-6
+
+
+@dataclass(frozen=True, eq=False)
+class Assembly:
+    """Global element matrices and DOF bookkeeping of a model.
+
+    Attributes
+    ----------
+    model : FrameModel
+    free : ndarray of bool, shape (6n,)
+        Free global DOFs; reduced DOF ``i`` is global DOF ``flatnonzero(free)[i]``.
+    element_dofs : ndarray of int, shape (m, 12)
+        Global DOF indices of each element.
+    element_reduced : ndarray of int, shape (m, 12)
+        Reduced DOF indices of each element, −1 where the DOF is fixed.
+    element_stiffness : ndarray, shape (m, 12, 12)
+        Elastic stiffness of each element in global axes.
+    lengths : ndarray, shape (m,)
+    rotations : ndarray, shape (m, 3, 3)
+        Local axes, see :func:`grammar_evo.mechanics.elements.local_axes`.
+    """
+
+    model: FrameModel
+    free: np.ndarray
+    element_dofs: np.ndarray
+    element_reduced: np.ndarray
+    element_stiffness: np.ndarray
+    lengths: np.ndarray
+    rotations: np.ndarray
+
+    @property
+    def n_free(self) -> int:
+        return int(np.count_nonzero(self.free))
+
+    @cached_property
+    def stiffness(self) -> sp.csc_matrix:
+        """Reduced linear stiffness (free DOFs only), assembled COO → CSC.
+
+        The solver scatters the element matrices straight into the banded factor instead; this
+        matrix is for inspection and for comparing factorisations.
+        """
+        m = self.model.n_elements
+        rows = np.broadcast_to(self.element_reduced[:, :, None], (m, 12, 12))
+        cols = np.broadcast_to(self.element_reduced[:, None, :], (m, 12, 12))
+        keep = (rows >= 0) & (cols >= 0)
+        return sp.coo_matrix((self.element_stiffness[keep], (rows[keep], cols[keep])),
+                             shape=(self.n_free, self.n_free)).tocsc()
+
+
+def assemble(model: FrameModel) -> Assembly:
+    """Element stiffness matrices in global axes and the free-DOF numbering."""
+    m = model.n_elements
+    start, end = model.nodes[model.elements[:, 0]], model.nodes[model.elements[:, 1]]
+    lengths, rotations = local_axes(start, end)
+    k_local = local_stiffness(model.E, model.G, model.A, model.Iy, model.Iz, model.J, lengths)
+    dofs = (6 * model.elements[:, :, None] + np.arange(6)).reshape(m, 12)
+    free = ~model.supports.reshape(-1)
+    reduced = np.full(free.size, -1)
+    reduced[free] = np.arange(np.count_nonzero(free))
+    arrays = dict(free=free, element_dofs=dofs, element_reduced=reduced[dofs],
+                  element_stiffness=to_global(k_local, rotations), lengths=lengths,
+                  rotations=rotations)
+    for array in arrays.values():
+        array.setflags(write=False)
+    return Assembly(model=model, **arrays)
+
+
+def factorise(assembly: Assembly) -> BandedCholesky:
+    """Factorise the reduced linear stiffness (RCM order + banded Cholesky).
+
+    Raises
+    ------
+    AnalysisError
+        ``"mechanism: ..."`` naming the node and DOF where positive definiteness was lost (for
+        a rigid-body mode, the last DOF of the mode in elimination order).
+    """
+    model = assembly.model
+    order = node_order(model.n_nodes, model.elements, assembly.free)
+    try:
+        return factorise_elements(assembly.element_stiffness, assembly.element_reduced, order)
+    except SingularMatrixError as exc:
+        node, dof = divmod(int(np.flatnonzero(assembly.free)[exc.index]), 6)
+        raise AnalysisError(f"mechanism: stiffness matrix is singular ({exc} at node {node} "
+                            f"{DOF_NAMES[dof]})") from exc
+
+
+@dataclass(frozen=True, eq=False)
+class FrameResult:
+    """Results of :func:`analyse` for ``k`` load cases.
+
+    Attributes
+    ----------
+    displacements : ndarray, shape (k, n, 6)
+        Nodal displacements (m) and rotations (rad) in global axes.
+    axial_forces : ndarray, shape (k, m)
+        Bar axial forces in N, tension positive: ``EA·ε`` (``ε`` the elongation over the
+        length) in first order, the self-consistent ``EA·ε/(1 − ε)`` in second order (see
+        :func:`analyse`).
+    strain_energy : ndarray, shape (k,)
+        ``W = ½ fᵀu`` in J, with the (second-order, if requested) displacements.
+    iterations : ndarray of int, shape (k,)
+        Back-substitutions with the factorised linear stiffness spent on the second-order
+        iteration (0 for a first-order analysis).
+    converged : ndarray of bool, shape (k,)
+        False if the second-order iteration reached ``max_iter`` without converging.
+    """
+
+    displacements: np.ndarray
+    axial_forces: np.ndarray
+    strain_energy: np.ndarray
+    iterations: np.ndarray
+    converged: np.ndarray
+
+
+def _load_cases(model: FrameModel, loads: np.ndarray) -> np.ndarray:
+    f = np.asarray(loads, dtype=float)
+    if f.ndim == 2:
+        f = f[None]
+    if f.ndim != 3 or f.shape[1:] != (model.n_nodes, 6):
+        raise FrameModelError(f"loads must have shape (k, {model.n_nodes}, 6), got {f.shape}")
+    bad = np.argwhere(~np.isfinite(f))
+    if bad.size:
+        case, node, dof = bad[0]
+        raise FrameModelError(f"load case {case}: non-finite load at node {node} "
+                              f"{DOF_NAMES[dof]}")
+    return f.reshape(f.shape[0], -1)
+
+
+def _operators(assembly: Assembly, second_order: bool) -> ElementOperators:
+    model = assembly.model
+    geometric = None
+    if second_order:
+        geometric = to_global(local_geometric_stiffness(model.A, model.Iy, model.Iz,
+                                                        assembly.lengths), assembly.rotations)
+    return ElementOperators(assembly.element_reduced, assembly.n_free,
+                            assembly.element_stiffness, geometric,
+                            assembly.rotations[:, 0, :], assembly.lengths, model.E * model.A)
+
+
+def _check_linear(ops: ElementOperators, chol: BandedCholesky, rhs: np.ndarray,
+                  u: np.ndarray) -> None:
+    # A rigid-body mode can survive the pivot test only as huge, inaccurate displacements,
+    # which the unit-scaled residual exposes.
+    error = np.linalg.norm(chol.scale[:, None] * (rhs - ops.stiffness(u)), axis=0)
+    reference = np.linalg.norm(chol.scale[:, None] * rhs, axis=0)
+    if not np.isfinite(u).all() or np.any(error > _LINEAR_RESIDUAL_TOL * reference):
+        raise AnalysisError("mechanism: stiffness matrix is singular (linear solve residual "
+                            "too large)")
+
+
+def analyse(
+    model: FrameModel,
+    loads: np.ndarray,
+    second_order: bool = False,
+    tol: float = 1e-8,
+    max_iter: int = 50,
+    *,
+    update_axial: bool = True,
+) -> FrameResult:
+    """Static analysis of all load cases with one factorisation of the linear stiffness.
+
+    Parameters
+    ----------
+    model : FrameModel
+    loads : ndarray, shape (k, n, 6) or (n, 6)
+        Nodal forces (N) and moments (N·m) in global axes; loads on fixed DOFs go straight
+        into the supports.
+    second_order : bool
+        Include the geometric stiffness ``Kg(N)`` of the bar axial forces (P-Delta).
+    tol : float
+        Second-order convergence: ``‖f − (K + Kg(N(u))) u‖_{K⁻¹} <= tol · ‖f‖_{K⁻¹}``.
+    max_iter : int
+        Cap on back-substitutions in the second-order iteration (per load case); reaching it
+        returns ``converged=False`` rather than hanging.
+    update_axial : bool
+        If True (default), ``N`` follows ``u`` to convergence, like Karamba3D's second-order
+        analysis. If False, ``N`` is the first-order axial force and ``(K + Kg(N_lin)) u = f``
+        is solved, which is what PyNite's ``analyze_PDelta`` computes (one step with ``Kg``
+        of the first-order axial forces).
+
+    Returns
+    -------
+    FrameResult
+
+    Raises
+    ------
+    FrameModelError
+        Malformed loads.
+    AnalysisError
+        A mechanism (singular stiffness), buckling (``K + Kg(N)`` not positive definite) or a
+        non-finite second-order residual.
+
+    Notes
+    -----
+    ``Kg`` is the consistent (cubic Hermite) beam geometric stiffness of PyNite's
+    ``Member3D.kg``, including its axial ``N/L`` and torsional ``N·(Iy+Iz)/(A·L)`` terms (tension
+    positive, stiffening). PyNite evaluates it at ``N = EA·ε`` of the first-order solution
+    (``update_axial=False`` here). With ``update_axial`` the axial force is the one the element
+    transmits, ``(EA + N)·ε = N``, i.e. ``N = EA·ε/(1 − ε)``; ``EA·ε`` would overstate a
+    column's compression by ``P/EA``, an error that the second-order amplification multiplies.
+
+    The linear factorisation is the only one: the iteration is conjugate gradients on
+    ``K + Kg(N)`` preconditioned by it, with restarts when ``N`` is updated (see
+    :mod:`grammar_evo.mechanics.second_order`). A non-positive curvature in CG proves the load
+    is above the buckling load; it is found when the load excites the buckling mode, which a
+    perfectly symmetric load on a symmetric structure may not.
+    """
+    f = _load_cases(model, loads)
+    n_cases = f.shape[0]
+    asm = assemble(model)
+    u = np.zeros_like(f)
+    iterations = np.zeros(n_cases, dtype=np.int64)
+    converged = np.ones(n_cases, dtype=bool)
+    ops = _operators(asm, second_order)
+    if ops.n_free:
+        chol = factorise(asm)
+        rhs = f[:, asm.free].T
+        u_red = chol.solve(rhs)
+        _check_linear(ops, chol, rhs, u_red)
+        if second_order:
+            for c in range(n_cases):
+                u_red[:, c], iterations[c], converged[c] = solve_second_order(
+                    ops, chol.solve, rhs[:, c], u_red[:, c], tol, max_iter, update_axial, c)
+        u[:, asm.free] = u_red.T
+    u_local = np.moveaxis(u[:, asm.element_dofs], 0, -1)
+    axial_forces = ops.axial_forces(u_local, geometric=second_order).T
+    energy = 0.5 * np.sum(f * u, axis=1)
+    for array in (u, axial_forces, energy, iterations, converged):
+        array.setflags(write=False)
+    return FrameResult(displacements=u.reshape(n_cases, model.n_nodes, 6),
+                       axial_forces=axial_forces, strain_energy=energy, iterations=iterations,
+                       converged=converged)

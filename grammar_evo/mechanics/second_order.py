@@ -1,0 +1,222 @@
+"""Matrix-free element operators and the second-order (P-Delta) iteration.
+
+The second-order equilibrium ``(K + Kg(N(u))) u = f`` is solved with the factorised linear
+stiffness ``K`` as the only factorisation:
+
+* inner: conjugate gradients on ``K + Kg(N)`` with ``N`` frozen, preconditioned by ``K``; a
+  direction with ``pᵀ(K + Kg)p <= 0`` proves ``K + Kg(N)`` is not positive definite, i.e. the
+  load is above the buckling load for these axial forces;
+* outer: ``N`` recomputed from ``u`` whenever the residual has dropped by ``FORCING`` since the
+  last update (and always before convergence is declared, so the final residual is that of the
+  nonlinear equation), then CG restarts. When the update contracts slowly, as in a shallow
+  shell near its limit load, the next ``N`` is extrapolated by Anderson mixing of the past
+  updates. Updating ``N`` every CG step instead breaks conjugacy and diverges near buckling.
+
+Residuals are measured in the ``K⁻¹`` norm, which weighs forces and moments consistently.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from grammar_evo.mechanics.exceptions import AnalysisError
+
+FORCING = 0.1
+"""Inner CG runs until its residual is this fraction of the residual after the last update."""
+SLOW = 0.3
+"""Axial-force updates that shrink the residual by less than this get Anderson extrapolation."""
+DEPTH = 5
+"""Number of past axial-force updates Anderson mixing combines."""
+
+
+class ElementOperators:
+    """Products with stacked element matrices on blocks of reduced vectors (n_free, k).
+
+    Element-side arrays are laid out (m, 12, k) so each product is one batched matmul.
+
+    Parameters
+    ----------
+    element_reduced : ndarray of int, shape (m, 12)
+        Reduced DOF index of each element DOF, −1 where fixed.
+    n_free : int
+        Number of reduced DOFs.
+    stiffness : ndarray, shape (m, 12, 12)
+        Elastic element stiffness in global axes.
+    geometric : ndarray, shape (m, 12, 12) or None
+        Geometric element stiffness per unit axial force in global axes.
+    axis : ndarray, shape (m, 3)
+        Unit element axes (local x).
+    lengths, axial_rigidity : ndarray, shape (m,)
+        Lengths and ``EA``.
+    """
+
+    def __init__(self, element_reduced: np.ndarray, n_free: int, stiffness: np.ndarray,
+                 geometric: np.ndarray | None, axis: np.ndarray, lengths: np.ndarray,
+                 axial_rigidity: np.ndarray):
+        self.n_free = n_free
+        # fixed DOFs gather from / scatter to a trailing dummy slot
+        self.slots = np.where(element_reduced >= 0, element_reduced, self.n_free)
+        self.k = stiffness
+        self.g = geometric
+        self.ea = axial_rigidity[:, None]
+        x = axis * (axial_rigidity / lengths)[:, None]
+        self.axial = np.zeros((len(lengths), 12, 1))
+        self.axial[:, 0:3, 0] = -x
+        self.axial[:, 6:9, 0] = x
+
+    def gather(self, u: np.ndarray) -> np.ndarray:
+        """Element DOF values (m, 12, k) of reduced vectors u (n_free, k)."""
+        return np.vstack([u, np.zeros((1, u.shape[1]))])[self.slots]
+
+    def scatter(self, local: np.ndarray) -> np.ndarray:
+        """Assemble element vectors (m, 12, k) into reduced vectors (n_free, k)."""
+        flat = self.slots.ravel()
+        return np.stack([np.bincount(flat, local[:, :, c].ravel(), minlength=self.n_free + 1)
+                         for c in range(local.shape[2])], axis=1)[:-1]
+
+    def axial_forces(self, local: np.ndarray, geometric: bool = False) -> np.ndarray:
+        """Axial forces (m, k), tension positive, of element displacements (m, 12, k).
+
+        ``EA·ε`` with ``ε`` the elongation over the length; with ``geometric`` the axial end
+        force of ``k + N·kg`` (whose axial term adds ``N·ε``) solved for ``N`` itself,
+        ``N = EA·ε/(1 − ε)``, which keeps a compressed column's force equal to its load
+        instead of exceeding it by the factor ``1 + P/EA``.
+        """
+        forces = np.sum(self.axial * local, axis=1)
+        if geometric:
+            forces = forces / (1.0 - forces / self.ea)
+        return forces
+
+    def stiffness(self, u: np.ndarray) -> np.ndarray:
+        """``K u`` for reduced vectors u (n_free, k)."""
+        return self.scatter(self.k @ self.gather(u))
+
+    def tangent(self, forces: np.ndarray, local: np.ndarray) -> np.ndarray:
+        """``(K + Kg(N)) u`` from element displacements (m, 12, k) and forces (m, k)."""
+        return self.scatter(self.k @ local + forces[:, None, :] * (self.g @ local))
+
+    def geometric(self, forces: np.ndarray, local: np.ndarray) -> np.ndarray:
+        """``Kg(N) u`` from element displacements (m, 12, k) and forces (m, k)."""
+        return self.scatter(forces[:, None, :] * (self.g @ local))
+
+
+def _anderson(inputs: list[np.ndarray], outputs: list[np.ndarray]) -> np.ndarray:
+    """Anderson (type II) estimate of the fixed point of ``x -> Φ(x)`` from pairs (x, Φ(x)).
+
+    Each ``x`` and ``Φ(x)`` is a column (m, 1); the result is a column too.
+    """
+    x, phi = np.hstack(inputs), np.hstack(outputs)
+    residual = phi - x
+    gamma = np.linalg.lstsq(np.diff(residual, axis=1), residual[:, -1:], rcond=None)[0]
+    return phi[:, -1:] - np.diff(phi, axis=1) @ gamma
+
+
+def solve_second_order(
+    ops: ElementOperators, solve: Callable[[np.ndarray], np.ndarray], f: np.ndarray,
+    u_lin: np.ndarray, tol: float, max_iter: int, update_axial: bool, case: int = 0,
+) -> tuple[np.ndarray, int, bool]:
+    """Second-order displacements of one load case.
+
+    Parameters
+    ----------
+    ops : ElementOperators
+    solve : callable
+        Back-substitution with the factorised linear stiffness, on (n_free, 1) blocks.
+    f, u_lin : ndarray, shape (n_free,)
+        Reduced load and first-order displacements.
+    tol, max_iter, update_axial
+        As in :func:`grammar_evo.mechanics.frame.analyse`.
+    case : int
+        Load case number, for error messages.
+
+    Returns
+    -------
+    u : ndarray, shape (n_free,)
+    iterations : int
+        Back-substitutions spent.
+    converged : bool
+    """
+    reference = float(f @ u_lin)
+    if reference <= 0.0:
+        return u_lin, 0, True
+
+    def measure(r: np.ndarray) -> tuple[np.ndarray, float, float]:
+        z = solve(r)
+        rz = float(r[:, 0] @ z[:, 0])
+        return z, rz, float(np.sqrt(max(rz, 0.0) / reference))
+
+    def refreeze(r: np.ndarray, old: np.ndarray, new: np.ndarray):
+        """Residual and its preconditioned measures after switching the forces old → new."""
+        r = r - ops.geometric(new - old, u_local)
+        return (r, *measure(r))
+
+    u = u_lin[:, None].copy()
+    u_local = ops.gather(u)
+    forces = ops.axial_forces(u_local, geometric=update_axial)
+    r = f[:, None] - ops.tangent(forces, u_local)
+    z, rz, error = measure(r)
+    count = 1
+    anchor = error
+    plain = [error]  # residuals right after each plain axial-force update
+    current = True  # the forces are those of u, so the residual is the nonlinear one
+    extrapolated = False  # the forces are an Anderson extrapolation
+    history_in: list[np.ndarray] = []
+    history_out: list[np.ndarray] = []
+    p = z
+    while True:
+        if not np.isfinite(error):
+            raise AnalysisError(f"load case {case}: second-order iteration diverged after "
+                                f"{count} iterations: non-finite residual")
+        if current and error <= tol:
+            return u[:, 0], count, True
+        if count >= max_iter:
+            return u[:, 0], count, False
+        p_local = ops.gather(p)
+        q = ops.tangent(forces, p_local)
+        curvature = float(p[:, 0] @ q[:, 0])
+        if not curvature > 0.0:
+            if not extrapolated:
+                raise AnalysisError(f"load case {case}: second-order iteration diverged after "
+                                    f"{count} iterations: load above the buckling load "
+                                    "(K + Kg(N) is not positive definite)")
+            # the extrapolated forces overshot: return to plain updates from here on
+            new_forces = ops.axial_forces(u_local, geometric=True)
+            r, z, rz, error = refreeze(r, forces, new_forces)
+            forces = new_forces
+            count += 1
+            current, extrapolated, anchor = True, False, error
+            history_in, history_out, plain = [], [], [error]
+            p = z
+            continue
+        alpha = rz / curvature
+        u = u + alpha * p
+        u_local = u_local + alpha * p_local
+        r = r - alpha * q
+        z, rz_new, error = measure(r)
+        count += 1
+        current = not update_axial
+        if not (update_axial and error <= max(tol, FORCING * anchor) and count < max_iter):
+            p = z + (rz_new / rz) * p
+            rz = rz_new
+            continue
+        outcome = ops.axial_forces(u_local, geometric=True)
+        history_in = [*history_in[-DEPTH:], forces]
+        history_out = [*history_out[-DEPTH:], outcome]
+        r, z, rz, error = refreeze(r, forces, outcome)
+        forces = outcome
+        count += 1
+        current, extrapolated = True, False
+        plain.append(error)
+        # extrapolate only a consistently slow contraction, not one noisy update
+        slow = len(plain) > 2 and min(plain[-1] / plain[-2], plain[-2] / plain[-3]) > SLOW
+        if slow and error > tol and count < max_iter:
+            extrapolation = _anderson(history_in, history_out)
+            r, z, rz, error = refreeze(r, forces, extrapolation)
+            forces = extrapolation
+            count += 1
+            current, extrapolated = False, True
+        anchor = error
+        # new axial forces change the operator, so conjugacy restarts
+        p = z
