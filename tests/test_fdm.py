@@ -1,0 +1,108 @@
+"""Force Density Method: hand solutions, equilibrium, load path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from grammar_evo.geometry.areas import tributary_areas
+from grammar_evo.geometry.curves import Ellipse
+from grammar_evo.geometry.dense import DenseMesh
+from grammar_evo.geometry.densify import densify
+from grammar_evo.geometry.errors import GeometryError
+from grammar_evo.geometry.fdm import force_density
+from grammar_evo.geometry.relax import relax
+from grammar_evo.primitives import grid, pole_disc
+
+
+def spider() -> DenseMesh:
+    """A free centre (vertex 0) tied by four spokes to the corners of a unit diamond."""
+    xyz = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (-1, 0, 0), (0, -1, 0)]
+    return DenseMesh.from_polygons(xyz, [(1, 2, 0), (2, 3, 0), (3, 4, 0), (4, 1, 0)])
+
+
+def test_spider_by_hand():
+    mesh = spider()
+    loads = np.zeros((5, 3))
+    loads[0] = (0.0, 0.0, -1.0)
+    result = force_density(mesh, [1, 2, 3, 4], 1.0, loads)
+    # 4 q (0 - z) - 1 = 0
+    assert np.allclose(result.mesh.vertices[0], [0, 0, -0.25])
+    spoke = np.sqrt(1 + 1 / 16)
+    # LP = Σ q l²: four spokes and the four diamond sides of length √2
+    assert result.load_path == pytest.approx(4 * spoke**2 + 4 * 2.0)
+    assert np.allclose(np.sort(result.lengths), [spoke] * 4 + [np.sqrt(2)] * 4)
+    # internal forces cancel: the residuals add up to the load, all of it at the supports
+    assert np.allclose(result.residuals.sum(axis=0), [0, 0, -1], atol=1e-12)
+    assert np.allclose(result.residuals[0], 0.0, atol=1e-15)
+
+
+def test_symmetric_grid_by_hand():
+    # a 2 × 2 grid of unit quads, boundary fixed: the centre hangs on its four edges
+    mesh = densify(grid(2, 2, (2.0, 2.0)), 1)
+    centre = int(np.flatnonzero(~mesh.boundary_mask)[0])
+    loads = np.zeros((mesh.n_vertices, 3))
+    loads[centre, 2] = 2.0
+    result = force_density(mesh, mesh.boundary_mask, 2.0, loads)
+    # 4 q z = p: z = 2 / 8, and it stays over the centre
+    assert np.allclose(result.mesh.vertices[centre], [1.0, 1.0, 0.25])
+    # LP = q Σ l²: 4 inner edges of length² 1 + 1/16, 8 boundary edges of length 1
+    assert result.load_path == pytest.approx(2.0 * (4 * (1 + 1 / 16) + 8))
+
+
+def test_chain_with_unequal_force_densities():
+    # a strip of two quads: the middle rung (vertices 2, 3) is free, the ends fixed;
+    # q = 1 on the middle rung's two long edges to the left, 3 to the right
+    xyz = [(0, 0, 0), (0, 1, 0), (1, 0, 0), (1, 1, 0), (2, 0, 0), (2, 1, 0)]
+    mesh = DenseMesh.from_polygons(xyz, [(0, 2, 3, 1), (2, 4, 5, 3)])
+    q = np.ones(mesh.n_edges)
+    right = [(2, 4), (3, 5)]
+    for i, e in enumerate(mesh.edges.tolist()):
+        if tuple(e) in right:
+            q[i] = 3.0
+    loads = np.zeros((6, 3))
+    loads[[2, 3], 2] = -4.0
+    result = force_density(mesh, [0, 1, 4, 5], q, loads)
+    # x at vertex 2: 1 (0 - x) + 3 (2 - x) = 0 (the rung is vertical): x = 3/2;
+    # y: -y2 - 3 y2 + (y3 - y2) = 0 and (1 - y3) + 3 (1 - y3) + (y2 - y3) = 0: y2 = 1/6,
+    # y3 = 5/6; z: -z - 3 z + (z3 - z2) - 4 = 0 with z2 = z3: z = -1
+    assert np.allclose(result.mesh.vertices[[2, 3]], [[1.5, 1 / 6, -1], [1.5, 5 / 6, -1]])
+
+
+def test_equilibrium_on_a_relaxed_gridshell():
+    mesh = pole_disc(6, 4.0)
+    plan = relax(densify(mesh, 6), Ellipse(7.5, 5.0)).mesh
+    loads = np.zeros((plan.n_vertices, 3))
+    loads[:, 2] = 0.3 * tributary_areas(plan.vertices, plan.faces, projected=True)
+    result = force_density(plan, plan.boundary_mask, 1.0, loads)
+    free = ~plan.boundary_mask
+    assert np.abs(result.residuals[free]).max() < 1e-10
+    assert np.allclose(result.mesh.vertices[~free], plan.vertices[~free])
+    assert result.mesh.vertices[free, 2].min() > 0  # an upward load: the shell rises
+    # total reaction = total load
+    assert np.allclose(result.residuals[~free].sum(axis=0), loads.sum(axis=0))
+    assert result.load_path == pytest.approx(np.sum(result.forces * result.lengths))
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.floats(0.1, 10.0), st.floats(0.1, 10.0))
+def test_heights_scale_with_load_over_force_density(q, w):
+    # with the boundary at z = 0, z is linear in the load and inverse in q
+    mesh = densify(grid(2, 2, (4.0, 4.0)), 3)
+    loads = np.zeros((mesh.n_vertices, 3))
+    loads[:, 2] = tributary_areas(mesh.vertices, mesh.faces, projected=True)
+    base = force_density(mesh, mesh.boundary_mask, 1.0, loads).mesh.vertices[:, 2]
+    scaled = force_density(mesh, mesh.boundary_mask, q, w * loads).mesh.vertices[:, 2]
+    assert np.allclose(scaled, base * w / q)
+
+
+def test_bad_input():
+    mesh = spider()
+    with pytest.raises(ValueError, match="force density"):
+        force_density(mesh, [1, 2, 3, 4], 0.0, np.zeros((5, 3)))
+    with pytest.raises(ValueError, match="loads"):
+        force_density(mesh, [1, 2, 3, 4], 1.0, np.zeros((4, 3)))
+    with pytest.raises(GeometryError, match="singular"):
+        force_density(mesh, [], 1.0, np.zeros((5, 3)))

@@ -1,0 +1,240 @@
+"""Boundary curves, plan relaxation and the pillow surface."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from grammar_evo.errors import ConfigError
+from grammar_evo.geometry.areas import signed_plan_areas
+from grammar_evo.geometry.boundary import place_boundary
+from grammar_evo.geometry.curves import Ellipse, Polygon, square
+from grammar_evo.geometry.dense import DenseMesh
+from grammar_evo.geometry.densify import densify
+from grammar_evo.geometry.errors import GeometryError
+from grammar_evo.geometry.relax import RelaxConfig, orientation_defects, relax
+from grammar_evo.geometry.surface import BezierPatch, pillow_patch
+from grammar_evo.primitives import grid, pole_disc
+
+ELLIPSE = Ellipse(7.5, 5.0)
+
+
+def centred_grid(nx: int, ny: int):
+    mesh = grid(nx, ny, (15.0, 10.0))
+    return mesh.with_vertices(mesh.vertices - [7.5, 5.0, 0.0])
+
+
+def shifted_disc(k: int, radius: float, centre=(5.0, 5.0), turn: float = 0.0):
+    mesh = pole_disc(k, radius)
+    c, s = np.cos(turn), np.sin(turn)
+    xy = mesh.vertices[:, :2] @ np.array([[c, s], [-s, c]])
+    return mesh.with_vertices(np.column_stack([xy + centre, np.zeros(mesh.n_vertices)]))
+
+
+# ---------------------------------------------------------------- curves
+def test_ellipse_length_and_projection():
+    # Ramanujan's second approximation is accurate to ~1e-9 relative for this ellipse
+    a, b = 7.5, 5.0
+    h = ((a - b) / (a + b)) ** 2
+    ramanujan = np.pi * (a + b) * (1 + 3 * h / (10 + np.sqrt(4 - 3 * h)))
+    assert ELLIPSE.length == pytest.approx(ramanujan, rel=1e-8)
+    s = np.linspace(0, ELLIPSE.length, 37, endpoint=False)
+    p = ELLIPSE.point(s)
+    assert np.allclose((p[:, 0] / a) ** 2 + (p[:, 1] / b) ** 2, 1.0)
+    back = ELLIPSE.project(p * 1.1)  # radially outside: the closest point is near
+    assert np.all(np.linalg.norm(ELLIPSE.point(back) - p * 1.1, axis=1)
+                  <= np.linalg.norm(p * 0.1, axis=1) + 1e-12)
+    assert np.allclose(ELLIPSE.project(p), s, atol=1e-6)
+    t = ELLIPSE.tangent(np.array([0.0]))
+    assert np.allclose(t, [[0.0, 1.0]])
+
+
+def test_square_corners_and_points():
+    sq = square(10.0)
+    assert sq.length == 40.0
+    assert np.allclose(sq.corners, [0, 10, 20, 30])
+    assert np.allclose(sq.point(np.array([5.0, 15.0, 45.0])), [[5, 0], [10, 5], [5, 0]])
+    assert np.allclose(sq.project(np.array([[3.0, -1.0], [11.0, 7.0]])), [3.0, 17.0])
+    assert np.allclose(sq.tangent(np.array([12.0])), [[0.0, 1.0]])
+
+
+def test_curve_validation():
+    with pytest.raises(ConfigError, match="counter-clockwise"):
+        Polygon(((0, 0), (0, 1), (1, 1), (1, 0)))
+    with pytest.raises(ConfigError, match="coincide"):
+        Polygon(((0, 0), (0, 0), (1, 1)))
+    with pytest.raises(ConfigError, match="semi-axes"):
+        Ellipse(-1.0, 2.0)
+    smooth = Polygon(tuple((np.cos(t), np.sin(t)) for t in np.linspace(0, 2 * np.pi, 64,
+                                                                        endpoint=False)))
+    assert smooth.corners.size == 0
+
+
+# ---------------------------------------------------------------- relaxation
+def reference_smoothing(dense: DenseMesh, pinned, sweeps: int) -> np.ndarray:
+    """An independent, plain Jacobi implementation of area-weighted Laplacian smoothing:
+    per-vertex loops over faces, boundary vertices moved along the curve tangent and
+    re-projected, ``pinned`` ones held, from the initial boundary placement."""
+    xy = dense.vertices[:, :2].copy()
+    loop, params, _ = place_boundary(dense, ELLIPSE)
+    xy[loop] = ELLIPSE.point(params)
+    faces = [f[:3] if f[2] == f[3] else f for f in dense.faces.tolist()]
+    around = [[] for _ in range(dense.n_vertices)]
+    for i, f in enumerate(faces):
+        for v in f:
+            around[v].append(i)
+    on_loop = {int(v): k for k, v in enumerate(loop)}
+    for _ in range(sweeps):
+        cent = np.array([xy[f].mean(axis=0) for f in faces])
+        p = xy[np.array([f if len(f) == 4 else f + [f[2]] for f in faces])]
+        area = 0.5 * np.abs((p[:, 2, 0] - p[:, 0, 0]) * (p[:, 3, 1] - p[:, 1, 1])
+                            - (p[:, 2, 1] - p[:, 0, 1]) * (p[:, 3, 0] - p[:, 1, 0]))
+        new = xy.copy()
+        for v in range(dense.n_vertices):
+            fs = around[v]
+            target = (area[fs, None] * cent[fs]).sum(axis=0) / area[fs].sum()
+            step = 0.5 * (target - xy[v])
+            if v in pinned:
+                continue
+            if v in on_loop:
+                k = on_loop[v]
+                params[k] += step @ ELLIPSE.tangent(params[k:k + 1])[0]
+                new[v] = ELLIPSE.point(params[k:k + 1])[0]
+            else:
+                new[v] = xy[v] + step
+        xy = new
+    return xy
+
+
+def test_relaxation_reaches_the_smoothing_fixed_point():
+    # one coarse vertex pinned: with the whole loop free to slide, a symmetric placement can
+    # sit on an unstable equilibrium that Jacobi sweeps drift away from
+    dense = densify(shifted_disc(5, 3.0, centre=(0.5, -0.3), turn=0.2), 3)
+    relaxed = relax(dense, ELLIPSE, RelaxConfig(tolerance=1e-10, iterations=200), pinned=[1])
+    assert relaxed.converged
+    reference = reference_smoothing(dense, {1}, sweeps=3000)
+    assert np.abs(relaxed.mesh.vertices[:, :2] - reference).max() < 1e-6
+
+
+def test_relaxation_fixed_point_conditions():
+    dense = densify(centred_grid(3, 3), 5)
+    result = relax(dense, ELLIPSE, RelaxConfig(tolerance=1e-10, iterations=100))
+    assert result.converged and result.inverted.size == 0 and result.concave.size == 0
+    xy = result.mesh.vertices[:, :2]
+    p = xy[result.mesh.faces]
+    area = np.abs(signed_plan_areas(xy, result.mesh.faces))
+    cent = np.where(result.mesh.is_triangle[:, None], p[:, :3].mean(1), p.mean(1))
+    for v in np.flatnonzero(~dense.boundary_mask)[::7]:
+        fs = np.flatnonzero((result.mesh.faces == v).any(axis=1))
+        target = (area[fs, None] * cent[fs]).sum(0) / area[fs].sum()
+        assert np.allclose(xy[v], target, atol=1e-7)
+    # the boundary lies on the ellipse
+    b = xy[dense.boundary_vertices]
+    assert np.allclose((b[:, 0] / 7.5) ** 2 + (b[:, 1] / 5.0) ** 2, 1.0)
+
+
+def test_symmetric_design_relaxes_symmetrically():
+    dense = densify(centred_grid(2, 2), 6)
+    xy = relax(dense, ELLIPSE, RelaxConfig(tolerance=1e-10, iterations=100)).mesh.vertices
+    mirrored = xy * [-1.0, 1.0, 1.0]
+    # every vertex has a mirror image among the vertices
+    gap = np.linalg.norm(mirrored[:, None, :2] - xy[None, :, :2], axis=2).min(axis=1)
+    assert gap.max() < 1e-6
+
+
+def test_square_corners_are_pinned_and_sides_kept():
+    mesh = grid(3, 3, (10.0, 10.0))
+    # move the vertices off the square: they are projected back
+    rng = np.random.default_rng(1)
+    mesh = mesh.with_vertices(mesh.vertices + rng.uniform(-0.3, 0.3, mesh.vertices.shape)
+                              * [1, 1, 0])
+    dense = densify(mesh, 4)
+    result = relax(dense, square(10.0))
+    xy = result.mesh.vertices[:, :2]
+    assert np.allclose(np.sort(xy[result.corners], axis=0),
+                       [[0, 0], [0, 0], [10, 10], [10, 10]])
+    b = xy[dense.boundary_vertices]
+    on_side = np.isclose(b, 0.0, atol=1e-9) | np.isclose(b, 10.0, atol=1e-9)
+    assert on_side.any(axis=1).all()
+    assert result.inverted.size == 0
+
+
+def test_explicit_corner_vertices():
+    mesh = grid(2, 2, (10.0, 10.0))  # corners are coarse vertices 0, 6, 8, 2
+    dense = densify(mesh, 3)
+    result = relax(dense, square(10.0), RelaxConfig(corner_vertices=(0, 6, 8, 2)))
+    assert result.corners.tolist() == [0, 6, 8, 2]
+    with pytest.raises(GeometryError, match="not a coarse vertex of the outer boundary"):
+        relax(dense, square(10.0), RelaxConfig(corner_vertices=(0, 6, 8, 4)))
+    with pytest.raises(GeometryError, match="corner vertices given"):
+        relax(dense, square(10.0), RelaxConfig(corner_vertices=(0, 6)))
+
+
+def test_boundary_out_of_order_is_an_error():
+    mesh = centred_grid(2, 2)
+    xyz = mesh.vertices.copy()
+    xyz[[0, 8]] = xyz[[8, 0]]  # swap two opposite corners
+    with pytest.raises(GeometryError, match="not in order"):
+        relax(densify(mesh.with_vertices(xyz), 2), ELLIPSE)
+
+
+def test_ambiguous_corner_is_an_error():
+    # a small triangle near the top-right corner: one coarse vertex is the closest to
+    # several corners of the square
+    mesh = shifted_disc(3, 1.0, centre=(8.0, 8.0))
+    with pytest.raises(GeometryError, match="same closest coarse boundary vertex"):
+        relax(densify(mesh, 2), square(10.0))
+
+
+def test_orientation_defects_by_hand():
+    # two unit squares side by side, then the shared edge dragged past the far side
+    xy = np.array([[0, 0], [1, 0], [2, 0], [0, 1], [1, 1], [2, 1]], dtype=float)
+    mesh = DenseMesh.from_polygons(np.column_stack([xy, np.zeros(6)]),
+                                   [[0, 1, 4, 3], [1, 2, 5, 4]])
+    assert [a.size for a in orientation_defects(xy, mesh)] == [0, 0]
+    folded = xy.copy()
+    folded[[1, 4], 0] = 2.5
+    inverted, _ = orientation_defects(folded, mesh)
+    assert inverted.tolist() == [1]
+    dart = xy.copy()
+    dart[4] = [0.2, 0.2]  # a reflex corner at vertex 4 of face 0
+    inverted, concave = orientation_defects(dart, mesh)
+    assert inverted.tolist() == [] and concave.tolist() == [0]
+
+
+def test_relax_pinned_vertex_must_be_on_boundary():
+    dense = densify(centred_grid(2, 2), 2)
+    with pytest.raises(GeometryError, match="pinned vertex"):
+        relax(dense, ELLIPSE, pinned=[4])
+
+
+# ---------------------------------------------------------------- surface
+def test_pillow_patch_heights_by_hand():
+    patch = pillow_patch(10.0, 2.0)
+    corners = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], dtype=float)
+    assert np.allclose(patch.height(corners), 0.0)
+    assert patch.height(np.array([[5.0, 5.0]]))[0] == pytest.approx(2.0)
+    # the free edges are arches 3 h u (1 - u), h = 32/15: 1.6 m at mid-span
+    assert patch.height(np.array([[5.0, 0.0], [0.0, 5.0]])) == pytest.approx([1.6, 1.6])
+    u = 0.3
+    assert patch.height(np.array([[10 * u, 0.0]]))[0] == pytest.approx(3 * 32 / 15 * u * (1 - u))
+    # symmetric in x and y
+    pts = np.array([[2.0, 3.0], [3.0, 2.0], [8.0, 3.0], [2.0, 7.0]])
+    assert np.ptp(patch.height(pts)) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_bilinear_patch_is_bilinear_interpolation():
+    patch = BezierPatch(((0.0, 1.0), (2.0, 5.0)), origin=(1.0, 2.0), size=(2.0, 4.0))
+    x, y = 1.5, 5.0
+    u, v = 0.25, 0.75
+    expected = (1 - u) * (1 - v) * 0 + (1 - u) * v * 1 + u * (1 - v) * 2 + u * v * 5
+    assert patch.height(np.array([[x, y]]))[0] == pytest.approx(expected)
+
+
+def test_patch_rejects_points_outside_and_bad_nets():
+    with pytest.raises(GeometryError, match="outside"):
+        pillow_patch().height(np.array([[11.0, 5.0]]))
+    with pytest.raises(ConfigError, match="control_z"):
+        BezierPatch(((1.0,),))
+    lifted = pillow_patch().lift(densify(grid(2, 2, (10.0, 10.0)), 2))
+    assert lifted.vertices[:, 2].max() == pytest.approx(2.0)
