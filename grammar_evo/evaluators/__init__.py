@@ -2,7 +2,7 @@
 
 from grammar_evo.evaluators.core import Evaluator, InvalidDesign, Stages
 from grammar_evo.evaluators.gridshell import GridshellConfig, GridshellEvaluator
-from grammar_evo.evaluators.pillow import PillowConfig, PillowEvaluator
+from grammar_evo.evaluators.pillow import PillowConfig, PillowEvaluator, pillow_config
 from grammar_evo.evaluators.result import Evaluation
 
 __all__ = [
@@ -14,4 +14,5 @@ __all__ = [
     "PillowConfig",
     "PillowEvaluator",
     "Stages",
+    "pillow_config",
 ]

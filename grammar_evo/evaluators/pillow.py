@@ -94,6 +94,16 @@ class PillowConfig:
         check_pin(self.pin)
 
 
+def pillow_config(span: float = 10.0, height: float = 2.0,
+                  centre: tuple[float, float] = (5.0, 5.0), **options) -> PillowConfig:
+    """Return a :class:`PillowConfig` whose square boundary, pillow surface and point-load
+    position share one square of side ``span`` about ``centre``; ``options`` set the other
+    fields."""
+    origin = (centre[0] - span / 2, centre[1] - span / 2)
+    return PillowConfig(boundary=square(span, origin), surface=pillow_patch(span, height, origin),
+                        load_point=(float(centre[0]), float(centre[1])), **options)
+
+
 class PillowEvaluator(Evaluator):
     """Edge-length disparity and the strain energies under a mesh load and a point load."""
 

@@ -1,0 +1,99 @@
+"""Timing of whole evaluations at 500 faces, with a per-stage breakdown.
+
+For a handful of coarse designs — the paper's gridshell supermesh and its one-quad start on
+the ellipse, a grid and a pole disc; the pillow's input designs A (centre pole) and B (corner
+poles), a grid and a pole disc — prints the median wall time of each stage and of the whole
+evaluation, and the ratio of the total to its target on one core (gridshell 30 ms, pillow
+40 ms, both load cases in second order). BLAS is held to one thread, as in a search worker.
+
+Run with ``python -m analysis.benchmarks.bench_evaluators [--repeats 20]``.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # before numpy loads BLAS
+
+import argparse  # noqa: E402
+import statistics  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from analysis.benchmarks.common import report  # noqa: E402
+from grammar_evo.evaluators import (  # noqa: E402
+    Evaluator,
+    GridshellEvaluator,
+    PillowEvaluator,
+    pillow_config,
+)
+from grammar_evo.mesh import QuadMesh  # noqa: E402
+from grammar_evo.primitives import grid, pole_disc  # noqa: E402
+from problems.gridshell import gridshell_supermesh, initial_quad  # noqa: E402
+from problems.pillow import pillow_inputs  # noqa: E402
+
+TARGETS = {"gridshell": 30e-3, "pillow": 40e-3}
+
+
+def _centred(mesh: QuadMesh) -> QuadMesh:
+    xy = mesh.vertices[:, :2]
+    xy = xy - (xy.max(axis=0) + xy.min(axis=0)) / 2
+    return mesh.with_vertices(np.column_stack([xy, np.zeros(len(xy))]))
+
+
+def _disc(k: int, radius: float, turn: float) -> QuadMesh:
+    mesh = pole_disc(k, radius)
+    c, s = np.cos(turn), np.sin(turn)
+    xy = mesh.vertices[:, :2] @ np.array([[c, s], [-s, c]])
+    return mesh.with_vertices(np.column_stack([xy, np.zeros(mesh.n_vertices)]))
+
+
+def designs() -> dict[str, tuple[Evaluator, dict[str, QuadMesh]]]:
+    """The evaluators (paper defaults, 500 faces) and the designs each is timed on."""
+    design_a, design_b = pillow_inputs()
+    return {
+        "gridshell": (GridshellEvaluator(), {
+            "supermesh": gridshell_supermesh()[0],
+            "initial quad": initial_quad(),
+            "grid 3x3": _centred(grid(3, 3, (15.0, 10.0))),
+            "pole disc 6": _disc(6, 4.0, 0.3),
+        }),
+        "pillow": (PillowEvaluator(pillow_config(centre=(0.0, 0.0))), {
+            "design A (centre pole)": design_a,
+            "design B (corner poles)": design_b,
+            "grid 2x2": _centred(grid(2, 2, (10.0, 10.0))),
+            "pole disc 4": _disc(4, 4.0, np.pi / 4),
+        }),
+    }
+
+
+def stage_medians(evaluator: Evaluator, mesh: QuadMesh, repeats: int) -> dict[str, float]:
+    """Median seconds of each stage and of the total over ``repeats`` evaluations."""
+    evaluator.evaluate(mesh)  # warm-up
+    runs = [evaluator.evaluate(mesh) for _ in range(repeats)]
+    invalid = [e.reason for e in runs if not e.valid]
+    if invalid:
+        raise SystemExit(f"benchmark design is invalid: {invalid[0]}")
+    return {stage: statistics.median(e.timings[stage] for e in runs)
+            for stage in runs[0].timings}
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=20)
+    args = parser.parse_args(argv)
+    for kind, (evaluator, meshes) in designs().items():
+        print(f"{kind} ({', '.join(evaluator.metric_names)}), target "
+              f"{TARGETS[kind] * 1e3:.0f} ms per evaluation")
+        for name, mesh in meshes.items():
+            medians = stage_medians(evaluator, mesh, args.repeats)
+            faces = evaluator.evaluate(mesh).dense.n_faces
+            print(report(f"  {name} ({mesh.n_faces} coarse, {faces} dense faces)",
+                         medians["total"], TARGETS[kind]))
+            stages = "  ".join(f"{s} {t * 1e3:.2f}" for s, t in medians.items() if s != "total")
+            print(f"      stages (ms): {stages}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,146 @@
+"""The gridshell and pillow evaluators: validity, determinism, symmetry, failures."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from grammar_evo.evaluators import (
+    Evaluation,
+    GridshellConfig,
+    GridshellEvaluator,
+    PillowConfig,
+    PillowEvaluator,
+    pillow_config,
+)
+from grammar_evo.geometry.curves import Ellipse
+from grammar_evo.geometry.relax import RelaxConfig
+from grammar_evo.geometry.surface import pillow_patch
+from grammar_evo.mesh import QuadMesh
+from grammar_evo.primitives import grid, pole_disc
+
+GRIDSHELL = GridshellEvaluator(GridshellConfig(target_faces=200))
+PILLOW = PillowEvaluator(pillow_config(centre=(0.0, 0.0), target_faces=200))
+
+
+def centred(mesh: QuadMesh, scale=(1.0, 1.0)) -> QuadMesh:
+    xy = mesh.vertices[:, :2]
+    xy = (xy - (xy.max(axis=0) + xy.min(axis=0)) / 2) * scale
+    return mesh.with_vertices(np.column_stack([xy, np.zeros(len(xy))]))
+
+
+def mirrored(mesh: QuadMesh) -> QuadMesh:
+    """The design reflected in x = 0 (faces reversed to stay counter-clockwise)."""
+    return QuadMesh(mesh.vertices * [-1.0, 1.0, 1.0], [tuple(reversed(f)) for f in mesh.faces])
+
+
+def disc(k: int, radius: float, turn: float) -> QuadMesh:
+    mesh = pole_disc(k, radius)
+    c, s = np.cos(turn), np.sin(turn)
+    xy = mesh.vertices[:, :2] @ np.array([[c, s], [-s, c]])
+    return mesh.with_vertices(np.column_stack([xy, np.zeros(mesh.n_vertices)]))
+
+
+GRID = centred(grid(3, 3, (15.0, 10.0)))
+POLE = disc(6, 4.0, 0.3)
+
+
+@pytest.mark.parametrize("mesh", [GRID, POLE], ids=["grid", "pole"])
+def test_gridshell_runs_and_records_stages(mesh):
+    e = GRIDSHELL.evaluate(mesh)
+    assert e.valid and e.reason is None, e.reason
+    assert set(e.metrics) == {"LP", "C", "D", "S"}
+    assert all(np.isfinite(v) and v > 0 for v in e.metrics.values())
+    assert list(e.timings) == ["densify", "relax", "fdm", "planarise", "metrics", "total"]
+    assert list(e.geometry) == ["dense", "relaxed", "form_found", "planarised"]
+    assert e.dense is e.geometry["planarised"]
+    assert e.info["fdm_residual"] < 1e-9
+    assert e.dense.n_faces == mesh.n_faces * e.info["density"] ** 2
+
+
+def test_gridshell_is_deterministic_and_symmetric():
+    first, again = GRIDSHELL.evaluate(GRID), GRIDSHELL.evaluate(GRID)
+    assert dict(first.metrics) == dict(again.metrics)
+    # the mirror image of a design is the same design: same metrics
+    image = GRIDSHELL.evaluate(mirrored(GRID))
+    for name in first.metrics:
+        assert image.metrics[name] == pytest.approx(first.metrics[name], rel=1e-6, abs=1e-9)
+    # a doubly symmetric design stands symmetric: its heights come in mirror pairs
+    xyz = first.geometry["form_found"].vertices
+    image_xyz = xyz * [-1.0, 1.0, 1.0]
+    nearest = np.linalg.norm(image_xyz[:, None, :2] - xyz[None, :, :2], axis=2).argmin(axis=1)
+    assert np.allclose(xyz[nearest, 2], xyz[:, 2], atol=1e-6)
+
+
+def test_gridshell_invalid_design_gives_reason_not_exception():
+    bad = GRID.with_vertices(GRID.vertices * [1.0, -1.0, 1.0])  # a mirror: clockwise faces
+    xyz = GRID.vertices.copy()
+    xyz[[0, 15]] = xyz[[15, 0]]  # two boundary corners swapped: out of order on the curve
+    for design in (bad, GRID.with_vertices(xyz)):
+        e = GRIDSHELL.evaluate(design)
+        assert not e.valid and e.reason.startswith("relax:")
+        assert all(np.isnan(v) for v in e.metrics.values())
+        assert "total" in e.timings
+
+
+def test_gridshell_folded_relaxation_is_invalid():
+    # pinning the grid's corners on the ellipse folds the panels around them
+    evaluator = GridshellEvaluator(GridshellConfig(target_faces=200, pin="corners"))
+    e = evaluator.evaluate(centred(grid(4, 4, (15.0, 10.0))))
+    assert not e.valid and "folded" in e.reason
+
+
+def test_pillow_runs_on_grid_and_pole_designs():
+    for mesh in (centred(grid(2, 2, (10.0, 10.0))), disc(4, 4.0, np.pi / 4)):
+        e = PILLOW.evaluate(mesh)
+        assert e.valid, e.reason
+        assert set(e.metrics) == {"L", "E_M", "E_P"}
+        assert all(np.isfinite(v) and v > 0 for v in e.metrics.values())
+        assert len(e.info["supports"]) == 4
+        lifted = e.geometry["lifted"]
+        assert np.allclose(lifted.vertices[e.info["supports"], 2], 0.0)
+        assert np.linalg.norm(lifted.vertices[e.info["load_node"], :2]) < 1.0
+
+
+def test_pillow_symmetric_design_gives_symmetric_energies():
+    design = centred(grid(2, 2, (10.0, 10.0)))
+    first = PILLOW.evaluate(design)
+    image = PILLOW.evaluate(mirrored(design))
+    for name in first.metrics:
+        assert image.metrics[name] == pytest.approx(first.metrics[name], rel=1e-6)
+    assert dict(PILLOW.evaluate(design).metrics) == dict(first.metrics)
+
+
+def test_pillow_buckling_is_invalid_with_reason():
+    crushing = PillowEvaluator(pillow_config(centre=(0.0, 0.0), target_faces=200,
+                                             point_load=1e9))
+    e = crushing.evaluate(centred(grid(2, 2, (10.0, 10.0))))
+    assert not e.valid and e.reason.startswith("frame:")
+
+
+def test_pillow_needs_corners():
+    evaluator = PillowEvaluator(PillowConfig(boundary=Ellipse(5.0, 5.0), target_faces=100,
+                                             surface=pillow_patch(10.0, 2.0, (-5.0, -5.0))))
+    e = evaluator.evaluate(disc(5, 2.0, 0.1))
+    assert not e.valid and "no corners" in e.reason
+
+
+def test_explicit_corner_vertices_reach_the_supports():
+    design = centred(grid(2, 2, (10.0, 10.0)))
+    corners = (0, 6, 8, 2)  # the grid's corners, counter-clockwise from (-5, -5)
+    evaluator = PillowEvaluator(pillow_config(centre=(0.0, 0.0), target_faces=100,
+                                              relax=RelaxConfig(corner_vertices=corners)))
+    e = evaluator.evaluate(design)
+    assert e.valid and e.info["supports"] == list(corners)
+
+
+def test_evaluation_api():
+    e = GRIDSHELL(GRID)
+    assert isinstance(e, Evaluation)
+    assert e.objectives(["S", "LP"]).tolist() == [e.metrics["S"], e.metrics["LP"]]
+    with pytest.raises(KeyError, match="no metric"):
+        e.objectives(["E_M"])
+    with pytest.raises(TypeError, match="QuadMesh"):
+        GRIDSHELL.evaluate("not a mesh")
+    with pytest.raises(ValueError, match="pin"):
+        GridshellConfig(pin="all")
