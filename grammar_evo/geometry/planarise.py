@@ -129,9 +129,35 @@ def quad_planes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p.mean(axis=1), np.column_stack([nx, ny, nz])
 
 
+# the cofactors of a symmetric 3 × 3 matrix, flattened row-major: C_ij = M_a M_b - M_c M_d,
+# for (i, j) in (00, 01, 02, 11, 12, 22), then the full adjugate from those six
+_COFACTOR = np.array([(4, 8, 5, 5), (2, 5, 1, 8), (1, 5, 2, 4), (0, 8, 2, 2), (1, 2, 0, 5),
+                      (0, 4, 1, 1)]).T
+_ADJUGATE = np.array([0, 1, 2, 1, 3, 4, 2, 4, 5])
+
+
+def _power_step(m: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """One power-iteration step with the adjugates of symmetric matrices ``m`` (3, 3, k) from
+    unit vectors ``normal`` (3, k): the smallest eigenvalue's eigenvector is the adjugate's
+    dominant one, so a good guess improves by the ratio of the two smallest eigenvalues."""
+    flat = m.reshape(9, -1)
+    a, b, c, d = (np.take(flat, i, axis=0) for i in _COFACTOR)
+    adjugate = np.take(a * b - c * d, _ADJUGATE, axis=0).reshape(3, 3, -1)
+    v = np.einsum("ijk,jk->ik", adjugate, normal)
+    size = np.sqrt(np.einsum("ik,ik->k", v, v))
+    # collinear or coincident points (a rank-1 or zero scatter) keep their previous normal
+    keep = size <= 1e-300
+    return np.where(keep, normal, v / np.where(keep, 1.0, size))
+
+
 def planarise(mesh: DenseMesh, config: PlanariseConfig = PlanariseConfig(),
               fixed: np.ndarray | None = None) -> PlanariseResult:
     """Return ``mesh`` with its quads made planar by alternating projections.
+
+    The planes of the first iteration are fitted exactly (closed form); each later iteration
+    refines the previous normals by one adjugate power step, which converges to the exact
+    least-squares normal by the ratio of the two smallest eigenvalues of the quad's scatter
+    matrix (below 1e-4 for the nearly flat panels of a dense mesh).
 
     Parameters
     ----------
@@ -144,25 +170,33 @@ def planarise(mesh: DenseMesh, config: PlanariseConfig = PlanariseConfig(),
     if fixed is None:
         fixed = mesh.boundary_mask if config.fix_boundary else np.zeros(n, dtype=bool)
     quads = np.ascontiguousarray(mesh.faces[~mesh.is_triangle].T)  # (4, k)
-    flat = quads.reshape(-1)
-    count = np.bincount(flat, minlength=n).astype(float)
+    count = np.bincount(quads.reshape(-1), minlength=n).astype(float)
     moving = (count > 0) & ~np.asarray(fixed, dtype=bool)
     inv_count = 1.0 / np.where(moving, count, 1.0)
+    # one bincount merges all three coordinates: coordinate c of vertex v goes to c n + v
+    slots = (quads[None] + n * np.arange(3)[:, None, None]).reshape(-1)
     start = mesh.vertices
-    coords = [np.ascontiguousarray(start[:, k]) for k in range(3)]
-    done, planarity = 0, 0.0
+    xyz = np.ascontiguousarray(start.T)  # (3, n)
+    done, planarity, normal = 0, 0.0, None
     while True:
-        p = [np.take(c, quads) for c in coords]
-        dx, dy, dz, nx, ny, nz = _fit(*p)
-        offset = dx * nx + dy * ny + dz * nz
+        p = np.take(xyz, quads, axis=1)  # (3, 4, k)
+        d = p - 0.25 * (p[:, 0] + p[:, 1] + p[:, 2] + p[:, 3])[:, None]
+        scatter = np.einsum("ipk,jpk->ijk", d, d)
+        if normal is None:
+            normal = np.stack(smallest_eigenvectors(scatter[0, 0], scatter[0, 1],
+                                                    scatter[0, 2], scatter[1, 1],
+                                                    scatter[1, 2], scatter[2, 2]))
+        else:
+            normal = _power_step(scatter, normal)
+        offset = np.einsum("ipk,ik->pk", d, normal)
         planarity = float(np.abs(offset).max(initial=0.0))
         if planarity <= config.tolerance or done >= config.iterations:
             break
         done += 1
-        for k, normal in enumerate((nx, ny, nz)):
-            merged = np.bincount(flat, (p[k] - offset * normal).reshape(-1), n) * inv_count
-            coords[k] = np.where(moving, merged, coords[k])
-    xyz = np.column_stack(coords)
+        projected = p - offset[None] * normal[:, None]
+        merged = np.bincount(slots, projected.reshape(-1), 3 * n).reshape(3, n) * inv_count
+        xyz = np.where(moving, merged, xyz)
+    xyz = np.ascontiguousarray(xyz.T)
     move = np.linalg.norm(xyz - start, axis=1)
     return PlanariseResult(mesh=mesh.with_vertices(xyz), iterations=done, planarity=planarity,
                            converged=planarity <= config.tolerance,

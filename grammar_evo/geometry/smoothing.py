@@ -9,13 +9,12 @@ the smoothing's fixed point, with the areas frozen, is the minimiser of the quad
 for a free vertex ``∂E/∂x_v = 0``, for a vertex sliding on a curve with tangent ``t``
 ``t · ∂E/∂x_v = 0``. :class:`SmoothingSystem` gives the exact minimiser over the free vertices
 with the boundary held (one banded Cholesky solve, x and y sharing the factor) and over the
-sliding vertices' arc-length shifts with the interior held (a small dense solve).
+sliding vertices' arc-length shifts with the interior held (a banded solve along the loop).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg.lapack import dposv
 
 from grammar_evo.geometry.areas import signed_plan_areas
 from grammar_evo.geometry.banded import BandedPattern
@@ -71,7 +70,10 @@ class SmoothingSystem:
         ss = np.flatnonzero((slide_index[va] >= 0) & (slide_index[vb] >= 0))
         self._ss = ss
         self._ss_a, self._ss_b = slide_index[va[ss]], slide_index[vb[ss]]
-        self._ss_slot = self._ss_a * self.sliding.size + self._ss_b
+        ns = self.sliding.size
+        # the sliding vertices form a path (or a cycle) along the loop: a band of a few
+        self._boundary = BandedPattern(ns, np.concatenate([self._ss_a, np.arange(ns)]),
+                                       np.concatenate([self._ss_b, np.arange(ns)])) if ns else None
 
     def weights(self, xy: np.ndarray) -> np.ndarray:
         """Pair weights ``A_f / k_f`` (floored to keep zero-area faces from decoupling)."""
@@ -107,12 +109,8 @@ class SmoothingSystem:
         t = tangents
         value = (self._sign * weights[self._pair])[self._ss]
         value = value * np.sum(np.take(t, self._ss_a, 0) * np.take(t, self._ss_b, 0), axis=1)
-        k = np.bincount(self._ss_slot, weights=value, minlength=ns * ns).reshape(ns, ns)
         # a loop that nothing pins may turn as a whole: keep that mode determined
-        k.flat[::ns + 1] += 1e-10 * np.abs(k).max()
+        ridge = np.full(ns, 1e-10 * np.abs(value).max(initial=0.0))
+        factor = self._boundary.factorise(np.concatenate([value, ridge]))
         rhs = -np.sum(np.take(self.gradient(xy, weights), self.sliding, 0) * t, axis=1)
-        _, x, info = dposv(k, rhs, lower=0)
-        if info != 0:
-            raise np.linalg.LinAlgError(f"boundary equations are not positive definite "
-                                        f"(LAPACK info {info})")
-        return x
+        return self._boundary.solve(factor, rhs)
