@@ -72,37 +72,35 @@ def test_curve_validation():
 
 # ---------------------------------------------------------------- relaxation
 def reference_smoothing(dense: DenseMesh, pinned, sweeps: int) -> np.ndarray:
-    """An independent, plain Jacobi implementation of area-weighted Laplacian smoothing:
-    per-vertex loops over faces, boundary vertices moved along the curve tangent and
-    re-projected, ``pinned`` ones held, from the initial boundary placement."""
+    """An independent implementation of area-weighted Laplacian smoothing: plain damped
+    Jacobi sweeps, every vertex moved half-way to the area-weighted mean of its face
+    centroids, boundary vertices moved along the curve tangent and put back on the curve,
+    ``pinned`` ones held, from the initial boundary placement."""
     xy = dense.vertices[:, :2].copy()
     loop, params, _ = place_boundary(dense, ELLIPSE)
     xy[loop] = ELLIPSE.point(params)
-    faces = [f[:3] if f[2] == f[3] else f for f in dense.faces.tolist()]
-    around = [[] for _ in range(dense.n_vertices)]
-    for i, f in enumerate(faces):
-        for v in f:
-            around[v].append(i)
-    on_loop = {int(v): k for k, v in enumerate(loop)}
+    polygons = dense.polygons()
+    corner_face = np.array([i for i, f in enumerate(polygons) for _ in f])
+    corner_vertex = np.array([v for f in polygons for v in f])
+    size = np.array([len(f) for f in polygons], dtype=float)
+    sliding = np.array([k for k, v in enumerate(loop) if v not in pinned])
+    held = np.zeros(len(xy), dtype=bool)
+    held[loop] = True
     for _ in range(sweeps):
-        cent = np.array([xy[f].mean(axis=0) for f in faces])
-        p = xy[np.array([f if len(f) == 4 else f + [f[2]] for f in faces])]
+        cent = np.zeros((len(polygons), 2))
+        np.add.at(cent, corner_face, xy[corner_vertex])
+        cent /= size[:, None]
+        p = xy[dense.faces]
         area = 0.5 * np.abs((p[:, 2, 0] - p[:, 0, 0]) * (p[:, 3, 1] - p[:, 1, 1])
                             - (p[:, 2, 1] - p[:, 0, 1]) * (p[:, 3, 0] - p[:, 1, 0]))
-        new = xy.copy()
-        for v in range(dense.n_vertices):
-            fs = around[v]
-            target = (area[fs, None] * cent[fs]).sum(axis=0) / area[fs].sum()
-            step = 0.5 * (target - xy[v])
-            if v in pinned:
-                continue
-            if v in on_loop:
-                k = on_loop[v]
-                params[k] += step @ ELLIPSE.tangent(params[k:k + 1])[0]
-                new[v] = ELLIPSE.point(params[k:k + 1])[0]
-            else:
-                new[v] = xy[v] + step
-        xy = new
+        num, den = np.zeros_like(xy), np.zeros(len(xy))
+        np.add.at(num, corner_vertex, area[corner_face, None] * cent[corner_face])
+        np.add.at(den, corner_vertex, area[corner_face])
+        step = 0.5 * (num / den[:, None] - xy)
+        tangent = ELLIPSE.tangent(params[sliding])
+        params[sliding] += np.sum(step[loop[sliding]] * tangent, axis=1)
+        xy[~held] += step[~held]
+        xy[loop[sliding]] = ELLIPSE.point(params[sliding])
     return xy
 
 
