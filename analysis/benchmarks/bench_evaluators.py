@@ -18,6 +18,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import statistics  # noqa: E402
+import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -69,14 +70,22 @@ def designs() -> dict[str, tuple[Evaluator, dict[str, QuadMesh]]]:
 
 
 def stage_medians(evaluator: Evaluator, mesh: QuadMesh, repeats: int) -> dict[str, float]:
-    """Median seconds of each stage and of the total over ``repeats`` evaluations."""
+    """Median wall seconds of each stage and of the total over ``repeats`` evaluations, and
+    the median process CPU seconds of an evaluation as ``"cpu"`` (less sensitive to other
+    processes sharing the machine)."""
     evaluator.evaluate(mesh)  # warm-up
-    runs = [evaluator.evaluate(mesh) for _ in range(repeats)]
+    runs, cpu = [], []
+    for _ in range(repeats):
+        start = time.process_time()
+        runs.append(evaluator.evaluate(mesh))
+        cpu.append(time.process_time() - start)
     invalid = [e.reason for e in runs if not e.valid]
     if invalid:
         raise SystemExit(f"benchmark design is invalid: {invalid[0]}")
-    return {stage: statistics.median(e.timings[stage] for e in runs)
-            for stage in runs[0].timings}
+    medians = {stage: statistics.median(e.timings[stage] for e in runs)
+               for stage in runs[0].timings}
+    medians["cpu"] = statistics.median(cpu)
+    return medians
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -91,8 +100,9 @@ def main(argv: list[str] | None = None) -> None:
             faces = evaluator.evaluate(mesh).dense.n_faces
             print(report(f"  {name} ({mesh.n_faces} coarse, {faces} dense faces)",
                          medians["total"], TARGETS[kind]))
-            stages = "  ".join(f"{s} {t * 1e3:.2f}" for s, t in medians.items() if s != "total")
-            print(f"      stages (ms): {stages}")
+            stages = "  ".join(f"{s} {t * 1e3:.2f}" for s, t in medians.items()
+                               if s not in ("total", "cpu"))
+            print(f"      stages (ms): {stages}   | cpu time {medians['cpu'] * 1e3:.2f}")
 
 
 if __name__ == "__main__":

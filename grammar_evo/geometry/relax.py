@@ -187,7 +187,7 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
     stop = config.tolerance * curve.length
     history_z: list[np.ndarray] = []
     history_g: list[np.ndarray] = []
-    done, residual = 0, np.inf
+    done, residual, best = 0, np.inf, np.inf
     try:
         while done < config.iterations:
             done += 1
@@ -196,6 +196,11 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
             if residual <= stop:
                 z = g
                 break
+            if residual > 10.0 * best:
+                # the mixing went astray: restart it from the plain damped step
+                history_z.clear()
+                history_g.clear()
+            best = min(best, residual)
             g = z + config.damping * (g - z)
             z = _anderson(z, g, history_z, history_g, config.history)
             z[2 * nf:] = np.clip(z[2 * nf:], lo, hi)
