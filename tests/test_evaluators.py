@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pickle
+
 import numpy as np
 import pytest
 
@@ -132,6 +134,18 @@ def test_explicit_corner_vertices_reach_the_supports():
                                               relax=RelaxConfig(corner_vertices=corners)))
     e = evaluator.evaluate(design)
     assert e.valid and e.info["supports"] == list(corners)
+
+
+def test_evaluators_and_evaluations_pickle():
+    # search workers receive the evaluator and send evaluations back
+    design = centred(grid(2, 2, (10.0, 10.0)))
+    evaluator = pickle.loads(pickle.dumps(PILLOW))
+    e = evaluator.evaluate(design)
+    back = pickle.loads(pickle.dumps(e))
+    assert dict(back.metrics) == dict(PILLOW.evaluate(design).metrics) == dict(e.metrics)
+    assert list(back.geometry) == list(e.geometry)
+    assert np.array_equal(back.dense.vertices, e.dense.vertices)
+    assert not back.dense.vertices.flags.writeable
 
 
 def test_evaluation_api():

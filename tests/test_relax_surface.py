@@ -45,6 +45,12 @@ def test_ellipse_length_and_projection():
     assert np.all(np.linalg.norm(ELLIPSE.point(back) - p * 1.1, axis=1)
                   <= np.linalg.norm(p * 0.1, axis=1) + 1e-12)
     assert np.allclose(ELLIPSE.project(p), s, atol=1e-6)
+    # points anywhere go to their nearest point (brute force over 200 000 samples)
+    points = np.array([[0.3, 0.1], [-0.2, -0.1], [9.0, 4.0], [-1.0, 6.5]])
+    dense = ELLIPSE.point(np.linspace(0, ELLIPSE.length, 200_000, endpoint=False))
+    best = np.linalg.norm(points[:, None] - dense[None], axis=2).min(axis=1)
+    found = np.linalg.norm(ELLIPSE.point(ELLIPSE.project(points)) - points, axis=1)
+    assert np.allclose(found, best, atol=1e-6)
     t = ELLIPSE.tangent(np.array([0.0]))
     assert np.allclose(t, [[0.0, 1.0]])
 

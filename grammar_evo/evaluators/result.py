@@ -46,6 +46,12 @@ class Evaluation:
         for name in ("metrics", "timings", "geometry", "info"):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
 
+    def __reduce__(self):
+        # mapping proxies do not pickle: rebuild from plain dicts (evaluations come back
+        # from worker processes)
+        return (Evaluation, (dict(self.metrics), self.valid, self.reason, dict(self.timings),
+                             dict(self.geometry), dict(self.info)))
+
     @property
     def dense(self) -> DenseMesh | None:
         """The final dense mesh (None if densification failed)."""

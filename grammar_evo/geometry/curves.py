@@ -94,9 +94,14 @@ class Ellipse(BoundaryCurve):
 
     def project(self, xy: np.ndarray) -> np.ndarray:
         p = np.asarray(xy, dtype=float).reshape(-1, 2) - self.centre
-        # Newton on the angle from the angle of the point scaled to the unit circle
-        t = np.arctan2(p[:, 1] / self.b, p[:, 0] / self.a)
         a, b = self.a, self.b
+        # Newton on the angle from the closest of 256 samples, so that it settles on the
+        # nearest point and not on another stationary one (the farthest, for a point near
+        # the centre)
+        samples = np.linspace(0.0, 2 * np.pi, 256, endpoint=False)
+        dist = ((a * np.cos(samples)[None] - p[:, :1]) ** 2
+                + (b * np.sin(samples)[None] - p[:, 1:]) ** 2)
+        t = samples[np.argmin(dist, axis=1)]
         for _ in range(30):
             c, s = np.cos(t), np.sin(t)
             # d/dt of |P(t) - p|² / 2 and its derivative

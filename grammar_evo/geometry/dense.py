@@ -293,6 +293,13 @@ class DenseMesh:
                 new.__dict__[name] = self.__dict__[name]
         return new
 
+    def __setstate__(self, state: dict) -> None:
+        # unpickled arrays come back writeable: keep the value immutable
+        self.__dict__.update(state)
+        for value in state.values():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+
     def __repr__(self) -> str:
         return (f"DenseMesh({self.n_vertices} vertices, {self.n_faces} faces, "
                 f"{int(self.is_triangle.sum())} triangles, density {self.density})")
