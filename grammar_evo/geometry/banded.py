@@ -77,6 +77,15 @@ class BandedPattern:
 
 def rcm_order(n: int, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
     """Reverse Cuthill–McKee order of the graph with edges ``(rows[i], cols[i])``."""
-    graph = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
-    graph = graph + graph.T
-    return reverse_cuthill_mckee(graph.tocsr(), symmetric_mode=True).astype(np.int64)
+    both = (np.concatenate([rows, cols]), np.concatenate([cols, rows]))
+    graph = sp.csr_matrix((np.ones(2 * len(rows)), both), shape=(n, n))
+    return reverse_cuthill_mckee(graph, symmetric_mode=True).astype(np.int64)
+
+
+def zigzag_order(n: int) -> np.ndarray:
+    """The order ``0, 1, n-1, 2, n-2, ...``: a band of 2 for a path or a cycle numbered
+    along itself (and of 2k for links k steps apart)."""
+    order = np.empty(n, dtype=np.int64)
+    order[0::2] = np.concatenate([[0], np.arange(n - 1, 0, -1)])[: (n + 1) // 2]
+    order[1::2] = np.arange(1, n // 2 + 1)
+    return order

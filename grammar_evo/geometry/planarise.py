@@ -140,8 +140,7 @@ def _power_step(m: np.ndarray, normal: np.ndarray) -> np.ndarray:
     """One power-iteration step with the adjugates of symmetric matrices ``m`` (3, 3, k) from
     unit vectors ``normal`` (3, k): the smallest eigenvalue's eigenvector is the adjugate's
     dominant one, so a good guess improves by the ratio of the two smallest eigenvalues."""
-    flat = m.reshape(9, -1)
-    a, b, c, d = (np.take(flat, i, axis=0) for i in _COFACTOR)
+    a, b, c, d = np.take(m.reshape(9, -1), _COFACTOR, axis=0)  # each (6, k)
     adjugate = np.take(a * b - c * d, _ADJUGATE, axis=0).reshape(3, 3, -1)
     v = np.einsum("ijk,jk->ik", adjugate, normal)
     size = np.sqrt(np.einsum("ik,ik->k", v, v))

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from grammar_evo.geometry.areas import signed_plan_areas
-from grammar_evo.geometry.banded import BandedPattern
+from grammar_evo.geometry.banded import BandedPattern, zigzag_order
 from grammar_evo.geometry.dense import DenseMesh
 
 PAIRS = np.array([(0, 1), (1, 2), (2, 3), (3, 0), (0, 2), (1, 3)])
@@ -71,9 +71,11 @@ class SmoothingSystem:
         self._ss = ss
         self._ss_a, self._ss_b = slide_index[va[ss]], slide_index[vb[ss]]
         ns = self.sliding.size
-        # the sliding vertices form a path (or a cycle) along the loop: a band of a few
+        # the sliding vertices come in loop order, paths between the pinned ones (or one
+        # cycle): zig-zag numbering keeps their band to a few
         self._boundary = BandedPattern(ns, np.concatenate([self._ss_a, np.arange(ns)]),
-                                       np.concatenate([self._ss_b, np.arange(ns)])) if ns else None
+                                       np.concatenate([self._ss_b, np.arange(ns)]),
+                                       order=zigzag_order(ns)) if ns else None
 
     def weights(self, xy: np.ndarray) -> np.ndarray:
         """Pair weights ``A_f / k_f`` (floored to keep zero-area faces from decoupling)."""
