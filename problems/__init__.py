@@ -14,7 +14,23 @@ def _toy(**params) -> DesignProblem:
     return build_toy(**params)
 
 
-PROBLEMS: dict[str, Callable[..., DesignProblem]] = {"toy": _toy}
+def _gridshell(**params) -> DesignProblem:
+    from problems.catalog import build_gridshell
+
+    return build_gridshell(**params)
+
+
+def _pillow(**params) -> DesignProblem:
+    from problems.catalog import build_pillow
+
+    return build_pillow(**params)
+
+
+PROBLEMS: dict[str, Callable[..., DesignProblem]] = {
+    "gridshell": _gridshell,
+    "pillow": _pillow,
+    "toy": _toy,
+}
 
 
 def get_problem(name: str, **params) -> DesignProblem:

@@ -23,7 +23,7 @@ from functools import cache
 
 import numpy as np
 
-from grammar_evo.embedding import outer_boundary, square
+from grammar_evo.embedding import embed_on_curve, outer_boundary, square
 from grammar_evo.mesh import QuadMesh
 from grammar_evo.primitives import grid
 from problems.rules import AddStrip, AddStrips, apply_rules
@@ -82,3 +82,18 @@ def build(rules) -> QuadMesh:
 def pillow_inputs() -> tuple[QuadMesh, QuadMesh]:
     """Designs A (centre pole) and B (corner poles), both with the common ring."""
     return build((RING, CENTRE_POLE)), build((RING, CORNER_POLES))
+
+
+@cache
+def pillow_union():
+    """The union of designs A and B by the similarity algebra (the first supermesh found),
+    redrawn on the square."""
+    from grammar_evo.algebra.union import union
+
+    a, b = pillow_inputs()
+    result = union([a, b])
+    if not result.supermeshes:
+        raise RuntimeError("designs A and B have no union supermesh")
+    sm = result.supermeshes[0]
+    mesh = embed_on_curve(sm.mesh, square(SIDE), square_anchors(sm.mesh))
+    return result, mesh

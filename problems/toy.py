@@ -3,15 +3,21 @@
 The supermesh is a 3 × 3 grid with its four corner cells removed (a plus sign) refined by one
 strip in each arm; every strip is its own group. The evaluator reads counts and lengths off the
 coarse mesh (no geometry pipeline), so a whole search takes milliseconds per design.
+
+The plus space holds only 4 designs; ``teeth=k`` builds a comb instead (a row of ``2k - 1``
+cells with a tooth on every other one), a bigger space: 10 designs for 3 teeth (9 genes), 22
+designs for 4 teeth (12 genes).
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from grammar_evo.design import DesignSpace
+from grammar_evo.errors import ConfigError
 from grammar_evo.mesh import QuadMesh
 from grammar_evo.problem import DesignProblem
 
@@ -26,11 +32,15 @@ class ToyEvaluation:
 
 @dataclass(frozen=True)
 class ToyEvaluator:
-    """Metrics: faces (fewer is better), singularities, and 1 / (total edge length)."""
+    """Metrics: faces (fewer is better), singularities, and 1 / (total edge length);
+    ``delay`` seconds of sleep per evaluation stand in for a costly evaluator."""
 
     reject_faces: int | None = None
+    delay: float = 0.0
 
     def evaluate(self, mesh: QuadMesh) -> ToyEvaluation:
+        if self.delay:
+            time.sleep(self.delay)
         if self.reject_faces is not None and mesh.n_faces == self.reject_faces:
             return ToyEvaluation({}, False, f"rejected: {mesh.n_faces} faces")
         xyz = mesh.vertices
@@ -59,10 +69,31 @@ def plus_mesh(arm: int = 2) -> QuadMesh:
     return QuadMesh([(x - 0.5, y - 0.5, 0.0) for x, y in corners], faces)
 
 
-def build_toy(arm: int = 2, reject_faces: int | None = None) -> DesignProblem:
-    """Return the toy problem; ``reject_faces`` makes the evaluator reject designs with that
-    many faces (to exercise invalid designs)."""
-    mesh = plus_mesh(arm)
+def comb_cells(teeth: int) -> list[tuple[int, int]]:
+    """Cells of a comb: a row of ``2 * teeth - 1`` cells, a tooth above every other one."""
+    return [(x, 0) for x in range(2 * teeth - 1)] + [(x, 1) for x in range(0, 2 * teeth - 1, 2)]
+
+
+def cells_mesh(cells: list[tuple[int, int]]) -> QuadMesh:
+    """The mesh of unit cells with lower-left corners ``cells``, centred on the origin."""
+    corners = sorted({(x + dx, y + dy) for x, y in cells for dx in (0, 1) for dy in (0, 1)})
+    index = {c: i for i, c in enumerate(corners)}
+    faces = [(index[(x, y)], index[(x + 1, y)], index[(x + 1, y + 1)], index[(x, y + 1)])
+             for x, y in cells]
+    centre = np.mean(corners, axis=0)
+    return QuadMesh([(x - centre[0], y - centre[1], 0.0) for x, y in corners], faces)
+
+
+def build_toy(arm: int = 2, reject_faces: int | None = None, teeth: int | None = None,
+              delay: float = 0.0) -> DesignProblem:
+    """Return the toy problem: the plus shape with arms ``arm`` cells long, or a comb of
+    ``teeth`` teeth; ``reject_faces`` makes the evaluator reject designs with that many faces
+    (to exercise invalid designs); ``delay`` slows each evaluation down by that many seconds
+    (to interrupt runs in tests)."""
+    if teeth is not None and teeth < 1:
+        raise ConfigError(f"toy teeth must be at least 1, got {teeth}")
+    mesh = plus_mesh(arm) if teeth is None else cells_mesh(comb_cells(teeth))
     space = DesignSpace(mesh, tuple((s,) for s in range(mesh.n_strips)))
-    return DesignProblem("toy", space, ToyEvaluator(reject_faces),
-                         ("faces", "singular", "inv_length"), {"arm": arm})
+    info = {"arm": arm} if teeth is None else {"teeth": teeth}
+    return DesignProblem("toy", space, ToyEvaluator(reject_faces, delay),
+                         ("faces", "singular", "inv_length"), info)

@@ -1,0 +1,70 @@
+"""The paper's two problems as :class:`~grammar_evo.problem.DesignProblem` values.
+
+Each supermesh is rebuilt from its rules (and, for the pillow, the similarity algebra) or read
+from the COMPAS JSON saved in ``problems/data`` — the same mesh, checked by a test — so that
+starting a run does not redo the union search.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from grammar_evo.design import DesignSpace
+from grammar_evo.evaluators import (
+    GridshellConfig,
+    GridshellEvaluator,
+    PillowEvaluator,
+    pillow_config,
+)
+from grammar_evo.groups import mirror, strip_groups
+from grammar_evo.io import read_compas_json
+from grammar_evo.mesh import QuadMesh
+from grammar_evo.problem import DesignProblem
+
+DATA = Path(__file__).resolve().parent / "data"
+SYMMETRY = (mirror("x"), mirror("y"))
+
+
+def saved_mesh(name: str) -> QuadMesh:
+    """A mesh saved in ``problems/data``."""
+    return read_compas_json(DATA / f"{name}.json")
+
+
+def gridshell_mesh(rebuild: bool = False) -> QuadMesh:
+    if rebuild:
+        from problems.gridshell import gridshell_supermesh
+
+        return gridshell_supermesh()[0]
+    return saved_mesh("gridshell_supermesh")
+
+
+def pillow_mesh(rebuild: bool = False) -> QuadMesh:
+    if rebuild:
+        from problems.pillow import pillow_union
+
+        return pillow_union()[1]
+    return saved_mesh("pillow_supermesh")
+
+
+def _space(mesh: QuadMesh) -> DesignSpace:
+    return DesignSpace(mesh, strip_groups(mesh, SYMMETRY, tolerance=0.05))
+
+
+def build_gridshell(target_faces: int = 500, load: float = 0.3, force_density: float = 1.0,
+                    rebuild: bool = False) -> DesignProblem:
+    """The gridshell on the 15 m × 10 m ellipse: metrics LP, C, D, S."""
+    config = GridshellConfig(target_faces=target_faces, load=load, force_density=force_density)
+    return DesignProblem("gridshell", _space(gridshell_mesh(rebuild)),
+                         GridshellEvaluator(config), ("LP", "C", "D", "S"),
+                         {"boundary": "ellipse 15 m x 10 m", "symmetry": "mirrors x, y"})
+
+
+def build_pillow(target_faces: int = 500, second_order: bool = True,
+                 reject_concave: bool = False, rebuild: bool = False) -> DesignProblem:
+    """The pillow over the 10 m square, 2 m high, pinned at the corners: metrics L, E_M,
+    E_P."""
+    config = pillow_config(span=10.0, height=2.0, centre=(0.0, 0.0), target_faces=target_faces,
+                           second_order=second_order, reject_concave=reject_concave)
+    return DesignProblem("pillow", _space(pillow_mesh(rebuild)), PillowEvaluator(config),
+                         ("L", "E_M", "E_P"),
+                         {"boundary": "square 10 m, 2 m high", "symmetry": "mirrors x, y"})
