@@ -120,13 +120,11 @@ def gallery_items(result: EnumerationResult) -> list[GalleryItem]:
     metrics = result.problem.objectives
     for (design, evaluation), (_, row) in zip(result.designs, result.table.iterrows(),
                                               strict=True):
-        dense = evaluation.dense if evaluation.valid else None
         items.append(GalleryItem(
             title=row["design"],
             coarse=design.mesh,
             metrics={m: row[f"{m}_norm"] for m in metrics},
-            dense_vertices=None if dense is None else dense.vertices,
-            dense_faces=None if dense is None else dense.faces,
+            dense=evaluation.dense if evaluation.valid else None,
             pareto=bool(row["pareto"]),
         ))
     return items

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -25,14 +26,14 @@ GREY, BLACK, RED, PINK = "#b0b0b0", "#000000", "#d62728", "#e377c2"
 
 @dataclass(frozen=True)
 class GalleryItem:
-    """One design to draw: its title, coarse mesh, optional dense mesh (vertices, faces as
-    corner lists) and normalised metrics."""
+    """One design to draw: its title, coarse mesh, normalised metrics and, when evaluated, its
+    dense mesh (a :class:`~grammar_evo.geometry.DenseMesh`), on which the coarse edges are
+    then drawn along their dense paths."""
 
     title: str
     coarse: QuadMesh
     metrics: dict[str, float]
-    dense_vertices: np.ndarray | None = None
-    dense_faces: Sequence[Sequence[int]] | None = None
+    dense: Any = None
     pareto: bool = False
 
 
@@ -52,21 +53,35 @@ def _dense_edges(faces) -> set[tuple[int, int]]:
     return edges
 
 
+def _coarse_lines(item: GalleryItem) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray]:
+    """Interior and boundary coarse edges as plan polylines, and singularity positions: along
+    the dense mesh when there is one, else straight between coarse vertices."""
+    m = item.coarse
+    dense = item.dense
+    if dense is not None and len(dense.coarse_edge_paths) == len(m.edges):
+        xy = dense.vertices[:, :2]
+        paths = {tuple(e): xy[p] for e, p in zip(dense.coarse_edges.tolist(),
+                                                   dense.coarse_edge_paths, strict=True)}
+        points = xy[dense.coarse_vertices]
+    else:
+        paths = {(u, v): m.vertices[[u, v], :2] for u, v in m.edges}
+        points = m.vertices[:, :2]
+    interior = [p for e, p in paths.items() if e not in m.boundary_edges]
+    boundary = [p for e, p in paths.items() if e in m.boundary_edges]
+    return interior, boundary, points[list(m.singularities)]
+
+
 def draw_design(ax, item: GalleryItem) -> None:
     """Draw one design in plan on ``ax``."""
-    if item.dense_vertices is not None and item.dense_faces is not None:
+    if item.dense is not None:
         ax.add_collection(LineCollection(
-            _segments(np.asarray(item.dense_vertices), _dense_edges(item.dense_faces)),
+            _segments(item.dense.vertices, _dense_edges(item.dense.faces.tolist())),
             colors=GREY, linewidths=0.4))
-    m = item.coarse
-    interior = [e for e in m.edges if e not in m.boundary_edges]
-    ax.add_collection(LineCollection(_segments(m.vertices, interior), colors=BLACK,
-                                     linewidths=1.0))
-    ax.add_collection(LineCollection(_segments(m.vertices, m.boundary_edges), colors=RED,
-                                     linewidths=1.4))
-    sing = list(m.singularities)
-    if sing:
-        ax.scatter(m.vertices[sing, 0], m.vertices[sing, 1], s=14, c=PINK, zorder=3)
+    interior, boundary, singular = _coarse_lines(item)
+    ax.add_collection(LineCollection(interior, colors=BLACK, linewidths=1.0))
+    ax.add_collection(LineCollection(boundary, colors=RED, linewidths=1.4))
+    if len(singular):
+        ax.scatter(singular[:, 0], singular[:, 1], s=14, c=PINK, zorder=3)
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.axis("off")
