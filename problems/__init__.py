@@ -26,9 +26,16 @@ def _pillow(**params) -> DesignProblem:
     return build_pillow(**params)
 
 
+def _scale(**params) -> DesignProblem:
+    from problems.scale import build_scale
+
+    return build_scale(**params)
+
+
 PROBLEMS: dict[str, Callable[..., DesignProblem]] = {
     "gridshell": _gridshell,
     "pillow": _pillow,
+    "scale": _scale,
     "toy": _toy,
 }
 
