@@ -123,8 +123,11 @@ def _walk(mesh: QuadMesh, face: int, pos: int, start: tuple[int, int]):
 
 
 def find_strips(mesh: QuadMesh) -> StripStructure:
-    """Return the strip structure of ``mesh``; strips are numbered in order of their first
-    face and direction."""
+    """Return the strip structure of ``mesh``.
+
+    Strips are numbered in order of their first (face, direction): a guarantee the rules rely
+    on, since faces appended to a mesh leave the numbers of the strips of earlier faces alone.
+    """
     faces = mesh.faces
     owner: dict[tuple[int, int], int] = {}
     strips: list[Strip] = []

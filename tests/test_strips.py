@@ -75,3 +75,24 @@ def test_strip_graph_has_an_edge_per_face():
     # in a grid every row strip meets every column strip exactly once
     simple = nx.Graph(sg)
     assert nx.is_isomorphic(simple, nx.complete_bipartite_graph(3, 2))
+
+
+def test_self_crossing_strip_crosses_one_face_in_both_directions():
+    from grammar_evo.addition import add_strip
+    from grammar_evo.deletion import delete_strips
+
+    # a figure-eight polyedge through the centre vertex 12 of a 4x4 grid
+    result = add_strip(grid(4, 4), (12, 17, 16, 11, 12, 13, 8, 7, 12))
+    m = result.mesh
+    s = result.strip
+    strip = m.strips[s]
+    twice = [f for f in set(strip.faces) if strip.faces.count(f) == 2]
+    assert len(twice) == 1
+    assert m.strips.face_strips[twice[0]] == (s, s)
+    assert sorted(strip.directions[i] for i, f in enumerate(strip.faces) if f == twice[0]) == [0, 1]
+    # the strip graph has a self-loop at that face; deleting the strip restores the grid
+    from grammar_evo.strips import strip_graph
+
+    assert strip_graph(m).number_of_edges(s, s) == 1
+    back = delete_strips(m, [s])
+    assert back.keeps_topology and back.mesh.n_strips == 8
