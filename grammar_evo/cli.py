@@ -3,17 +3,123 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
+from pathlib import Path
 
-from grammar_evo.errors import GrammarEvoError
+from grammar_evo.errors import ConfigError, GrammarEvoError
 
-EXIT_OK, EXIT_BAD_INPUT = 0, 2
+EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 2, 130
 
 
 def _demo(args: argparse.Namespace) -> int:
     from grammar_evo.demo import main as demo_main
 
     return demo_main([args.mesh] if args.mesh else [])
+
+
+def _config(args: argparse.Namespace):
+    """The config file with the command line's overrides applied."""
+    from grammar_evo.config import ExecutorConfig, load_config
+
+    config = load_config(args.config)
+    changes: dict = {}
+    if getattr(args, "seed", None) is not None:
+        if len(config.seeds) > 1 and args.seed not in config.seeds:
+            raise ConfigError(f"--seed {args.seed} is not one of the config's seeds "
+                              f"{list(config.seeds)}")
+        changes.update(seeds=(args.seed,), seed_dirs=len(config.seeds) > 1)
+    if args.output is not None:
+        changes["output"] = Path(args.output).resolve()
+    executor = config.executor
+    if args.scheduler is not None:
+        executor = ExecutorConfig("dask", None, args.scheduler)
+    elif args.executor is not None or args.workers is not None:
+        kind = args.executor or executor.kind
+        if args.workers is not None and kind != "process":
+            raise ConfigError(f"--workers applies only to the process executor, not {kind!r}")
+        workers = args.workers if args.workers is not None else (
+            executor.workers if kind == executor.kind else None)
+        scheduler = executor.scheduler if kind == executor.kind else None
+        executor = ExecutorConfig(kind, workers, scheduler)
+    return dataclasses.replace(config, executor=executor, **changes)
+
+
+def _progress(args: argparse.Namespace):
+    from grammar_evo.search.progress import make_progress
+
+    return make_progress(args.quiet)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from grammar_evo.search.runner import run_experiment
+
+    config = _config(args)
+    for r in run_experiment(config, resume=args.resume, progress=_progress(args)):
+        print(f"{config.name} (problem {config.problem.name}, seed {r.seed}): {r.status}, "
+              f"{r.stop_reason}")
+        reused = f", {r.reused} reused from the store" if r.resumed else ""
+        print(f"  unique designs evaluated: {r.unique_designs} ({r.valid_designs} valid; "
+              f"{r.evaluator_calls} evaluated in this session{reused}; pymoo n_eval "
+              f"{r.n_eval}) in {r.generations} generations")
+        print(f"  front: {len(r.front)} designs")
+        print(f"  store:  {_shown(r.store)}")
+        print(f"  report: {_shown(r.report)}")
+    return EXIT_OK
+
+
+def _enumerate(args: argparse.Namespace) -> int:
+    from grammar_evo.search.enumerate import run_enumeration
+
+    config = _config(args)
+    r = run_enumeration(config, resume=args.resume, progress=_progress(args))
+    print(f"{config.name} (problem {config.problem.name}): enumerated {r.genomes} genomes, "
+          f"{r.designs} unique designs ({r.valid_designs} valid), front: {r.front} designs")
+    print(f"  invalid genomes: {sum(r.invalid.values())}"
+          + "".join(f"\n    {n:6d}  {reason}" for reason, n in sorted(r.invalid.items())))
+    print(f"  store:  {_shown(r.store)}")
+    print(f"  report: {_shown(r.report)}")
+    print(f"  tables: {', '.join(_shown(p) for p in r.tables)}")
+    return EXIT_OK
+
+
+def _report(args: argparse.Namespace) -> int:
+    from grammar_evo.search.report import write_report
+    from grammar_evo.store import STORE_NAME
+
+    run_dir = Path(args.run_dir)
+    # a multi-seed output directory holds one run directory per seed
+    dirs = ([run_dir] if (run_dir / STORE_NAME).is_file() or not run_dir.is_dir()
+            else sorted(p.parent for p in run_dir.glob(f"*/{STORE_NAME}")) or [run_dir])
+    for d in dirs:
+        print(f"report: {_shown(write_report(d))}")
+    return EXIT_OK
+
+
+def _shown(path: Path | None) -> str:
+    """A path relative to the working directory where it is inside it."""
+    if path is None:
+        return "-"
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
+def _executor_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", help="a TOML experiment config (see runs/*.toml)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the run stored in the output directory (reusing its "
+                   "evaluations) instead of refusing to overwrite it")
+    p.add_argument("--executor", choices=("serial", "process", "dask"),
+                   help="where evaluations run (default: the config's, else local processes)")
+    p.add_argument("--workers", type=int, help="worker processes (default: one per core)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run evaluations on a Dask cluster, e.g. tcp://host:8786")
+    p.add_argument("--output", metavar="DIR",
+                   help="output directory, relative to the working directory (overrides the "
+                   "config's, which is relative to the config file)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -29,6 +135,32 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("mesh", nargs="?", help="a COMPAS JSON mesh file (legacy or COMPAS 2)")
     demo.set_defaults(func=_demo)
+    run = sub.add_parser(
+        "run", help="search a problem's design space (pymoo), storing every step",
+        description="Search the design space of the config's problem with its algorithm, "
+        "seed by seed. Each run directory gets a SQLite store (every evaluation committed as "
+        "it completes) and a report. A killed run continues with --resume and ends as an "
+        "uninterrupted one would. Exit codes: 0 ok, 2 bad config or input.",
+    )
+    _executor_options(run)
+    run.add_argument("--seed", type=int, help="run only this seed")
+    run.set_defaults(func=_run)
+    enum = sub.add_parser(
+        "enumerate", help="evaluate every design of the config's problem (the baseline)",
+        description="Decode every genome of the config's problem and evaluate each unique "
+        "design once, into <output>/enumeration: the store, a report and the paper's tables "
+        "(CSV and Markdown). Exit codes: 0 ok, 2 bad config or input.",
+    )
+    _executor_options(enum)
+    enum.set_defaults(func=_enumerate)
+    report = sub.add_parser(
+        "report", help="write the Markdown/CSV report of a run directory",
+        description="Write report.md, designs.csv, front.csv and generations.csv into "
+        "RUN_DIR from its store. Exit codes: 0 ok, 2 bad input.",
+    )
+    report.add_argument("run_dir", help="a run directory (holding results.sqlite), or an "
+                        "output directory of several seeds' run directories")
+    report.set_defaults(func=_report)
     return parser
 
 
@@ -41,6 +173,9 @@ def main(argv: list[str] | None = None) -> int:
     except (GrammarEvoError, FileNotFoundError) as err:
         print(f"grammar-evo: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("grammar-evo: interrupted; continue with --resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

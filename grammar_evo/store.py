@@ -1,0 +1,322 @@
+"""The results store: one SQLite database (``results.sqlite``) per run directory.
+
+Tables (read each back with :func:`read_table`, one call per table):
+
+``run``
+    One row: kind (``search`` or ``enumeration``), problem, objectives, seed, config, executor,
+    package versions, started / ended (UTC), sessions (1 + resumes), status (``running``,
+    ``completed``, ``exhausted``, ``interrupted``), stop reason, generations, pymoo ``n_eval``,
+    unique designs, invalid genomes by reason.
+``designs``
+    Every evaluated design: key (primary key), short ``design`` id, the genome evaluated,
+    validity and reason, one column per objective, all metrics, a geometry summary, the
+    generation it was first seen in, evaluation seconds and stage timings.
+``genomes``
+    Every genome seen: its design (or none, with the decoding's reason) and generation.
+``generations``
+    Every completed generation: offspring count, pymoo ``n_eval``, unique and valid designs so
+    far, the population (design ids, None for invalid genomes, and the genomes), the front of
+    all valid designs so far (ids, ties kept) with its ideal and nadir points.
+
+Each evaluation is committed as it arrives; the database runs in WAL mode, so a killed process
+loses nothing that was committed.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import re
+import sqlite3
+from collections.abc import Iterable, Sequence
+from contextlib import closing
+from datetime import UTC, datetime
+from importlib import metadata
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import pandas as pd
+
+from grammar_evo.design import Genome
+from grammar_evo.errors import ConfigError
+
+if TYPE_CHECKING:
+    from grammar_evo.search.records import Record
+
+STORE_NAME = "results.sqlite"
+SCHEMA_VERSION = 1
+TABLES = ("run", "designs", "genomes", "generations")
+_DESIGN_COLUMNS = ("key", "design", "genome", "valid", "reason", "metrics", "geometry",
+                   "generation", "seconds", "timings")
+_JSON = {
+    "run": ("objectives", "config", "executor", "versions", "invalid"),
+    "designs": ("metrics", "geometry", "timings"),
+    "genomes": (),
+    "generations": ("population", "population_genomes", "front", "ideal", "nadir"),
+}
+_ORDER = {"run": "id", "designs": "generation, design", "genomes": "generation, genome",
+          "generations": "generation"}
+_GENERATION_COLUMNS = ("generation", "offspring", "n_eval", "unique_designs", "valid_designs",
+                       "front_size", "population", "population_genomes", "front", "ideal",
+                       "nadir")
+_PACKAGES = ("grammar_evo", "pymoo", "numpy", "scipy", "networkx", "igraph", "pandas")
+
+
+def genome_string(genome: Genome) -> str:
+    """A genome as stored: a string of 0/1, gene 0 first."""
+    return "".join("1" if b else "0" for b in genome)
+
+
+def parse_genome(text: str) -> Genome:
+    """The inverse of :func:`genome_string`."""
+    return tuple(c == "1" for c in text)
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of Python and of the packages that decide a run's results."""
+    out = {"python": platform.python_version()}
+    for name in _PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "absent"
+    return out
+
+
+def now() -> str:
+    return datetime.now(UTC).isoformat(timespec="seconds")
+
+
+def store_path(run_dir: str | Path) -> Path:
+    """The store of a run directory (or ``run_dir`` itself if it is a database file)."""
+    run_dir = Path(run_dir)
+    return run_dir if run_dir.suffix == ".sqlite" else run_dir / STORE_NAME
+
+
+def _connect(path: Path) -> sqlite3.Connection:
+    con = sqlite3.connect(path)
+    # WAL keeps committed transactions across a kill -9; NORMAL skips the fsync per commit
+    con.execute("PRAGMA journal_mode=WAL")
+    con.execute("PRAGMA synchronous=NORMAL")
+    return con
+
+
+def _objective_columns(objectives: Sequence[str]) -> list[str]:
+    for name in objectives:
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name) or name in _DESIGN_COLUMNS:
+            raise ConfigError(f"objective name {name!r} cannot be a store column: it must be "
+                              f"an identifier other than {', '.join(_DESIGN_COLUMNS)}")
+    return list(objectives)
+
+
+class Store:
+    """An open results store; create one with :meth:`create` or open one with :meth:`open`."""
+
+    def __init__(self, path: Path, con: sqlite3.Connection):
+        self.path = path
+        self._con = con
+        self.objectives = tuple(json.loads(self._one("SELECT objectives FROM run")))
+
+    @classmethod
+    def create(cls, path: str | Path, *, kind: str, problem: str, objectives: Sequence[str],
+               seed: int | None, config: dict, executor: dict) -> Store:
+        """Create a store for a new run.
+
+        Raises
+        ------
+        ConfigError
+            If ``path`` exists, or an objective name cannot be a column.
+        """
+        path = Path(path)
+        if path.exists():
+            raise ConfigError(f"{path} already exists: pass --resume to continue that run, "
+                              "or choose another output directory")
+        columns = _objective_columns(objectives)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        con = _connect(path)
+        objective_sql = "".join(f", {c} REAL" for c in columns)
+        con.executescript(f"""
+            CREATE TABLE run (id INTEGER PRIMARY KEY CHECK (id = 1), kind TEXT, problem TEXT,
+                objectives TEXT, seed INTEGER, config TEXT, executor TEXT, versions TEXT,
+                started TEXT, ended TEXT, sessions INTEGER, status TEXT, stop_reason TEXT,
+                generations INTEGER, n_eval INTEGER, unique_designs INTEGER, invalid TEXT,
+                schema INTEGER);
+            CREATE TABLE designs (key BLOB PRIMARY KEY, design TEXT NOT NULL, genome TEXT,
+                valid INTEGER NOT NULL, reason TEXT{objective_sql}, metrics TEXT,
+                geometry TEXT, generation INTEGER, seconds REAL, timings TEXT);
+            CREATE TABLE genomes (genome TEXT PRIMARY KEY, design TEXT, key BLOB, reason TEXT,
+                generation INTEGER);
+            CREATE TABLE generations (generation INTEGER PRIMARY KEY, offspring INTEGER,
+                n_eval INTEGER, unique_designs INTEGER, valid_designs INTEGER,
+                front_size INTEGER, population TEXT, population_genomes TEXT, front TEXT,
+                ideal TEXT, nadir TEXT);
+        """)
+        con.execute(
+            "INSERT INTO run (id, kind, problem, objectives, seed, config, executor, versions, "
+            "started, sessions, status, invalid, schema) VALUES (1, ?, ?, ?, ?, ?, ?, ?, ?, 1, "
+            "'running', '{}', ?)",
+            (kind, problem, json.dumps(list(objectives)), seed, json.dumps(config),
+             json.dumps(executor), json.dumps(package_versions()), now(), SCHEMA_VERSION))
+        con.commit()
+        return cls(path, con)
+
+    @classmethod
+    def open(cls, path: str | Path) -> Store:
+        """Open an existing store.
+
+        Raises
+        ------
+        ConfigError
+            If there is no store at ``path`` or it is not one.
+        """
+        path = store_path(path)
+        if not path.is_file():
+            raise ConfigError(f"no results store at {path}")
+        con = None
+        try:
+            con = _connect(path)
+            return cls(path, con)
+        except sqlite3.DatabaseError as err:
+            if con is not None:
+                con.close()
+            raise ConfigError(f"{path} is not a grammar_evo results store: {err}") from err
+
+    def _one(self, sql: str, params: tuple = ()) -> Any:
+        row = self._con.execute(sql, params).fetchone()
+        return None if row is None else row[0]
+
+    def run_info(self) -> dict[str, Any]:
+        """The run row, JSON fields decoded."""
+        cur = self._con.execute("SELECT * FROM run")
+        row = dict(zip([d[0] for d in cur.description], cur.fetchone(), strict=True))
+        for name in _JSON["run"]:
+            if row[name] is not None:
+                row[name] = json.loads(row[name])
+        return row
+
+    def begin_session(self, config: dict, executor: dict) -> None:
+        """Mark the run as running again (a resume), with its possibly new termination and
+        executor."""
+        self._con.execute(
+            "UPDATE run SET sessions = sessions + 1, status = 'running', ended = NULL, "
+            "config = ?, executor = ?, versions = ?", (json.dumps(config), json.dumps(executor),
+                                                        json.dumps(package_versions())))
+        self._con.commit()
+
+    def add_record(self, record: Record, generation: int | None) -> None:
+        """Store an evaluated design (committed at once); a design already stored is kept."""
+        objective_values = [record.metrics.get(n) if record.valid else None
+                            for n in self.objectives]
+        columns = ", ".join((*_DESIGN_COLUMNS, *self.objectives))
+        marks = ", ".join("?" * (len(_DESIGN_COLUMNS) + len(self.objectives)))
+        self._con.execute(
+            f"INSERT OR IGNORE INTO designs ({columns}) VALUES ({marks})",
+            (record.key, record.design, genome_string(record.genome), int(record.valid),
+             record.reason, json.dumps(record.metrics), json.dumps(record.geometry), generation,
+             record.seconds, json.dumps(record.timings), *objective_values))
+        self._con.commit()
+
+    def records(self) -> dict[bytes, Record]:
+        """Every stored evaluation, by design key."""
+        from grammar_evo.search.records import Record
+
+        rows = self._con.execute("SELECT key, genome, valid, reason, metrics, geometry, seconds, "
+                                 "timings FROM designs")
+        return {key: Record(key, parse_genome(genome), bool(valid), reason, json.loads(metrics),
+                            json.loads(geometry), seconds, json.loads(timings))
+                for key, genome, valid, reason, metrics, geometry, seconds, timings in rows}
+
+    def add_genomes(self, rows: Iterable[tuple[str, str | None, bytes | None, str | None,
+                                               int | None]]) -> None:
+        """Store ``(genome, design id, key, reason, generation)`` rows; known genomes are kept."""
+        self._con.executemany("INSERT OR IGNORE INTO genomes VALUES (?, ?, ?, ?, ?)", rows)
+        self._con.commit()
+
+    def generation(self, n: int) -> dict[str, Any] | None:
+        """The stored row of generation ``n`` (JSON fields decoded), or None."""
+        cur = self._con.execute("SELECT * FROM generations WHERE generation = ?", (n,))
+        row = cur.fetchone()
+        if row is None:
+            return None
+        out = dict(zip([d[0] for d in cur.description], row, strict=True))
+        for name in _JSON["generations"]:
+            out[name] = json.loads(out[name])
+        return out
+
+    def add_generation(self, row: dict[str, Any]) -> None:
+        """Store a completed generation (the keys of :data:`_GENERATION_COLUMNS`)."""
+        values = [json.dumps(row[c]) if c in _JSON["generations"] else row[c]
+                  for c in _GENERATION_COLUMNS]
+        self._con.execute(f"INSERT INTO generations VALUES ({', '.join('?' * len(values))})",
+                          values)
+        self._con.commit()
+
+    def finish(self, status: str, stop_reason: str, *, generations: int, n_eval: int,
+               unique_designs: int, invalid: dict[str, int]) -> None:
+        """Record the end of a session."""
+        self._con.execute(
+            "UPDATE run SET ended = ?, status = ?, stop_reason = ?, generations = ?, "
+            "n_eval = ?, unique_designs = ?, invalid = ?",
+            (now(), status, stop_reason, generations, n_eval, unique_designs,
+             json.dumps(dict(sorted(invalid.items())))))
+        self._con.commit()
+
+    def close(self) -> None:
+        self._con.close()
+
+    def __enter__(self) -> Store:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def read_table(run_dir: str | Path, table: str) -> pd.DataFrame:
+    """Read one table of a store into a DataFrame, JSON columns decoded, rows in a stable
+    order (designs and genomes by generation first seen, then id).
+
+    Raises
+    ------
+    ConfigError
+        If the table name is unknown or there is no store.
+    """
+    if table not in TABLES:
+        raise ConfigError(f"table must be one of {', '.join(TABLES)}, got {table!r}")
+    path = store_path(run_dir)
+    if not path.is_file():
+        raise ConfigError(f"no results store at {path}")
+    with closing(sqlite3.connect(path)) as con:
+        df = pd.read_sql_query(f"SELECT * FROM {table} ORDER BY {_ORDER[table]}", con)
+    for name in _JSON[table]:
+        df[name] = [None if v is None else json.loads(v) for v in df[name]]
+    if "valid" in df:
+        df["valid"] = df["valid"].astype(bool)
+    return df
+
+
+# what legitimately differs between two runs of one config and seed
+VOLATILE = {"run": ("started", "ended", "versions", "sessions", "executor"),
+            "designs": ("seconds", "timings"), "genomes": (), "generations": ()}
+
+
+def store_contents(run_dir: str | Path) -> dict[str, list[dict[str, Any]]]:
+    """Every table of a store as rows, without what may differ between two runs of the same
+    config and seed (timings, dates, versions, sessions, executor): equal contents mean equal
+    results."""
+    out = {}
+    for table in TABLES:
+        df = read_table(run_dir, table).drop(columns=list(VOLATILE[table]))
+        out[table] = [_comparable(row) for row in df.to_dict("records")]
+    return out
+
+
+def _comparable(value: Any) -> Any:
+    """``value`` with every missing number (NaN, None, pandas NA) as None, so that equal
+    contents compare equal (NaN never equals itself)."""
+    if isinstance(value, dict):
+        return {k: _comparable(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_comparable(v) for v in value]
+    if isinstance(value, float) and value != value or value is None or value is pd.NA:
+        return None
+    return value
