@@ -1,0 +1,125 @@
+"""The command line: run, enumerate, report (and demo), their help, summaries and exit codes."""
+
+import pytest
+
+from grammar_evo.cli import main
+from grammar_evo.enumeration import decode_all
+from grammar_evo.store import read_table
+from problems import get_problem
+
+TOY = """
+name = "cli"
+{seeds}
+[problem]
+name = "toy"
+params = {params}
+[algorithm]
+pop_size = 6
+[termination]
+generations = 3
+[executor]
+kind = "serial"
+"""
+
+
+def write(tmp_path, text=None, params="{ teeth = 3 }", seeds="seed = 1"):
+    path = tmp_path / "cli.toml"
+    path.write_text(text if text is not None else TOY.format(params=params, seeds=seeds))
+    return path
+
+
+@pytest.mark.parametrize("command", [[], ["run"], ["enumerate"], ["report"], ["demo"]])
+def test_help(command, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main([*command, "--help"])
+    assert exit_.value.code == 0
+    out = capsys.readouterr().out
+    assert "usage: grammar-evo" in out
+    if command in (["run"], ["enumerate"]):
+        assert "--resume" in out and "--scheduler" in out and "--workers" in out
+
+
+def test_run_prints_a_summary_and_writes_the_store_and_report(tmp_path, capsys):
+    assert main(["run", str(write(tmp_path)), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    for words in ("unique designs evaluated:", "front:", "store:", "report:", "pymoo n_eval"):
+        assert words in out
+    run_dir = tmp_path / "out" / "cli"
+    assert (run_dir / "results.sqlite").is_file() and (run_dir / "report.md").is_file()
+    assert (run_dir / "front.csv").is_file() and (run_dir / "designs.csv").is_file()
+    # running again would overwrite: refused with a hint
+    assert main(["run", str(write(tmp_path)), "--quiet"]) == 2
+    assert "--resume" in capsys.readouterr().err
+    assert main(["run", str(write(tmp_path)), "--quiet", "--resume"]) == 0
+
+
+def test_seeds_and_overrides(tmp_path, capsys):
+    path = write(tmp_path, seeds="seeds = [1, 2]")
+    assert main(["run", str(path), "--quiet", "--seed", "2", "--output",
+                 str(tmp_path / "elsewhere")]) == 0
+    assert (tmp_path / "elsewhere" / "seed-2" / "results.sqlite").is_file()
+    assert not (tmp_path / "out").exists()
+    capsys.readouterr()
+    assert main(["report", str(tmp_path / "elsewhere")]) == 0
+    assert "seed-2" in capsys.readouterr().out
+    assert main(["run", str(path), "--quiet", "--seed", "7"]) == 2
+    assert "not one of the config's seeds" in capsys.readouterr().err
+    assert main(["run", str(path), "--quiet", "--executor", "serial", "--workers", "2"]) == 2
+    assert "--workers applies only to the process executor" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("text", "words"), [
+    (TOY.format(params="{}", seeds="").replace("generations", "generation"),
+     ["[termination]", "'generation'", "allowed keys"]),
+    (TOY.format(params="{}", seeds="").replace('kind = "serial"', 'kind = "cloud"'),
+     ["[executor] kind", "serial, process, dask"]),
+    (TOY.format(params="{}", seeds="").replace('name = "toy"', 'name = "bridge"'),
+     ["problem must be one of", "'bridge'"]),
+    (TOY.format(params="{ size = 3 }", seeds=""), ["problem 'toy': bad parameters"]),
+    ("[problem\n", ["not valid TOML"]),
+])
+def test_bad_configs_exit_2_naming_the_key(tmp_path, capsys, text, words):
+    assert main(["run", str(write(tmp_path, text)), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("grammar-evo: error:")
+    for word in words:
+        assert word in err
+
+
+def test_missing_inputs_exit_2(tmp_path, capsys):
+    assert main(["run", str(tmp_path / "absent.toml")]) == 2
+    assert main(["report", str(tmp_path)]) == 2
+    assert "no results store" in capsys.readouterr().err
+
+
+def test_enumerate_writes_the_store_and_the_tables(tmp_path, capsys):
+    assert main(["enumerate", str(write(tmp_path, params="{}")), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "enumerated 1024 genomes, 4 unique designs (4 valid)" in out
+    run_dir = tmp_path / "out" / "cli" / "enumeration"
+    designs = read_table(run_dir, "designs")
+    assert set(designs["key"]) == set(decode_all(get_problem("toy").space).genomes)
+    for name in ("paper_table", "front_shares"):
+        assert (run_dir / f"{name}.csv").is_file()
+        assert (run_dir / f"{name}.md").read_text().startswith("|")
+    run = read_table(run_dir, "run").iloc[0]
+    # 1024 genomes: 4 designs from 736 genomes, 288 invalid (counted independently)
+    assert run["kind"] == "enumeration" and sum(run["invalid"].values()) == 288
+    assert len(read_table(run_dir, "genomes")) == 1024 - 288
+
+
+def test_report(tmp_path, capsys):
+    assert main(["run", str(write(tmp_path)), "--quiet"]) == 0
+    run_dir = tmp_path / "out" / "cli"
+    (run_dir / "report.md").unlink()
+    capsys.readouterr()
+    assert main(["report", str(run_dir)]) == 0
+    assert "report:" in capsys.readouterr().out
+    text = (run_dir / "report.md").read_text()
+    assert text.startswith("# Search of problem `toy`, seed 1")
+    assert "## Front" in text and "## Generations" in text
+
+
+def test_demo_still_works(capsys):
+    assert main(["demo"]) == 0
+    assert "strips" in capsys.readouterr().out

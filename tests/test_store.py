@@ -1,0 +1,136 @@
+"""The SQLite results store: what is written is read back, one pandas call per table."""
+
+import sqlite3
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from grammar_evo.errors import ConfigError
+from grammar_evo.search.records import Record
+from grammar_evo.store import (
+    STORE_NAME,
+    Store,
+    genome_string,
+    parse_genome,
+    read_table,
+    store_contents,
+)
+
+
+def new_store(path, objectives=("a", "b")):
+    return Store.create(path / STORE_NAME, kind="search", problem="toy", objectives=objectives,
+                        seed=7, config={"name": "x"}, executor={"kind": "serial"})
+
+
+def record(key=b"k1", valid=True, a=1.5, b=-2.0):
+    return Record(key, (True, False, True), valid, None if valid else "too big",
+                  {"a": a, "b": b, "extra": 3.0} if valid else {},
+                  {"coarse_faces": 4}, 0.25, {"total": 0.25})
+
+
+def test_run_row(tmp_path):
+    with new_store(tmp_path) as store:
+        info = store.run_info()
+    assert info["kind"] == "search" and info["seed"] == 7 and info["status"] == "running"
+    assert info["objectives"] == ["a", "b"] and info["config"] == {"name": "x"}
+    assert info["sessions"] == 1 and info["started"] and info["ended"] is None
+    assert {"python", "pymoo", "numpy", "grammar_evo"} <= set(info["versions"])
+
+
+def test_designs_round_trip(tmp_path):
+    with new_store(tmp_path) as store:
+        store.add_record(record(b"k1"), 2)
+        store.add_record(record(b"k2", valid=False), 3)
+        store.add_record(record(b"k1", a=99.0), 5)  # a stored design is kept as it was
+        back = store.records()
+    assert back == {b"k1": record(b"k1"), b"k2": record(b"k2", valid=False)}
+    df = read_table(tmp_path, "designs")
+    assert list(df["key"]) == [b"k1", b"k2"] and list(df["generation"]) == [2, 3]
+    assert df["valid"].tolist() == [True, False]
+    assert df.loc[0, "a"] == 1.5 and df.loc[0, "b"] == -2.0 and df.loc[0, "genome"] == "101"
+    assert df.loc[0, "metrics"] == {"a": 1.5, "b": -2.0, "extra": 3.0}
+    assert df.loc[0, "geometry"] == {"coarse_faces": 4}
+    # an invalid design has its reason and no objective values
+    assert df.loc[1, "reason"] == "too big" and df[["a", "b"]].iloc[1].isna().all()
+
+
+def test_each_record_is_committed_at_once(tmp_path):
+    store = new_store(tmp_path)
+    store.add_record(record(), 1)
+    # another connection (another process) sees it before the store is closed
+    with sqlite3.connect(tmp_path / STORE_NAME) as con:
+        assert con.execute("SELECT COUNT(*) FROM designs").fetchone()[0] == 1
+    store.close()
+
+
+def test_genomes_and_generations(tmp_path):
+    row = {"generation": 1, "offspring": 4, "n_eval": 4, "unique_designs": 2,
+           "valid_designs": 1, "front_size": 1, "population": ["d1", None],
+           "population_genomes": ["10", "01"], "front": ["d1"], "ideal": [1.0, 2.0],
+           "nadir": [1.0, 2.0]}
+    with new_store(tmp_path) as store:
+        store.add_genomes([("10", "d1", b"k", None, 1), ("01", None, None, "empty", 1)])
+        store.add_genomes([("10", "d9", b"z", None, 4)])  # the first sighting stays
+        store.add_generation(row)
+        assert store.generation(1) == row and store.generation(2) is None
+        store.finish("completed", "done", generations=1, n_eval=4, unique_designs=2,
+                     invalid={"empty": 1})
+    genomes = read_table(tmp_path, "genomes")
+    assert genomes["genome"].tolist() == ["01", "10"]
+    assert genomes.set_index("genome").loc["10", "design"] == "d1"
+    gens = read_table(tmp_path, "generations")
+    assert gens.loc[0, "population"] == ["d1", None] and gens.loc[0, "front"] == ["d1"]
+    run = read_table(tmp_path, "run").iloc[0]
+    assert run["status"] == "completed" and run["invalid"] == {"empty": 1} and run["ended"]
+
+
+def test_resume_session(tmp_path):
+    new_store(tmp_path).close()
+    with Store.open(tmp_path) as store:
+        store.begin_session({"name": "y"}, {"kind": "process"})
+        info = store.run_info()
+    assert info["sessions"] == 2 and info["config"] == {"name": "y"}
+    assert info["executor"] == {"kind": "process"}
+
+
+def test_contents_ignore_timings(tmp_path):
+    for name, seconds in (("one", 0.1), ("two", 9.0)):
+        (tmp_path / name).mkdir()
+        with new_store(tmp_path / name) as store:
+            store.add_record(Record(b"k", (True,), True, None, {"a": 1.0, "b": 2.0}, {},
+                                    seconds, {"total": seconds}), 1)
+            # an invalid design's metrics are NaN: equal contents all the same
+            store.add_record(Record(b"n", (False,), False, "bad", {"a": float("nan")}, {},
+                                    seconds), 1)
+    assert store_contents(tmp_path / "one") == store_contents(tmp_path / "two")
+    with Store.open(tmp_path / "two") as store:
+        store.add_record(record(b"other"), 1)
+    assert store_contents(tmp_path / "one") != store_contents(tmp_path / "two")
+
+
+def test_errors(tmp_path):
+    new_store(tmp_path).close()
+    with pytest.raises(ConfigError, match="--resume"):
+        new_store(tmp_path)
+    with pytest.raises(ConfigError, match="no results store"):
+        Store.open(tmp_path / "nowhere")
+    with pytest.raises(ConfigError, match="table must be one of"):
+        read_table(tmp_path, "people")
+    (tmp_path / "junk").mkdir()
+    (tmp_path / "junk" / STORE_NAME).write_text("not a database")
+    with pytest.raises(ConfigError, match="not a grammar_evo results store"):
+        Store.open(tmp_path / "junk")
+    for bad in (("valid",), ("a b",), ("1x",)):
+        with pytest.raises(ConfigError, match="cannot be a store column"):
+            new_store(tmp_path / f"o{len(bad[0])}{bad[0][0]}", objectives=bad)
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.booleans(), min_size=1, max_size=30))
+def test_genome_strings(bits):
+    genome = tuple(bits)
+    text = genome_string(genome)
+    assert len(text) == len(genome) and set(text) <= {"0", "1"}
+    assert text[0] == ("1" if genome[0] else "0")
+    assert parse_genome(text) == genome
