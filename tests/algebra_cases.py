@@ -172,7 +172,7 @@ PAPER_TABLE1 = {
     "e": dict(n1=8, n2=6, n0=3, k=3, d=8, submeshes=2, checks=1516, time=12.4),
 }
 # what the meshes below reach where they differ from the paper
-OURS_CHECKS = {"e": 714}
+OURS_CHECKS = {"e": 933}
 
 
 def _vertical(x: float) -> Curve:
@@ -250,20 +250,20 @@ def table1_d() -> tuple[QuadMesh, QuadMesh]:
 def table1_e() -> tuple[QuadMesh, QuadMesh]:
     """Fig. 10(e), a large distance: two different meshes sharing only 3-strip submeshes.
 
-    M1: five chords, two rays into a pole and a loop (8 strips); M2: three rays into another
-    pole, a loop and two chords (6 strips). At k = 3 two non-isomorphic 3-strip submeshes
-    are found, each by exactly one pair of deletions (so 2 whichever way the paper counted),
-    d = 8 + 6 - 2 * 3 = 8; both inputs have a pole. Differs from the paper: the plain search
-    compares 714 pairs of clean deletions, not 1516 (these meshes have fewer clean deletions
-    than the paper's).
+    M1: six chords and two rays, each ending at a pole of its own (8 strips); M2: two rays
+    into one pole, two loops and two chords (6 strips). At k = 3 two non-isomorphic 3-strip
+    submeshes are found, each by exactly one pair of deletions (so 2 whichever way the paper
+    counted), d = 8 + 6 - 2 * 3 = 8; both inputs have poles. Differs from the paper: the
+    plain search compares 933 pairs of clean deletions, not 1516 (these meshes have fewer
+    clean deletions than the paper's).
     """
-    m1 = arrangement_mesh([chord(-157.8, 15.3), chord(35.9, 161.6), chord(-32.7, 85.4),
-                           chord(68.6, 5.2), chord(-115.3, 30.8), ray(146.4, (0.002, -0.453)),
-                           ray(-155.4, (0.002, -0.453)), loop((-0.192, 0.179), 0.386)])
-    pole = (-0.179, -0.049)
-    m2 = arrangement_mesh([ray(-98.7, pole), ray(-102.5, pole), ray(-122.4, pole),
-                           loop((0.034, -0.235), 0.595), chord(69.7, -105.8),
-                           chord(137.6, -109.4)])
+    m1 = arrangement_mesh([chord(24.5, -169.2), chord(-153.6, 80.7), chord(-161.9, 46.7),
+                           chord(17.0, 169.3), chord(-81.2, 88.8), chord(50.3, -77.7),
+                           ray(-128.7, (0.447, -0.180)), ray(146.6, (0.488, 0.336))])
+    pole = (0.073, -0.529)
+    m2 = arrangement_mesh([ray(177.7, pole), ray(-161.7, pole), loop((-0.264, -0.038), 0.577),
+                           loop((0.037, -0.062), 0.294), chord(-27.1, -177.5),
+                           chord(-34.7, -152.0)])
     return m1, m2
 
 

@@ -84,8 +84,8 @@ def markdown(rows: list[dict]) -> str:
         cfg = "({}, {}, {}, {}, {}, {})".format(*r["config"][:2], n0, *r["config"][3:])
         lines.append(
             f"| {r['case']} | {cfg} | {r['classes']} | {r['paper_s']:.3g} | "
-            f"{r['plain_s']:.4f} | {r['fast_s']:.4f} | {r['x_paper']:.0f} | "
-            f"{r['x_plain']:.1f} | {r['plain_wall']:.4f} / {r['fast_wall']:.4f} | "
+            f"{r['plain_s']:.3g} | {r['fast_s']:.3g} | {r['x_paper']:.0f} | "
+            f"{r['x_plain']:.1f} | {r['plain_wall']:.3g} / {r['fast_wall']:.3g} | "
             f"{r['paper_checks']} | {r['plain_checks']} | {r['fast_checks']} | "
             f"{r['plain_checks']} / {r['pairs']} |"
         )
