@@ -291,3 +291,31 @@ def fig11() -> tuple[QuadMesh, QuadMesh]:
     submesh, three 5-strip supermeshes and three intermediary meshes with 3 and 4 strips.
     """
     return arrangement_mesh([chord(0, 160), chord(120, 280), chord(240, 40)]), grid(2, 2)
+
+
+def triangle_counterexample() -> tuple[QuadMesh, QuadMesh, QuadMesh]:
+    """Three 5-strip meshes on which Algorithm 1 breaks the triangle inequality.
+
+    Found by the property tests (random arrangements and rules), kept as explicit faces.
+    d(A, B) = 2 (a common 4-strip submesh), d(A, C) = 4 (a common 3-strip submesh), but B and
+    C share no submesh at all, even allowing deletions whose strip count changes (only
+    collateral deletions and changed boundaries excluded): d(B, C) = 5 + 5 - 2 = 8 > 2 + 4.
+    Going B → A → C takes at most 6 rules, but through additions first; Algorithm 1 only
+    looks for paths that delete first and add after (a common submesh), so its distance is
+    not a metric in general, contrary to the paper's section 2.2.1.
+    """
+    a = QuadMesh(
+        [(1.138, -0.097), (1.333, -0.108), (1.026, 0.149), (0.536, 0.297), (0.79, -0.024),
+         (0.64, 0.161), (0.274, 0.133), (0.261, 0.463), (0.248, 0.215)],
+        [(0, 1, 2, 3), (4, 0, 3, 5), (6, 5, 3, 7), (6, 7, 3, 8), (8, 4, 6, 6), (4, 5, 6, 6)])
+    b = QuadMesh(
+        [(1.138, -0.097), (1.333, -0.108), (1.18, 0.021), (0.975, 0.017), (1.026, 0.149),
+         (0.536, 0.297), (0.489, 0.119), (0.735, 0.013), (0.64, 0.161), (0.274, 0.135),
+         (0.261, 0.463)],
+        [(0, 1, 2, 3), (3, 2, 4, 5), (6, 0, 3, 7), (7, 3, 5, 8), (9, 8, 5, 10), (9, 10, 5, 6),
+         (6, 7, 9, 9), (7, 8, 9, 9)])
+    c = QuadMesh(
+        [(0.755, 0.128), (1.27, -0.175), (0.964, 0.082), (0.374, 0.402), (0.272, 0.133),
+         (0.255, 0.466), (0.243, 0.215), (0.7, 0.0)],
+        [(0, 1, 2, 3), (4, 0, 3, 5), (4, 5, 3, 6), (6, 7, 4, 4), (7, 0, 4, 4)])
+    return a, b, c

@@ -97,10 +97,30 @@ def test_distance_from_the_submesh_size(a, b):
 
 
 @settings(**SETTINGS)
-@given(ruled(5), ruled(5), ruled(5))
-def test_triangle_inequality(a, b, c):
-    ab, bc, ac = (distance(x, y).distance for x, y in ((a, b), (b, c), (a, c)))
+@given(ruled(6), st.data())
+def test_triangle_inequality_through_submeshes(mesh, data):
+    # B and C are clean deletions of A, and C of B: the paper's equality case (eq. 4)
+    n = mesh.n_strips
+    s1 = data.draw(st.sets(st.integers(0, n - 1), max_size=max(0, n - 3)))
+    d1 = delete_strips(mesh, s1)
+    assume(is_clean(mesh, d1))
+    b = d1.mesh
+    s2 = data.draw(st.sets(st.integers(0, b.n_strips - 1), max_size=max(0, b.n_strips - 2)))
+    d2 = delete_strips(b, s2)
+    assume(is_clean(b, d2))
+    c = d2.mesh
+    ab, bc, ac = (distance(x, y).distance for x, y in ((mesh, b), (b, c), (mesh, c)))
     assert ac <= ab + bc and ab <= ac + bc and bc <= ab + ac
+
+
+def test_triangle_inequality_fails_on_a_counterexample():
+    # a known limitation of Algorithm 1 (see the case's docstring): not a metric in general
+    a, b, c = cases.triangle_counterexample()
+    ab, ac, bc = (distance(x, y, fast=False) for x, y in ((a, b), (a, c), (b, c)))
+    assert (ab.distance, ab.n0) == (2, 4)
+    assert (ac.distance, ac.n0) == (4, 3)
+    assert (bc.distance, bc.submeshes) == (8, ())
+    assert bc.distance > ab.distance + ac.distance
 
 
 @settings(**SETTINGS)
