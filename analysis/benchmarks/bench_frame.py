@@ -34,14 +34,14 @@ from grammar_evo.mechanics import (
 )
 
 FRAME_BUDGET_S = 25e-3
-SPAN, RISE, N_GRID = 20.0, 5.0, 24
+N_GRID = 24
 
 
-def gridshell() -> tuple[FrameModel, np.ndarray]:
+def gridshell(span: float = 10.0, rise: float = 2.0) -> tuple[FrameModel, np.ndarray]:
     """The benchmark model and its loads, shape (2, n, 6)."""
-    s = np.linspace(0.0, SPAN, N_GRID)
+    s = np.linspace(0.0, span, N_GRID)
     x, y = np.meshgrid(s, s, indexing="ij")
-    z = RISE * (1 - (2 * x / SPAN - 1) ** 2) * (1 - (2 * y / SPAN - 1) ** 2)
+    z = rise * (1 - (2 * x / span - 1) ** 2) * (1 - (2 * y / span - 1) ** 2)
     nodes = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
     ids = np.arange(N_GRID * N_GRID).reshape(N_GRID, N_GRID)
     elements = np.vstack([
@@ -56,32 +56,36 @@ def gridshell() -> tuple[FrameModel, np.ndarray]:
     model = FrameModel.from_sections(
         nodes, elements, support_mask(len(nodes), pinned=corners),
         [CHS_114_3X4, CHS_457_2X6_3], boundary_bar.astype(np.int64))
-    h = SPAN / (N_GRID - 1)
+    h = span / (N_GRID - 1)
     weight = np.ones(N_GRID)
     weight[[0, -1]] = 0.5
     areas = (h * h * np.outer(weight, weight)).ravel()
     loads = np.stack([
         surface_load(areas, 2e3),
-        point_load(len(nodes), int(ids[N_GRID // 3, N_GRID // 2]), (0.0, 0.0, -100e3)),
+        point_load(len(nodes), int(ids[N_GRID // 2, N_GRID // 2]), (0.0, 0.0, -100e3)),
     ])
     return model, loads
 
 
-def median_time(fn: Callable[[], object], repeats: int) -> float:
-    """Median wall time of ``fn()`` in seconds."""
-    times = []
+def median_times(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
+    """Median wall time in seconds of each function, run round-robin so that a change in the
+    machine's load affects all of them alike."""
+    times: dict[str, list[float]] = {name: [] for name in fns}
     for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        for name, fn in fns.items():
+            start = time.perf_counter()
+            fn()
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(t) for name, t in times.items()}
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=20)
+    parser.add_argument("--span", type=float, default=10.0, help="plan side in m")
+    parser.add_argument("--rise", type=float, default=2.0, help="height in m")
     args = parser.parse_args(argv)
-    model, loads = gridshell()
+    model, loads = gridshell(args.span, args.rise)
     asm = assemble(model)
     chol = factorise(asm)
     k_csc = asm.stiffness
@@ -91,33 +95,29 @@ def main(argv: list[str] | None = None) -> None:
     linear = analyse(model, loads)
     second = analyse(model, loads, second_order=True)
 
-    def timed(fn: Callable[[], object]) -> float:
-        return median_time(fn, args.repeats)
-
-    rows = {
-        "assembly (element matrices, DOF maps)": timed(lambda: assemble(model)),
+    rows = median_times({
+        "assembly (element matrices, DOF maps)": lambda: assemble(model),
         "  COO -> CSC reduced matrix (not on the solver path)":
-            timed(lambda: dataclasses.replace(asm).stiffness),
-        "factorisation (node RCM + banded Cholesky)": timed(lambda: factorise(asm)),
-        "  alternative: splu MMD_AT_PLUS_A on the CSC": timed(lambda: spla.splu(
+            lambda: dataclasses.replace(asm).stiffness,
+        "factorisation (node RCM + banded Cholesky)": lambda: factorise(asm),
+        "  alternative: splu MMD_AT_PLUS_A on the CSC": lambda: spla.splu(
             k_csc, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-            options={"SymmetricMode": True})),
-        "linear solve, 2 load cases (banded)": timed(lambda: chol.solve(rhs)),
-        "  alternative: splu solve, 2 load cases": timed(lambda: lu.solve(rhs)),
-        "  alternative: spsolve (factorises), 2 load cases": timed(lambda: spla.spsolve(k_csc,
-                                                                                       rhs)),
-        "analyse, first order, 2 load cases": timed(lambda: analyse(model, loads)),
-        "analyse, second order, 2 load cases": timed(
-            lambda: analyse(model, loads, second_order=True)),
-    }
+            options={"SymmetricMode": True}),
+        "linear solve, 2 load cases (banded)": lambda: chol.solve(rhs),
+        "  alternative: splu solve, 2 load cases": lambda: lu.solve(rhs),
+        "  alternative: spsolve (factorises), 2 load cases": lambda: spla.spsolve(k_csc, rhs),
+        "analyse, first order, 2 load cases": lambda: analyse(model, loads),
+        "analyse, second order, 2 load cases": lambda: analyse(model, loads, second_order=True),
+    }, args.repeats)
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
-    print(f"gridshell: {model.n_nodes} nodes, {model.n_elements} bars, {k_csc.shape[0]} free "
-          f"DOFs, bandwidth {chol.bandwidth}; {os.cpu_count()} CPUs, load average {load}")
+    print(f"gridshell {args.span:g} m x {args.span:g} m, rise {args.rise:g} m: "
+          f"{model.n_nodes} nodes, {model.n_elements} bars, {k_csc.shape[0]} free DOFs, "
+          f"bandwidth {chol.bandwidth}; {os.cpu_count()} CPUs, load average {load}")
     print(f"second order: {second.iterations.tolist()} back-substitutions, converged "
           f"{second.converged.tolist()}; max |u| first/second order "
           f"{np.abs(linear.displacements[..., :3]).max() * 1e3:.1f}/"
           f"{np.abs(second.displacements[..., :3]).max() * 1e3:.1f} mm")
-    print(f"medians of {args.repeats} runs; budget for the frame part "
+    print(f"medians of {args.repeats} round-robin runs; budget for the frame part "
           f"{FRAME_BUDGET_S * 1e3:.0f} ms")
     for name, seconds in rows.items():
         print(f"{name:<54s} {seconds * 1e3:8.2f} ms  {seconds / FRAME_BUDGET_S:5.2f} x budget")
