@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import random
 import resource
+import shutil
 import statistics
 import time
 from dataclasses import replace
@@ -94,6 +95,7 @@ class _Record:
 def searched(config, problem, records, algorithm, seed, budget, out: Path) -> dict:
     """One search served from ``records``; the keys it evaluated, its time, its count."""
     lookup = DesignProblem(problem.name, problem.space, Lookup(records), problem.objectives)
+    shutil.rmtree(out, ignore_errors=True)  # a served search is cheap: always start afresh
     cfg = replace(config, algorithm=algorithm,
                   termination=TerminationConfig(generations=10_000, unique_evaluations=budget),
                   output=out)
