@@ -19,6 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
+from analysis.figures import save_figure  # noqa: E402
 from grammar_evo.mesh import QuadMesh  # noqa: E402
 
 GREY, BLACK, RED, PINK = "#b0b0b0", "#000000", "#d62728", "#e377c2"
@@ -112,11 +113,4 @@ def design_gallery(items: Sequence[GalleryItem], metric_names: Sequence[str],
         r, c = divmod(k, columns)
         draw_design(fig.add_subplot(grid[2 * r, c]), item)
         draw_bars(fig.add_subplot(grid[2 * r + 1, c]), item, metric_names)
-    path = Path(path)
-    written = []
-    for suffix in (".png", ".svg"):
-        out = path.with_suffix(suffix)
-        fig.savefig(out, dpi=110, bbox_inches="tight")
-        written.append(out)
-    plt.close(fig)
-    return written
+    return save_figure(fig, path)
