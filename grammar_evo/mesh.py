@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from functools import cached_property
-from typing import TYPE_CHECKING
+from itertools import chain
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -20,6 +21,25 @@ if TYPE_CHECKING:
 
 Edge = tuple[int, int]
 Face = tuple[int, int, int, int]
+
+# slot 4 f + i is the half-edge from corner i of face f to the next corner
+_NEXT = np.array([1, 2, 3, 0])
+_PREV = np.array([3, 0, 1, 2])
+
+
+class _Topology(NamedTuple):
+    """Half-edge arrays over the 4 slots of each face (the pole slot 2 of a pseudo-quad is
+    no half-edge): what validation computes and the lazy topological queries read."""
+
+    src: np.ndarray  # slot -> its first vertex
+    dst: np.ndarray  # slot -> its second vertex
+    prev: np.ndarray  # slot -> the corner of its face before its first vertex
+    twin: np.ndarray  # slot -> the opposite half-edge's slot, -1 on the boundary
+    rot: np.ndarray  # slot -> the next half-edge out of its first vertex, -1 at a fan's end
+    ids: np.ndarray  # the slots that are half-edges, ascending
+    boundary: np.ndarray  # the boundary slots, ascending
+    degree: np.ndarray  # vertex -> faces around it
+    start: np.ndarray  # vertex -> the slot its fan starts from
 
 
 def normalise_face(face: Sequence[int], index: int) -> Face:
@@ -32,10 +52,11 @@ def normalise_face(face: Sequence[int], index: int) -> Face:
     """
     if len(face) != 4:
         raise MeshError(f"face {index} {tuple(face)} has {len(face)} vertices, not 4")
-    f = tuple(int(v) for v in face)
+    a, b, c, d = face
+    f = (int(a), int(b), int(c), int(d))
     distinct = len(set(f))
     if distinct == 4:
-        return f  # type: ignore[return-value]
+        return f
     if distinct == 3:
         for i in range(4):
             if f[i] == f[(i + 1) % 4]:
@@ -78,7 +99,7 @@ class QuadMesh:
         non-manifold, the mesh is disconnected or its genus is not 0.
     """
 
-    __slots__ = ("_vertices", "_faces", "__dict__")
+    __slots__ = ("_vertices", "_faces", "__dict__", "__weakref__")
 
     def __init__(self, vertices: np.ndarray | Sequence, faces: Iterable[Sequence[int]]):
         xyz = np.array(vertices, dtype=float)
@@ -93,6 +114,18 @@ class QuadMesh:
         self._vertices = xyz
         self._faces = tuple(normalise_face(f, i) for i, f in enumerate(faces))
         self._validate()
+
+    @classmethod
+    def _from_normalised(cls, xyz: np.ndarray, faces: tuple[Face, ...]) -> QuadMesh:
+        """Return a mesh of finite (n, 3) float positions, taken over, and faces normalised
+        already (tuples of ints), as the rules make them; raise MeshError as the constructor,
+        whose topology checks it runs."""
+        mesh = object.__new__(cls)
+        xyz.flags.writeable = False
+        mesh._vertices = xyz
+        mesh._faces = faces
+        mesh._validate()
+        return mesh
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -156,35 +189,34 @@ class QuadMesh:
 
         Degenerate pole edges ``(p, p)`` are not half-edges.
         """
-        he: dict[Edge, tuple[int, int]] = {}
-        for fi, f in enumerate(self._faces):
-            for i in range(4):
-                u, v = f[i], f[(i + 1) % 4]
-                if u != v:
-                    he[(u, v)] = (fi, i)
-        return he
+        return dict(zip(self._directed(self._topology.ids),
+                        [divmod(h, 4) for h in self._topology.ids.tolist()], strict=True))
 
     @cached_property
     def _prev_corner(self) -> dict[Edge, int]:
         """Map half-edge ``(v, u)`` of a face to the corner of that face before ``v``."""
-        prev: dict[Edge, int] = {}
-        for c in self.cycles:
-            k = len(c)
-            for i in range(k):
-                prev[(c[i], c[(i + 1) % k])] = c[i - 1]
-        return prev
+        t = self._topology
+        return dict(zip(self._directed(t.ids), t.prev[t.ids].tolist(), strict=True))
+
+    def _directed(self, slots: np.ndarray) -> list[Edge]:
+        """The half-edges ``(u, v)`` in some slots."""
+        t = self._topology
+        return list(zip(t.src[slots].tolist(), t.dst[slots].tolist(), strict=True))
 
     # ------------------------------------------------------------------ edges, boundaries
     @cached_property
     def edges(self) -> tuple[Edge, ...]:
         """Undirected edges ``(u, v)`` with ``u < v``, sorted."""
-        return tuple(sorted({(u, v) if u < v else (v, u) for (u, v) in self.halfedges}))
+        t = self._topology
+        u, v = t.src[t.ids], t.dst[t.ids]
+        lo, hi = np.minimum(u, v), np.maximum(u, v)
+        lo, hi = np.divmod(np.unique(lo * self.n_vertices + hi), self.n_vertices)
+        return tuple(zip(lo.tolist(), hi.tolist(), strict=True))
 
     @cached_property
     def boundary_halfedges(self) -> frozenset[Edge]:
         """Directed edges with a face on their left and none on their right."""
-        he = self.halfedges
-        return frozenset(e for e in he if (e[1], e[0]) not in he)
+        return frozenset(self._directed(self._topology.boundary))
 
     @cached_property
     def boundary_edges(self) -> frozenset[Edge]:
@@ -193,7 +225,7 @@ class QuadMesh:
 
     @cached_property
     def boundary_vertices(self) -> frozenset[int]:
-        return frozenset(u for (u, _) in self.boundary_halfedges)
+        return frozenset(self._topology.src[self._topology.boundary].tolist())
 
     @cached_property
     def boundaries(self) -> tuple[tuple[int, ...], ...]:
@@ -222,7 +254,9 @@ class QuadMesh:
     @property
     def euler_characteristic(self) -> int:
         """V - E + F, pseudo-quads counting as triangles (their pole edge is no edge)."""
-        return self.n_vertices - len(self.edges) + self.n_faces
+        t = self._topology
+        # every edge has one half-edge, two when it is interior
+        return self.n_vertices - (len(t.ids) + len(t.boundary)) // 2 + self.n_faces
 
     @property
     def genus(self) -> int:
@@ -241,56 +275,34 @@ class QuadMesh:
         return self._fans[v][1]
 
     def valence(self, v: int) -> int:
-        return len(self._fans[v][0])
+        return self.valences[v]
 
     @cached_property
     def valences(self) -> tuple[int, ...]:
-        return tuple(len(self._fans[v][0]) for v in range(self.n_vertices))
+        # a fan of k faces has k neighbours around an interior vertex, k + 1 on the boundary
+        t = self._topology
+        return tuple((t.degree + (t.twin[t.start] < 0)).tolist())
 
     @cached_property
     def _fans(self) -> tuple[tuple[tuple[int, ...], tuple[int, ...]], ...]:
-        """Ordered (neighbours, faces) of every vertex; validated as one fan each."""
-        he = self.halfedges
-        prev = self._prev_corner
-        out: dict[int, list[int]] = {}
-        for (u, v) in he:
-            out.setdefault(u, []).append(v)
-        # the fan of a boundary vertex v starts at the outgoing half-edge v->u with no u->v
-        bstart: dict[int, int] = {}
-        for (u, v) in he:
-            if (v, u) not in he:
-                if u in bstart:
-                    raise MeshError(
-                        f"vertex {u} is non-manifold: several fans of faces meet there"
-                    )
-                bstart[u] = v
+        """Ordered (neighbours, faces) of every vertex (validation checked each is one fan)."""
+        t = self._topology
+        dst, prev, rot = t.dst.tolist(), t.prev.tolist(), t.rot.tolist()
         fans = []
-        for v in range(self.n_vertices):
-            outs = out.get(v)
-            if not outs:
-                raise MeshError(f"vertex {v} belongs to no face")
-            u = bstart.get(v, outs[0])
-            first = u
-            nbrs = [u]
-            fcs = []
+        for h0 in t.start.tolist():
+            nbrs = [dst[h0]]
+            fcs = [h0 >> 2]
+            h = h0
             while True:
-                face = he[(v, u)][0]
-                fcs.append(face)
-                w = prev[(v, u)]
-                if (v, w) not in he:
-                    nbrs.append(w)
+                r = rot[h]
+                if r < 0:  # the fan ends on the boundary at the last face's previous corner
+                    nbrs.append(prev[h])
                     break
-                if w == first:
+                if r == h0:
                     break
-                nbrs.append(w)
-                u = w
-                if len(fcs) > len(outs):
-                    raise MeshError(f"vertex {v} is non-manifold: its faces do not form a fan")
-            if len(fcs) != len(outs):
-                raise MeshError(
-                    f"vertex {v} is non-manifold: {len(outs)} faces touch it but only "
-                    f"{len(fcs)} form a fan"
-                )
+                nbrs.append(dst[r])
+                fcs.append(r >> 2)
+                h = r
             fans.append((tuple(nbrs), tuple(fcs)))
         return tuple(fans)
 
@@ -337,12 +349,8 @@ class QuadMesh:
         new = object.__new__(QuadMesh)
         new._vertices = xyz
         new._faces = self._faces
-        # the topology caches carry over: they never depend on positions
-        for name in ("cycles", "halfedges", "_prev_corner", "edges", "boundary_halfedges",
-                     "boundary_edges", "boundary_vertices", "boundaries", "_fans", "valences",
-                     "poles", "singularities", "strips"):
-            if name in self.__dict__:
-                new.__dict__[name] = self.__dict__[name]
+        # the caches carry over: all of them are topological, none depends on positions
+        new.__dict__.update(self.__dict__)
         return new
 
     def __repr__(self) -> str:
@@ -353,62 +361,136 @@ class QuadMesh:
 
     # ------------------------------------------------------------------ validation
     def _validate(self) -> None:
-        n = self.n_vertices
-        for fi, f in enumerate(self._faces):
-            for v in f:
-                if not 0 <= v < n:
-                    raise MeshError(
-                        f"face {fi} {f} has vertex index {v} out of range ({n} vertices)"
-                    )
-        seen: dict[Edge, int] = {}
-        undirected: dict[Edge, list[int]] = {}
-        for fi, c in enumerate(self.cycles):
-            k = len(c)
-            for i in range(k):
-                u, v = c[i], c[(i + 1) % k]
-                key = (u, v) if u < v else (v, u)
-                undirected.setdefault(key, []).append(fi)
-                if (u, v) in seen:
-                    other = seen[(u, v)]
-                    faces_of = undirected[key]
-                    if len(faces_of) > 2:
-                        raise MeshError(f"edge {key} is shared by faces {tuple(faces_of)}")
-                    raise MeshError(
-                        f"inconsistent orientation: faces {other} and {fi} both run along "
-                        f"edge {u}->{v}"
-                    )
-                seen[(u, v)] = fi
-        for key, fs in undirected.items():
-            if len(fs) > 2:
-                raise MeshError(f"edge {key} is shared by faces {tuple(fs)}")
-        if not self._faces:
+        """Build the half-edge arrays and check the mesh with them, raising the first defect
+        in a fixed order: vertex range, orientation and edges, fans, connectivity, genus."""
+        faces, n, m = self._faces, self.n_vertices, len(self._faces)
+        if not faces:
             raise MeshError("mesh has no faces")
-        self._fans  # noqa: B018 - raises for isolated and non-manifold vertices
-        self._check_connected(undirected)
+        try:
+            f = np.fromiter(chain.from_iterable(faces), dtype=np.int64, count=4 * m)
+            in_range = f.min() >= 0 and f.max() < n
+        except OverflowError:  # an index too large for the array is out of range too
+            in_range = False
+        if not in_range:
+            for fi, face in enumerate(faces):
+                for v in face:
+                    if not 0 <= v < n:
+                        raise MeshError(
+                            f"face {fi} {face} has vertex index {v} out of range ({n} vertices)"
+                        )
+        f = f.reshape(m, 4)
+        pseudo = np.flatnonzero(f[:, 2] == f[:, 3]) * 4
+        src, dst, prev = f.ravel(), f[:, _NEXT].ravel(), f[:, _PREV].ravel()
+        prev[pseudo + 3] = src[pseudo + 1]  # in (a, b, p, p) the corner before p->a is b
+        # the slot of the half-edge into each slot's first vertex
+        prev_slot = (np.arange(0, 4 * m, 4)[:, None] + _PREV).ravel()
+        prev_slot[pseudo + 3] = pseudo + 1
+        ids = np.flatnonzero(src != dst)
+        key = src[ids] * n + dst[ids]
+        order = np.argsort(key, kind="stable")
+        sorted_key = key[order]
+        if (sorted_key[1:] == sorted_key[:-1]).any():
+            self._raise_edge_defect()
+        twin_key = dst[ids] * n + src[ids]
+        at = np.minimum(np.searchsorted(sorted_key, twin_key), len(ids) - 1)
+        twin = np.full(4 * m, -1, dtype=np.int64)
+        twin[ids] = np.where(sorted_key[at] == twin_key, ids[order[at]], -1)
+        boundary = ids[twin[ids] < 0]
+        if len(boundary) and np.bincount(src[boundary]).max() > 1:
+            seen: set[int] = set()
+            for u in src[boundary].tolist():
+                if u in seen:
+                    raise MeshError(f"vertex {u} is non-manifold: several fans of faces meet "
+                                    "there")
+                seen.add(u)
+        degree = np.bincount(src[ids], minlength=n)
+        # a fan starts at its boundary half-edge, or else at the vertex's first half-edge
+        start = np.full(n, 4 * m, dtype=np.int64)
+        np.minimum.at(start, src[ids], ids)
+        start[src[boundary]] = boundary
+        rot = np.full(4 * m, -1, dtype=np.int64)
+        rot[ids] = twin[prev_slot[ids]]
+        topology = _Topology(src, dst, prev, twin, rot, ids, boundary, degree, start)
+        self.__dict__["_topology"] = topology
+        self._check_fans(topology)
+        self._check_connected(topology)
         if self.genus != 0:
             raise MeshError(
                 f"genus {self.genus} (Euler characteristic {self.euler_characteristic}, "
                 f"{self.n_boundaries} boundaries): only genus-0 meshes are supported"
             )
 
-    def _check_connected(self, undirected: dict[Edge, list[int]]) -> None:
-        parent = list(range(self.n_faces))
+    def _raise_edge_defect(self) -> None:
+        """Raise for the first half-edge, in face order, that another face also runs along."""
+        seen: dict[Edge, int] = {}
+        undirected: dict[Edge, list[int]] = {}
+        for fi, c in enumerate(self.cycles):
+            for i in range(len(c)):
+                u, v = c[i], c[(i + 1) % len(c)]
+                key = (u, v) if u < v else (v, u)
+                undirected.setdefault(key, []).append(fi)
+                if (u, v) in seen:
+                    if len(undirected[key]) > 2:
+                        raise MeshError(f"edge {key} is shared by faces {tuple(undirected[key])}")
+                    raise MeshError(f"inconsistent orientation: faces {seen[(u, v)]} and {fi} "
+                                    f"both run along edge {u}->{v}")
+                seen[(u, v)] = fi
 
-        def find(x: int) -> int:
-            while parent[x] != x:
-                parent[x] = parent[parent[x]]
-                x = parent[x]
-            return x
+    def _check_fans(self, t: _Topology) -> None:
+        """Raise for the first vertex with no face or whose faces are not one fan.
 
-        for fs in undirected.values():
-            if len(fs) == 2:
-                a, b = find(fs[0]), find(fs[1])
-                if a != b:
-                    parent[a] = b
-        roots = {find(f) for f in range(self.n_faces)}
-        if len(roots) > 1:
-            firsts = sorted(min(f for f in range(self.n_faces) if find(f) == r) for r in roots)
+        Linking the end of each boundary fan to its start makes the rotation around the
+        vertices a permutation of the half-edges; each vertex is one fan exactly when the
+        permutation has one cycle per vertex. Cycles are labelled by their least half-edge by
+        doubling the steps (a cycle is no longer than the degree of its vertex).
+        """
+        step = np.arange(len(t.src))
+        step[t.ids] = t.rot[t.ids]
+        ends = t.ids[t.rot[t.ids] < 0]
+        step[ends] = t.start[t.src[ends]]
+        label = np.arange(len(t.src))
+        span, longest = 1, int(t.degree.max())
+        while span < longest:
+            label = np.minimum(label, label[step])
+            step = step[step]
+            span *= 2
+        # every vertex with a face has at least one cycle
+        if np.count_nonzero(label[t.ids] == t.ids) == self.n_vertices and t.degree.all():
+            return
+        sizes = np.bincount(label[t.ids], minlength=len(t.src))
+        for v in range(self.n_vertices):
+            if t.degree[v] == 0:
+                raise MeshError(f"vertex {v} belongs to no face")
+            fan = int(sizes[label[t.start[v]]])
+            if fan != t.degree[v]:
+                raise MeshError(f"vertex {v} is non-manifold: {t.degree[v]} faces touch it but "
+                                f"only {fan} form a fan")
+
+    def _check_connected(self, t: _Topology) -> None:
+        """Raise if the faces are not connected through edges.
+
+        Union-find in arrays: each round the larger of the two roots across every edge that
+        joins two trees is hooked to the smaller, then paths are compressed; at the end the
+        root of each face is the least face of its piece.
+        """
+        inner = t.ids[t.twin[t.ids] > t.ids]
+        a, b = inner >> 2, t.twin[inner] >> 2
+        label = np.arange(self.n_faces)
+        while True:
+            la, lb = label[a], label[b]
+            apart = la != lb
+            if not apart.any():
+                break
+            la, lb = la[apart], lb[apart]
+            np.minimum.at(label, np.maximum(la, lb), np.minimum(la, lb))
+            while True:
+                jumped = label[label]
+                if (jumped == label).all():
+                    break
+                label = jumped
+        pieces = np.flatnonzero(label == np.arange(self.n_faces))
+        if len(pieces) > 1:
             raise MeshError(
-                f"mesh is disconnected: {len(roots)} pieces (containing faces "
-                f"{', '.join(map(str, firsts))})"
+                f"mesh is disconnected: {len(pieces)} pieces (containing faces "
+                f"{', '.join(map(str, pieces.tolist()))})"
             )
