@@ -184,6 +184,13 @@ class QuadMesh:
 
     # ------------------------------------------------------------------ half-edges
     @cached_property
+    def _topology(self) -> _Topology:
+        """The half-edge arrays, which validation stores (rebuilt for a mesh unpickled
+        without them)."""
+        self._validate()
+        return self.__dict__["_topology"]
+
+    @cached_property
     def halfedges(self) -> dict[Edge, tuple[int, int]]:
         """Map a directed edge ``(u, v)`` to ``(face, position)`` of ``u`` in the 4-tuple face.
 

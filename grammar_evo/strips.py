@@ -13,9 +13,11 @@ form the strip's left side and their second vertices its right side.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import networkx as nx
+import numpy as np
 
 if TYPE_CHECKING:
     from grammar_evo.mesh import QuadMesh
@@ -97,25 +99,30 @@ class StripStructure:
     def __iter__(self):
         return iter(self.strips)
 
+    @cached_property
+    def face_strip_array(self) -> np.ndarray:
+        """``face_strips`` as an (n_faces, 2) array."""
+        return np.array(self.face_strips, dtype=np.int64).reshape(-1, 2)
 
-def _walk(mesh: QuadMesh, face: int, pos: int, start: tuple[int, int]):
+
+def _walk(faces, twin: list[int], face: int, pos: int, start: tuple[int, int]):
     """Walk from ``face`` entered through edge position ``pos`` until a boundary, a pole or
-    back to ``start``; return (crossings, exit rungs, end)."""
-    faces = mesh.faces
-    he = mesh.halfedges
+    back to ``start``; return (crossings, exit rungs, end). ``twin`` maps the half-edge slot
+    ``4 face + position`` to the opposite one's, -1 on the boundary."""
     crossings = []
     rungs = []
     while True:
         crossings.append((face, pos % 2))
         f = faces[face]
-        x, y = f[(pos + 2) % 4], f[(pos + 3) % 4]
+        exit_pos = (pos + 2) % 4
+        x, y = f[exit_pos], f[(pos + 3) % 4]
         rungs.append((y, x))
         if x == y:
             return crossings, rungs, POLE
-        twin = he.get((y, x))
-        if twin is None:
+        slot = twin[4 * face + exit_pos]
+        if slot < 0:
             return crossings, rungs, BOUNDARY
-        face, pos = twin
+        face, pos = slot >> 2, slot & 3
         if (face, pos % 2) == start:
             return crossings, rungs, None
         if len(crossings) > 2 * len(faces):
@@ -129,6 +136,7 @@ def find_strips(mesh: QuadMesh) -> StripStructure:
     on, since faces appended to a mesh leave the numbers of the strips of earlier faces alone.
     """
     faces = mesh.faces
+    twin = mesh._topology.twin.tolist()
     owner: dict[tuple[int, int], int] = {}
     strips: list[Strip] = []
     for f0 in range(len(faces)):
@@ -137,13 +145,13 @@ def find_strips(mesh: QuadMesh) -> StripStructure:
                 continue
             face = faces[f0]
             entry = (face[d], face[d + 1])
-            fwd, fwd_rungs, end = _walk(mesh, f0, d, (f0, d))
+            fwd, fwd_rungs, end = _walk(faces, twin, f0, d, (f0, d))
             if end is None:
                 crossings = fwd
                 rungs = [entry, *fwd_rungs[:-1]]
                 ends: tuple[str, ...] = ()
             else:
-                bwd, bwd_rungs, start_end = _walk(mesh, f0, d + 2, (f0, d))
+                bwd, bwd_rungs, start_end = _walk(faces, twin, f0, d + 2, (f0, d))
                 crossings = bwd[:0:-1] + fwd
                 rungs = [(b, a) for (a, b) in reversed(bwd_rungs)] + fwd_rungs
                 ends = (start_end, end)
