@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -28,13 +29,18 @@ class Deletion:
         Old vertex → new vertex, for the old vertices that remain in the result.
     face_map : tuple of int
         New face → the old face it comes from.
-    polyedges : dict
-        Deleted strip (asked for or collateral) → the polyedge it collapsed into, as new
-        vertices (a closed polyedge does not repeat its start; a single vertex is possible).
     boundaries_changed, euler_changed : bool
         Whether the number of boundaries or the Euler characteristic differs from the input's.
     reason : str or None
         Why the result is invalid; None when it is a valid mesh.
+    rungs, closed, ends : dict
+        Deleted strip (asked for or collateral) → its rungs, whether it is closed and its ends,
+        as in the input's :class:`~grammar_evo.strips.Strip`.
+    polyedges : dict
+        Deleted strip → the polyedge it collapsed into, as new vertices, computed on first use
+        (a closed polyedge does not repeat its start; a single vertex is possible). Rungs whose
+        vertices all vanished are left out, so no entry holds a missing vertex; a strip none of
+        whose rungs left a vertex gives an empty polyedge.
     """
 
     mesh: QuadMesh | None
@@ -42,10 +48,12 @@ class Deletion:
     collateral: frozenset[int]
     vertex_map: dict[int, int]
     face_map: tuple[int, ...]
-    polyedges: dict[int, tuple[int, ...]] = field(repr=False)
     boundaries_changed: bool
     euler_changed: bool
     reason: str | None
+    rungs: dict[int, tuple[tuple[int, int], ...]] = field(default_factory=dict, repr=False)
+    closed: dict[int, bool] = field(default_factory=dict, repr=False)
+    ends: dict[int, tuple[str, ...]] = field(default_factory=dict, repr=False)
 
     @property
     def valid(self) -> bool:
@@ -62,24 +70,40 @@ class Deletion:
         """Number of strips gone: asked for plus collateral."""
         return len(self.strips) + len(self.collateral)
 
+    @cached_property
+    def polyedges(self) -> dict[int, tuple[int, ...]]:
+        vmap = self.vertex_map
+        out = {}
+        for s, rungs in self.rungs.items():
+            path: list[int] = []
+            for a, _b in rungs:
+                v = vmap.get(a)
+                if v is not None and (not path or path[-1] != v):
+                    path.append(v)
+            if self.closed[s] and len(path) > 1 and path[0] == path[-1]:
+                path.pop()
+            out[s] = tuple(path)
+        return out
+
 
 def _merge_classes(n: int, rungs: Iterable[tuple[int, int]]) -> list[int]:
+    """Each vertex's class, as its least member, when the two ends of every rung merge."""
     parent = list(range(n))
 
     def find(x: int) -> int:
         while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
+            parent[x] = x = parent[parent[x]]  # path halving keeps the trees flat
         return x
 
+    rungs = list(rungs)
     for a, b in rungs:
         ra, rb = find(a), find(b)
         if ra != rb:
-            if ra < rb:
-                parent[rb] = ra
-            else:
-                parent[ra] = rb
-    return [find(x) for x in range(n)]
+            parent[max(ra, rb)] = min(ra, rb)
+    # only rung vertices ever left their own class: point them straight at their class
+    for a, b in rungs:
+        parent[a], parent[b] = find(a), find(b)
+    return parent
 
 
 def _collapse_face(f: tuple[int, ...]) -> tuple[int, int, int, int] | None:
@@ -100,11 +124,9 @@ def _vertex_priority(mesh: QuadMesh) -> np.ndarray:
     """Rank deciding where a merged vertex goes: boundary corners, then boundary vertices,
     then interior singularities, then regular vertices."""
     prio = np.zeros(mesh.n_vertices, dtype=int)
-    val = mesh.valences
-    for v in mesh.singularities:
-        prio[v] = 1
-    for v in mesh.boundary_vertices:
-        prio[v] = 3 if val[v] != 3 else 2
+    prio[list(mesh.singularities)] = 1
+    boundary = np.fromiter(mesh.boundary_vertices, dtype=int)
+    prio[boundary] = np.where(np.asarray(mesh.valences)[boundary] != 3, 3, 2)
     return prio
 
 
@@ -144,30 +166,29 @@ def delete_strips(mesh: QuadMesh, strips: Iterable[int]) -> Deletion:
     for fi, f in enumerate(mesh.faces):
         if fi in gone_faces:
             continue
-        merged = _collapse_face(tuple(root[v] for v in f))
+        a, b, c, d = f
+        g = (root[a], root[b], root[c], root[d])
+        # a face with no merged corner stays as it is, already normalised
+        merged = f if g == f else _collapse_face(g)
         if merged is not None:
             new_faces.append(merged)
             face_map.append(fi)
-    surviving = set(face_map)
-    collateral = frozenset(
-        s
-        for s, strip in enumerate(structure.strips)
-        if s not in deleted and not surviving.intersection(strip.faces)
-    )
+    kept = np.zeros(mesh.n_faces, dtype=bool)
+    kept[face_map] = True
+    crossed = np.zeros(len(structure.strips), dtype=bool)
+    crossed[structure.face_strip_array[kept].ravel()] = True
+    collateral = frozenset(np.flatnonzero(~crossed).tolist()) - deleted
 
-    used = sorted({v for f in new_faces for v in f})
-    index = {r: i for i, r in enumerate(used)}
-    vertex_map = {v: index[root[v]] for v in range(mesh.n_vertices) if root[v] in index}
-    faces = [tuple(index[v] for v in f) for f in new_faces]
-    xyz = _merged_positions(mesh, root, used)
-
-    polyedges = {}
-    for s in deleted | collateral:
-        path = [vertex_map.get(a, -1) for (a, _b) in structure.strips[s].rungs]
-        collapsed = [v for i, v in enumerate(path) if i == 0 or v != path[i - 1]]
-        if structure.strips[s].closed and len(collapsed) > 1 and collapsed[0] == collapsed[-1]:
-            collapsed.pop()
-        polyedges[s] = tuple(collapsed)
+    root_array = np.asarray(root)
+    used = np.zeros(mesh.n_vertices, dtype=bool)
+    if new_faces:
+        used[np.asarray(new_faces).ravel()] = True
+    index = np.cumsum(used) - 1
+    faces = tuple(map(tuple, index[np.asarray(new_faces, dtype=int).reshape(-1, 4)].tolist()))
+    alive = used[root_array]
+    vertex_map = dict(zip(np.flatnonzero(alive).tolist(), index[root_array[alive]].tolist(),
+                          strict=True))
+    xyz = _merged_positions(mesh, root_array, used)
 
     reason = None
     result = None
@@ -175,43 +196,38 @@ def delete_strips(mesh: QuadMesh, strips: Iterable[int]) -> Deletion:
         reason = "empty mesh: every face was deleted"
     else:
         try:
-            result = QuadMesh(xyz, faces)
+            result = QuadMesh._from_normalised(xyz, faces)
         except MeshError as err:
             reason = str(err)
+    gone = sorted(deleted | collateral)
     return Deletion(
         mesh=result,
         strips=deleted,
         collateral=collateral,
         vertex_map=vertex_map,
         face_map=tuple(face_map),
-        polyedges=polyedges,
         boundaries_changed=result is not None and result.n_boundaries != mesh.n_boundaries,
         euler_changed=result is not None
         and result.euler_characteristic != mesh.euler_characteristic,
         reason=reason,
+        rungs={s: structure.strips[s].rungs for s in gone},
+        closed={s: structure.strips[s].closed for s in gone},
+        ends={s: structure.strips[s].ends for s in gone},
     )
 
 
-def _merged_positions(mesh: QuadMesh, root: list[int], used: list[int]) -> np.ndarray:
+def _merged_positions(mesh: QuadMesh, root: np.ndarray, used: np.ndarray) -> np.ndarray:
     """Place each merged vertex at the mean of its members of highest priority, so that
     boundary corners and the boundary keep their shape."""
-    xyz = mesh.vertices
     prio = _vertex_priority(mesh)
-    members: dict[int, list[int]] = {}
-    rank: dict[int, int] = {}
-    for v in range(mesh.n_vertices):
-        r, p = root[v], prio[v]
-        best = rank.get(r, -1)
-        if p > best:
-            rank[r] = p
-            members[r] = [v]
-        elif p == best:
-            members[r].append(v)
-    out = np.empty((len(used), 3))
-    for i, r in enumerate(used):
-        group = members[r]
-        out[i] = xyz[group[0]] if len(group) == 1 else xyz[group].mean(axis=0)
-    return out
+    best = np.full(mesh.n_vertices, -1)
+    np.maximum.at(best, root, prio)
+    chosen = np.flatnonzero(prio == best[root])
+    total = np.full((mesh.n_vertices, 3), -0.0)  # -0.0 + x is x, even for x = -0.0
+    # members add up in vertex order, as a mean over them would
+    np.add.at(total, root[chosen], mesh.vertices[chosen])
+    count = np.bincount(root[chosen], minlength=mesh.n_vertices)
+    return total[used] / count[used, None]
 
 
 def surviving_strips(mesh: QuadMesh, deletion: Deletion) -> dict[int, int]:
