@@ -14,9 +14,9 @@ alone. Tests also check that other orders of removal reach isomorphic results.
 
 from __future__ import annotations
 
-from grammar_evo.deletion import Deletion, delete_strips
+from grammar_evo.deletion import Deletion, _collapse_face, delete_strips
 from grammar_evo.isomorphism import canonical_labels
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh import QuadMesh, face_cycle
 
 
 def is_density_deletion(mesh: QuadMesh, deletion: Deletion) -> bool:
@@ -39,64 +39,123 @@ def is_density_deletion(mesh: QuadMesh, deletion: Deletion) -> bool:
 def _may_be_density(mesh: QuadMesh, s: int) -> bool:
     """A necessary condition for strip ``s`` to be density only, read off the mesh without
     deleting anything: no collateral strip, no neighbour losing an edge, and each merged
-    vertex with the signature of its one singular member (or regular without one).
+    vertex with the signature of its one singular member (or regular without one); then
+    :func:`_merged_signatures_kept`.
 
-    Degenerate cases it cannot judge locally (a kept face with two merged corners) answer True,
-    leaving the decision to the full deletion.
+    Degenerate cases the first checks cannot judge locally (a kept face with two merged
+    corners) are left to :func:`_merged_signatures_kept` and the full deletion.
     """
     structure = mesh.strips
     strip = structure.strips[s]
     faces = set(strip.faces)
-    for f in strip.faces:
-        for other in structure.face_strips[f]:
-            if other != s and faces.issuperset(structure.strips[other].faces):
-                return False
-    root: dict[int, int] = {}
+    for other in {o for f in faces for o in structure.face_strips[f]} - {s}:
+        if faces.issuperset(structure.strips[other].faces):
+            return False
+    root = _merge_rungs(strip.rungs)
+    get = root.get
+    mapped = {}  # each kept face with a rung corner, its corners as their merged vertices
+    for f in {f for v in root for f in mesh.vertex_faces(v)} - faces:
+        a, b, c, d = mesh.faces[f]
+        mapped[f] = (get(a, a), get(b, b), get(c, c), get(d, d))
+    cycles = mesh.cycles
+    degenerate = any(len(set(g)) < len(cycles[f]) for f, g in mapped.items())
+    if not degenerate and not _groups_keep_signatures(mesh, root):
+        return False
+    return _merged_signatures_kept(mesh, root, faces, mapped)
+
+
+def _merge_rungs(rungs) -> dict[int, int]:
+    """Map each vertex of the rungs to the least vertex it merges with."""
+    parent = {v: v for r in rungs for v in r}
 
     def find(x: int) -> int:
-        while root.get(x, x) != x:
-            x = root[x]
+        while parent[x] != x:
+            parent[x] = x = parent[parent[x]]  # path halving keeps the trees flat
         return x
 
-    for a, b in strip.rungs:
+    for a, b in rungs:
         ra, rb = find(a), find(b)
         if ra != rb:
-            root[max(ra, rb)] = min(ra, rb)
-    on_rungs = {v for r in strip.rungs for v in r}
+            parent[max(ra, rb)] = min(ra, rb)
+    return {v: find(v) for v in parent}
+
+
+def _groups_keep_signatures(mesh: QuadMesh, root: dict[int, int]) -> bool:
+    """Whether each merged vertex, its neighbours merged, has the signature of its one
+    singular member (regular without one), and no vertex next to the rungs sees two of its
+    neighbours merge; exact when no kept face has two merged corners."""
     members: dict[int, list[int]] = {}
-    for v in on_rungs:
-        members.setdefault(find(v), []).append(v)
+    for v, r in root.items():
+        members.setdefault(r, []).append(v)
     nbrs = mesh.vertex_neighbours
-    touched = set()
-    for group in members.values():
-        for v in group:
-            for f in mesh.vertex_faces(v):
-                if f not in faces:
-                    touched.add(f)
-    for f in touched:
-        corners = [find(v) for v in mesh.cycles[f]]
-        if len(set(corners)) < len(corners):
-            return True
     singular = set(mesh.singularities)
     bnd = mesh.boundary_vertices
     poles = mesh.poles
     for r, group in members.items():
-        merged = {find(x) for v in group for x in nbrs(v)} - {r}
-        on_boundary = any(v in bnd for v in group)
-        pole = any(v in poles for v in group)
-        signature = (len(merged), on_boundary, pole)
+        merged = {root.get(x, x) for v in group for x in nbrs(v)} - {r}
+        signature = (len(merged), any(v in bnd for v in group), any(v in poles for v in group))
         special = [v for v in group if v in singular]
         if len(special) > 1:
             return False
         if special:
             if signature != mesh.singularity_signature(special[0]):
                 return False
-        elif pole or signature[0] != (3 if on_boundary else 4):
+        elif signature[2] or signature[0] != (3 if signature[1] else 4):
             return False
+    beside = {x for v in root for x in nbrs(v)} - root.keys()
+    return all(len({root.get(y, y) for y in nbrs(x)}) == len(nbrs(x)) for x in beside)
+
+
+def _merged_signatures_kept(mesh: QuadMesh, root: dict[int, int], faces: set[int],
+                            mapped: dict[int, tuple[int, int, int, int]]) -> bool:
+    """Whether deleting the strip of ``faces`` (rung vertices merging as in ``root``, kept
+    faces with a rung corner ``mapped`` to merged vertices) keeps every singular vertex,
+    computed from the merged faces themselves. False only when the deletion is not density
+    only: its result is then invalid, or it has a vertex whose (valence, on boundary, is
+    pole) differs.
+
+    Only vertices of mapped faces can change. In a valid mesh a vertex of k faces has k
+    distinct neighbours inside and k + 1 on the boundary, and a pole is doubled in a face.
+    """
+    merged_faces = {f: _collapse_face(g) for f, g in mapped.items()}
+    groups: dict[int, list[int]] = {}
+    for v, r in root.items():
+        groups.setdefault(r, []).append(v)
+    affected = groups.keys() | {v for g in mapped.values() for v in g}
+    singular = set(mesh.singularities)
+    for w in affected:
+        group = groups.get(w, [w])  # a vertex off the rungs merges with no other
+        special = [v for v in group if v in singular]
+        if len(special) > 1:
+            return False
+        around: dict[int, tuple[int, ...]] = {}
         for v in group:
-            for x in nbrs(v):
-                if x not in on_rungs and len({find(y) for y in nbrs(x)}) != len(nbrs(x)):
-                    return False
+            for f in mesh.vertex_faces(v):
+                if f not in faces:
+                    face = merged_faces[f] if f in mapped else mesh.faces[f]
+                    if face is not None:
+                        around[f] = face
+        if not around:
+            if special:
+                return False
+            continue
+        neighbours = set()
+        pole = False
+        for face in around.values():
+            cycle = face_cycle(face)
+            i = cycle.index(w)
+            neighbours.add(cycle[i - 1])
+            neighbours.add(cycle[(i + 1) % len(cycle)])
+            pole = pole or face[3] == w == face[2]
+        valence = len(neighbours)
+        if valence not in (len(around), len(around) + 1):
+            return False  # not a fan: the result is invalid
+        on_boundary = valence == len(around) + 1
+        if special:
+            if (valence, on_boundary, pole) != mesh.singularity_signature(special[0]):
+                return False
+        elif pole or valence != (3 if on_boundary else 4):
+            return False
     return True
 
 
@@ -110,11 +169,11 @@ def density_strips(mesh: QuadMesh) -> tuple[int, ...]:
 
 def _canonical_strip_order(mesh: QuadMesh) -> list[int]:
     """Strips ordered by their least rung under the canonical vertex labels."""
-    labels = canonical_labels(mesh)
+    labels = canonical_labels(mesh).tolist()
 
     def name(s: int) -> tuple[int, int]:
-        pairs = [(labels[a], labels[b]) for a, b in mesh.strips[s].rungs if a != b]
-        return min((min(p), max(p)) for p in pairs)
+        pairs = ((labels[a], labels[b]) for a, b in mesh.strips[s].rungs if a != b)
+        return min((p, q) if p < q else (q, p) for p, q in pairs)
 
     return sorted(range(mesh.n_strips), key=name)
 
