@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import statistics
 import sys
 from pathlib import Path
 
@@ -83,6 +84,30 @@ def _enumerate(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _compare(args: argparse.Namespace) -> int:
+    from analysis.comparison import format_comparison
+    from grammar_evo.search.compare import run_comparison
+
+    config = _config(args)
+    if args.seeds is not None and args.seeds < 1:
+        raise ConfigError(f"--seeds must be at least 1, got {args.seeds}")
+    seeds = None if args.seeds is None else range(1, args.seeds + 1)
+    r = run_comparison(config, seeds, resume=args.resume, progress=_progress(args))
+    print(f"{config.name} (problem {config.problem.name}): {len(r.seeds)} seeds, "
+          f"{r.enumeration.designs} designs enumerated, budget {r.budget} unique evaluations")
+    used: dict[str, list[int]] = {}
+    for (method, _), run in r.runs.items():
+        used.setdefault(method, []).append(run.unique_designs)
+    used["enumeration"] = [r.enumeration.designs]
+    for row in format_comparison(r.table).itertuples():
+        print(f"  {row.method}: recall {row.recall}, hv_ratio {row.hv_ratio}, full recall in "
+              f"{row.full_recall} of {row.runs} runs, unique evaluations to full recall "
+              f"{row.evals_to_recall}; unique evaluations used: median "
+              f"{statistics.median(used[row.method]):g}")
+    print(f"  report: {_shown(r.report.markdown)}, {_shown(r.report.html)}")
+    return EXIT_OK
+
+
 def _report(args: argparse.Namespace) -> int:
     from grammar_evo.search.report import write_report
     from grammar_evo.store import STORE_NAME
@@ -153,10 +178,27 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _executor_options(enum)
     enum.set_defaults(func=_enumerate)
+    compare = sub.add_parser(
+        "compare", help="compare the search over seeds with random search and the enumeration",
+        description="Enumerate the config's problem (reusing <output>/enumeration), run its "
+        "algorithm on every seed and random search with the same budget of unique "
+        "evaluations (the algorithm's median, at most the config's unique_evaluations), "
+        "into <output>/comparison/<method>/seed-N, and write the comparison report there: "
+        "median and interquartile range of each indicator against the exact front, anytime "
+        "curves, fronts, design gallery and similarity map (Markdown, self-contained HTML, "
+        "CSV, PNG and SVG). Exit codes: 0 ok, 2 bad config or input.",
+    )
+    _executor_options(compare)
+    compare.add_argument("--seeds", type=int, metavar="N",
+                         help="run seeds 1..N (default: the config's seeds if it lists "
+                         "several, else 10)")
+    compare.set_defaults(func=_compare)
     report = sub.add_parser(
-        "report", help="write the Markdown/CSV report of a run directory",
-        description="Write report.md, designs.csv, front.csv and generations.csv into "
-        "RUN_DIR from its store. Exit codes: 0 ok, 2 bad input.",
+        "report", help="write the Markdown/HTML/CSV report of a run directory",
+        description="Write report.md, a self-contained report.html, the tables as CSV "
+        "(designs.csv, front.csv, generations.csv...) and the figures into RUN_DIR from its "
+        "store, with indicators against the exact front when an enumeration of the same "
+        "problem is stored beside it. Exit codes: 0 ok, 2 bad input.",
     )
     report.add_argument("run_dir", help="a run directory (holding results.sqlite), or an "
                         "output directory of several seeds' run directories")

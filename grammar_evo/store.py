@@ -10,7 +10,9 @@ Tables (read each back with :func:`read_table`, one call per table):
 ``designs``
     Every evaluated design: key (primary key), short ``design`` id, the genome evaluated,
     validity and reason, one column per objective, all metrics, a geometry summary, the
-    generation it was first seen in, evaluation seconds and stage timings.
+    generation it was first seen in, evaluation seconds, stage timings and ``eval_order``:
+    1 for the first design stored, 2 for the next... (the order evaluations completed in, so
+    within one generation it depends on the executor).
 ``genomes``
     Every genome seen: its design (or none, with the decoding's reason) and generation.
 ``generations``
@@ -44,7 +46,8 @@ if TYPE_CHECKING:
     from grammar_evo.search.records import Record
 
 STORE_NAME = "results.sqlite"
-SCHEMA_VERSION = 1
+# 2: designs.eval_order (stores of schema 1 get it on open, from insertion order)
+SCHEMA_VERSION = 2
 TABLES = ("run", "designs", "genomes", "generations")
 _DESIGN_COLUMNS = ("key", "design", "genome", "valid", "reason", "metrics", "geometry",
                    "generation", "seconds", "timings")
@@ -102,10 +105,11 @@ def _connect(path: Path) -> sqlite3.Connection:
 
 
 def _objective_columns(objectives: Sequence[str]) -> list[str]:
+    taken = (*_DESIGN_COLUMNS, "eval_order")
     for name in objectives:
-        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name) or name in _DESIGN_COLUMNS:
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name) or name in taken:
             raise ConfigError(f"objective name {name!r} cannot be a store column: it must be "
-                              f"an identifier other than {', '.join(_DESIGN_COLUMNS)}")
+                              f"an identifier other than {', '.join(taken)}")
     return list(objectives)
 
 
@@ -143,7 +147,8 @@ class Store:
                 schema INTEGER);
             CREATE TABLE designs (key BLOB PRIMARY KEY, design TEXT NOT NULL, genome TEXT,
                 valid INTEGER NOT NULL, reason TEXT{objective_sql}, metrics TEXT,
-                geometry TEXT, generation INTEGER, seconds REAL, timings TEXT);
+                geometry TEXT, generation INTEGER, seconds REAL, timings TEXT,
+                eval_order INTEGER);
             CREATE TABLE genomes (genome TEXT PRIMARY KEY, design TEXT, key BLOB, reason TEXT,
                 generation INTEGER);
             CREATE TABLE generations (generation INTEGER PRIMARY KEY, offspring INTEGER,
@@ -175,6 +180,7 @@ class Store:
         con = None
         try:
             con = _connect(path)
+            _add_eval_order(con)
             return cls(path, con)
         except sqlite3.DatabaseError as err:
             if con is not None:
@@ -204,13 +210,15 @@ class Store:
         self._con.commit()
 
     def add_record(self, record: Record, generation: int | None) -> None:
-        """Store an evaluated design (committed at once); a design already stored is kept."""
+        """Store an evaluated design (committed at once) as the next in evaluation order; a
+        design already stored is kept."""
         objective_values = [record.metrics.get(n) if record.valid else None
                             for n in self.objectives]
-        columns = ", ".join((*_DESIGN_COLUMNS, *self.objectives))
+        columns = ", ".join((*_DESIGN_COLUMNS, *self.objectives, "eval_order"))
         marks = ", ".join("?" * (len(_DESIGN_COLUMNS) + len(self.objectives)))
         self._con.execute(
-            f"INSERT OR IGNORE INTO designs ({columns}) VALUES ({marks})",
+            f"INSERT OR IGNORE INTO designs ({columns}) VALUES ({marks}, "
+            "(SELECT COALESCE(MAX(eval_order), 0) + 1 FROM designs))",
             (record.key, record.design, genome_string(record.genome), int(record.valid),
              record.reason, json.dumps(record.metrics), json.dumps(record.geometry), generation,
              record.seconds, json.dumps(record.timings), *objective_values))
@@ -271,9 +279,26 @@ class Store:
         self.close()
 
 
+def _columns(con: sqlite3.Connection, table: str) -> list[str]:
+    return [row[1] for row in con.execute(f"PRAGMA table_info({table})")]
+
+
+def _add_eval_order(con: sqlite3.Connection) -> None:
+    """Give a schema-1 store its ``eval_order`` column (see :data:`SCHEMA_VERSION`)."""
+    if "eval_order" in _columns(con, "designs"):
+        return
+    # designs are only ever inserted, so their rowids run 1, 2, 3... in insertion order
+    con.executescript(f"""
+        ALTER TABLE designs ADD COLUMN eval_order INTEGER;
+        UPDATE designs SET eval_order = rowid;
+        UPDATE run SET schema = {SCHEMA_VERSION};
+    """)
+
+
 def read_table(run_dir: str | Path, table: str) -> pd.DataFrame:
     """Read one table of a store into a DataFrame, JSON columns decoded, rows in a stable
-    order (designs and genomes by generation first seen, then id).
+    order (designs and genomes by generation first seen, then id). A schema-1 store (opened
+    read-only here) gets its designs' ``eval_order`` from insertion order.
 
     Raises
     ------
@@ -286,7 +311,10 @@ def read_table(run_dir: str | Path, table: str) -> pd.DataFrame:
     if not path.is_file():
         raise ConfigError(f"no results store at {path}")
     with closing(sqlite3.connect(path)) as con:
-        df = pd.read_sql_query(f"SELECT * FROM {table} ORDER BY {_ORDER[table]}", con)
+        extra = ""
+        if table == "designs" and "eval_order" not in _columns(con, table):
+            extra = ", rowid AS eval_order"  # as _add_eval_order
+        df = pd.read_sql_query(f"SELECT *{extra} FROM {table} ORDER BY {_ORDER[table]}", con)
     for name in _JSON[table]:
         df[name] = [None if v is None else json.loads(v) for v in df[name]]
     if "valid" in df:
@@ -296,13 +324,13 @@ def read_table(run_dir: str | Path, table: str) -> pd.DataFrame:
 
 # what legitimately differs between two runs of one config and seed
 VOLATILE = {"run": ("started", "ended", "versions", "sessions", "executor"),
-            "designs": ("seconds", "timings"), "genomes": (), "generations": ()}
+            "designs": ("seconds", "timings", "eval_order"), "genomes": (), "generations": ()}
 
 
 def store_contents(run_dir: str | Path) -> dict[str, list[dict[str, Any]]]:
     """Every table of a store as rows, without what may differ between two runs of the same
-    config and seed (timings, dates, versions, sessions, executor): equal contents mean equal
-    results."""
+    config and seed (timings, dates, versions, sessions, executor, the order evaluations
+    completed in): equal contents mean equal results."""
     out = {}
     for table in TABLES:
         df = read_table(run_dir, table).drop(columns=list(VOLATILE[table]))

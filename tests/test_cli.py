@@ -1,5 +1,7 @@
-"""The command line: run, enumerate, report (and demo), their help, summaries and exit codes."""
+"""The command line: run, enumerate, report, compare (and demo), their help, summaries and
+exit codes."""
 
+import pandas as pd
 import pytest
 
 from grammar_evo.cli import main
@@ -28,15 +30,18 @@ def write(tmp_path, text=None, params="{ teeth = 3 }", seeds="seed = 1"):
     return path
 
 
-@pytest.mark.parametrize("command", [[], ["run"], ["enumerate"], ["report"], ["demo"]])
+@pytest.mark.parametrize("command", [[], ["run"], ["enumerate"], ["report"], ["compare"],
+                                     ["demo"]])
 def test_help(command, capsys):
     with pytest.raises(SystemExit) as exit_:
         main([*command, "--help"])
     assert exit_.value.code == 0
     out = capsys.readouterr().out
     assert "usage: grammar-evo" in out
-    if command in (["run"], ["enumerate"]):
+    if command in (["run"], ["enumerate"], ["compare"]):
         assert "--resume" in out and "--scheduler" in out and "--workers" in out
+    if command == ["compare"]:
+        assert "--seeds N" in out
 
 
 def test_run_prints_a_summary_and_writes_the_store_and_report(tmp_path, capsys):
@@ -116,8 +121,32 @@ def test_report(tmp_path, capsys):
     assert main(["report", str(run_dir)]) == 0
     assert "report:" in capsys.readouterr().out
     text = (run_dir / "report.md").read_text()
-    assert text.startswith("# Search of problem `toy`, seed 1")
+    assert text.startswith("# Search of problem toy, seed 1")
     assert "## Front" in text and "## Generations" in text
+    assert (run_dir / "report.html").is_file()
+    for name in ("designs", "front", "generations", "run_summary"):
+        assert not pd.read_csv(run_dir / f"{name}.csv").empty
+
+
+def test_compare(tmp_path, capsys):
+    path = write(tmp_path, params="{}")
+    assert main(["compare", str(path), "--quiet", "--seeds", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "2 seeds, 4 designs enumerated, budget" in out
+    for method in ("nsga2", "random", "enumeration"):
+        assert f"  {method}: recall " in out
+    assert "report: " in out
+    out_dir = tmp_path / "out" / "cli" / "comparison"
+    assert (out_dir / "report.html").is_file() and (out_dir / "report.md").is_file()
+    for method in ("nsga2", "random"):
+        for seed in (1, 2):
+            assert (out_dir / method / f"seed-{seed}" / "results.sqlite").is_file()
+    # stored runs: refused without --resume, reused with it
+    assert main(["compare", str(path), "--quiet", "--seeds", "2"]) == 2
+    assert "--resume" in capsys.readouterr().err
+    assert main(["compare", str(path), "--quiet", "--seeds", "2", "--resume"]) == 0
+    assert main(["compare", str(path), "--quiet", "--seeds", "0"]) == 2
+    assert "--seeds must be at least 1" in capsys.readouterr().err
 
 
 def test_demo_still_works(capsys):

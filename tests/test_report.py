@@ -1,5 +1,6 @@
 """Reports: every table parses back from its CSV and from the HTML, every figure is embedded,
-and a whole comparison report is built from a toy enumeration and small real searches."""
+a whole comparison report is built from a toy enumeration and small real searches, and a run
+directory's report is written from its store."""
 
 import base64
 import math
@@ -10,14 +11,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis.anytime import eval_order_from_generations
 from analysis.baseline import enumerate_problem
 from analysis.figures import save_figure
 from analysis.indicators import exact_front, key_strings
 from analysis.report import Section, comparison_sections, run_sections, write_report
 from grammar_evo.config import parse_config
-from grammar_evo.search import run_search
-from grammar_evo.store import read_table
+from grammar_evo.search import run_enumeration, run_search
+from grammar_evo.search.records import Record
+from grammar_evo.search.report import write_report as write_run_report
+from grammar_evo.store import STORE_NAME, Store, read_table
 from problems import get_problem
 
 
@@ -136,7 +138,7 @@ def test_bad_sections(tmp_path):
 @pytest.fixture(scope="module")
 def toy_runs(tmp_path_factory):
     """The toy comb with 3 teeth (10 designs, one rejected by the evaluator): its enumeration
-    and small nsga2 and random searches on two seeds each."""
+    and small nsga2 and random searches on two seeds each, in the order their stores kept."""
     problem = {"name": "toy", "params": {"teeth": 3, "reject_faces": 3}}
     enum = enumerate_problem(get_problem("toy", **problem["params"]))
     tmp = tmp_path_factory.mktemp("runs")
@@ -148,8 +150,8 @@ def toy_runs(tmp_path_factory):
                 "output": str(tmp / f"{algorithm}-{seed}"), "problem": problem,
                 "algorithm": {"name": algorithm, "pop_size": 4},
                 "termination": {"unique_evaluations": 6}, "executor": {"kind": "serial"}})
-            designs = read_table(run_search(config).run_dir, "designs")
-            runs[(algorithm, seed)] = eval_order_from_generations(designs)
+            runs[(algorithm, seed)] = read_table(run_search(config, report=False).run_dir,
+                                                 "designs")
     return enum, runs
 
 
@@ -195,3 +197,69 @@ def test_a_comparison_report_end_to_end(toy_runs, tmp_path):
     assert one["found"] == int(runs[("nsga2", 1)]["valid"].sum())
     paper = tables["designs_metrics_normalised_by_the_maximu.csv"]
     assert list(paper["design"].iloc[-4:]) == ["min.", "max.", "avg.", "st. dev."]
+
+
+def dominated(f, F):
+    return any(np.all(g <= f) and np.any(g < f) for g in F)
+
+
+def test_a_run_directory_report(tmp_path):
+    config = parse_config({
+        "name": "runs", "seeds": [1, 2], "output": str(tmp_path / "out"),
+        "problem": {"name": "toy", "params": {"teeth": 3, "reject_faces": 3}},
+        "algorithm": {"pop_size": 4}, "termination": {"generations": 3},
+        "executor": {"kind": "serial"}})
+    enumeration = read_table(run_enumeration(config).run_dir, "designs")
+    result = run_search(config, 2)  # reports at its end, an enumeration beside it
+    run_dir = result.run_dir
+    assert result.report == run_dir / "report.md" and run_dir.name == "seed-2"
+    designs = read_table(run_dir, "designs")
+    valid = designs[designs["valid"]]
+    objectives = ["faces", "singular", "inv_length"]
+    F = valid[objectives].to_numpy()
+    front = {d for d, f in zip(valid["design"], F, strict=True) if not dominated(f, F)}
+
+    assert set(pd.read_csv(run_dir / "designs.csv")["design"]) == set(designs["design"])
+    assert set(pd.read_csv(run_dir / "front.csv")["design"]) == front
+    paper = pd.read_csv(run_dir / "designs_metrics_normalised_by_the_maximu.csv")
+    assert list(paper["design"].iloc[-4:]) == ["min.", "max.", "avg.", "st. dev."]
+    body = paper.iloc[:-4].set_index("design")
+    assert set(body.index) == set(valid["design"])
+    for design, faces in zip(valid["design"], valid["faces"], strict=True):
+        # the table rounds to 2 decimals
+        assert body.loc[design, "faces_norm"] == pytest.approx(faces / F[:, 0].max(),
+                                                               abs=0.0051)
+        assert body.loc[design, "pareto"] == (design in front)
+    summary = pd.read_csv(run_dir / "run_summary.csv").set_index("item")["value"]
+    assert summary["exact front"] == "../enumeration" and summary["pareto"] == str(len(front))
+    gens = pd.read_csv(run_dir / "generations.csv")
+    assert list(gens["generation"]) == [1, 2, 3]
+
+    # indicators against the exact front of the enumeration beside the run
+    E = enumeration.loc[enumeration["valid"], objectives].to_numpy()
+    exact = {k for k, f in zip(enumeration.loc[enumeration["valid"], "key"], E, strict=True)
+             if not dominated(f, E)}
+    row = pd.read_csv(run_dir / "indicators_against_the_exact_front.csv").iloc[0]
+    assert row["recall"] == pytest.approx(len(exact & set(valid["key"])) / len(exact))
+    assert 0 < row["hv_ratio"] <= 1 + 1e-12  # on the enumeration's values
+
+    page = Page((run_dir / "report.html").read_text())
+    pngs = sorted(run_dir.glob("*.png"))
+    assert [p.stem for p in pngs] == ["objectives", "pareto_designs"]
+    assert sorted(base64.b64decode(src.split(",", 1)[1]) for src in page.images) == sorted(
+        p.read_bytes() for p in pngs)
+    assert len(page.tables) == len(list(run_dir.glob("*.csv")))
+
+
+def test_a_report_without_the_normalised_table(tmp_path):
+    with Store.create(tmp_path / STORE_NAME, kind="search", problem="p", objectives=("a", "b"),
+                      seed=1, config={"problem": {"name": "p"}}, executor={}) as store:
+        for key, a, b in ((b"x", -1.0, 2.0), (b"y", -2.0, 3.0), (b"z", -0.5, 1.0)):
+            store.add_record(Record(key, (True,), True, None, {"a": a, "b": b}), 1)
+        store.finish("completed", "done", generations=1, n_eval=3, unique_designs=3,
+                     invalid={})
+    text = write_run_report(tmp_path).read_text()
+    assert "maximum over the valid designs is not positive" in text
+    assert not list(tmp_path.glob("*.png"))
+    # no design dominates another: each pair trades a against b
+    assert len(pd.read_csv(tmp_path / "front.csv")) == 3

@@ -1,6 +1,7 @@
 """The SQLite results store: what is written is read back, one pandas call per table."""
 
 import sqlite3
+from contextlib import closing
 
 import pytest
 from hypothesis import given, settings
@@ -53,6 +54,34 @@ def test_designs_round_trip(tmp_path):
     assert df.loc[0, "geometry"] == {"coarse_faces": 4}
     # an invalid design has its reason and no objective values
     assert df.loc[1, "reason"] == "too big" and df[["a", "b"]].iloc[1].isna().all()
+
+
+def test_eval_order_is_the_order_of_storing(tmp_path):
+    with new_store(tmp_path) as store:
+        for key, generation in ((b"c", 5), (b"a", 1), (b"b", 3)):
+            store.add_record(record(key), generation)
+        store.add_record(record(b"a"), 7)  # stored already: keeps its place
+    df = read_table(tmp_path, "designs")
+    assert dict(zip(df["key"], df["eval_order"], strict=True)) == {b"c": 1, b"a": 2, b"b": 3}
+
+
+def test_a_schema_1_store_gets_its_eval_order(tmp_path):
+    with new_store(tmp_path) as store:
+        for key in (b"z", b"x", b"y"):
+            store.add_record(record(key), 1)
+    # a store as schema 1 wrote it: no eval_order column
+    with closing(sqlite3.connect(tmp_path / STORE_NAME)) as con:
+        con.execute("ALTER TABLE designs DROP COLUMN eval_order")
+        con.execute("UPDATE run SET schema = 1")
+        con.commit()
+    df = read_table(tmp_path, "designs")
+    assert dict(zip(df["key"], df["eval_order"], strict=True)) == {b"z": 1, b"x": 2, b"y": 3}
+    with Store.open(tmp_path) as store:  # opening (to resume) adds the column
+        store.add_record(record(b"w"), 2)
+    df = read_table(tmp_path, "designs")
+    assert dict(zip(df["key"], df["eval_order"], strict=True)) == {b"z": 1, b"x": 2, b"y": 3,
+                                                                    b"w": 4}
+    assert read_table(tmp_path, "run").loc[0, "schema"] == 2
 
 
 def test_each_record_is_committed_at_once(tmp_path):
@@ -121,7 +150,7 @@ def test_errors(tmp_path):
     (tmp_path / "junk" / STORE_NAME).write_text("not a database")
     with pytest.raises(ConfigError, match="not a grammar_evo results store"):
         Store.open(tmp_path / "junk")
-    for bad in (("valid",), ("a b",), ("1x",)):
+    for bad in (("valid",), ("a b",), ("1x",), ("eval_order",)):
         with pytest.raises(ConfigError, match="cannot be a store column"):
             new_store(tmp_path / f"o{len(bad[0])}{bad[0][0]}", objectives=bad)
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from analysis.report import markdown_table
 from analysis.tables import flag_fronts, front_shares, paper_table
 from grammar_evo.config import ExperimentConfig
 from grammar_evo.design import as_genome
@@ -21,7 +22,7 @@ from grammar_evo.errors import ConfigError
 from grammar_evo.executors import Executor
 from grammar_evo.search.cache import Evaluations
 from grammar_evo.search.progress import Progress
-from grammar_evo.search.report import markdown_table, write_report
+from grammar_evo.search.report import write_report
 from grammar_evo.search.runner import open_executor
 from grammar_evo.store import Store, genome_string, read_table, store_path
 
@@ -140,6 +141,6 @@ def write_tables(run_dir: Path, objectives) -> tuple[Path, ...]:
     for name, df, index in (("paper_table", table, True), ("front_shares", shares, False)):
         csv, md = run_dir / f"{name}.csv", run_dir / f"{name}.md"
         df.to_csv(csv, index=index)
-        md.write_text(markdown_table(df, index=index) + "\n")
+        md.write_text(markdown_table(df) + "\n")
         out += [csv, md]
     return tuple(out)

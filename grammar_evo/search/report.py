@@ -1,53 +1,173 @@
-"""A basic Markdown and CSV report of a run directory, read from its store only.
+"""The report of a run directory, read from its store only: ``report.md``, one self-contained
+``report.html`` (figures embedded) and a CSV per table (:func:`analysis.report.write_report`).
 
-Deliberately small: a fuller HTML report with figures can replace :func:`write_report`.
+Sections: the run summary; the design table like the paper's Tables 2 and 3 (metrics
+normalised by the maximum, min / max / avg. / st. dev. rows, Pareto and α-Pareto flags); the
+scatter matrix of the objectives and the parallel coordinates of the Pareto designs; the
+indicators against the exact front, when an enumeration of the same problem is stored beside
+the run (see :func:`find_enumeration` and :func:`as_enumerated`); the front (``front.csv``);
+the invalid genomes by reason; a search's generations (``generations.csv``); every design
+(``designs.csv``).
 """
 
 from __future__ import annotations
 
-import math
+import os
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from analysis.indicators import exact_front, indicator_row, key_strings
 from analysis.pareto import non_dominated_mask
-from grammar_evo.store import read_table, store_path
+from analysis.report import Section, run_sections
+from analysis.report import write_report as write_sections
+from grammar_evo.store import STORE_NAME, read_table, store_path
 
 REPORT_NAME = "report.md"
-_MAX_ROWS = 60
-
-
-def markdown_table(df: pd.DataFrame, index: bool = False, digits: int = 4) -> str:
-    """A DataFrame as a GitHub Markdown table (numbers to ``digits`` significant digits)."""
-    if index:
-        df = df.reset_index()
-
-    def cell(v) -> str:
-        if isinstance(v, float | np.floating):
-            return "" if math.isnan(v) else f"{v:.{digits}g}"
-        return "" if v is None else str(v).replace("|", "\\|")
-
-    lines = ["| " + " | ".join(str(c) for c in df.columns) + " |",
-             "|" + "---|" * len(df.columns)]
-    lines += ["| " + " | ".join(cell(v) for v in row) + " |"
-              for row in df.itertuples(index=False)]
-    return "\n".join(lines)
+# how many directories above a run an enumeration may be: a single seed's run directory is
+# the output (enumeration in output/enumeration), several seeds' are output/seed-N, and a
+# comparison's output/comparison/<method>/seed-N
+_ENUMERATION_LEVELS = 3
 
 
 def front_table(designs: pd.DataFrame, objectives: list[str]) -> pd.DataFrame:
-    """The non-dominated valid designs of a designs table (ties kept), by first objective."""
+    """The non-dominated valid designs of a designs table (ties kept), by objectives."""
+    columns = ["design", *objectives, "generation", "eval_order", "genome"]
     valid = designs[designs["valid"]]
     if valid.empty:
-        return valid[["design", *objectives, "generation"]]
+        return valid[columns]
     mask = non_dominated_mask(valid[objectives].to_numpy(dtype=float))
-    front = valid.loc[mask, ["design", *objectives, "generation", "genome"]]
-    return front.sort_values([*objectives, "design"]).reset_index(drop=True)
+    return valid.loc[mask, columns].sort_values([*objectives, "design"]).reset_index(drop=True)
+
+
+def find_enumeration(run_dir: str | Path) -> Path | None:
+    """Return the run directory of a completed enumeration of the same problem (name and
+    parameters) as the run in ``run_dir``: ``enumeration`` in the run directory or in one of
+    the three directories above it, the nearest first; None if there is none or the run is
+    itself an enumeration.
+
+    Raises
+    ------
+    ConfigError
+        If ``run_dir`` holds no store.
+    """
+    from grammar_evo.search.enumerate import ENUMERATION_DIR
+
+    run_dir = store_path(run_dir).parent
+    run = read_table(run_dir, "run").iloc[0]
+    if run["kind"] == "enumeration":
+        return None
+    for base in [run_dir, *run_dir.resolve().parents[:_ENUMERATION_LEVELS]]:
+        candidate = base / ENUMERATION_DIR
+        if not (candidate / STORE_NAME).is_file():
+            continue
+        other = read_table(candidate, "run").iloc[0]
+        if (other["kind"], other["status"]) == ("enumeration", "completed") and other[
+                "config"]["problem"] == run["config"]["problem"]:
+            return candidate
+    return None
+
+
+def _by_key(table: pd.DataFrame) -> pd.DataFrame:
+    return table.set_index(pd.Index(key_strings(table["key"])))
+
+
+def as_enumerated(table: pd.DataFrame, enumeration: pd.DataFrame,
+                  objectives: Sequence[str]) -> pd.DataFrame:
+    """Return a run's design table with each design's validity and objectives as the
+    enumeration evaluated it.
+
+    A design's metrics depend slightly on the genome that represents it (its coarse
+    geometry), and a search may first meet a design through another genome than the
+    enumeration's smallest one: taking the enumeration's values measures every method on
+    one evaluation of each design, so that finding every exact Pareto design gives a
+    hypervolume ratio of 1.
+
+    Raises
+    ------
+    ValueError
+        If the run holds a design that the enumeration does not.
+    """
+    reference = _by_key(enumeration)
+    keys = key_strings(table["key"])
+    missing = sorted(set(keys) - set(reference.index))
+    if missing:
+        raise ValueError(f"the run holds {len(missing)} designs the enumeration does not "
+                         f"(e.g. key {missing[0]}): another problem?")
+    columns = ["valid", *objectives]
+    values = reference.loc[keys, columns]
+    return table.assign(**{c: values[c].to_numpy() for c in columns})
+
+
+def largest_deviation(tables, enumeration: pd.DataFrame, objectives: Sequence[str]) -> float:
+    """Return the largest relative difference between an objective of a design as a run
+    and as the enumeration evaluated it, over the designs valid in both and every run
+    table (0 when there is none; absolute where the enumeration's value is 0)."""
+    reference = _by_key(enumeration)
+    reference = reference[reference["valid"].to_numpy(dtype=bool)]
+    worst = 0.0
+    for table in tables:
+        run = _by_key(table)
+        common = run.index[run["valid"].to_numpy(dtype=bool)].intersection(reference.index)
+        if len(common) == 0:
+            continue
+        ours = run.loc[common, list(objectives)].to_numpy(dtype=float)
+        theirs = reference.loc[common, list(objectives)].to_numpy(dtype=float)
+        scale = np.where(theirs != 0, np.abs(theirs), 1.0)
+        worst = max(worst, float(np.max(np.abs(ours - theirs) / scale)))
+    return worst
+
+
+def _normalisable(designs: pd.DataFrame, objectives: list[str]) -> bool:
+    """Whether the paper's normalisation by the maximum applies (every maximum positive)."""
+    F = designs.loc[designs["valid"], objectives].to_numpy(dtype=float)
+    return len(F) == 0 or bool(np.all(F.max(axis=0) > 0))
+
+
+def _summary(run: pd.Series, designs: pd.DataFrame, run_dir: Path,
+             enumeration: Path | None) -> dict:
+    items = {"kind": run["kind"], "problem": run["problem"]}
+    if run["kind"] == "search":
+        items["seed"] = run["seed"]
+    items.update({
+        "status": f"{run['status']} ({run['stop_reason']})",
+        "started": run["started"], "ended": run["ended"], "sessions": run["sessions"],
+        "objectives (minimised)": ", ".join(run["objectives"]),
+        "unique designs evaluated": len(designs),
+        "valid designs": int(designs["valid"].sum()),
+    })
+    if run["kind"] == "search":
+        items.update({"generations": run["generations"], "pymoo n_eval": run["n_eval"],
+                      "exact front": "-" if enumeration is None
+                      else os.path.relpath(enumeration, run_dir)})
+    items["versions"] = ", ".join(f"{k} {v}" for k, v in (run["versions"] or {}).items())
+    return items
+
+
+def _indicators(designs: pd.DataFrame, enumeration: pd.DataFrame, objectives: list[str],
+                where: str) -> Section:
+    heading = "Indicators against the exact front"
+    try:
+        measured = as_enumerated(designs, enumeration, objectives)
+    except ValueError as err:  # an enumeration made by another version of the problem
+        return Section(heading, (f"None against the enumeration in `{where}`: {err}",))
+    valid = measured[measured["valid"]]
+    keys, F = exact_front(enumeration, objectives)
+    row = indicator_row(valid["key"].tolist(), valid[objectives].to_numpy(dtype=float), keys, F)
+    deviation = largest_deviation([designs], enumeration, objectives)
+    return Section(heading, (
+        f"Against the exact front of the enumeration in `{where}`, each design's objectives "
+        f"as the enumeration evaluated it (this run's differ by {deviation:.3g} at most, "
+        "relative: a design's metrics depend slightly on the genome that represents it); "
+        "normalised by the exact front's ideal and nadir; hypervolume reference point 1.1 "
+        "in every normalised objective.", pd.DataFrame([row])))
 
 
 def write_report(run_dir: str | Path) -> Path:
-    """Write ``report.md``, ``designs.csv`` and ``front.csv`` (and ``generations.csv`` for a
-    search) into ``run_dir``; return the report's path.
+    """Write the report of a run directory into it (``report.md``, ``report.html``, a CSV
+    per table and the figures as PNG and SVG); return the Markdown file's path.
 
     Raises
     ------
@@ -57,40 +177,36 @@ def write_report(run_dir: str | Path) -> Path:
     run_dir = store_path(run_dir).parent
     run = read_table(run_dir, "run").iloc[0]
     designs = read_table(run_dir, "designs")
-    generations = read_table(run_dir, "generations")
     objectives = list(run["objectives"])
-    front = front_table(designs, objectives)
-    flat = designs.drop(columns=["key", "metrics", "geometry", "timings"])
-    flat.to_csv(run_dir / "designs.csv", index=False)
-    front.to_csv(run_dir / "front.csv", index=False)
-    lines = [
-        f"# {run['kind'].capitalize()} of problem `{run['problem']}`"
-        + (f", seed {run['seed']}" if run["seed"] is not None and not pd.isna(run["seed"])
-           else ""),
-        "",
-        f"- status: {run['status']} ({run['stop_reason']})",
-        f"- started {run['started']}, ended {run['ended']}, sessions: {run['sessions']}",
-        f"- objectives (minimised): {', '.join(objectives)}",
-        f"- unique designs evaluated: {len(designs)} ({int(designs['valid'].sum())} valid)",
-        f"- front: {len(front)} designs",
-    ]
-    if run["kind"] == "search":
-        lines += [f"- generations: {run['generations']}, pymoo n_eval: {run['n_eval']}"]
-    versions = ", ".join(f"{k} {v}" for k, v in (run["versions"] or {}).items())
-    lines += [f"- versions: {versions}", ""]
+    enumeration = find_enumeration(run_dir)
+    summary = _summary(run, designs, run_dir, enumeration)
+    if _normalisable(designs, objectives):
+        sections = run_sections(designs, objectives, run_dir, summary)
+        if enumeration is not None:
+            sections.append(_indicators(designs, read_table(enumeration, "designs"),
+                                        objectives, os.path.relpath(enumeration, run_dir)))
+    else:
+        sections = [Section("Run summary", (
+            pd.DataFrame({"item": list(summary), "value": [str(v) for v in summary.values()]}),
+            "No design table normalised by the maximum, nor figures: an objective's maximum "
+            "over the valid designs is not positive."))]
+    sections.append(Section("Front", (
+        "The non-dominated valid designs (ties kept); `eval_order`: the design's place in "
+        "the order the run evaluated its designs (1 = first).",
+        front_table(designs, objectives))))
     if run["invalid"]:
-        table = pd.DataFrame(sorted(run["invalid"].items()), columns=["reason", "genomes"])
-        lines += ["## Invalid genomes by reason", "", markdown_table(table), ""]
-    lines += ["## Front", "", markdown_table(front.drop(columns=["genome"])), ""]
+        sections.append(Section("Invalid genomes by reason", (pd.DataFrame(
+            sorted(run["invalid"].items()), columns=["reason", "genomes"]),)))
+    generations = read_table(run_dir, "generations")
     if not generations.empty:
-        gens = generations[["generation", "offspring", "n_eval", "unique_designs",
-                            "valid_designs", "front_size"]]
-        gens.to_csv(run_dir / "generations.csv", index=False)
-        shown = gens if len(gens) <= _MAX_ROWS else gens.iloc[:: math.ceil(len(gens) / _MAX_ROWS)]
-        lines += ["## Generations", "", markdown_table(shown), ""]
-    lines += ["Files: `designs.csv` (every design), `front.csv`"
-              + (", `generations.csv`" if not generations.empty else "")
-              + f"; the store: `{store_path(run_dir).name}`.", ""]
-    path = run_dir / REPORT_NAME
-    path.write_text("\n".join(lines))
-    return path
+        sections.append(Section("Generations", (generations[[
+            "generation", "offspring", "n_eval", "unique_designs", "valid_designs",
+            "front_size"]],)))
+    sections.append(Section("Designs", (
+        f"Every design evaluated; the store: `{STORE_NAME}`.",
+        designs.drop(columns=["key", "metrics", "geometry", "timings"]))))
+    kind = "Search" if run["kind"] == "search" else "Enumeration"
+    seed = f", seed {run['seed']}" if run["kind"] == "search" else ""
+    files = write_sections(run_dir, f"{kind} of problem {run['problem']}{seed}", sections,
+                           name=Path(REPORT_NAME).stem)
+    return files.markdown
