@@ -28,18 +28,19 @@ def config(tmp_path, name):
 
 
 def test_dask_matches_serial(tmp_path, cluster):
-    serial = run_search(config(tmp_path, "serial"))
+    serial = run_search(config(tmp_path, "serial"), report=False)
     with distributed.Client(cluster) as client:
-        dask = run_search(config(tmp_path, "dask"), executor=DaskExecutor(client=client))
+        dask = run_search(config(tmp_path, "dask"), executor=DaskExecutor(client=client),
+                          report=False)
     assert dask.evaluator_calls == serial.evaluator_calls == serial.unique_designs
     assert store_contents(tmp_path / "dask") == store_contents(tmp_path / "serial")
 
 
 def test_dask_from_the_scheduler_address(tmp_path, cluster):
-    serial = run_search(config(tmp_path, "serial"))
+    serial = run_search(config(tmp_path, "serial"), report=False)
     dask_config = replace(config(tmp_path, "dask"),
                           executor=ExecutorConfig("dask", None, cluster.scheduler_address))
-    dask = run_search(dask_config)
+    dask = run_search(dask_config, report=False)
     assert dask.front == serial.front
     assert store_contents(tmp_path / "dask") == store_contents(tmp_path / "serial")
 
