@@ -375,7 +375,8 @@ class QuadMesh:
             raise MeshError("mesh has no faces")
         try:
             f = np.fromiter(chain.from_iterable(faces), dtype=np.int64, count=4 * m)
-            in_range = f.min() >= 0 and f.max() < n
+            # read as unsigned, a negative index is too large as well
+            in_range = np.maximum.reduce(f.view(np.uint64)) < n
         except OverflowError:  # an index too large for the array is out of range too
             in_range = False
         if not in_range:
@@ -386,13 +387,11 @@ class QuadMesh:
                             f"face {fi} {face} has vertex index {v} out of range ({n} vertices)"
                         )
         f = f.reshape(m, 4)
-        pseudo = np.flatnonzero(f[:, 2] == f[:, 3]) * 4
-        src, dst, prev = f.ravel(), f[:, _NEXT].ravel(), f[:, _PREV].ravel()
-        prev[pseudo + 3] = src[pseudo + 1]  # in (a, b, p, p) the corner before p->a is b
-        # the slot of the half-edge into each slot's first vertex
-        prev_slot = (np.arange(0, 4 * m, 4)[:, None] + _PREV).ravel()
-        prev_slot[pseudo + 3] = pseudo + 1
-        ids = np.flatnonzero(src != dst)
+        pseudo = (f[:, 2] == f[:, 3]).nonzero()[0]
+        src, dst, prev = f.ravel(), f[:, _NEXT].ravel(), f[:, _PREV]
+        prev[pseudo, 3] = f[pseudo, 1]  # in (a, b, p, p) the corner before p->a is b
+        prev = prev.ravel()
+        ids = (src != dst).nonzero()[0]
         key = src[ids] * n + dst[ids]
         order = np.argsort(key, kind="stable")
         sorted_key = key[order]
@@ -402,6 +401,11 @@ class QuadMesh:
         at = np.minimum(np.searchsorted(sorted_key, twin_key), len(ids) - 1)
         twin = np.full(4 * m, -1, dtype=np.int64)
         twin[ids] = np.where(sorted_key[at] == twin_key, ids[order[at]], -1)
+        # the next half-edge out of a vertex is the twin of the one into it in the same face
+        rot = twin.reshape(m, 4)[:, _PREV]
+        rot[pseudo, 3] = twin[4 * pseudo + 1]
+        rot[pseudo, 2] = -1
+        rot = rot.ravel()
         boundary = ids[twin[ids] < 0]
         if len(boundary) and np.bincount(src[boundary]).max() > 1:
             seen: set[int] = set()
@@ -415,8 +419,6 @@ class QuadMesh:
         start = np.full(n, 4 * m, dtype=np.int64)
         np.minimum.at(start, src[ids], ids)
         start[src[boundary]] = boundary
-        rot = np.full(4 * m, -1, dtype=np.int64)
-        rot[ids] = twin[prev_slot[ids]]
         topology = _Topology(src, dst, prev, twin, rot, ids, boundary, degree, start)
         self.__dict__["_topology"] = topology
         self._check_fans(topology)
@@ -476,25 +478,20 @@ class QuadMesh:
     def _check_connected(self, t: _Topology) -> None:
         """Raise if the faces are not connected through edges.
 
-        Union-find in arrays: each round the larger of the two roots across every edge that
-        joins two trees is hooked to the smaller, then paths are compressed; at the end the
-        root of each face is the least face of its piece.
+        Labels start as the faces themselves; each round, across every edge with two labels,
+        the larger label's face takes the smaller, then each face takes its label's label.
+        Labels only decrease within a piece, every round changes one until all edges agree,
+        and then the label of every face is the least face of its piece.
         """
         inner = t.ids[t.twin[t.ids] > t.ids]
         a, b = inner >> 2, t.twin[inner] >> 2
         label = np.arange(self.n_faces)
         while True:
             la, lb = label[a], label[b]
-            apart = la != lb
-            if not apart.any():
+            if (la == lb).all():
                 break
-            la, lb = la[apart], lb[apart]
             np.minimum.at(label, np.maximum(la, lb), np.minimum(la, lb))
-            while True:
-                jumped = label[label]
-                if (jumped == label).all():
-                    break
-                label = jumped
+            label = label[label]
         pieces = np.flatnonzero(label == np.arange(self.n_faces))
         if len(pieces) > 1:
             raise MeshError(
