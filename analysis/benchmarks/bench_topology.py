@@ -2,7 +2,8 @@
 
 Prints the median time of strips, ``delete_strips``, ``canonical_key`` and ``is_isomorphic``
 on the coarse and dense British Museum meshes, with the ratio to the targets:
-``canonical_key`` ≤ 0.3 ms (coarse), ≤ 5 ms (dense); ``delete_strips`` ≤ 0.5 ms (coarse).
+``canonical_key`` ≤ 0.3 ms (coarse), ≤ 5 ms (dense); ``delete_strips`` ≤ 0.5 ms (coarse);
+then ``add_strip`` and ``update_polyedge`` (``bench_addition``): one addition ≤ 1 ms (coarse).
 Run: ``python -m analysis.benchmarks.bench_topology``.
 """
 
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import sys
 
+from analysis.benchmarks.bench_addition import bench_coarse, bench_dense
 from analysis.benchmarks.common import EXAMPLES, median_seconds, report
 from grammar_evo.deletion import delete_strips
 from grammar_evo.io import read_compas_json
@@ -51,6 +53,8 @@ def main() -> int:
     )
     lines += bench_mesh("coarse_quad_mesh_british_museum_poles", {})
     lines += bench_mesh("dense_quad_mesh_british_museum", {"canonical_key": 5e-3})
+    # the addition rule and polyedge tracking (target: one addition ≤ 1 ms on the coarse mesh)
+    lines += ["", "strip addition and polyedge tracking:", *bench_coarse(), *bench_dense()]
     print("\n".join(lines))
     return 0
 
