@@ -39,11 +39,11 @@ def is_density_deletion(mesh: QuadMesh, deletion: Deletion) -> bool:
 def _may_be_density(mesh: QuadMesh, s: int) -> bool:
     """A necessary condition for strip ``s`` to be density only, read off the mesh without
     deleting anything: no collateral strip, no neighbour losing an edge, and each merged
-    vertex with the signature of its one singular member (or regular without one); then
-    :func:`_merged_signatures_kept`.
+    vertex with the signature of its one singular member (or regular without one).
 
-    Degenerate cases the first checks cannot judge locally (a kept face with two merged
-    corners) are left to :func:`_merged_signatures_kept` and the full deletion.
+    Degenerate cases these checks cannot judge locally (a kept face with two merged corners)
+    are judged from the merged faces by :func:`_merged_signatures_kept`, which in practice
+    rejects most of them; the full deletion decides the rest.
     """
     structure = mesh.strips
     strip = structure.strips[s]
@@ -58,10 +58,9 @@ def _may_be_density(mesh: QuadMesh, s: int) -> bool:
         a, b, c, d = mesh.faces[f]
         mapped[f] = (get(a, a), get(b, b), get(c, c), get(d, d))
     cycles = mesh.cycles
-    degenerate = any(len(set(g)) < len(cycles[f]) for f, g in mapped.items())
-    if not degenerate and not _groups_keep_signatures(mesh, root):
-        return False
-    return _merged_signatures_kept(mesh, root, faces, mapped)
+    if any(len(set(g)) < len(cycles[f]) for f, g in mapped.items()):
+        return _merged_signatures_kept(mesh, root, faces, mapped)
+    return _groups_keep_signatures(mesh, root)
 
 
 def _merge_rungs(rungs) -> dict[int, int]:
