@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
+from itertools import chain, islice
 
 import numpy as np
 
@@ -120,16 +121,6 @@ def _collapse_face(f: tuple[int, ...]) -> tuple[int, int, int, int] | None:
     return None
 
 
-def _vertex_priority(mesh: QuadMesh) -> np.ndarray:
-    """Rank deciding where a merged vertex goes: boundary corners, then boundary vertices,
-    then interior singularities, then regular vertices."""
-    prio = np.zeros(mesh.n_vertices, dtype=int)
-    prio[list(mesh.singularities)] = 1
-    boundary = np.fromiter(mesh.boundary_vertices, dtype=int)
-    prio[boundary] = np.where(np.asarray(mesh.valences)[boundary] != 3, 3, 2)
-    return prio
-
-
 def delete_strips(mesh: QuadMesh, strips: Iterable[int]) -> Deletion:
     """Delete strips from a mesh.
 
@@ -173,22 +164,20 @@ def delete_strips(mesh: QuadMesh, strips: Iterable[int]) -> Deletion:
         if merged is not None:
             new_faces.append(merged)
             face_map.append(fi)
-    kept = np.zeros(mesh.n_faces, dtype=bool)
-    kept[face_map] = True
-    crossed = np.zeros(len(structure.strips), dtype=bool)
-    crossed[structure.face_strip_array[kept].ravel()] = True
-    collateral = frozenset(np.flatnonzero(~crossed).tolist()) - deleted
+    crossed = set(chain.from_iterable(map(structure.face_strips.__getitem__, face_map)))
+    collateral = frozenset(range(len(structure.strips))) - crossed - deleted
 
-    root_array = np.asarray(root)
+    corners = np.fromiter(chain.from_iterable(new_faces), dtype=np.int64,
+                          count=4 * len(new_faces)).reshape(-1, 4)
     used = np.zeros(mesh.n_vertices, dtype=bool)
-    if new_faces:
-        used[np.asarray(new_faces).ravel()] = True
+    used[corners] = True
     index = np.cumsum(used) - 1
-    faces = tuple(map(tuple, index[np.asarray(new_faces, dtype=int).reshape(-1, 4)].tolist()))
+    faces = tuple(map(tuple, index[corners].tolist()))
+    root_array = np.array(root)
     alive = used[root_array]
     vertex_map = dict(zip(np.flatnonzero(alive).tolist(), index[root_array[alive]].tolist(),
                           strict=True))
-    xyz = _merged_positions(mesh, root_array, used)
+    xyz = _merged_positions(mesh, root, rungs, used, index)
 
     reason = None
     result = None
@@ -216,18 +205,37 @@ def delete_strips(mesh: QuadMesh, strips: Iterable[int]) -> Deletion:
     )
 
 
-def _merged_positions(mesh: QuadMesh, root: np.ndarray, used: np.ndarray) -> np.ndarray:
-    """Place each merged vertex at the mean of its members of highest priority, so that
-    boundary corners and the boundary keep their shape."""
-    prio = _vertex_priority(mesh)
-    best = np.full(mesh.n_vertices, -1)
-    np.maximum.at(best, root, prio)
-    chosen = np.flatnonzero(prio == best[root])
-    total = np.full((mesh.n_vertices, 3), -0.0)  # -0.0 + x is x, even for x = -0.0
-    # members add up in vertex order, as a mean over them would
-    np.add.at(total, root[chosen], mesh.vertices[chosen])
-    count = np.bincount(root[chosen], minlength=mesh.n_vertices)
-    return total[used] / count[used, None]
+def _merged_positions(mesh: QuadMesh, root: list[int], rungs: list[tuple[int, int]],
+                      used: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """Place each merged vertex at the mean of its members of highest priority (boundary
+    corners, then boundary vertices, then interior singularities, then the others), so that
+    boundary corners and the boundary keep their shape; a vertex merged with no other stays."""
+    xyz = mesh.vertices[used]
+    groups: dict[int, list[int]] = {}
+    for v in sorted({v for rung in rungs for v in rung}):  # only rung vertices merge
+        groups.setdefault(root[v], []).append(v)
+    bnd, valence, singular = mesh.boundary_vertices, mesh.valences, set(mesh.singularities)
+    rows, sizes, chosen = [], [], []
+    for r, group in groups.items():
+        if len(group) > 1 and used[r]:
+            rank = [(3 if valence[v] != 3 else 2) if v in bnd else int(v in singular)
+                    for v in group]
+            best = max(rank)
+            members = [v for v, k in zip(group, rank, strict=True) if k == best]
+            rows.append(index[r])
+            sizes.append(len(members))
+            chosen += members
+    if rows:
+        points = iter(mesh.vertices[chosen].tolist())
+        means = []
+        for size in sizes:
+            # the members add up one by one in vertex order, as numpy's mean over them does
+            x = y = z = -0.0  # -0.0 + t is t, even for t = -0.0
+            for px, py, pz in islice(points, size):
+                x, y, z = x + px, y + py, z + pz
+            means.append((x / size, y / size, z / size))
+        xyz[rows] = means
+    return xyz
 
 
 def surviving_strips(mesh: QuadMesh, deletion: Deletion) -> dict[int, int]:
