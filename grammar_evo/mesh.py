@@ -215,9 +215,12 @@ class QuadMesh:
     def edges(self) -> tuple[Edge, ...]:
         """Undirected edges ``(u, v)`` with ``u < v``, sorted."""
         t = self._topology
+        # an inner edge once, as its half-edge going up; a boundary edge as it is
         u, v = t.src[t.ids], t.dst[t.ids]
-        lo, hi = np.minimum(u, v), np.maximum(u, v)
-        lo, hi = np.divmod(np.unique(lo * self.n_vertices + hi), self.n_vertices)
+        once = (u < v) | (t.twin[t.ids] < 0)
+        u, v = u[once], v[once]
+        keys = np.sort(np.minimum(u, v) * self.n_vertices + np.maximum(u, v))
+        lo, hi = np.divmod(keys, self.n_vertices)
         return tuple(zip(lo.tolist(), hi.tolist(), strict=True))
 
     @cached_property
@@ -395,7 +398,7 @@ class QuadMesh:
         key = src[ids] * n + dst[ids]
         order = np.argsort(key, kind="stable")
         sorted_key = key[order]
-        if (sorted_key[1:] == sorted_key[:-1]).any():
+        if np.count_nonzero(sorted_key[1:] == sorted_key[:-1]):
             self._raise_edge_defect()
         twin_key = dst[ids] * n + src[ids]
         at = np.minimum(np.searchsorted(sorted_key, twin_key), len(ids) - 1)
@@ -464,7 +467,8 @@ class QuadMesh:
             step = step[step]
             span *= 2
         # every vertex with a face has at least one cycle
-        if np.count_nonzero(label[t.ids] == t.ids) == self.n_vertices and t.degree.all():
+        n = self.n_vertices
+        if np.count_nonzero(label[t.ids] == t.ids) == n == np.count_nonzero(t.degree):
             return
         sizes = np.bincount(label[t.ids], minlength=len(t.src))
         for v in range(self.n_vertices):
@@ -488,7 +492,7 @@ class QuadMesh:
         label = np.arange(self.n_faces)
         while True:
             la, lb = label[a], label[b]
-            if (la == lb).all():
+            if not np.count_nonzero(la != lb):
                 break
             np.minimum.at(label, np.maximum(la, lb), np.minimum(la, lb))
             label = label[label]
