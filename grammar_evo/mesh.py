@@ -42,6 +42,33 @@ class _Topology(NamedTuple):
     start: np.ndarray  # vertex -> the slot its fan starts from
 
 
+# up to this many faces plain walks check fans and connectivity faster than array passes
+_SMALL = 24
+
+
+def _walks_cover(t: _Topology, m: int) -> bool:
+    """Whether each vertex's fan, walked from its start, covers all its faces and a walk
+    across edges from face 0 reaches all ``m`` faces; False leaves the culprit to the array
+    checks."""
+    rot, twin = t.rot.tolist(), t.twin.tolist()
+    for h0, degree in zip(t.start.tolist(), t.degree.tolist(), strict=True):
+        if not degree:
+            return False
+        h, covered = rot[h0], 1
+        while h >= 0 and h != h0:
+            h, covered = rot[h], covered + 1
+        if covered != degree:
+            return False
+    seen, todo = {0}, [0]
+    while todo:
+        f = todo.pop()
+        for g in twin[4 * f: 4 * f + 4]:
+            if g >= 0 and g >> 2 not in seen:
+                seen.add(g >> 2)
+                todo.append(g >> 2)
+    return len(seen) == m
+
+
 def normalise_face(face: Sequence[int], index: int) -> Face:
     """Return the face as a quad or as a pseudo-quad rotated to ``(a, b, p, p)``.
 
@@ -424,8 +451,9 @@ class QuadMesh:
         start[src[boundary]] = boundary
         topology = _Topology(src, dst, prev, twin, rot, ids, boundary, degree, start)
         self.__dict__["_topology"] = topology
-        self._check_fans(topology)
-        self._check_connected(topology)
+        if m > _SMALL or not _walks_cover(topology, m):
+            self._check_fans(topology)
+            self._check_connected(topology)
         if self.genus != 0:
             raise MeshError(
                 f"genus {self.genus} (Euler characteristic {self.euler_characteristic}, "
