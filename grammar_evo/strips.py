@@ -107,25 +107,26 @@ class StripStructure:
 
 def _walk(faces, twin: list[int], face: int, pos: int, start: tuple[int, int]):
     """Walk from ``face`` entered through edge position ``pos`` until a boundary, a pole or
-    back to ``start``; return (crossings, exit rungs, end). ``twin`` maps the half-edge slot
-    ``4 face + position`` to the opposite one's, -1 on the boundary."""
-    crossings = []
-    rungs = []
+    back to ``start`` (face, direction); return (faces, directions, exit rungs, end).
+    ``twin`` maps the half-edge slot ``4 face + position`` to the opposite one's, -1 on the
+    boundary."""
+    crossed, directions, rungs = [], [], []
     while True:
-        crossings.append((face, pos % 2))
+        crossed.append(face)
+        directions.append(pos & 1)
         f = faces[face]
-        exit_pos = (pos + 2) % 4
-        x, y = f[exit_pos], f[(pos + 3) % 4]
+        exit_pos = (pos + 2) & 3
+        x, y = f[exit_pos], f[(pos + 3) & 3]
         rungs.append((y, x))
         if x == y:
-            return crossings, rungs, POLE
+            return crossed, directions, rungs, POLE
         slot = twin[4 * face + exit_pos]
         if slot < 0:
-            return crossings, rungs, BOUNDARY
+            return crossed, directions, rungs, BOUNDARY
         face, pos = slot >> 2, slot & 3
-        if (face, pos % 2) == start:
-            return crossings, rungs, None
-        if len(crossings) > 2 * len(faces):
+        if (face, pos & 1) == start:
+            return crossed, directions, rungs, None
+        if len(crossed) > 2 * len(faces):
             raise RuntimeError("strip walk did not terminate")  # unreachable on a valid mesh
 
 
@@ -137,37 +138,31 @@ def find_strips(mesh: QuadMesh) -> StripStructure:
     """
     faces = mesh.faces
     twin = mesh._topology.twin.tolist()
-    owner: dict[tuple[int, int], int] = {}
+    owner = [-1] * (2 * len(faces))  # 2 face + direction -> strip
     strips: list[Strip] = []
     for f0 in range(len(faces)):
         for d in (0, 1):
-            if (f0, d) in owner:
+            if owner[2 * f0 + d] >= 0:
                 continue
             face = faces[f0]
             entry = (face[d], face[d + 1])
-            fwd, fwd_rungs, end = _walk(faces, twin, f0, d, (f0, d))
+            crossed, directions, rungs, end = _walk(faces, twin, f0, d, (f0, d))
             if end is None:
-                crossings = fwd
-                rungs = [entry, *fwd_rungs[:-1]]
+                rungs = [entry, *rungs[:-1]]
                 ends: tuple[str, ...] = ()
             else:
-                bwd, bwd_rungs, start_end = _walk(faces, twin, f0, d + 2, (f0, d))
-                crossings = bwd[:0:-1] + fwd
-                rungs = [(b, a) for (a, b) in reversed(bwd_rungs)] + fwd_rungs
+                back, back_directions, back_rungs, start_end = _walk(
+                    faces, twin, f0, d + 2, (f0, d))
+                crossed = back[:0:-1] + crossed
+                directions = back_directions[:0:-1] + directions
+                rungs = [(b, a) for (a, b) in reversed(back_rungs)] + rungs
                 ends = (start_end, end)
             index = len(strips)
-            for c in crossings:
-                owner[c] = index
-            strips.append(
-                Strip(
-                    faces=tuple(c[0] for c in crossings),
-                    directions=tuple(c[1] for c in crossings),
-                    rungs=tuple(rungs),
-                    closed=end is None,
-                    ends=ends,
-                )
-            )
-    face_strips = tuple((owner[(f, 0)], owner[(f, 1)]) for f in range(len(faces)))
+            for f, direction in zip(crossed, directions, strict=True):
+                owner[2 * f + direction] = index
+            strips.append(Strip(faces=tuple(crossed), directions=tuple(directions),
+                                rungs=tuple(rungs), closed=end is None, ends=ends))
+    face_strips = tuple(zip(owner[0::2], owner[1::2], strict=True))
     edge_strip: dict[Edge, int] = {}
     for s, strip in enumerate(strips):
         for (a, b) in strip.rungs:
