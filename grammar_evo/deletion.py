@@ -214,15 +214,18 @@ def _merged_positions(mesh: QuadMesh, root: list[int], rungs: list[tuple[int, in
     groups: dict[int, list[int]] = {}
     for v in sorted({v for rung in rungs for v in rung}):  # only rung vertices merge
         groups.setdefault(root[v], []).append(v)
+    merged = [r for r, group in groups.items() if len(group) > 1]
     bnd, valence, singular = mesh.boundary_vertices, mesh.valences, set(mesh.singularities)
     rows, sizes, chosen = [], [], []
-    for r, group in groups.items():
-        if len(group) > 1 and used[r]:
+    for r, alive, row in zip(merged, used[merged].tolist(), index[merged].tolist(),
+                             strict=True):
+        if alive:
+            group = groups[r]
             rank = [(3 if valence[v] != 3 else 2) if v in bnd else int(v in singular)
                     for v in group]
             best = max(rank)
             members = [v for v, k in zip(group, rank, strict=True) if k == best]
-            rows.append(index[r])
+            rows.append(row)
             sizes.append(len(members))
             chosen += members
     if rows:
