@@ -73,6 +73,7 @@ class Deletion:
 
     @cached_property
     def polyedges(self) -> dict[int, tuple[int, ...]]:
+        """Deleted strip → its polyedge in the new vertices (see the class docstring)."""
         vmap = self.vertex_map
         out = {}
         for s, rungs in self.rungs.items():
