@@ -6,7 +6,7 @@ the median decode time over all genomes and over the valid ones, the median eval
 (``problem.evaluator.evaluate(design.mesh)``) over a few valid designs, and the share of
 decoding in the time of an evaluation, with the ratio to the target share ≤ 20 %. The time of
 one genome or design is the least of a few calls, so that other load on the machine matters
-less. BLAS runs on one thread (set by :mod:`grammar_evo`), as in a search worker.
+less. BLAS runs on one thread, as in a search worker.
 
 Run: ``python -m analysis.benchmarks.bench_decode [--genomes 60] [--designs 4] [--repeats 5]
 [--seed 0]``.
@@ -14,17 +14,22 @@ Run: ``python -m analysis.benchmarks.bench_decode [--genomes 60] [--designs 4] [
 
 from __future__ import annotations
 
-import argparse
-import statistics
-import sys
-import time
+import os
 
-import numpy as np
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # before numpy loads BLAS, as grammar_evo would
 
-from analysis.benchmarks.common import report
-from grammar_evo.design import decode
-from grammar_evo.problem import DesignProblem
-from problems import get_problem
+import argparse  # noqa: E402
+import statistics  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from analysis.benchmarks.common import report  # noqa: E402
+from grammar_evo.design import decode  # noqa: E402
+from grammar_evo.problem import DesignProblem  # noqa: E402
+from problems import get_problem  # noqa: E402
 
 TARGET_SHARE = 0.2
 PROBLEMS = (("scale", {"g": 8}), ("scale", {"g": 20}), ("scale", {"g": 32}),
