@@ -109,3 +109,18 @@ def test_pieces_touching_at_a_vertex_are_reported_invalid_not_raised():
 def test_unknown_strip_raises():
     with pytest.raises(IndexError, match="strip 9"):
         delete_strips(grid(2, 2), [9])
+
+
+def test_deletion_records_the_deleted_strips_and_clean_polyedges():
+    import weakref
+
+    a = annulus(6, 2)
+    ring = next(i for i, s in enumerate(a.strips) if s.closed)
+    radial = next(i for i, s in enumerate(a.strips) if not s.closed)
+    d = delete_strips(a, [ring, radial])
+    for s in (ring, radial):
+        assert d.rungs[s] == a.strips[s].rungs
+        assert d.closed[s] == a.strips[s].closed
+        assert d.ends[s] == a.strips[s].ends
+    assert all(-1 not in path for path in d.polyedges.values())
+    assert weakref.ref(a)() is a

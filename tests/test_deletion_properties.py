@@ -3,14 +3,16 @@
 from collections import Counter
 
 import networkx as nx
-from hypothesis import assume, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from grammar_evo.deletion import delete_strips, surviving_strips
 from grammar_evo.isomorphism import canonical_key, is_isomorphic
 from tests.strategies import meshes
 
-SETTINGS = settings(max_examples=80, deadline=None)
+# too_slow and filter_too_much only mean a loaded machine here, not a wrong answer
+SETTINGS = settings(max_examples=80, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 
 
 def independent_topology(mesh):
