@@ -40,7 +40,8 @@ def _invariants(mesh: QuadMesh) -> tuple:
     return (mesh.n_vertices, len(mesh.edges), len(mesh.boundary_edges), len(poles), tuple(sig))
 
 
-def _matcher(a: QuadMesh, b: QuadMesh) -> GraphMatcher:
+def mesh_matcher(a: QuadMesh, b: QuadMesh) -> GraphMatcher:
+    """Return the VF2 matcher of the labelled edge graphs of ``a`` and ``b`` (no pre-check)."""
     return GraphMatcher(
         mesh_graph(a),
         mesh_graph(b),
@@ -53,14 +54,14 @@ def is_isomorphic(a: QuadMesh, b: QuadMesh) -> bool:
     """Return True when the labelled edge graphs of ``a`` and ``b`` are isomorphic (VF2)."""
     if _invariants(a) != _invariants(b):
         return False
-    return _matcher(a, b).is_isomorphic()
+    return mesh_matcher(a, b).is_isomorphic()
 
 
 def isomorphisms(a: QuadMesh, b: QuadMesh) -> Iterator[dict[int, int]]:
     """Yield every vertex bijection ``a → b`` preserving edges, boundary edges and poles."""
     if _invariants(a) != _invariants(b):
         return
-    yield from _matcher(a, b).isomorphisms_iter()
+    yield from mesh_matcher(a, b).isomorphisms_iter()
 
 
 def _coloured_graph(mesh: QuadMesh) -> tuple[int, list[tuple[int, int]], list[int]]:

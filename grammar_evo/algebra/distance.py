@@ -26,7 +26,6 @@ from functools import cached_property
 from itertools import combinations
 from math import prod
 
-from networkx.algorithms.isomorphism import GraphMatcher
 
 from grammar_evo.algebra._search import (
     Candidate,
@@ -36,7 +35,7 @@ from grammar_evo.algebra._search import (
     is_clean,
 )
 from grammar_evo.deletion import Deletion, delete_strips
-from grammar_evo.isomorphism import mesh_graph
+from grammar_evo.isomorphism import mesh_matcher
 from grammar_evo.mesh import QuadMesh
 from grammar_evo.polyedges import Polyedge, deletion_polyedges
 
@@ -164,12 +163,8 @@ class DistanceResult:
 
 
 def _vf2(a: QuadMesh, b: QuadMesh) -> bool:
-    return GraphMatcher(
-        mesh_graph(a),
-        mesh_graph(b),
-        node_match=lambda x, y: x["pole"] == y["pole"],
-        edge_match=lambda x, y: x["boundary"] == y["boundary"],
-    ).is_isomorphic()
+    # the plain algorithm counts every VF2 call, so it skips is_isomorphic's pre-checks
+    return mesh_matcher(a, b).is_isomorphic()
 
 
 def _level_plain(big: QuadMesh, small: QuadMesh, k_big: int, k_small: int):
