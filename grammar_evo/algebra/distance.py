@@ -26,7 +26,6 @@ from functools import cached_property
 from itertools import combinations
 from math import prod
 
-
 from grammar_evo.algebra._search import (
     Candidate,
     candidates,
