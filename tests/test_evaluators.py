@@ -113,6 +113,17 @@ def test_pillow_symmetric_design_gives_symmetric_energies():
     assert dict(PILLOW.evaluate(design).metrics) == dict(first.metrics)
 
 
+def test_pillow_default_tolerance_keeps_energies_within_a_millionth():
+    # the default second-order tolerance (1e-6) against a fully converged analysis
+    tight = PillowEvaluator(pillow_config(centre=(0.0, 0.0), target_faces=200,
+                                          analysis_tol=1e-12, analysis_max_iter=500))
+    for mesh in (centred(grid(2, 2, (10.0, 10.0))), disc(4, 4.0, np.pi / 4)):
+        loose, exact = PILLOW.evaluate(mesh), tight.evaluate(mesh)
+        for name in ("E_M", "E_P"):
+            assert loose.metrics[name] == pytest.approx(exact.metrics[name], rel=1e-6)
+        assert sum(loose.info["analysis_iterations"]) < sum(exact.info["analysis_iterations"])
+
+
 def test_pillow_buckling_is_invalid_with_reason():
     crushing = PillowEvaluator(pillow_config(centre=(0.0, 0.0), target_faces=200,
                                              point_load=1e9))

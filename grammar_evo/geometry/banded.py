@@ -10,9 +10,9 @@ factorises them in tens of microseconds, several times faster than SuperLU. A
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 from scipy.linalg.lapack import dpbtrf, dpbtrs
-from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+from grammar_evo.ordering import adjacency, reverse_cuthill_mckee
 
 
 class BandedPattern:
@@ -76,10 +76,10 @@ class BandedPattern:
 
 
 def rcm_order(n: int, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    """Reverse Cuthill–McKee order of the graph with edges ``(rows[i], cols[i])``."""
-    both = (np.concatenate([rows, cols]), np.concatenate([cols, rows]))
-    graph = sp.csr_matrix((np.ones(2 * len(rows)), both), shape=(n, n))
-    return reverse_cuthill_mckee(graph, symmetric_mode=True).astype(np.int64)
+    """Reverse Cuthill–McKee order (from pseudo-peripheral nodes) of the graph with edges
+    ``(rows[i], cols[i])``; diagonal entries are ignored."""
+    edges = np.column_stack([rows, cols])
+    return reverse_cuthill_mckee(adjacency(n, edges[edges[:, 0] != edges[:, 1]]))
 
 
 def zigzag_order(n: int) -> np.ndarray:

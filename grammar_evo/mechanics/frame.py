@@ -15,8 +15,8 @@ import scipy.sparse as sp
 from grammar_evo.mechanics.cholesky import (
     BandedCholesky,
     SingularMatrixError,
+    dof_order,
     factorise_elements,
-    node_order,
 )
 from grammar_evo.mechanics.elements import (
     local_axes,
@@ -33,6 +33,7 @@ from grammar_evo.mechanics.model import (
     surface_load,
 )
 from grammar_evo.mechanics.second_order import ElementOperators, solve_second_order
+from grammar_evo.ordering import BorderedOrder, bordered_order
 
 __all__ = [
     "DOF_NAMES", "AnalysisError", "Assembly", "FrameModel", "FrameModelError", "FrameResult",
@@ -107,8 +108,11 @@ def assemble(model: FrameModel) -> Assembly:
     return Assembly(model=model, **arrays)
 
 
-def factorise(assembly: Assembly) -> BandedCholesky:
-    """Factorise the reduced linear stiffness (RCM order + banded Cholesky).
+def factorise(assembly: Assembly, nodes: BorderedOrder | None = None) -> BandedCholesky:
+    """Factorise the reduced linear stiffness (RCM order + bordered-band Cholesky).
+
+    ``nodes`` is the node elimination order, by default
+    :func:`grammar_evo.ordering.bordered_order` of the bars.
 
     Raises
     ------
@@ -117,9 +121,12 @@ def factorise(assembly: Assembly) -> BandedCholesky:
         a rigid-body mode, the last DOF of the mode in elimination order).
     """
     model = assembly.model
-    order = node_order(model.n_nodes, model.elements, assembly.free)
+    if nodes is None:
+        nodes = bordered_order(model.n_nodes, model.elements)
+    order, n_border = dof_order(nodes, assembly.free)
     try:
-        return factorise_elements(assembly.element_stiffness, assembly.element_reduced, order)
+        return factorise_elements(assembly.element_stiffness, assembly.element_reduced, order,
+                                  n_border)
     except SingularMatrixError as exc:
         node, dof = divmod(int(np.flatnonzero(assembly.free)[exc.index]), 6)
         raise AnalysisError(f"mechanism: stiffness matrix is singular ({exc} at node {node} "
@@ -198,6 +205,7 @@ def analyse(
     max_iter: int = 50,
     *,
     update_axial: bool = True,
+    node_order: BorderedOrder | None = None,
 ) -> FrameResult:
     """Static analysis of all load cases with one factorisation of the linear stiffness.
 
@@ -219,6 +227,9 @@ def analyse(
         analysis. If False, ``N`` is the first-order axial force and ``(K + Kg(N_lin)) u = f``
         is solved, which is what PyNite's ``analyze_PDelta`` computes (one step with ``Kg``
         of the first-order axial forces).
+    node_order : BorderedOrder, optional
+        Node elimination order (see :func:`factorise`), for a caller that already has one
+        for this graph, e.g. :attr:`grammar_evo.geometry.DenseMesh.edge_order`.
 
     Returns
     -------
@@ -255,7 +266,7 @@ def analyse(
     converged = np.ones(n_cases, dtype=bool)
     ops = _operators(asm, second_order)
     if ops.n_free:
-        chol = factorise(asm)
+        chol = factorise(asm, node_order)
         rhs = f[:, asm.free].T
         u_red = chol.solve(rhs)
         _check_linear(ops, chol, rhs, u_red)

@@ -1,0 +1,135 @@
+"""Bandwidth-reducing orders of the nodes of a sparse symmetric graph.
+
+Banded Cholesky costs about ``n·b²`` for a band ``b``, so the order is worth care. scipy's
+``reverse_cuthill_mckee`` starts each component at a node of least degree; on the dense meshes
+here, whose poles make the least-degree node a poor start, that gives a band up to 1.25×
+wider than starting from a pseudo-peripheral node (George & Liu, 1979) — 50 against 40 nodes
+on the corner-pole pillow — i.e. a factorisation about 1.5× slower. A pole's fan of triangles also widens any band, because its many neighbours cannot
+all be numbered close to it: :func:`bordered_order` moves such hubs to a dense border
+eliminated last, when a cost model says the narrower band pays for the border.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import breadth_first_order, connected_components, dijkstra
+
+MAX_BORDER = 16
+"""Most hub nodes moved to the border; more would make its dense Schur complement costly."""
+MIN_HUB_DEGREE = 8
+"""Fewest neighbours of a hub, whatever the size of the graph."""
+
+
+def adjacency(n: int, edges: np.ndarray) -> sp.csr_matrix:
+    """Symmetric CSR adjacency (ones) of ``n`` nodes and undirected ``edges`` (m, 2).
+
+    Each row lists its neighbours by increasing degree, then index, so that a breadth-first
+    search over it visits siblings in Cuthill–McKee order. A repeated edge is listed twice
+    (and counts twice in the degree), which only changes the order of ties.
+    """
+    edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    rows = np.concatenate([edges[:, 0], edges[:, 1]])
+    cols = np.concatenate([edges[:, 1], edges[:, 0]])
+    degree = np.bincount(rows, minlength=n)
+    # one integer key (row, degree of column, column) sorts faster than a lexsort
+    entries = np.argsort((rows * (degree.max(initial=0) + 1) + degree[cols]) * n + cols)
+    indptr = np.concatenate([[0], np.cumsum(degree)])
+    return sp.csr_matrix((np.ones(rows.size), cols[entries], indptr), shape=(n, n))
+
+
+def _levels(graph: sp.csr_matrix, root: int) -> np.ndarray:
+    distance = dijkstra(graph, indices=root, unweighted=True)
+    return np.where(np.isfinite(distance), distance, -1).astype(np.int64)
+
+
+def pseudo_peripheral_node(graph: sp.csr_matrix, start: int) -> int:
+    """A node of (nearly) greatest eccentricity in the component of ``start``.
+
+    George and Liu's iteration: from the current node, take a least-degree node of the last
+    level of its breadth-first level structure; repeat while the eccentricity grows.
+    """
+    degree = np.diff(graph.indptr)
+    node, levels = start, _levels(graph, start)
+    while True:
+        last = np.flatnonzero(levels == levels.max())
+        candidate = int(last[np.argmin(degree[last])])
+        candidate_levels = _levels(graph, candidate)
+        if candidate_levels.max() <= levels.max():
+            return node
+        node, levels = candidate, candidate_levels
+
+
+def reverse_cuthill_mckee(graph: sp.csr_matrix) -> np.ndarray:
+    """Reverse Cuthill–McKee order of all nodes, each component from a pseudo-peripheral node.
+
+    ``graph`` must come from :func:`adjacency`, whose neighbour lists are sorted by degree:
+    breadth-first order over them is then the Cuthill–McKee order. Components follow each
+    other in order of their least node index.
+    """
+    n_components, labels = connected_components(graph, directed=False)
+    degree = np.diff(graph.indptr)
+    parts = []
+    for c in range(n_components):
+        members = np.flatnonzero(labels == c)
+        if members.size <= 2:
+            parts.append(members)
+            continue
+        start = int(members[np.argmin(degree[members])])
+        root = pseudo_peripheral_node(graph, start)
+        parts.append(breadth_first_order(graph, root, directed=False,
+                                         return_predecessors=False))
+    order = np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
+    return order[::-1].astype(np.int64)
+
+
+def bandwidth(order: np.ndarray, edges: np.ndarray) -> int:
+    """Largest position difference along an edge when the nodes are numbered by ``order``.
+
+    Edges with a node absent from ``order`` are ignored.
+    """
+    edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    position = np.full(int(max(edges.max(initial=-1), order.max(initial=-1))) + 1, -1)
+    position[order] = np.arange(order.size)
+    a, b = position[edges[:, 0]], position[edges[:, 1]]
+    inside = (a >= 0) & (b >= 0)
+    return int(np.max(np.abs(a[inside] - b[inside]), initial=0))
+
+
+class BorderedOrder(NamedTuple):
+    """Band nodes in elimination order, then the border nodes eliminated after them."""
+
+    band: np.ndarray
+    border: np.ndarray
+
+
+def bordered_order(n: int, edges: np.ndarray) -> BorderedOrder:
+    """Node order for a bordered band: RCM of the graph without its hubs, the hubs last.
+
+    A node of ``k`` neighbours forces a band of at least ``k/2``; on a mesh, whose band is
+    about ``√n``, it matters once ``k > √n / 2``. Hubs are such nodes with more than
+    :data:`MIN_HUB_DEGREE` neighbours (at most :data:`MAX_BORDER`, the busiest). They go to
+    the border only if the estimated factorisation cost
+    ``n·b² + 2·n·b·h + h³/3`` (band ``b``, ``h`` border nodes) beats ``n·b₀²`` of the plain
+    band ``b₀``; otherwise the border is empty.
+    """
+    edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    graph = adjacency(n, edges)
+    plain = reverse_cuthill_mckee(graph)
+    degree = np.diff(graph.indptr)
+    hubs = np.flatnonzero(degree > max(MIN_HUB_DEGREE, np.sqrt(n) / 2))
+    if hubs.size == 0:
+        return BorderedOrder(plain, np.zeros(0, dtype=np.int64))
+    hubs = hubs[np.argsort(-degree[hubs], kind="stable")][:MAX_BORDER]
+    hubs = np.sort(hubs)
+    is_hub = np.zeros(n, dtype=bool)
+    is_hub[hubs] = True
+    inner = edges[~is_hub[edges].any(axis=1)]
+    band = reverse_cuthill_mckee(adjacency(n, inner))
+    band = band[~is_hub[band]]
+    b0, b, h = bandwidth(plain, edges), bandwidth(band, inner), hubs.size
+    if n * b * b + 2 * n * b * h + h ** 3 / 3 < n * b0 * b0:
+        return BorderedOrder(band, hubs)
+    return BorderedOrder(plain, np.zeros(0, dtype=np.int64))
