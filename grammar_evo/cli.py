@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from grammar_evo.errors import ConfigError, GrammarEvoError
+from grammar_evo.runtime import keep_freed_memory
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 2, 130
 
@@ -208,6 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; return the exit code (0 ok, 2 bad config or input)."""
+    keep_freed_memory()
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

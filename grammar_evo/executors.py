@@ -12,9 +12,11 @@ import os
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from functools import partial
 from typing import Any
 
 from grammar_evo.errors import ConfigError
+from grammar_evo.runtime import keep_freed_memory, tuned_call
 
 
 class Executor(ABC):
@@ -48,7 +50,8 @@ class Executor(ABC):
 
 
 class SerialExecutor(Executor):
-    """Runs tasks one after the other in this process."""
+    """Runs tasks one after the other in this process (which the caller tunes, if it wants,
+    with :func:`grammar_evo.runtime.keep_freed_memory`)."""
 
     def _do(self, fn, items):
         for i, item in enumerate(items):
@@ -68,7 +71,8 @@ class ProcessExecutor(Executor):
 
     def _ensure_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers)
+            self._pool = ProcessPoolExecutor(max_workers=self.workers,
+                                             initializer=keep_freed_memory)
         return self._pool
 
     def _do(self, fn, items):
@@ -114,7 +118,8 @@ class DaskExecutor(Executor):
     def _do(self, fn, items):
         from distributed import as_completed
 
-        futures = self.client.map(fn, list(items), pure=False)
+        # workers may join the cluster at any time, so each task tunes its own process
+        futures = self.client.map(partial(tuned_call, fn), list(items), pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
         for future in as_completed(futures):
             yield index[future.key], future.result()

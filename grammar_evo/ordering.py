@@ -4,9 +4,10 @@ Banded Cholesky costs about ``n·b²`` for a band ``b``, so the order is worth c
 ``reverse_cuthill_mckee`` starts each component at a node of least degree; on the dense meshes
 here, whose poles make the least-degree node a poor start, that gives a band up to 1.25×
 wider than starting from a pseudo-peripheral node (George & Liu, 1979) — 50 against 40 nodes
-on the corner-pole pillow — i.e. a factorisation about 1.5× slower. A pole's fan of triangles also widens any band, because its many neighbours cannot
-all be numbered close to it: :func:`bordered_order` moves such hubs to a dense border
-eliminated last, when a cost model says the narrower band pays for the border.
+on the corner-pole pillow — i.e. a factorisation about 1.5× slower. A pole's fan of triangles
+also widens any band, because its many neighbours cannot all be numbered close to it:
+:func:`bordered_order` moves such hubs to a dense border eliminated last, when a cost model
+says the narrower band pays for the border.
 """
 
 from __future__ import annotations

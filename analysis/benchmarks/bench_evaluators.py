@@ -4,7 +4,9 @@ For a handful of coarse designs — the paper's gridshell supermesh and its one-
 the ellipse, a grid and a pole disc; the pillow's input designs A (centre pole) and B (corner
 poles), a grid and a pole disc — prints the median wall time of each stage and of the whole
 evaluation, and the ratio of the total to its target on one core (gridshell 30 ms, pillow
-40 ms, both load cases in second order). BLAS is held to one thread, as in a search worker.
+40 ms, both load cases in second order). As in a search worker, BLAS is held to one thread
+and the allocator keeps freed memory (:func:`grammar_evo.runtime.keep_freed_memory`;
+``--default-allocator`` to compare). The designs of an evaluator take turns, round by round.
 
 Run with ``python -m analysis.benchmarks.bench_evaluators [--repeats 20]``.
 """
@@ -31,6 +33,7 @@ from grammar_evo.evaluators import (  # noqa: E402
 )
 from grammar_evo.mesh import QuadMesh  # noqa: E402
 from grammar_evo.primitives import grid, pole_disc  # noqa: E402
+from grammar_evo.runtime import keep_freed_memory  # noqa: E402
 from problems.gridshell import gridshell_supermesh, initial_quad  # noqa: E402
 from problems.pillow import pillow_inputs  # noqa: E402
 
@@ -69,34 +72,48 @@ def designs() -> dict[str, tuple[Evaluator, dict[str, QuadMesh]]]:
     }
 
 
-def stage_medians(evaluator: Evaluator, mesh: QuadMesh, repeats: int) -> dict[str, float]:
-    """Median wall seconds of each stage and of the total over ``repeats`` evaluations, and
-    the median process CPU seconds of an evaluation as ``"cpu"`` (less sensitive to other
-    processes sharing the machine)."""
-    evaluator.evaluate(mesh)  # warm-up
-    runs, cpu = [], []
+def stage_medians(evaluator: Evaluator, meshes: dict[str, QuadMesh], repeats: int
+                  ) -> dict[str, dict[str, float]]:
+    """Per design, the median wall seconds of each stage and of the total over ``repeats``
+    evaluations, and the median process CPU seconds of an evaluation as ``"cpu"``.
+
+    The designs take turns, one evaluation each per round, so that the machine's slow spells
+    (these are shared 2-core machines) fall on all of them alike.
+    """
+    runs: dict[str, list] = {name: [] for name in meshes}
+    cpu: dict[str, list[float]] = {name: [] for name in meshes}
+    for mesh in meshes.values():
+        evaluator.evaluate(mesh)  # warm-up
     for _ in range(repeats):
-        start = time.process_time()
-        runs.append(evaluator.evaluate(mesh))
-        cpu.append(time.process_time() - start)
-    invalid = [e.reason for e in runs if not e.valid]
-    if invalid:
-        raise SystemExit(f"benchmark design is invalid: {invalid[0]}")
-    medians = {stage: statistics.median(e.timings[stage] for e in runs)
-               for stage in runs[0].timings}
-    medians["cpu"] = statistics.median(cpu)
-    return medians
+        for name, mesh in meshes.items():
+            start = time.process_time()
+            runs[name].append(evaluator.evaluate(mesh))
+            cpu[name].append(time.process_time() - start)
+    out = {}
+    for name, evaluations in runs.items():
+        invalid = [e.reason for e in evaluations if not e.valid]
+        if invalid:
+            raise SystemExit(f"benchmark design {name!r} is invalid: {invalid[0]}")
+        medians = {stage: statistics.median(e.timings[stage] for e in evaluations)
+                   for stage in evaluations[0].timings}
+        medians["cpu"] = statistics.median(cpu[name])
+        out[name] = medians
+    return out
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=20)
+    parser.add_argument("--default-allocator", action="store_true",
+                        help="leave glibc's allocator as it is (search workers tune it)")
     args = parser.parse_args(argv)
+    tuned = not args.default_allocator and keep_freed_memory()
+    print(f"allocator keeps freed memory, as in a search worker: {tuned}")
     for kind, (evaluator, meshes) in designs().items():
         print(f"{kind} ({', '.join(evaluator.metric_names)}), target "
               f"{TARGETS[kind] * 1e3:.0f} ms per evaluation")
-        for name, mesh in meshes.items():
-            medians = stage_medians(evaluator, mesh, args.repeats)
+        for name, medians in stage_medians(evaluator, meshes, args.repeats).items():
+            mesh = meshes[name]
             faces = evaluator.evaluate(mesh).dense.n_faces
             print(report(f"  {name} ({mesh.n_faces} coarse, {faces} dense faces)",
                          medians["total"], TARGETS[kind]))

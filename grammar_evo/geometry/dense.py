@@ -250,10 +250,9 @@ class DenseMesh:
     def vertex_order(self) -> np.ndarray:
         """Reverse Cuthill–McKee order of the vertices, face diagonals counted as edges: the
         elimination order that keeps the band of the meshes' Laplacian-like matrices narrow."""
-        f = self.faces
-        a = np.concatenate([f[:, 0], f[:, 1], f[:, 2], f[:, 3], f[:, 0], f[:, 1]])
-        b = np.concatenate([f[:, 1], f[:, 2], f[:, 3], f[:, 0], f[:, 2], f[:, 3]])
-        return _readonly(rcm_order(self.n_vertices, a, b))
+        quads = self.faces[~self.is_triangle]
+        pairs = np.vstack([self.edges, quads[:, [0, 2]], quads[:, [1, 3]]])
+        return _readonly(rcm_order(self.n_vertices, pairs[:, 0], pairs[:, 1]))
 
     @cached_property
     def _corner_pairs(self) -> tuple[np.ndarray, np.ndarray]:
