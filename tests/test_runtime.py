@@ -38,11 +38,10 @@ def faults(mode: str) -> int:
 def test_freed_memory_is_reused_without_page_faults():
     if not keep_freed_memory():
         pytest.skip("the C library is not glibc")
-    # by default the 32 MB arrays get memory maps of their own, whose pages fault afresh each
-    # round (how many depends on the kernel's page sizes); kept in the heap, they do not
-    tuned = faults("tuned")
-    assert tuned < 100
-    assert faults("default") > tuned + 500
+    # kept in the heap, the pages of a freed array are reused without faulting; by default
+    # glibc may map and unmap them (how often depends on its adaptive thresholds, so the
+    # benchmark, not this test, shows the difference)
+    assert faults("tuned") < 100
 
 
 def test_setting_is_idempotent():

@@ -19,6 +19,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")  # before numpy loads BLAS
 
 import argparse  # noqa: E402
+import resource  # noqa: E402
 import statistics  # noqa: E402
 import time  # noqa: E402
 
@@ -112,7 +113,11 @@ def main(argv: list[str] | None = None) -> None:
     for kind, (evaluator, meshes) in designs().items():
         print(f"{kind} ({', '.join(evaluator.metric_names)}), target "
               f"{TARGETS[kind] * 1e3:.0f} ms per evaluation")
-        for name, medians in stage_medians(evaluator, meshes, args.repeats).items():
+        before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+        results = stage_medians(evaluator, meshes, args.repeats)
+        faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
+        print(f"  page faults per evaluation: {faults / ((args.repeats + 1) * len(meshes)):.0f}")
+        for name, medians in results.items():
             mesh = meshes[name]
             faces = evaluator.evaluate(mesh).dense.n_faces
             print(report(f"  {name} ({mesh.n_faces} coarse, {faces} dense faces)",
