@@ -24,6 +24,7 @@ import statistics  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+from scipy.linalg.lapack import dpbtrf  # noqa: E402
 
 from analysis.benchmarks.common import report  # noqa: E402
 from grammar_evo.evaluators import (  # noqa: E402
@@ -39,6 +40,8 @@ from problems.gridshell import gridshell_supermesh, initial_quad  # noqa: E402
 from problems.pillow import pillow_inputs  # noqa: E402
 
 TARGETS = {"gridshell": 30e-3, "pillow": 40e-3}
+QUIET_KERNEL = 6.2e-3
+"""Median of :func:`_reference_kernel` over 200 calls on an idle benchmark machine (2026-12)."""
 
 
 def _centred(mesh: QuadMesh) -> QuadMesh:
@@ -73,6 +76,14 @@ def designs() -> dict[str, tuple[Evaluator, dict[str, QuadMesh]]]:
     }
 
 
+def _reference_kernel() -> None:
+    """A fixed banded Cholesky (3000 unknowns, band 200), the core of a pillow evaluation."""
+    n, band = 3000, 200
+    ab = np.full((band + 1, n), -1.0 / band, order="F")
+    ab[band] = 4.0
+    dpbtrf(ab, lower=0, overwrite_ab=1)
+
+
 def stage_medians(evaluator: Evaluator, meshes: dict[str, QuadMesh], repeats: int
                   ) -> dict[str, dict[str, float]]:
     """Per design, the median wall seconds of each stage and of the total over ``repeats``
@@ -85,11 +96,15 @@ def stage_medians(evaluator: Evaluator, meshes: dict[str, QuadMesh], repeats: in
     cpu: dict[str, list[float]] = {name: [] for name in meshes}
     for mesh in meshes.values():
         evaluator.evaluate(mesh)  # warm-up
+    reference = []
     for _ in range(repeats):
         for name, mesh in meshes.items():
             start = time.process_time()
             runs[name].append(evaluator.evaluate(mesh))
             cpu[name].append(time.process_time() - start)
+        start = time.perf_counter()
+        _reference_kernel()
+        reference.append(time.perf_counter() - start)
     out = {}
     for name, evaluations in runs.items():
         invalid = [e.reason for e in evaluations if not e.valid]
@@ -99,6 +114,7 @@ def stage_medians(evaluator: Evaluator, meshes: dict[str, QuadMesh], repeats: in
                    for stage in evaluations[0].timings}
         medians["cpu"] = statistics.median(cpu[name])
         out[name] = medians
+    out["reference kernel"] = {"total": statistics.median(reference)}
     return out
 
 
@@ -117,11 +133,16 @@ def main(argv: list[str] | None = None) -> None:
         results = stage_medians(evaluator, meshes, args.repeats)
         faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
         print(f"  page faults per evaluation: {faults / ((args.repeats + 1) * len(meshes)):.0f}")
+        kernel = results.pop("reference kernel")["total"]
+        slowdown = kernel / QUIET_KERNEL
+        print(f"  reference kernel: {kernel * 1e3:.2f} ms ({QUIET_KERNEL * 1e3:.1f} ms on a quiet "
+              f"machine: this run's machine was {slowdown:.2f}x as slow)")
         for name, medians in results.items():
             mesh = meshes[name]
             faces = evaluator.evaluate(mesh).dense.n_faces
             print(report(f"  {name} ({mesh.n_faces} coarse, {faces} dense faces)",
-                         medians["total"], TARGETS[kind]))
+                         medians["total"], TARGETS[kind])
+                  + f"   (quiet-machine ratio {medians['total'] / slowdown / TARGETS[kind]:.2f})")
             stages = "  ".join(f"{s} {t * 1e3:.2f}" for s, t in medians.items()
                                if s not in ("total", "cpu"))
             print(f"      stages (ms): {stages}   | cpu time {medians['cpu'] * 1e3:.2f}")
