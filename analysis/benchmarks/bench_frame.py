@@ -32,6 +32,7 @@ from grammar_evo.mechanics import (
     support_mask,
     surface_load,
 )
+from grammar_evo.runtime import keep_freed_memory
 
 FRAME_BUDGET_S = 25e-3
 N_GRID = 24
@@ -85,6 +86,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--span", type=float, default=10.0, help="plan side in m")
     parser.add_argument("--rise", type=float, default=2.0, help="height in m")
     args = parser.parse_args(argv)
+    keep_freed_memory()  # as in a search worker
     model, loads = gridshell(args.span, args.rise)
     asm = assemble(model)
     chol = factorise(asm)
