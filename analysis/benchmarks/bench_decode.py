@@ -29,6 +29,7 @@ import numpy as np  # noqa: E402
 from analysis.benchmarks.common import report  # noqa: E402
 from grammar_evo.design import decode  # noqa: E402
 from grammar_evo.problem import DesignProblem  # noqa: E402
+from grammar_evo.runtime import keep_freed_memory  # noqa: E402
 from problems import get_problem  # noqa: E402
 
 TARGET_SHARE = 0.2
@@ -92,6 +93,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="calls per genome and per design, the least time kept")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
+    keep_freed_memory()  # as in a search worker
     rng = np.random.default_rng(args.seed)
     for name, params in PROBLEMS:
         lines = bench_problem(get_problem(name, **params), args.genomes, args.designs,

@@ -15,6 +15,7 @@ import time
 
 from analysis.baseline import comparison_with_paper, enumerate_problem, write_baseline
 from grammar_evo.executors import ProcessExecutor
+from grammar_evo.runtime import keep_freed_memory
 from problems import get_problem
 
 TARGET_SECONDS = 10.0
@@ -50,6 +51,7 @@ def main() -> int:
     parser.add_argument("--problems", default="gridshell,pillow")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
+    keep_freed_memory()  # as in a search worker
     lines = []
     for name in args.problems.split(","):
         lines += bench(name, args.workers)

@@ -43,6 +43,7 @@ from grammar_evo.design import as_genome, decode
 from grammar_evo.executors import SerialExecutor
 from grammar_evo.isomorphism import canonical_key
 from grammar_evo.problem import DesignProblem
+from grammar_evo.runtime import keep_freed_memory
 from grammar_evo.search import run_search
 from grammar_evo.search.enumerate import enumeration_dir, run_enumeration
 from grammar_evo.store import read_table
@@ -204,6 +205,7 @@ def main() -> int:
     parser.add_argument("--budget-share", type=float, default=0.10)
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
+    keep_freed_memory()  # as in a search worker
     lines = ["# Beyond enumeration: the scalable pillow family", ""]
     enumerated = [int(g) for g in args.g.split(",") if g]
     if enumerated:

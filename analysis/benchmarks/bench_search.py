@@ -45,6 +45,7 @@ from grammar_evo.enumeration import decode_all
 from grammar_evo.executors import ProcessExecutor, SerialExecutor
 from grammar_evo.isomorphism import canonical_key
 from grammar_evo.problem import DesignProblem
+from grammar_evo.runtime import keep_freed_memory
 from grammar_evo.search import Evaluations, run_search
 from grammar_evo.store import store_contents
 from problems import get_problem
@@ -210,6 +211,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--problems", default="gridshell,pillow")
     parser.add_argument("--seeds", type=int, default=10)
     args = parser.parse_args(argv)
+    keep_freed_memory()  # as in a search worker
     print(f"Machine: 2 workers run pure CPU work {calibration():.2f} times as fast as 1.\n")
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.problems.split(","):
