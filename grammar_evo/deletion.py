@@ -11,6 +11,7 @@ import numpy as np
 
 from grammar_evo.errors import MeshError
 from grammar_evo.mesh import QuadMesh
+from grammar_evo.unionfind import least_members
 
 
 @dataclass(frozen=True)
@@ -88,26 +89,6 @@ class Deletion:
         return out
 
 
-def _merge_classes(n: int, rungs: Iterable[tuple[int, int]]) -> list[int]:
-    """Each vertex's class, as its least member, when the two ends of every rung merge."""
-    parent = list(range(n))
-
-    def find(x: int) -> int:
-        while parent[x] != x:
-            parent[x] = x = parent[parent[x]]  # path halving keeps the trees flat
-        return x
-
-    rungs = list(rungs)
-    for a, b in rungs:
-        ra, rb = find(a), find(b)
-        if ra != rb:
-            parent[max(ra, rb)] = min(ra, rb)
-    # only rung vertices ever left their own class: point them straight at their class
-    for a, b in rungs:
-        parent[a], parent[b] = find(a), find(b)
-    return parent
-
-
 def _collapse_face(f: tuple[int, ...]) -> tuple[int, int, int, int] | None:
     """The merged face as a quad, a pseudo-quad ``(a, b, p, p)``, or None if more degenerate."""
     a, b, c, d = f
@@ -151,7 +132,7 @@ def delete_strips(mesh: QuadMesh, strips: Iterable[int]) -> Deletion:
         strip = structure.strips[s]
         gone_faces.update(strip.faces)
         rungs.extend(strip.rungs)
-    root = _merge_classes(mesh.n_vertices, rungs)
+    root = least_members(mesh.n_vertices, rungs)
 
     new_faces = []
     face_map = []

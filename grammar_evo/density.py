@@ -17,6 +17,7 @@ from __future__ import annotations
 from grammar_evo.deletion import Deletion, _collapse_face, delete_strips
 from grammar_evo.isomorphism import canonical_labels
 from grammar_evo.mesh import QuadMesh, face_cycle
+from grammar_evo.unionfind import least_members
 
 
 def is_density_deletion(mesh: QuadMesh, deletion: Deletion) -> bool:
@@ -65,18 +66,9 @@ def _may_be_density(mesh: QuadMesh, s: int) -> bool:
 
 def _merge_rungs(rungs) -> dict[int, int]:
     """Map each vertex of the rungs to the least vertex it merges with."""
-    parent = {v: v for r in rungs for v in r}
-
-    def find(x: int) -> int:
-        while parent[x] != x:
-            parent[x] = x = parent[parent[x]]  # path halving keeps the trees flat
-        return x
-
-    for a, b in rungs:
-        ra, rb = find(a), find(b)
-        if ra != rb:
-            parent[max(ra, rb)] = min(ra, rb)
-    return {v: find(v) for v in parent}
+    rungs = list(rungs)
+    classes = least_members(1 + max((max(r) for r in rungs), default=-1), rungs)
+    return {v: classes[v] for r in rungs for v in r}
 
 
 def _groups_keep_signatures(mesh: QuadMesh, root: dict[int, int]) -> bool:

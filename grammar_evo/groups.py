@@ -16,6 +16,7 @@ import numpy as np
 from grammar_evo.errors import ConfigError
 from grammar_evo.isomorphism import isomorphisms
 from grammar_evo.mesh import QuadMesh
+from grammar_evo.unionfind import least_members
 
 StripGroups = tuple[tuple[int, ...], ...]
 
@@ -111,14 +112,7 @@ def strip_groups(
                 f"got {[list(g) for g in groups]}"
             )
         return groups
-    parent = list(range(n))
-
-    def find(x: int) -> int:
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
+    pairs = []
     for t in transforms:
         phi, err = best_automorphism(mesh, t, center)
         if tolerance is not None and err > tolerance:
@@ -126,11 +120,9 @@ def strip_groups(
                 f"no automorphism of the mesh matches the symmetry {np.round(t, 3).tolist()} "
                 f"(best mean mismatch {err:.3g} > tolerance {tolerance:.3g})"
             )
-        for s, t_s in enumerate(strip_permutation(mesh, phi)):
-            a, b = find(s), find(t_s)
-            if a != b:
-                parent[max(a, b)] = min(a, b)
+        pairs += enumerate(strip_permutation(mesh, phi))
+    classes = least_members(n, pairs)
     orbits: dict[int, list[int]] = {}
     for s in range(n):
-        orbits.setdefault(find(s), []).append(s)
+        orbits.setdefault(classes[s], []).append(s)
     return tuple(sorted(tuple(g) for g in orbits.values()))
