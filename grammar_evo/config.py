@@ -15,7 +15,7 @@ Schema (every key but ``[problem] name`` and one termination criterion is option
     params = {}                        # keyword arguments of the problem's builder
 
     [algorithm]
-    name = "nsga2"                     # nsga2 | nsga3 | smsemoa | moead | random
+    name = "nsga2"                     # nsga2 | nsga3 | smsemoa | moead | surrogate | random
     pop_size = 20
     n_offsprings = 20                  # nsga2, nsga3, smsemoa (default pop_size)
     duplicates = "key"                 # key | genome | none
@@ -23,6 +23,8 @@ Schema (every key but ``[problem] name`` and one termination criterion is option
     ref_partitions = 4                 # nsga3, moead: Das-Dennis reference directions
     n_neighbors = 10                   # moead
     prob_neighbor_mating = 0.9         # moead
+    pool = 20                          # surrogate: candidates screened per evaluated design
+    n_initial = 80                     # surrogate: random designs first (default 4 x pop_size)
 
     [operators]
     sampling = "binary_random"
@@ -52,7 +54,7 @@ from typing import Any
 
 from grammar_evo.errors import ConfigError
 
-ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "moead", "random")
+ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "moead", "surrogate", "random")
 CROSSOVERS = ("uniform", "two_point", "hux")
 MUTATIONS = ("bitflip",)
 SAMPLINGS = ("binary_random",)
@@ -64,6 +66,8 @@ _ONLY_FOR = {
     "ref_partitions": ("nsga3", "moead"),
     "n_neighbors": ("moead",),
     "prob_neighbor_mating": ("moead",),
+    "pool": ("surrogate",),
+    "n_initial": ("surrogate",),
 }
 
 
@@ -83,6 +87,8 @@ class AlgorithmConfig:
     ref_partitions: int | None = None
     n_neighbors: int = 10
     prob_neighbor_mating: float = 0.9
+    pool: int = 20
+    n_initial: int | None = None
 
 
 @dataclass(frozen=True)
@@ -268,6 +274,8 @@ def _algorithm(s: dict) -> AlgorithmConfig:
         ref_partitions=_int(s, w, "ref_partitions", None, 1),
         n_neighbors=_int(s, w, "n_neighbors", 10, 2),
         prob_neighbor_mating=_probability(s, w, "prob_neighbor_mating", 0.9),
+        pool=_int(s, w, "pool", 20, 1),
+        n_initial=_int(s, w, "n_initial", None, 2),
     )
 
 

@@ -95,7 +95,8 @@ def test_generations_and_their_record(tmp_path):
 
 @pytest.mark.parametrize("algorithm", [
     {"name": "nsga2"}, {"name": "nsga3"}, {"name": "smsemoa"}, {"name": "random"},
-    {"name": "moead", "ref_partitions": 3}, {"name": "nsga2", "duplicates": "genome"},
+    {"name": "surrogate", "pool": 5, "n_initial": 6}, {"name": "moead", "ref_partitions": 3},
+    {"name": "nsga2", "duplicates": "genome"},
     {"name": "nsga2", "duplicates": "none"},
 ])
 def test_every_algorithm_runs(tmp_path, algorithm):

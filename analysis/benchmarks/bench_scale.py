@@ -6,11 +6,13 @@ For every member g:
    streamed decoding on the executor, every evaluation committed to a resumable store under
    ``runs/out/scale<g>/enumeration``), its exact front written as reference data to
    ``analysis/reference/scale<g>_front.csv``, and the peak memory of the process;
-2. NSGA-II (duplicates by design key) and random search over ``--seeds`` seeds with the same
-   budget of unique evaluations (``--budget-share`` of the valid unique designs, default 10 %),
-   their evaluations served from the enumeration's records by design key so every method sees
-   the same metrics: median recall of the exact Pareto designs, hypervolume ratio, unique
-   evaluations and time (driver time plus the recorded evaluation seconds);
+2. NSGA-II (duplicates by design key), the surrogate-assisted search
+   (:class:`grammar_evo.search.surrogate.SurrogateSearch`) and random search over ``--seeds``
+   seeds with the same budget of unique evaluations (``--budget-share`` of the valid unique
+   designs, default 10 %), their evaluations served from the enumeration's records by design
+   key so every method sees the same metrics: median recall of the exact Pareto designs,
+   hypervolume ratio, unique evaluations and time (driver time plus the recorded evaluation
+   seconds);
 3. where the space is too large to enumerate: the front found by NSGA-II at budgets of
    ``--budgets`` unique evaluations (real evaluations), and how much each step adds (new front
    designs, hypervolume of the last front against the union of fronts);
@@ -95,7 +97,8 @@ class _Record:
 
 def searched(config, problem, records, algorithm, seed, budget, out: Path) -> dict:
     """One search served from ``records``; the keys it evaluated, its time, its count."""
-    lookup = DesignProblem(problem.name, problem.space, Lookup(records), problem.objectives)
+    lookup = DesignProblem(problem.name, problem.space,
+                           Lookup(records, problem.evaluator.descriptors), problem.objectives)
     shutil.rmtree(out, ignore_errors=True)  # a served search is cheap: always start afresh
     cfg = replace(config, algorithm=algorithm,
                   termination=TerminationConfig(generations=10_000, unique_evaluations=budget),
@@ -130,8 +133,12 @@ def enumerated_row(g: int, seeds: int, share: float, workers: int) -> dict:
     # a population of at most a quarter of the budget leaves NSGA-II a few generations
     pop = max(4, min(24, budget // 4))
     rows = {}
-    for label, algorithm in (("nsga2", AlgorithmConfig(name="nsga2", pop_size=pop)),
-                             ("random", AlgorithmConfig(name="random", pop_size=pop))):
+    # the surrogate refits every generation: small generations, a large screened pool
+    methods = (("nsga2", AlgorithmConfig(name="nsga2", pop_size=pop)),
+               ("surrogate", AlgorithmConfig(name="surrogate", pop_size=max(4, min(12, pop)),
+                                             pool=40)),
+               ("random", AlgorithmConfig(name="random", pop_size=pop)))
+    for label, algorithm in methods:
         runs = []
         for seed in range(1, seeds + 1):
             r = searched(config, problem, records, algorithm, seed, budget,

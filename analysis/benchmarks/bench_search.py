@@ -27,6 +27,7 @@ import argparse
 import statistics
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -47,6 +48,7 @@ from grammar_evo.isomorphism import canonical_key
 from grammar_evo.problem import DesignProblem
 from grammar_evo.runtime import keep_freed_memory
 from grammar_evo.search import Evaluations, run_search
+from grammar_evo.search.features import mesh_features
 from grammar_evo.store import store_contents
 from problems import get_problem
 
@@ -68,13 +70,18 @@ class LookupEvaluation:
 
 @dataclass(frozen=True)
 class Lookup:
-    """An evaluator answering from stored records, by design key."""
+    """An evaluator answering from stored records, by design key; ``describe`` gives the
+    descriptors of the evaluator the records came from."""
 
     records: dict
+    describe: Callable | None = None
 
     def evaluate(self, mesh):
         r = self.records[canonical_key(mesh)]
         return LookupEvaluation(r.metrics, r.valid, r.reason)
+
+    def descriptors(self, mesh):
+        return self.describe(mesh) if self.describe else mesh_features(mesh)
 
 
 class FrontRecovered(Termination):

@@ -21,6 +21,7 @@ from grammar_evo.errors import GrammarEvoError
 from grammar_evo.evaluators.result import Evaluation
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.mesh import QuadMesh
+from grammar_evo.search.features import mesh_features
 
 
 class InvalidDesign(GrammarEvoError):
@@ -103,6 +104,11 @@ class Evaluator(ABC):
 
     def __call__(self, mesh: QuadMesh) -> Evaluation:
         return self.evaluate(mesh)
+
+    def descriptors(self, mesh: QuadMesh) -> tuple[int, ...]:
+        """Cheap counts of the design ``mesh``, known before its evaluation (see
+        :func:`grammar_evo.search.features.mesh_features`), for surrogate-assisted search."""
+        return mesh_features(mesh, getattr(self.config, "target_faces", None))
 
     @abstractmethod
     def _do(self, mesh: QuadMesh, stages: Stages) -> dict[str, float]:

@@ -23,6 +23,7 @@ from grammar_evo.errors import ConfigError
 from grammar_evo.search.duplicates import KeyDuplicateElimination
 from grammar_evo.search.operators import Operators
 from grammar_evo.search.problem import DesignSearchProblem
+from grammar_evo.search.surrogate import SurrogateSearch
 
 
 class RandomSearch(Algorithm):
@@ -117,8 +118,14 @@ def make_algorithm(config: AlgorithmConfig, operators: Operators,
                               "(DesignSearchProblem(..., constrained=False))")
         return ParallelMOEAD(ref_dirs, n_neighbors=min(config.n_neighbors, len(ref_dirs)),
                              prob_neighbor_mating=config.prob_neighbor_mating, **ops)
+    if config.name == "surrogate":
+        return SurrogateSearch(config.pop_size, operators.sampling, operators.crossover,
+                               operators.mutation,
+                               KeyDuplicateElimination(problem.evaluations, True),
+                               problem.evaluations, pool=config.pool,
+                               n_initial=config.n_initial)
     if config.name == "random":
         return RandomSearch(config.pop_size, operators.sampling,
                             KeyDuplicateElimination(problem.evaluations, True))
-    raise ConfigError(f"[algorithm] name must be one of nsga2, nsga3, smsemoa, moead, random, "
-                      f"got {config.name!r}")
+    raise ConfigError(f"[algorithm] name must be one of nsga2, nsga3, smsemoa, moead, "
+                      f"surrogate, random, got {config.name!r}")

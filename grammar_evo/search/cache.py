@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from grammar_evo.design import Genome, decode, genome_index
 from grammar_evo.executors import Executor, SerialExecutor
 from grammar_evo.problem import DesignProblem
+from grammar_evo.search.features import mesh_features
 from grammar_evo.search.records import EvaluationTask, Record
 
 Identity = bytes | tuple[str, str]
@@ -31,6 +32,9 @@ class Decoded:
     key: bytes | None
     reason: str | None
     n_strips: int = 0
+    features: tuple[int, ...] = ()
+    """Cheap descriptors of the decoded design (the evaluator's ``descriptors``, else
+    :func:`grammar_evo.search.features.mesh_features`), empty without a design."""
 
 
 class Evaluations:
@@ -56,6 +60,8 @@ class Evaluations:
         self.on_record = on_record
         self.task = EvaluationTask(problem.space, problem.evaluator, tuple(problem.objectives))
         self._decoded: dict[Genome, Decoded] = {}
+        # evaluators that know their pipeline describe designs better than bare counts
+        self._describe = getattr(problem.evaluator, "descriptors", mesh_features)
         self.run_genomes: dict[Genome, int] = {}
         self.run_designs: dict[bytes, int] = {}
         self.run_reasons: dict[str, int] = {}
@@ -82,7 +88,8 @@ class Evaluations:
         found = self._decoded.get(genome)
         if found is None:
             design = decode(self.problem.space, genome)
-            found = Decoded(design.key, design.reason, design.n_strips)
+            features = () if design.mesh is None else self._describe(design.mesh)
+            found = Decoded(design.key, design.reason, design.n_strips, features)
             self._decoded[genome] = found
         return found
 
