@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from grammar_evo.config import parse_config
+from grammar_evo.descriptors import FEATURE_NAMES, mesh_features
 from grammar_evo.errors import ConfigError
 from grammar_evo.evaluators import PillowEvaluator, pillow_config
 from grammar_evo.primitives import grid, pole_disc
 from grammar_evo.search import run_search
-from grammar_evo.search.features import FEATURE_NAMES, mesh_features
 from grammar_evo.search.surrogate import QuadraticModel
 from grammar_evo.store import read_table
 
@@ -67,9 +67,9 @@ class TestFeatures:
         assert evaluator.descriptors(disc) == mesh_features(disc, 200)
 
 
-def pillow_config_dict(tmp_path, algorithm, termination):
+def toy_config(tmp_path, algorithm, termination, name="s"):
     return parse_config({
-        "name": "s", "seed": 3, "output": str(tmp_path / "s"),
+        "name": name, "seed": 3, "output": str(tmp_path / name),
         "problem": {"name": "toy", "params": {"teeth": 5}},
         "algorithm": algorithm, "termination": termination,
         "executor": {"kind": "serial"},
@@ -79,21 +79,18 @@ def pillow_config_dict(tmp_path, algorithm, termination):
 class TestRuns:
     def test_evaluates_unseen_designs_only_and_is_deterministic(self, tmp_path):
         algorithm = {"name": "surrogate", "pop_size": 4, "pool": 6, "n_initial": 6}
-        config = pillow_config_dict(tmp_path, algorithm, {"unique_evaluations": 20})
+        config = toy_config(tmp_path, algorithm, {"unique_evaluations": 20})
         first = run_search(config, report=False)
         assert first.evaluator_calls == first.unique_designs
         designs = read_table(first.run_dir, "designs")
         assert designs["key"].is_unique
-        again = run_search(parse_config({
-            "name": "s2", "seed": 3, "output": str(tmp_path / "s2"),
-            "problem": {"name": "toy", "params": {"teeth": 5}},
-            "algorithm": algorithm, "termination": {"unique_evaluations": 20},
-            "executor": {"kind": "serial"}}), report=False)
+        again = run_search(toy_config(tmp_path, algorithm, {"unique_evaluations": 20}, "s2"),
+                           report=False)
         assert list(read_table(again.run_dir, "designs")["key"]) == list(designs["key"])
 
     def test_surrogate_keys_are_refused_elsewhere(self, tmp_path):
         with pytest.raises(ConfigError, match="pool applies only to surrogate"):
-            pillow_config_dict(tmp_path, {"name": "nsga2", "pool": 5}, {"generations": 2})
+            toy_config(tmp_path, {"name": "nsga2", "pool": 5}, {"generations": 2})
         with pytest.raises(ConfigError, match="n_initial must be an integer >= 2"):
-            pillow_config_dict(tmp_path, {"name": "surrogate", "n_initial": 1},
+            toy_config(tmp_path, {"name": "surrogate", "n_initial": 1},
                                {"generations": 2})

@@ -41,6 +41,7 @@ from grammar_evo.config import (
     TerminationConfig,
     load_config,
 )
+from grammar_evo.descriptors import mesh_features
 from grammar_evo.design import as_genome
 from grammar_evo.enumeration import decode_all
 from grammar_evo.executors import ProcessExecutor, SerialExecutor
@@ -48,7 +49,6 @@ from grammar_evo.isomorphism import canonical_key
 from grammar_evo.problem import DesignProblem
 from grammar_evo.runtime import keep_freed_memory
 from grammar_evo.search import Evaluations, run_search
-from grammar_evo.search.features import mesh_features
 from grammar_evo.store import store_contents
 from problems import get_problem
 

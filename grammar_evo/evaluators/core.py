@@ -17,11 +17,11 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from grammar_evo.descriptors import mesh_features
 from grammar_evo.errors import GrammarEvoError
 from grammar_evo.evaluators.result import Evaluation
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.mesh import QuadMesh
-from grammar_evo.search.features import mesh_features
 
 
 class InvalidDesign(GrammarEvoError):
@@ -107,7 +107,7 @@ class Evaluator(ABC):
 
     def descriptors(self, mesh: QuadMesh) -> tuple[int, ...]:
         """Cheap counts of the design ``mesh``, known before its evaluation (see
-        :func:`grammar_evo.search.features.mesh_features`), for surrogate-assisted search."""
+        :func:`grammar_evo.descriptors.mesh_features`), for surrogate-assisted search."""
         return mesh_features(mesh, getattr(self.config, "target_faces", None))
 
     @abstractmethod
