@@ -15,10 +15,11 @@ from pathlib import Path
 import pandas as pd
 
 from analysis.gallery import GalleryItem, design_gallery
-from analysis.tables import ALPHA, design_id, flag_fronts, front_shares, paper_table
-from grammar_evo.enumeration import decode_all, evaluate_designs
-from grammar_evo.executors import Executor
-from grammar_evo.problem import DesignProblem
+from analysis.tables import ALPHA, flag_fronts, front_shares, paper_table
+from grammar_evo.design.identity import design_id
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.search.decoding import decode_all, evaluate_designs
+from grammar_evo.search.executors import Executor
 
 PAPER_COUNTS = {
     "gridshell": {"genomes": 64, "designs": 26, "pareto": 5, "pareto_share": 0.19,

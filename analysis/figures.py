@@ -16,10 +16,10 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
-from analysis.comparison import anytime_bands  # noqa: E402
+from analysis.comparison_tables import anytime_bands  # noqa: E402
 from analysis.indicators import INDICATORS, key_strings  # noqa: E402
-from analysis.pareto import non_dominated_mask  # noqa: E402
 from analysis.similarity import check_distances, classical_mds  # noqa: E402
+from grammar_evo.design.pareto import non_dominated_mask  # noqa: E402
 
 GREY, EXACT, FOUND = "#b0b0b0", "#d62728", "#1f77b4"
 LABELS = {"hv_ratio": "hypervolume ratio", "igd_plus": "IGD+", "epsilon": "additive ε",

@@ -20,7 +20,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
 from analysis.figures import save_figure  # noqa: E402
-from grammar_evo.mesh import QuadMesh  # noqa: E402
+from grammar_evo.mesh.quadmesh import QuadMesh  # noqa: E402
 
 GREY, BLACK, RED, PINK = "#b0b0b0", "#000000", "#d62728", "#e377c2"
 

@@ -1,17 +1,17 @@
 """Quality indicators of a found set of designs against the exact Pareto front (minimisation).
 
 Every distance-based indicator works in the space normalised by the exact front's ideal and
-nadir points (:func:`analysis.pareto.normalise_by_front`), so that objectives of different
+nadir points (:func:`grammar_evo.design.pareto.normalise_by_front`), so that objectives of different
 units weigh alike: the exact front then spans [0, 1] in every objective. An objective that is
 constant on the exact front has no span; it is then only shifted, not scaled (see
-:func:`~analysis.pareto.normalise_by_front`).
+:func:`~grammar_evo.design.pareto.normalise_by_front`).
 
 The found set may hold dominated designs: the hypervolume, IGD+ and the additive ε indicator
 only see its non-dominated part, and an exact Pareto design found is on that part too.
 
 An empty found set (no valid design yet) has hypervolume ratio 0, recall 0, and IGD+ and ε
 equal to ``inf`` (no design is infinitely far from the front), never NaN, so medians over seeds
-stay defined (see :func:`analysis.comparison.quantile`).
+stay defined (see :func:`analysis.comparison_tables.quantile`).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 from pymoo.indicators.hv import HV
 
-from analysis.pareto import non_dominated_mask, normalise_by_front
+from grammar_evo.design.pareto import non_dominated_mask, normalise_by_front
 
 INDICATORS = ("hv_ratio", "igd_plus", "epsilon", "recall")
 # the reference point of the hypervolume: the nadir plus this share of the front's range

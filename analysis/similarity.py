@@ -11,9 +11,9 @@ from itertools import combinations
 import numpy as np
 
 from grammar_evo.algebra.distance import distance
-from grammar_evo.executors import Executor, SerialExecutor
-from grammar_evo.isomorphism import canonical_key
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.isomorphism import canonical_key
+from grammar_evo.mesh.quadmesh import QuadMesh
+from grammar_evo.search.executors import Executor, SerialExecutor
 
 
 def pair_key(a: bytes, b: bytes) -> tuple[bytes, bytes]:

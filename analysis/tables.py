@@ -7,16 +7,9 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from analysis.pareto import alpha_pareto_mask, normalise_by_max
+from grammar_evo.design.pareto import alpha_pareto_mask, normalise_by_max
 
 ALPHA = 0.95
-
-
-def design_id(key: bytes) -> str:
-    """A short stable identifier of a design key (for tables and figures)."""
-    import hashlib
-
-    return hashlib.blake2b(key, digest_size=6).hexdigest()
 
 
 def flag_fronts(table: pd.DataFrame, metrics: Sequence[str], alpha: float = ALPHA) -> pd.DataFrame:

@@ -54,10 +54,12 @@ def _progress(args: argparse.Namespace):
 
 
 def _run(args: argparse.Namespace) -> int:
+    from analysis.run_report import write_run_report
     from grammar_evo.search.runner import run_experiment
 
     config = _config(args)
     for r in run_experiment(config, resume=args.resume, progress=_progress(args)):
+        report = write_run_report(r.run_dir)
         print(f"{config.name} (problem {config.problem.name}, seed {r.seed}): {r.status}, "
               f"{r.stop_reason}")
         reused = f", {r.reused} reused from the store" if r.resumed else ""
@@ -66,28 +68,31 @@ def _run(args: argparse.Namespace) -> int:
               f"{r.n_eval}) in {r.generations} generations")
         print(f"  front: {len(r.front)} designs")
         print(f"  store:  {_shown(r.store)}")
-        print(f"  report: {_shown(r.report)}")
+        print(f"  report: {_shown(report)}")
     return EXIT_OK
 
 
 def _enumerate(args: argparse.Namespace) -> int:
-    from grammar_evo.search.enumerate import run_enumeration
+    from analysis.run_report import write_run_report, write_tables
+    from grammar_evo.search.enumeration import run_enumeration
 
     config = _config(args)
     r = run_enumeration(config, resume=args.resume, progress=_progress(args))
+    tables = write_tables(r.run_dir)
+    report = write_run_report(r.run_dir)
     print(f"{config.name} (problem {config.problem.name}): enumerated {r.genomes} genomes, "
           f"{r.designs} unique designs ({r.valid_designs} valid), front: {r.front} designs")
     print(f"  invalid genomes: {sum(r.invalid.values())}"
           + "".join(f"\n    {n:6d}  {reason}" for reason, n in sorted(r.invalid.items())))
     print(f"  store:  {_shown(r.store)}")
-    print(f"  report: {_shown(r.report)}")
-    print(f"  tables: {', '.join(_shown(p) for p in r.tables)}")
+    print(f"  report: {_shown(report)}")
+    print(f"  tables: {', '.join(_shown(p) for p in tables)}")
     return EXIT_OK
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from analysis.comparison import format_comparison
-    from grammar_evo.search.compare import run_comparison
+    from analysis.compare import run_comparison
+    from analysis.comparison_tables import format_comparison
 
     config = _config(args)
     if args.seeds is not None and args.seeds < 1:
@@ -110,15 +115,15 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from grammar_evo.search.report import write_report
-    from grammar_evo.store import STORE_NAME
+    from analysis.run_report import write_run_report
+    from grammar_evo.search.store import STORE_NAME
 
     run_dir = Path(args.run_dir)
     # a multi-seed output directory holds one run directory per seed
     dirs = ([run_dir] if (run_dir / STORE_NAME).is_file() or not run_dir.is_dir()
             else sorted(p.parent for p in run_dir.glob(f"*/{STORE_NAME}")) or [run_dir])
     for d in dirs:
-        print(f"report: {_shown(write_report(d))}")
+        print(f"report: {_shown(write_run_report(d))}")
     return EXIT_OK
 
 

@@ -8,11 +8,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from grammar_evo.deletion import delete_strips
-from grammar_evo.density import is_density_deletion
-from grammar_evo.io import read_compas_json
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.primitives import grid
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.grammar.density import is_density_deletion
+from grammar_evo.mesh.io import read_compas_json
+from grammar_evo.mesh.primitives import grid
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 def describe(mesh: QuadMesh) -> list[str]:

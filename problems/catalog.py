@@ -1,4 +1,4 @@
-"""The paper's two problems as :class:`~grammar_evo.problem.DesignProblem` values.
+"""The paper's two problems as :class:`~grammar_evo.design.problem.DesignProblem` values.
 
 Each supermesh is rebuilt from its rules (and, for the pillow, the similarity algebra) or read
 from the COMPAS JSON saved in ``problems/data`` — the same mesh, checked by a test — so that
@@ -9,17 +9,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from grammar_evo.design import DesignSpace
+from grammar_evo.design.groups import mirror, strip_groups
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.space import DesignSpace
 from grammar_evo.evaluators import (
     GridshellConfig,
     GridshellEvaluator,
     PillowEvaluator,
     pillow_config,
 )
-from grammar_evo.groups import mirror, strip_groups
-from grammar_evo.io import read_compas_json
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.problem import DesignProblem
+from grammar_evo.mesh.io import read_compas_json
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 DATA = Path(__file__).resolve().parent / "data"
 SYMMETRY = (mirror("x"), mirror("y"))

@@ -22,11 +22,11 @@ from functools import cache
 
 import numpy as np
 
-from grammar_evo.design import DesignSpace
-from grammar_evo.embedding import ellipse
-from grammar_evo.groups import mirror, strip_groups
-from grammar_evo.mesh import QuadMesh
-from problems.rules import AddStrip, AddStrips, apply_rules
+from grammar_evo.design.groups import mirror, strip_groups
+from grammar_evo.design.space import DesignSpace
+from grammar_evo.grammar.rules import AddStrip, AddStrips, apply_rules
+from grammar_evo.mesh.embedding import ellipse
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 SEMI_AXES = (7.5, 5.0)
 OBJECTIVES = ("LP", "C", "D", "S")

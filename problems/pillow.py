@@ -23,10 +23,10 @@ from functools import cache
 
 import numpy as np
 
-from grammar_evo.embedding import embed_on_curve, outer_boundary, square
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.primitives import grid
-from problems.rules import AddStrip, AddStrips, apply_rules
+from grammar_evo.grammar.rules import AddStrip, AddStrips, apply_rules
+from grammar_evo.mesh.embedding import embed_on_curve, outer_boundary, square
+from grammar_evo.mesh.primitives import grid
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 SIDE = 10.0
 HEIGHT = 2.0

@@ -17,15 +17,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cache
 
-from grammar_evo.design import DesignSpace
-from grammar_evo.embedding import square
+from grammar_evo.design.groups import mirror, strip_groups
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.space import DesignSpace
 from grammar_evo.evaluators import PillowEvaluator, pillow_config
-from grammar_evo.groups import mirror, strip_groups
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.problem import DesignProblem
+from grammar_evo.grammar.rules import AddStrip, AddStrips, Rule, apply_rules
+from grammar_evo.mesh.embedding import square
+from grammar_evo.mesh.quadmesh import QuadMesh
 from problems.catalog import pillow_mesh
 from problems.pillow import CORNERS, SIDE, square_anchors
-from problems.rules import AddStrip, AddStrips, Rule, apply_rules
 
 RING = AddStrip(CORNERS, along_boundary=True, closed=True, label="ring")
 

@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from grammar_evo.design import DesignSpace
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.space import DesignSpace
 from grammar_evo.errors import ConfigError
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.problem import DesignProblem
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 @dataclass(frozen=True)

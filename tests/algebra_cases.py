@@ -28,8 +28,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.primitives import grid
+from grammar_evo.mesh.primitives import grid
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 Curve = tuple[str, np.ndarray]
 

@@ -6,8 +6,8 @@ import json
 
 import numpy as np
 
-from grammar_evo.io import mesh_from_compas_data
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.io import mesh_from_compas_data
+from grammar_evo.mesh.quadmesh import QuadMesh
 from tests.conftest import EXAMPLES
 
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from hypothesis import strategies as st
 
-from grammar_evo.deletion import delete_strips
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.primitives import annulus, grid, pole_disc
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.mesh.primitives import annulus, grid, pole_disc
+from grammar_evo.mesh.quadmesh import QuadMesh
 from tests.meshes import plus_shape
 
 

@@ -9,11 +9,11 @@ from collections import Counter
 
 import pytest
 
-from grammar_evo.addition import add_strip
-from grammar_evo.deletion import delete_strips
 from grammar_evo.errors import PolyedgeError
-from grammar_evo.isomorphism import is_isomorphic
-from grammar_evo.primitives import annulus, grid, pole_disc
+from grammar_evo.grammar.addition import add_strip
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.mesh.isomorphism import is_isomorphic
+from grammar_evo.mesh.primitives import annulus, grid, pole_disc
 
 
 def interior_valences(mesh):

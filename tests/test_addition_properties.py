@@ -14,19 +14,19 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from grammar_evo.addition import add_strip
-from grammar_evo.deletion import delete_strips, surviving_strips
 from grammar_evo.errors import PolyedgeError
-from grammar_evo.isomorphism import is_isomorphic
-from grammar_evo.polyedges import (
+from grammar_evo.grammar.addition import add_strip
+from grammar_evo.grammar.deletion import delete_strips, surviving_strips
+from grammar_evo.grammar.tracking import add_strips, update_polyedge
+from grammar_evo.mesh.isomorphism import is_isomorphic
+from grammar_evo.mesh.polyedges import (
     check_path,
     deletion_polyedges,
     parse_polyedge,
     polyedge_defect,
     polyedge_ends,
 )
-from grammar_evo.primitives import annulus, grid
-from grammar_evo.tracking import add_strips, update_polyedge
+from grammar_evo.mesh.primitives import annulus, grid
 from tests.conftest import EXAMPLES
 from tests.meshes import compas_example
 from tests.strategies import base_meshes

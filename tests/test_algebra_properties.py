@@ -6,13 +6,13 @@ import networkx as nx
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from grammar_evo.addition import add_strip
 from grammar_evo.algebra import COMMON, distance, intersection, union
 from grammar_evo.algebra._search import is_clean
-from grammar_evo.deletion import delete_strips
 from grammar_evo.errors import MeshError
-from grammar_evo.isomorphism import is_isomorphic, mesh_graph
-from grammar_evo.polyedges import polyedge_defect
+from grammar_evo.grammar.addition import add_strip
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.mesh.isomorphism import is_isomorphic, mesh_graph
+from grammar_evo.mesh.polyedges import polyedge_defect
 from tests import algebra_cases as cases
 from tests.meshes import relabelled
 

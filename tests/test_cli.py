@@ -5,9 +5,9 @@ import pandas as pd
 import pytest
 
 from grammar_evo.cli import main
-from grammar_evo.enumeration import decode_all
-from grammar_evo.store import read_table
-from problems import get_problem
+from grammar_evo.design.registry import get_problem
+from grammar_evo.search.decoding import decode_all
+from grammar_evo.search.store import read_table
 
 TOY = """
 name = "cli"

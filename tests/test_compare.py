@@ -8,22 +8,22 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from grammar_evo.config import parse_config
-from grammar_evo.density import reduce_density
-from grammar_evo.design import as_genome, decode
-from grammar_evo.enumeration import decode_all
-from grammar_evo.errors import ConfigError
-from grammar_evo.isomorphism import canonical_key, is_isomorphic
-from grammar_evo.search.compare import (
+from analysis.compare import (
     DEFAULT_SEEDS,
     comparison_budget,
     comparison_seeds,
     design_roles,
     run_comparison,
 )
-from grammar_evo.search.report import as_enumerated, largest_deviation
-from grammar_evo.store import parse_genome, read_table
-from problems import get_problem
+from analysis.run_report import as_enumerated, largest_deviation
+from grammar_evo.config import parse_config
+from grammar_evo.design.registry import get_problem
+from grammar_evo.design.space import as_genome, decode, parse_genome
+from grammar_evo.errors import ConfigError
+from grammar_evo.grammar.density import reduce_density
+from grammar_evo.mesh.isomorphism import canonical_key, is_isomorphic
+from grammar_evo.search.decoding import decode_all
+from grammar_evo.search.store import read_table
 from problems.catalog import saved_mesh
 from tests.test_report import Page
 

@@ -4,17 +4,17 @@ import json
 
 import pytest
 
-from grammar_evo.deletion import delete_strips
 from grammar_evo.errors import MeshError
-from grammar_evo.io import (
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.mesh.io import (
     mesh_from_compas_data,
     mesh_to_compas_data,
     read_compas_json,
     write_compas_json,
     write_obj,
 )
-from grammar_evo.isomorphism import is_isomorphic
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.isomorphism import is_isomorphic
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 def test_coarse_counts(examples_dir):

@@ -6,9 +6,9 @@ from dataclasses import replace
 import pytest
 
 from grammar_evo.config import ExecutorConfig, parse_config
-from grammar_evo.executors import DaskExecutor
 from grammar_evo.search import run_search
-from grammar_evo.store import read_table, store_contents
+from grammar_evo.search.executors import DaskExecutor
+from grammar_evo.search.store import read_table, store_contents
 
 distributed = pytest.importorskip("distributed", reason="the dask extra is not installed")
 
@@ -28,19 +28,18 @@ def config(tmp_path, name):
 
 
 def test_dask_matches_serial(tmp_path, cluster):
-    serial = run_search(config(tmp_path, "serial"), report=False)
+    serial = run_search(config(tmp_path, "serial"))
     with distributed.Client(cluster) as client:
-        dask = run_search(config(tmp_path, "dask"), executor=DaskExecutor(client=client),
-                          report=False)
+        dask = run_search(config(tmp_path, "dask"), executor=DaskExecutor(client=client))
     assert dask.evaluator_calls == serial.evaluator_calls == serial.unique_designs
     assert store_contents(tmp_path / "dask") == store_contents(tmp_path / "serial")
 
 
 def test_dask_from_the_scheduler_address(tmp_path, cluster):
-    serial = run_search(config(tmp_path, "serial"), report=False)
+    serial = run_search(config(tmp_path, "serial"))
     dask_config = replace(config(tmp_path, "dask"),
                           executor=ExecutorConfig("dask", None, cluster.scheduler_address))
-    dask = run_search(dask_config, report=False)
+    dask = run_search(dask_config)
     assert dask.front == serial.front
     assert store_contents(tmp_path / "dask") == store_contents(tmp_path / "serial")
 

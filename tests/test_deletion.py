@@ -2,9 +2,9 @@
 
 import pytest
 
-from grammar_evo.deletion import delete_strips
-from grammar_evo.isomorphism import is_isomorphic
-from grammar_evo.primitives import annulus, grid, pole_disc
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.mesh.isomorphism import is_isomorphic
+from grammar_evo.mesh.primitives import annulus, grid, pole_disc
 from tests.meshes import from_cells, l_shape, plus_shape
 
 

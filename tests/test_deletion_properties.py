@@ -6,8 +6,8 @@ import networkx as nx
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from grammar_evo.deletion import delete_strips, surviving_strips
-from grammar_evo.isomorphism import canonical_key, is_isomorphic
+from grammar_evo.grammar.deletion import delete_strips, surviving_strips
+from grammar_evo.mesh.isomorphism import canonical_key, is_isomorphic
 from tests.strategies import meshes
 
 # too_slow and filter_too_much only mean a loaded machine here, not a wrong answer

@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from grammar_evo.errors import MeshError
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.densify import densify, densify_to, strip_density
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.primitives import annulus, grid, pole_disc
+from grammar_evo.mesh.primitives import annulus, grid, pole_disc
+from grammar_evo.mesh.quadmesh import QuadMesh
 from tests.strategies import meshes
 
 

@@ -6,10 +6,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from grammar_evo.deletion import delete_strips
-from grammar_evo.density import density_strips, is_density_deletion, reduce_density
-from grammar_evo.isomorphism import is_isomorphic
-from grammar_evo.primitives import annulus, grid, pole_disc
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.grammar.density import density_strips, is_density_deletion, reduce_density
+from grammar_evo.mesh.isomorphism import is_isomorphic
+from grammar_evo.mesh.primitives import annulus, grid, pole_disc
 from tests.meshes import l_shape, plus_shape, relabelled
 from tests.strategies import meshes
 
@@ -64,7 +64,7 @@ def test_dense_compas_mesh_reduces_to_the_coarse_one(examples_dir):
 @settings(max_examples=60, deadline=None)
 @given(meshes(max_deletions=3))
 def test_local_precheck_never_rejects_a_density_strip(mesh):
-    from grammar_evo.density import _may_be_density
+    from grammar_evo.grammar.density import _may_be_density
 
     for s in range(mesh.n_strips):
         if is_density_deletion(mesh, delete_strips(mesh, [s])):

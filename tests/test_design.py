@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from grammar_evo.design import DesignSpace, as_genome, decode, genome_index
+from grammar_evo.design.groups import mirror, strip_groups
+from grammar_evo.design.space import DesignSpace, as_genome, decode, genome_index
 from grammar_evo.errors import ConfigError
-from grammar_evo.groups import mirror, strip_groups
-from grammar_evo.isomorphism import canonical_key
-from grammar_evo.primitives import grid, pole_disc
+from grammar_evo.mesh.isomorphism import canonical_key
+from grammar_evo.mesh.primitives import grid, pole_disc
 
 
 def centred_grid(n, m):

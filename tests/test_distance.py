@@ -4,10 +4,10 @@ import pytest
 
 from grammar_evo.algebra import distance
 from grammar_evo.algebra._search import is_clean
-from grammar_evo.deletion import delete_strips
-from grammar_evo.isomorphism import is_isomorphic
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.primitives import annulus, grid, pole_disc
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.mesh.isomorphism import is_isomorphic
+from grammar_evo.mesh.primitives import annulus, grid, pole_disc
+from grammar_evo.mesh.quadmesh import QuadMesh
 from tests import algebra_cases as cases
 from tests.meshes import l_shape, relabelled
 

@@ -4,11 +4,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grammar_evo.design import DesignSpace
-from grammar_evo.enumeration import decode_all, evaluate_designs
-from grammar_evo.executors import ProcessExecutor, SerialExecutor, make_executor
-from grammar_evo.groups import mirror, strip_groups
-from grammar_evo.primitives import grid
+from grammar_evo.design.groups import mirror, strip_groups
+from grammar_evo.design.space import DesignSpace
+from grammar_evo.mesh.primitives import grid
+from grammar_evo.search.decoding import decode_all, evaluate_designs
+from grammar_evo.search.executors import ProcessExecutor, SerialExecutor, make_executor
 from tests.meshes import plus_shape
 
 

@@ -18,8 +18,8 @@ from grammar_evo.evaluators import (
 from grammar_evo.geometry.curves import Ellipse
 from grammar_evo.geometry.relax import RelaxConfig
 from grammar_evo.geometry.surface import pillow_patch
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.primitives import grid, pole_disc
+from grammar_evo.mesh.primitives import grid, pole_disc
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 GRIDSHELL = GridshellEvaluator(GridshellConfig(target_faces=200))
 PILLOW = PillowEvaluator(pillow_config(centre=(0.0, 0.0), target_faces=200))

@@ -7,14 +7,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from grammar_evo.errors import GeometryError
 from grammar_evo.geometry.areas import tributary_areas
 from grammar_evo.geometry.curves import Ellipse
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.densify import densify
-from grammar_evo.geometry.errors import GeometryError
 from grammar_evo.geometry.fdm import force_density
 from grammar_evo.geometry.relax import relax
-from grammar_evo.primitives import grid, pole_disc
+from grammar_evo.mesh.primitives import grid, pole_disc
 
 
 def spider() -> DenseMesh:

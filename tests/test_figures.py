@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from analysis.figures import anytime_curves, parallel_coordinates, scatter_matrix, similarity_map
 from analysis.similarity import check_distances, classical_mds, distance_matrix
-from grammar_evo.primitives import annulus, grid
+from grammar_evo.mesh.primitives import annulus, grid
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -3,8 +3,8 @@
 import pytest
 
 from grammar_evo.algebra import COMMON, distance, hybrids, intermediary, union
-from grammar_evo.isomorphism import is_isomorphic
-from grammar_evo.primitives import grid
+from grammar_evo.mesh.isomorphism import is_isomorphic
+from grammar_evo.mesh.primitives import grid
 from tests import algebra_cases as cases
 
 

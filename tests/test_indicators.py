@@ -15,7 +15,7 @@ from analysis.anytime import (
     eval_order_from_generations,
     evaluations_to_recall,
 )
-from analysis.comparison import (
+from analysis.comparison_tables import (
     anytime_bands,
     comparison_table,
     enumeration_reference,

@@ -7,10 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from grammar_evo.deletion import delete_strips
-from grammar_evo.isomorphism import canonical_key, is_isomorphic, isomorphisms, mesh_graph
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.primitives import annulus, grid, pole_disc
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.mesh.isomorphism import canonical_key, is_isomorphic, isomorphisms, mesh_graph
+from grammar_evo.mesh.primitives import annulus, grid, pole_disc
+from grammar_evo.mesh.quadmesh import QuadMesh
 from tests.meshes import l_shape, plus_shape, relabelled
 from tests.strategies import meshes
 

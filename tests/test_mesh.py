@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from grammar_evo.errors import MeshError
-from grammar_evo.mesh import QuadMesh, mesh_defect
-from grammar_evo.primitives import annulus, grid, pole_disc
+from grammar_evo.mesh.primitives import annulus, grid, pole_disc
+from grammar_evo.mesh.quadmesh import QuadMesh, mesh_defect
 from tests.meshes import from_cells
 
 

@@ -9,16 +9,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.sparse.csgraph import reverse_cuthill_mckee as scipy_rcm
 
-from grammar_evo.mechanics import STEEL_S235, AnalysisError, FrameModel, analyse, support_mask
-from grammar_evo.mechanics.cholesky import SingularMatrixError, factorise_elements
-from grammar_evo.mechanics.frame import assemble, factorise
-from grammar_evo.ordering import (
+from grammar_evo.linalg.cholesky import SingularMatrixError, factorise_elements
+from grammar_evo.linalg.ordering import (
     adjacency,
     bandwidth,
     bordered_order,
     pseudo_peripheral_node,
     reverse_cuthill_mckee,
 )
+from grammar_evo.mechanics import STEEL_S235, AnalysisError, FrameModel, analyse, support_mask
+from grammar_evo.mechanics.frame import assemble, factorise
 
 
 def grid_edges(p: int, q: int) -> np.ndarray:

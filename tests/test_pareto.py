@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from analysis.pareto import (
+from grammar_evo.design.pareto import (
     alpha_pareto_mask,
     non_dominated_mask,
     normalise_by_front,

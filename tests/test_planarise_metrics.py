@@ -20,7 +20,7 @@ from grammar_evo.geometry.metrics import (
 )
 from grammar_evo.geometry.planarise import PlanariseConfig, planarise, quad_planes
 from grammar_evo.geometry.surface import pillow_patch
-from grammar_evo.primitives import grid
+from grammar_evo.mesh.primitives import grid
 
 QUAD = np.array([[0, 1, 2, 3]])
 TRIANGLE = np.array([[0, 1, 2, 2]])

@@ -6,11 +6,12 @@ value below is derived by hand.
 
 import pytest
 
-from grammar_evo.addition import add_strip
-from grammar_evo.deletion import delete_strips
 from grammar_evo.errors import PolyedgeError
-from grammar_evo.isomorphism import is_isomorphic
-from grammar_evo.polyedges import (
+from grammar_evo.grammar.addition import add_strip
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.grammar.tracking import add_strips, update_polyedge
+from grammar_evo.mesh.isomorphism import is_isomorphic
+from grammar_evo.mesh.polyedges import (
     canonical_polyedge,
     check_path,
     deletion_polyedges,
@@ -20,8 +21,7 @@ from grammar_evo.polyedges import (
     polyedge_edges,
     polyedge_ends,
 )
-from grammar_evo.primitives import annulus, grid, pole_disc
-from grammar_evo.tracking import add_strips, update_polyedge
+from grammar_evo.mesh.primitives import annulus, grid, pole_disc
 from tests.meshes import compas_example, l_shape
 
 

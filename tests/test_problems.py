@@ -4,8 +4,8 @@ from collections import Counter
 
 import pytest
 
-from grammar_evo.isomorphism import is_isomorphic
-from problems import get_problem
+from grammar_evo.design.registry import get_problem
+from grammar_evo.mesh.isomorphism import is_isomorphic
 from problems.catalog import gridshell_mesh, pillow_mesh, saved_mesh
 
 

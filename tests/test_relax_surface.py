@@ -5,16 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from grammar_evo.errors import ConfigError
+from grammar_evo.errors import ConfigError, GeometryError
 from grammar_evo.geometry.areas import signed_plan_areas
 from grammar_evo.geometry.boundary import place_boundary
 from grammar_evo.geometry.curves import Ellipse, Polygon, square
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.densify import densify
-from grammar_evo.geometry.errors import GeometryError
 from grammar_evo.geometry.relax import RelaxConfig, orientation_defects, relax
 from grammar_evo.geometry.surface import BezierPatch, pillow_patch
-from grammar_evo.primitives import grid, pole_disc
+from grammar_evo.mesh.primitives import grid, pole_disc
 
 ELLIPSE = Ellipse(7.5, 5.0)
 

@@ -12,15 +12,15 @@ import pandas as pd
 import pytest
 
 from analysis.baseline import enumerate_problem
+from analysis.document import Section, comparison_sections, run_sections, write_document
 from analysis.figures import save_figure
 from analysis.indicators import exact_front, key_strings
-from analysis.report import Section, comparison_sections, run_sections, write_report
+from analysis.run_report import write_run_report
 from grammar_evo.config import parse_config
+from grammar_evo.design.registry import get_problem
 from grammar_evo.search import run_enumeration, run_search
 from grammar_evo.search.records import Record
-from grammar_evo.search.report import write_report as write_run_report
-from grammar_evo.store import STORE_NAME, Store, read_table
-from problems import get_problem
+from grammar_evo.search.store import STORE_NAME, Store, read_table
 
 
 class Page(HTMLParser):
@@ -92,7 +92,7 @@ def test_tables_text_and_figures_round_trip(tmp_path):
         ("Tables", [INDEXED]),  # the same heading again: a third CSV name
         ("Figure", [*figure, other]),
     ]
-    files = write_report(tmp_path / "out", "A <report>", sections)
+    files = write_document(tmp_path / "out", "A <report>", sections)
     assert all(p.is_file() and p.stat().st_size > 0 for p in files.paths)
     assert [p.name for p in files.tables] == ["tables.csv", "tables_2.csv", "tables_3.csv"]
     pd.testing.assert_frame_equal(pd.read_csv(files.tables[0]), PLAIN)
@@ -120,7 +120,7 @@ def test_tables_text_and_figures_round_trip(tmp_path):
 
 def test_long_tables_are_cut_in_the_page_only(tmp_path):
     df = pd.DataFrame({"i": range(10)})
-    files = write_report(tmp_path, "t", [("Long", df)], max_rows=3)
+    files = write_document(tmp_path, "t", [("Long", df)], max_rows=3)
     assert len(pd.read_csv(files.tables[0])) == 10
     assert len(Page(files.html.read_text()).tables[0]) == 4
     assert "3 of 10 rows shown" in files.markdown.read_text()
@@ -128,11 +128,11 @@ def test_long_tables_are_cut_in_the_page_only(tmp_path):
 
 def test_bad_sections(tmp_path):
     with pytest.raises(FileNotFoundError, match="missing"):
-        write_report(tmp_path, "t", [("F", tmp_path / "nope.png")])
+        write_document(tmp_path, "t", [("F", tmp_path / "nope.png")])
     with pytest.raises(TypeError, match="DataFrame, str or Path"):
-        write_report(tmp_path, "t", [("F", 3)])
+        write_document(tmp_path, "t", [("F", 3)])
     with pytest.raises(TypeError, match="heading"):
-        write_report(tmp_path, "t", ["just text"])
+        write_document(tmp_path, "t", ["just text"])
 
 
 @pytest.fixture(scope="module")
@@ -150,7 +150,7 @@ def toy_runs(tmp_path_factory):
                 "output": str(tmp / f"{algorithm}-{seed}"), "problem": problem,
                 "algorithm": {"name": algorithm, "pop_size": 4},
                 "termination": {"unique_evaluations": 6}, "executor": {"kind": "serial"}})
-            runs[(algorithm, seed)] = read_table(run_search(config, report=False).run_dir,
+            runs[(algorithm, seed)] = read_table(run_search(config).run_dir,
                                                  "designs")
     return enum, runs
 
@@ -161,7 +161,7 @@ def test_a_comparison_report_end_to_end(toy_runs, tmp_path):
     sections = comparison_sections(enum.table, runs, objectives, tmp_path, budget=6)
     sections += run_sections(runs[("nsga2", 1)], objectives, tmp_path, {"seed": 1},
                              exact=exact_front(enum.table, objectives))
-    files = write_report(tmp_path, "Toy comparison", sections)
+    files = write_document(tmp_path, "Toy comparison", sections)
 
     tables = {p.name: pd.read_csv(p) for p in files.tables}
     page = Page(files.html.read_text())
@@ -210,9 +210,9 @@ def test_a_run_directory_report(tmp_path):
         "algorithm": {"pop_size": 4}, "termination": {"generations": 3},
         "executor": {"kind": "serial"}})
     enumeration = read_table(run_enumeration(config).run_dir, "designs")
-    result = run_search(config, 2)  # reports at its end, an enumeration beside it
+    result = run_search(config, 2)  # an enumeration beside it
     run_dir = result.run_dir
-    assert result.report == run_dir / "report.md" and run_dir.name == "seed-2"
+    assert write_run_report(run_dir) == run_dir / "report.md" and run_dir.name == "seed-2"
     designs = read_table(run_dir, "designs")
     valid = designs[designs["valid"]]
     objectives = ["faces", "singular", "inv_length"]

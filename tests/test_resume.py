@@ -16,7 +16,7 @@ import pytest
 from grammar_evo.config import TerminationConfig, load_config
 from grammar_evo.errors import ConfigError
 from grammar_evo.search import run_search
-from grammar_evo.store import STORE_NAME, read_table, store_contents
+from grammar_evo.search.store import STORE_NAME, read_table, store_contents
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = """
@@ -82,7 +82,7 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
                                        resumed.stdout).groups())
     # every committed evaluation is reused; only the rest is computed
     assert reused == committed
-    run_search(load_config(write_config(tmp_path, "reference", "reference")), report=False)
+    run_search(load_config(write_config(tmp_path, "reference", "reference")))
     a, b = store_contents(tmp_path / "killed"), store_contents(tmp_path / "reference")
     assert calls + reused == len(a["designs"])
     assert a == b
@@ -91,14 +91,14 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
 
 def test_resume_extends_a_finished_run(tmp_path):
     short = load_config(write_config(tmp_path, "short", "short", delay=0, generations=2))
-    run_search(short, report=False)
+    run_search(short)
     longer = replace(short, termination=TerminationConfig(generations=5))
-    r = run_search(longer, resume=True, report=False)
+    r = run_search(longer, resume=True)
     assert r.resumed and r.generations == 5
-    run_search(replace(longer, output=tmp_path / "straight"), report=False)
+    run_search(replace(longer, output=tmp_path / "straight"))
     assert store_contents(tmp_path / "short") == store_contents(tmp_path / "straight")
     # resuming a finished run changes nothing
-    run_search(longer, resume=True, report=False)
+    run_search(longer, resume=True)
     assert store_contents(tmp_path / "short") == store_contents(tmp_path / "straight")
 
 
@@ -110,10 +110,10 @@ def test_resume_refuses_another_search(tmp_path):
     assert out.returncode == 2
     assert "cannot resume" in out.stderr and "algorithm" in out.stderr
     with pytest.raises(ConfigError, match="only termination and executor may change"):
-        run_search(load_config(path), resume=True, report=False)
+        run_search(load_config(path), resume=True)
 
 
 def test_resume_without_a_store_starts_a_run(tmp_path):
     config = load_config(write_config(tmp_path, "fresh", "fresh", delay=0, generations=2))
-    r = run_search(config, resume=True, report=False)
+    r = run_search(config, resume=True)
     assert not r.resumed and r.generations == 2

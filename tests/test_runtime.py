@@ -8,8 +8,8 @@ import textwrap
 
 import pytest
 
-from grammar_evo.executors import ProcessExecutor
 from grammar_evo.runtime import keep_freed_memory
+from grammar_evo.search.executors import ProcessExecutor
 
 # allocate, touch and free a 32 MB array several times; count the page faults of the last
 # rounds, once the heap has reached its high-water mark

@@ -2,10 +2,10 @@
 
 import pytest
 
-from grammar_evo.deletion import delete_strips
+from grammar_evo.design.registry import get_problem
 from grammar_evo.errors import ConfigError
-from grammar_evo.isomorphism import is_isomorphic
-from problems import get_problem
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.mesh.isomorphism import is_isomorphic
 from problems.catalog import pillow_mesh
 from problems.scale import MEMBERS, scale_space
 

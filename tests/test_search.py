@@ -11,8 +11,9 @@ from pymoo.core.population import Population
 from pymoo.optimize import minimize
 
 from grammar_evo.config import OperatorsConfig
-from grammar_evo.design import decode
-from grammar_evo.problem import DesignProblem
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.registry import get_problem
+from grammar_evo.design.space import decode
 from grammar_evo.search import (
     INVALID_OBJECTIVE,
     DesignSearchProblem,
@@ -20,7 +21,6 @@ from grammar_evo.search import (
     KeyDuplicateElimination,
     make_operators,
 )
-from problems import get_problem
 
 
 @dataclass(frozen=True)

@@ -8,14 +8,14 @@ import pandas as pd
 import pytest
 
 from grammar_evo.config import parse_config
-from grammar_evo.design import decode
-from grammar_evo.enumeration import decode_all
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.registry import get_problem
+from grammar_evo.design.space import decode, parse_genome
 from grammar_evo.errors import ConfigError
-from grammar_evo.executors import ProcessExecutor
-from grammar_evo.problem import DesignProblem
 from grammar_evo.search import run_search
-from grammar_evo.store import parse_genome, read_table, store_contents
-from problems import get_problem
+from grammar_evo.search.decoding import decode_all
+from grammar_evo.search.executors import ProcessExecutor
+from grammar_evo.search.store import read_table, store_contents
 
 
 def toy_config(tmp_path, params=None, algorithm=None, termination=None, seed=1, name="t"):
@@ -38,7 +38,7 @@ def non_dominated(F):
 
 def test_a_small_space_runs_out_cleanly(tmp_path):
     config = toy_config(tmp_path, params={}, termination={"generations": 50})
-    r = run_search(config, report=False)
+    r = run_search(config)
     assert r.status == "exhausted" and "no unseen design left" in r.stop_reason
     # the plus space has 4 designs (all decoded independently)
     assert r.unique_designs == len(decode_all(get_problem("toy").space).genomes) == 4
@@ -49,15 +49,14 @@ def test_a_small_space_runs_out_cleanly(tmp_path):
 
 
 def test_an_exhausted_search_has_seen_every_design(tmp_path):
-    r = run_search(toy_config(tmp_path, params={"teeth": 3}, termination={"generations": 99}),
-                   report=False)
+    r = run_search(toy_config(tmp_path, params={"teeth": 3}, termination={"generations": 99}))
     assert r.status == "exhausted"
     keys = set(read_table(r.run_dir, "designs")["key"])
     assert keys == set(decode_all(get_problem("toy", teeth=3).space).genomes)
 
 
 def test_unique_evaluation_termination(tmp_path):
-    r = run_search(toy_config(tmp_path, termination={"unique_evaluations": 8}), report=False)
+    r = run_search(toy_config(tmp_path, termination={"unique_evaluations": 8}))
     assert r.status == "completed" and r.stop_reason == "8 unique evaluations reached"
     # checked after each generation of at most 6 offspring
     assert 8 <= r.unique_designs < 8 + 6
@@ -65,7 +64,7 @@ def test_unique_evaluation_termination(tmp_path):
 
 
 def test_generations_and_their_record(tmp_path):
-    r = run_search(toy_config(tmp_path, termination={"generations": 4}), report=False)
+    r = run_search(toy_config(tmp_path, termination={"generations": 4}))
     assert r.status == "completed" and r.generations == 4
     gens = read_table(r.run_dir, "generations")
     designs = read_table(r.run_dir, "designs").set_index("design")
@@ -102,8 +101,7 @@ def test_generations_and_their_record(tmp_path):
 def test_every_algorithm_runs(tmp_path, algorithm):
     if algorithm.get("duplicates") in ("genome", "none"):
         algorithm = {**algorithm, "reject_evaluated": False}
-    r = run_search(toy_config(tmp_path, algorithm=algorithm, termination={"generations": 4}),
-                   report=False)
+    r = run_search(toy_config(tmp_path, algorithm=algorithm, termination={"generations": 4}))
     assert r.status in ("completed", "exhausted") and r.unique_designs >= 2
     # the cache: one evaluator call per unique design, whatever pymoo counts
     assert r.evaluator_calls == r.unique_designs <= r.n_eval
@@ -151,16 +149,16 @@ def test_invalid_designs_never_end_a_run(tmp_path):
 
 def test_same_seed_same_store_and_processes_match_serial(tmp_path):
     config = toy_config(tmp_path, name="a", seed=4)
-    a = run_search(config, report=False)
+    a = run_search(config)
     with ProcessExecutor(2) as ex:
-        b = run_search(replace(config, output=tmp_path / "b"), executor=ex, report=False)
-    c = run_search(toy_config(tmp_path, name="c", seed=5), report=False)
+        b = run_search(replace(config, output=tmp_path / "b"), executor=ex)
+    c = run_search(toy_config(tmp_path, name="c", seed=5))
     assert store_contents(a.run_dir) == store_contents(b.run_dir)
     assert store_contents(a.run_dir)["generations"] != store_contents(c.run_dir)["generations"]
 
 
 def test_an_existing_run_is_not_overwritten(tmp_path):
     config = toy_config(tmp_path)
-    run_search(config, report=False)
+    run_search(config)
     with pytest.raises(ConfigError, match="--resume"):
-        run_search(config, report=False)
+        run_search(config)

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from grammar_evo.errors import ConfigError
 from grammar_evo.search.records import Record
-from grammar_evo.store import (
+from grammar_evo.search.store import (
     STORE_NAME,
     Store,
     genome_string,

@@ -3,8 +3,8 @@
 import networkx as nx
 import pytest
 
-from grammar_evo.primitives import annulus, grid, pole_disc
-from grammar_evo.strips import strip_graph
+from grammar_evo.mesh.primitives import annulus, grid, pole_disc
+from grammar_evo.mesh.strips import strip_graph
 from tests.meshes import l_shape, plus_shape
 
 
@@ -78,8 +78,8 @@ def test_strip_graph_has_an_edge_per_face():
 
 
 def test_self_crossing_strip_crosses_one_face_in_both_directions():
-    from grammar_evo.addition import add_strip
-    from grammar_evo.deletion import delete_strips
+    from grammar_evo.grammar.addition import add_strip
+    from grammar_evo.grammar.deletion import delete_strips
 
     # a figure-eight polyedge through the centre vertex 12 of a 4x4 grid
     result = add_strip(grid(4, 4), (12, 17, 16, 11, 12, 13, 8, 7, 12))
@@ -91,7 +91,7 @@ def test_self_crossing_strip_crosses_one_face_in_both_directions():
     assert m.strips.face_strips[twice[0]] == (s, s)
     assert sorted(strip.directions[i] for i, f in enumerate(strip.faces) if f == twice[0]) == [0, 1]
     # the strip graph has a self-loop at that face; deleting the strip restores the grid
-    from grammar_evo.strips import strip_graph
+    from grammar_evo.mesh.strips import strip_graph
 
     assert strip_graph(m).number_of_edges(s, s) == 1
     back = delete_strips(m, [s])

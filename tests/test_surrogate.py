@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from grammar_evo.config import parse_config
-from grammar_evo.descriptors import FEATURE_NAMES, mesh_features
 from grammar_evo.errors import ConfigError
 from grammar_evo.evaluators import PillowEvaluator, pillow_config
-from grammar_evo.primitives import grid, pole_disc
+from grammar_evo.evaluators.descriptors import FEATURE_NAMES, mesh_features
+from grammar_evo.mesh.primitives import grid, pole_disc
 from grammar_evo.search import run_search
+from grammar_evo.search.store import read_table
 from grammar_evo.search.surrogate import QuadraticModel
-from grammar_evo.store import read_table
 
 
 class TestQuadraticModel:
@@ -80,12 +80,11 @@ class TestRuns:
     def test_evaluates_unseen_designs_only_and_is_deterministic(self, tmp_path):
         algorithm = {"name": "surrogate", "pop_size": 4, "pool": 6, "n_initial": 6}
         config = toy_config(tmp_path, algorithm, {"unique_evaluations": 20})
-        first = run_search(config, report=False)
+        first = run_search(config)
         assert first.evaluator_calls == first.unique_designs
         designs = read_table(first.run_dir, "designs")
         assert designs["key"].is_unique
-        again = run_search(toy_config(tmp_path, algorithm, {"unique_evaluations": 20}, "s2"),
-                           report=False)
+        again = run_search(toy_config(tmp_path, algorithm, {"unique_evaluations": 20}, "s2"))
         assert list(read_table(again.run_dir, "designs")["key"]) == list(designs["key"])
 
     def test_surrogate_keys_are_refused_elsewhere(self, tmp_path):

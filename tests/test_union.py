@@ -2,12 +2,12 @@
 
 import pytest
 
-from grammar_evo.addition import add_strip
 from grammar_evo.algebra import COMMON, distance, intersection, union
 from grammar_evo.algebra._search import is_clean
-from grammar_evo.deletion import delete_strips
-from grammar_evo.isomorphism import is_isomorphic
-from grammar_evo.primitives import grid, pole_disc
+from grammar_evo.grammar.addition import add_strip
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.mesh.isomorphism import is_isomorphic
+from grammar_evo.mesh.primitives import grid, pole_disc
 from tests import algebra_cases as cases
 from tests.meshes import l_shape, plus_shape, relabelled
 

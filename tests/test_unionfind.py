@@ -6,7 +6,7 @@ import networkx as nx
 from hypothesis import given
 from hypothesis import strategies as st
 
-from grammar_evo.unionfind import least_members
+from grammar_evo.mesh.unionfind import least_members
 
 
 @given(st.integers(1, 40).flatmap(lambda n: st.tuples(

@@ -12,10 +12,10 @@ from __future__ import annotations
 import sys
 
 from analysis.benchmarks.common import EXAMPLES, median_seconds, report
-from grammar_evo.addition import add_strip
-from grammar_evo.deletion import delete_strips
-from grammar_evo.io import read_compas_json
-from grammar_evo.tracking import add_strips, update_polyedge
+from grammar_evo.grammar.addition import add_strip
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.grammar.tracking import add_strips, update_polyedge
+from grammar_evo.mesh.io import read_compas_json
 
 TARGET = 1e-3
 

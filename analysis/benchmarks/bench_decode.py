@@ -27,10 +27,10 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from analysis.benchmarks.common import report  # noqa: E402
-from grammar_evo.design import decode  # noqa: E402
-from grammar_evo.problem import DesignProblem  # noqa: E402
+from grammar_evo.design.problem import DesignProblem  # noqa: E402
+from grammar_evo.design.registry import get_problem  # noqa: E402
+from grammar_evo.design.space import decode  # noqa: E402
 from grammar_evo.runtime import keep_freed_memory  # noqa: E402
-from problems import get_problem  # noqa: E402
 
 TARGET_SHARE = 0.2
 PROBLEMS = (("scale", {"g": 8}), ("scale", {"g": 20}), ("scale", {"g": 32}),

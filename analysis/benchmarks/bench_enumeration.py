@@ -14,9 +14,9 @@ import tempfile
 import time
 
 from analysis.baseline import comparison_with_paper, enumerate_problem, write_baseline
-from grammar_evo.executors import ProcessExecutor
+from grammar_evo.design.registry import get_problem
 from grammar_evo.runtime import keep_freed_memory
-from problems import get_problem
+from grammar_evo.search.executors import ProcessExecutor
 
 TARGET_SECONDS = 10.0
 

@@ -33,8 +33,8 @@ from grammar_evo.evaluators import (  # noqa: E402
     PillowEvaluator,
     pillow_config,
 )
-from grammar_evo.mesh import QuadMesh  # noqa: E402
-from grammar_evo.primitives import grid, pole_disc  # noqa: E402
+from grammar_evo.mesh.primitives import grid, pole_disc  # noqa: E402
+from grammar_evo.mesh.quadmesh import QuadMesh  # noqa: E402
 from grammar_evo.runtime import keep_freed_memory  # noqa: E402
 from problems.gridshell import gridshell_supermesh, initial_quad  # noqa: E402
 from problems.pillow import pillow_inputs  # noqa: E402

@@ -39,17 +39,17 @@ import pandas as pd
 
 from analysis.benchmarks.bench_search import Lookup
 from analysis.indicators import hypervolume_ratio, recall
-from analysis.pareto import non_dominated_mask
 from grammar_evo.config import AlgorithmConfig, TerminationConfig, parse_config
-from grammar_evo.design import as_genome, decode
-from grammar_evo.executors import SerialExecutor
-from grammar_evo.isomorphism import canonical_key
-from grammar_evo.problem import DesignProblem
+from grammar_evo.design.pareto import non_dominated_mask
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.registry import get_problem
+from grammar_evo.design.space import as_genome, decode
+from grammar_evo.mesh.isomorphism import canonical_key
 from grammar_evo.runtime import keep_freed_memory
 from grammar_evo.search import run_search
-from grammar_evo.search.enumerate import enumeration_dir, run_enumeration
-from grammar_evo.store import read_table
-from problems import get_problem
+from grammar_evo.search.enumeration import enumeration_dir, run_enumeration
+from grammar_evo.search.executors import SerialExecutor
+from grammar_evo.search.store import read_table
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "analysis" / "reference"
@@ -104,7 +104,7 @@ def searched(config, problem, records, algorithm, seed, budget, out: Path) -> di
                   termination=TerminationConfig(generations=10_000, unique_evaluations=budget),
                   output=out)
     t0 = time.perf_counter()
-    run_search(cfg, seed, executor=SerialExecutor(), problem=lookup, report=False)
+    run_search(cfg, seed, executor=SerialExecutor(), problem=lookup)
     driver = time.perf_counter() - t0
     designs = read_table(out, "designs")
     # the last generation may overshoot the budget: count only the first `budget` evaluations
@@ -162,7 +162,7 @@ def budget_rows(g: int, budgets: list[int], workers: int) -> list[dict]:
         cfg = replace(config, termination=TerminationConfig(generations=10_000,
                                                             unique_evaluations=budget))
         t0 = time.perf_counter()
-        run_search(cfg, 1, resume=True, report=False)
+        run_search(cfg, 1, resume=True)
         seconds = time.perf_counter() - t0
         designs = read_table(cfg.output, "designs")
         valid = designs[designs["valid"]]

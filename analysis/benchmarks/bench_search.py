@@ -34,23 +34,23 @@ from pathlib import Path
 import numpy as np
 from pymoo.core.termination import Termination
 
-from analysis.pareto import non_dominated_mask
 from grammar_evo.config import (
     AlgorithmConfig,
     ExecutorConfig,
     TerminationConfig,
     load_config,
 )
-from grammar_evo.descriptors import mesh_features
-from grammar_evo.design import as_genome
-from grammar_evo.enumeration import decode_all
-from grammar_evo.executors import ProcessExecutor, SerialExecutor
-from grammar_evo.isomorphism import canonical_key
-from grammar_evo.problem import DesignProblem
+from grammar_evo.design.pareto import non_dominated_mask
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.registry import get_problem
+from grammar_evo.design.space import as_genome
+from grammar_evo.evaluators.descriptors import mesh_features
+from grammar_evo.mesh.isomorphism import canonical_key
 from grammar_evo.runtime import keep_freed_memory
 from grammar_evo.search import Evaluations, run_search
-from grammar_evo.store import store_contents
-from problems import get_problem
+from grammar_evo.search.decoding import decode_all
+from grammar_evo.search.executors import ProcessExecutor, SerialExecutor
+from grammar_evo.search.store import store_contents
 
 RUNS = Path(__file__).resolve().parents[2] / "runs"
 METHODS = {
@@ -126,7 +126,7 @@ def search_to_front(config, problem, records, front, algorithm, seed, out: Path)
                   termination=TerminationConfig(generations=500), output=out)
     t0 = time.perf_counter()
     r = run_search(cfg, seed, executor=SerialExecutor(), problem=lookup,
-                   extra_termination=(FrontRecovered(front),), report=False)
+                   extra_termination=(FrontRecovered(front),))
     driver = time.perf_counter() - t0
     keys = [k for k in records if records[k].design in _designs(out)]
     unique_seconds = sum(records[k].seconds for k in keys)
@@ -138,7 +138,7 @@ def search_to_front(config, problem, records, front, algorithm, seed, out: Path)
 
 
 def _designs(run_dir: Path) -> set[str]:
-    from grammar_evo.store import read_table
+    from grammar_evo.search.store import read_table
 
     return set(read_table(run_dir, "designs")["design"])
 
@@ -150,7 +150,7 @@ def live_speedup(config, tmp: Path) -> dict:
                       executor=ExecutorConfig("process", workers, None))
         t0 = time.perf_counter()
         with ProcessExecutor(workers) as ex:
-            r = run_search(cfg, executor=ex, report=False)
+            r = run_search(cfg, executor=ex)
         out[workers] = (time.perf_counter() - t0, r.unique_designs)
     same = store_contents(tmp / "live-1") == store_contents(tmp / "live-2")
     return {"t1": out[1][0], "t2": out[2][0], "unique": out[1][1], "identical": same}

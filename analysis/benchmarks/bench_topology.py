@@ -13,10 +13,10 @@ import sys
 
 from analysis.benchmarks.bench_addition import bench_coarse, bench_dense
 from analysis.benchmarks.common import EXAMPLES, median_seconds, report
-from grammar_evo.deletion import delete_strips
-from grammar_evo.io import read_compas_json
-from grammar_evo.isomorphism import canonical_key, is_isomorphic
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.mesh.io import read_compas_json
+from grammar_evo.mesh.isomorphism import canonical_key, is_isomorphic
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 def fresh(mesh: QuadMesh) -> QuadMesh:

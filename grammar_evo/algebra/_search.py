@@ -8,7 +8,7 @@ boundaries also means an unchanged Euler characteristic (chi = 2 - 2g - b): the 
 ``E_{g,N}`` of the distance is preserved, and deletions that would leave it are skipped.
 
 The fast search does not build every deletion. For each set of strips it first *previews* the
-deletion: it merges the rungs of the strips (as :func:`grammar_evo.deletion.delete_strips`
+deletion: it merges the rungs of the strips (as :func:`grammar_evo.grammar.deletion.delete_strips`
 does), collapses the remaining faces and reads off, without building a mesh, whether another
 strip loses all its faces (collateral: the set is dropped) and a *signature*: the numbers of
 faces, vertices, edges, boundary edges and poles and the sorted (valence, on boundary, is pole)
@@ -36,9 +36,9 @@ from itertools import combinations
 from operator import or_
 
 from grammar_evo.algebra._symmetry import face_key, orbit, strip_symmetries
-from grammar_evo.deletion import Deletion, delete_strips
-from grammar_evo.isomorphism import canonical_key
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.grammar.deletion import Deletion, delete_strips
+from grammar_evo.mesh.isomorphism import canonical_key
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 _CACHE_SIZE = 256
 

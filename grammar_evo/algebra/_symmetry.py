@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import igraph
 
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 def face_key(cycles, poles) -> bytes:
@@ -50,7 +50,7 @@ def face_key(cycles, poles) -> bytes:
 
 def _coloured_graph(mesh: QuadMesh) -> igraph.Graph:
     """The edge graph with boundary edges subdivided by vertices of their own colour and
-    poles coloured, as for :func:`grammar_evo.isomorphism.canonical_key`."""
+    poles coloured, as for :func:`grammar_evo.mesh.isomorphism.canonical_key`."""
     n = mesh.n_vertices
     colours = [0] * n
     for v in mesh.poles:

@@ -33,10 +33,10 @@ from grammar_evo.algebra._search import (
     group_by_key,
     is_clean,
 )
-from grammar_evo.deletion import Deletion, delete_strips
-from grammar_evo.isomorphism import mesh_matcher
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.polyedges import Polyedge, deletion_polyedges
+from grammar_evo.grammar.deletion import Deletion, delete_strips
+from grammar_evo.mesh.isomorphism import mesh_matcher
+from grammar_evo.mesh.polyedges import Polyedge, deletion_polyedges
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 @dataclass(frozen=True)
@@ -69,7 +69,7 @@ class Record:
     @cached_property
     def polyedges(self) -> dict[int, Polyedge]:
         """Deleted strip of the input → the polyedge it collapsed into, in the copy's vertex
-        indices, in the addition convention of :mod:`grammar_evo.polyedges` (closed ones
+        indices, in the addition convention of :mod:`grammar_evo.mesh.polyedges` (closed ones
         repeat their start, pole ends are doubled): adding strips along them restores the
         input. Strips are deleted together, so each polyedge is carried through the other
         deletions."""

@@ -16,8 +16,8 @@ import pandas as pd
 from grammar_evo.algebra.distance import distance
 from grammar_evo.algebra.intermediary import intermediary
 from grammar_evo.algebra.union import COMMON, UnionResult, union
-from grammar_evo.isomorphism import canonical_key
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.isomorphism import canonical_key
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 KINDS = ("submesh", "supermesh", "intermediary")
 

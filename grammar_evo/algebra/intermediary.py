@@ -16,9 +16,9 @@ from itertools import combinations
 
 from grammar_evo.algebra._search import is_clean
 from grammar_evo.algebra.union import COMMON, Supermesh
-from grammar_evo.deletion import Deletion, delete_strips
-from grammar_evo.isomorphism import canonical_key
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.grammar.deletion import Deletion, delete_strips
+from grammar_evo.mesh.isomorphism import canonical_key
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 @dataclass(frozen=True)

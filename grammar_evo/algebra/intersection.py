@@ -25,8 +25,8 @@ from grammar_evo.algebra.distance import (
     distance,
     make_submeshes,
 )
-from grammar_evo.isomorphism import canonical_key
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.isomorphism import canonical_key
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 def records_for(meshes: Sequence[QuadMesh], sub: QuadMesh) -> list[list[Record]]:

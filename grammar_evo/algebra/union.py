@@ -4,7 +4,7 @@ For each common submesh, one record (clean deletion) of the first input gives th
 copy of the submesh, with that input's polyedges in its vertex indices. For every other input,
 each of its records and each vertex bijection from its copy onto the base (the copies are
 isomorphic, and symmetric submeshes have several bijections) maps its polyedges onto the base.
-All the polyedges are then added with :func:`grammar_evo.tracking.add_strips`, the remaining
+All the polyedges are then added with :func:`grammar_evo.grammar.tracking.add_strips`, the remaining
 ones updated after each addition. The non-isomorphic results are the supermeshes.
 
 The paper adds the longest polyedge first. Updating a polyedge over an addition is ambiguous
@@ -32,12 +32,12 @@ from itertools import permutations, product
 from grammar_evo.algebra._search import is_clean
 from grammar_evo.algebra.distance import Record, Submesh
 from grammar_evo.algebra.intersection import intersection
-from grammar_evo.deletion import delete_strips
 from grammar_evo.errors import PolyedgeError
-from grammar_evo.isomorphism import canonical_key, isomorphisms
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.polyedges import Polyedge, canonical_polyedge, parse_polyedge
-from grammar_evo.tracking import add_strips
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.grammar.tracking import add_strips
+from grammar_evo.mesh.isomorphism import canonical_key, isomorphisms
+from grammar_evo.mesh.polyedges import Polyedge, canonical_polyedge, parse_polyedge
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 COMMON = None
 

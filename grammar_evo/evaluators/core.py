@@ -17,11 +17,11 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from grammar_evo.descriptors import mesh_features
 from grammar_evo.errors import GrammarEvoError
+from grammar_evo.evaluators.descriptors import mesh_features
 from grammar_evo.evaluators.result import Evaluation
 from grammar_evo.geometry.dense import DenseMesh
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 class InvalidDesign(GrammarEvoError):
@@ -77,7 +77,7 @@ class Evaluator(ABC):
         Raises
         ------
         TypeError
-            If ``mesh`` is not a :class:`~grammar_evo.mesh.QuadMesh`.
+            If ``mesh`` is not a :class:`~grammar_evo.mesh.quadmesh.QuadMesh`.
         """
         if not isinstance(mesh, QuadMesh):
             raise TypeError(f"evaluate needs a QuadMesh, got {type(mesh).__name__}")
@@ -107,7 +107,7 @@ class Evaluator(ABC):
 
     def descriptors(self, mesh: QuadMesh) -> tuple[int, ...]:
         """Cheap counts of the design ``mesh``, known before its evaluation (see
-        :func:`grammar_evo.descriptors.mesh_features`), for surrogate-assisted search."""
+        :func:`grammar_evo.evaluators.descriptors.mesh_features`), for surrogate-assisted search."""
         return mesh_features(mesh, getattr(self.config, "target_faces", None))
 
     @abstractmethod

@@ -32,7 +32,7 @@ from grammar_evo.geometry.fdm import force_density
 from grammar_evo.geometry.metrics import panel_metrics
 from grammar_evo.geometry.planarise import PlanariseConfig, planarise
 from grammar_evo.geometry.relax import RelaxConfig
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 @dataclass(frozen=True)

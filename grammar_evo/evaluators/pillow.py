@@ -39,7 +39,7 @@ from grammar_evo.mechanics import (
     analyse,
     support_mask,
 )
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 @dataclass(frozen=True)

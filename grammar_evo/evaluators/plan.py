@@ -10,7 +10,7 @@ from grammar_evo.geometry.boundary import coarse_corners
 from grammar_evo.geometry.curves import BoundaryCurve
 from grammar_evo.geometry.densify import densify, strip_density
 from grammar_evo.geometry.relax import RelaxConfig, RelaxResult, relax
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 PIN_MODES = ("none", "corners", "boundary")
 """Which coarse boundary vertices stay where they are placed on the curve, besides those on

@@ -1,12 +1,12 @@
 """The geometry pipeline: a coarse mesh densified, relaxed on its boundary curve, lifted onto
 a surface or form-found, planarised, and measured (Oval et al., sections 3.1 and 3.2)."""
 
+from grammar_evo.errors import GeometryError
 from grammar_evo.geometry.areas import face_areas, signed_plan_areas, tributary_areas
 from grammar_evo.geometry.boundary import coarse_corners, place_boundary
 from grammar_evo.geometry.curves import BoundaryCurve, Ellipse, Polygon, rectangle, square
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.densify import densify, densify_to, strip_density
-from grammar_evo.geometry.errors import GeometryError
 from grammar_evo.geometry.fdm import FDMResult, force_density
 from grammar_evo.geometry.metrics import (
     area_weighted_mean,

@@ -12,10 +12,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from grammar_evo.errors import GeometryError
 from grammar_evo.geometry.curves import BoundaryCurve
 from grammar_evo.geometry.dense import DenseMesh
-from grammar_evo.geometry.errors import GeometryError
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 _CLAMP = 1e-9
 """Fraction of the curve length kept between a sliding vertex and a pinned one."""

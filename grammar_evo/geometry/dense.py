@@ -1,6 +1,6 @@
 """The dense mesh: an immutable array-based polygon mesh of quads and triangles.
 
-A dense mesh is what a coarse :class:`~grammar_evo.mesh.QuadMesh` becomes once densified: the
+A dense mesh is what a coarse :class:`~grammar_evo.mesh.quadmesh.QuadMesh` becomes once densified: the
 pattern that is relaxed, form-found, planarised and analysed. It is a plain value of numpy
 arrays, built for vectorised geometry, not a ``QuadMesh``.
 
@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from grammar_evo.errors import MeshError
-from grammar_evo.geometry.banded import rcm_order
+from grammar_evo.linalg.banded import rcm_order
 
 _TOPOLOGY_CACHES = (
     "is_triangle", "corner_count", "edges", "edge_faces", "boundary_edges", "boundary_loops",

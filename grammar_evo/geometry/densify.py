@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from grammar_evo.geometry.dense import DenseMesh
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 def strip_density(mesh: QuadMesh, target_faces: int) -> int:

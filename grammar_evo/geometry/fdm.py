@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grammar_evo.geometry.banded import BandedPattern
+from grammar_evo.errors import GeometryError
 from grammar_evo.geometry.dense import DenseMesh
-from grammar_evo.geometry.errors import GeometryError
+from grammar_evo.linalg.banded import BandedPattern
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,11 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from grammar_evo.errors import GeometryError
 from grammar_evo.geometry.areas import signed_plan_areas
 from grammar_evo.geometry.boundary import place_boundary, slide_bounds
 from grammar_evo.geometry.curves import BoundaryCurve
 from grammar_evo.geometry.dense import DenseMesh
-from grammar_evo.geometry.errors import GeometryError
 from grammar_evo.geometry.smoothing import SmoothingSystem
 
 

@@ -17,8 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from grammar_evo.geometry.areas import signed_plan_areas
-from grammar_evo.geometry.banded import BandedPattern, zigzag_order
 from grammar_evo.geometry.dense import DenseMesh
+from grammar_evo.linalg.banded import BandedPattern, zigzag_order
 
 PAIRS = np.array([(0, 1), (1, 2), (2, 3), (3, 0), (0, 2), (1, 3)])
 TRIANGLE_PAIRS = np.array([True, True, False, True, False, False])

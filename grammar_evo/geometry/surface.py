@@ -20,9 +20,8 @@ from math import comb
 
 import numpy as np
 
-from grammar_evo.errors import ConfigError
+from grammar_evo.errors import ConfigError, GeometryError
 from grammar_evo.geometry.dense import DenseMesh
-from grammar_evo.geometry.errors import GeometryError
 
 
 @dataclass(frozen=True)

@@ -12,19 +12,20 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
-from grammar_evo.mechanics.cholesky import (
+from grammar_evo.errors import AnalysisError, FrameModelError
+from grammar_evo.linalg.cholesky import (
     BandedCholesky,
     SingularMatrixError,
     dof_order,
     factorise_elements,
 )
+from grammar_evo.linalg.ordering import BorderedOrder, bordered_order
 from grammar_evo.mechanics.elements import (
     local_axes,
     local_geometric_stiffness,
     local_stiffness,
     to_global,
 )
-from grammar_evo.mechanics.exceptions import AnalysisError, FrameModelError
 from grammar_evo.mechanics.model import (
     DOF_NAMES,
     FrameModel,
@@ -33,7 +34,6 @@ from grammar_evo.mechanics.model import (
     surface_load,
 )
 from grammar_evo.mechanics.second_order import ElementOperators, solve_second_order
-from grammar_evo.ordering import BorderedOrder, bordered_order
 
 __all__ = [
     "DOF_NAMES", "AnalysisError", "Assembly", "FrameModel", "FrameModelError", "FrameResult",
@@ -112,7 +112,7 @@ def factorise(assembly: Assembly, nodes: BorderedOrder | None = None) -> BandedC
     """Factorise the reduced linear stiffness (RCM order + bordered-band Cholesky).
 
     ``nodes`` is the node elimination order, by default
-    :func:`grammar_evo.ordering.bordered_order` of the bars.
+    :func:`grammar_evo.linalg.ordering.bordered_order` of the bars.
 
     Raises
     ------

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grammar_evo.mechanics.exceptions import FrameModelError
+from grammar_evo.errors import FrameModelError
 from grammar_evo.mechanics.sections import STEEL_S235, Material, Section
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")

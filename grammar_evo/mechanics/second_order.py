@@ -21,7 +21,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from grammar_evo.mechanics.exceptions import AnalysisError
+from grammar_evo.errors import AnalysisError
 
 FORCING = 0.1
 """Inner CG runs until its residual is this fraction of the residual after the last update."""

@@ -16,10 +16,10 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
-from grammar_evo.descriptors import mesh_features
-from grammar_evo.design import Genome, decode, genome_index
-from grammar_evo.executors import Executor, SerialExecutor
-from grammar_evo.problem import DesignProblem
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.space import Genome, decode, genome_index
+from grammar_evo.evaluators.descriptors import mesh_features
+from grammar_evo.search.executors import Executor, SerialExecutor
 from grammar_evo.search.records import EvaluationTask, Record
 
 Identity = bytes | tuple[str, str]
@@ -34,7 +34,7 @@ class Decoded:
     n_strips: int = 0
     features: tuple[int, ...] = ()
     """Cheap descriptors of the decoded design (the evaluator's ``descriptors``, else
-    :func:`grammar_evo.descriptors.mesh_features`), empty without a design."""
+    :func:`grammar_evo.evaluators.descriptors.mesh_features`), empty without a design."""
 
 
 class Evaluations:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from pymoo.core.problem import Problem
 
-from grammar_evo.problem import DesignProblem
+from grammar_evo.design.problem import DesignProblem
 from grammar_evo.search.cache import Decoded, Evaluations
 
 INVALID_OBJECTIVE = 1e10
@@ -40,7 +40,7 @@ def genomes_of(X) -> list[tuple[bool, ...]]:
 
 
 class DesignSearchProblem(Problem):
-    """The pymoo problem of a :class:`~grammar_evo.problem.DesignProblem`.
+    """The pymoo problem of a :class:`~grammar_evo.design.problem.DesignProblem`.
 
     Every unique design is evaluated once, through ``evaluations`` (a fresh serial
     :class:`~grammar_evo.search.cache.Evaluations` by default), whether the problem is driven

@@ -17,10 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from analysis.tables import design_id
-from grammar_evo.design import Design, DesignSpace, Genome, as_genome, decode
-from grammar_evo.enumeration import EvaluateTask
-from grammar_evo.store import genome_string
+from grammar_evo.design.identity import design_id
+from grammar_evo.design.space import Design, DesignSpace, Genome, as_genome, decode, genome_string
+from grammar_evo.search.decoding import EvaluateTask
 
 # attribute names under which evaluators may expose their dense geometry
 _DENSE_ATTRIBUTES = ("dense", "dense_mesh", "geometry", "mesh")
@@ -125,7 +124,7 @@ def check_objectives(metrics: dict, objectives: Sequence[str]) -> str | None:
 @dataclass(frozen=True)
 class EvaluationTask:
     """Decode a genome index and evaluate its design (through
-    :class:`~grammar_evo.enumeration.EvaluateTask`); return a :class:`Record` (picklable).
+    :class:`~grammar_evo.search.decoding.EvaluateTask`); return a :class:`Record` (picklable).
 
     The design must be valid once decoded (the driver only sends those). An evaluator that
     raises yields an invalid record whose reason names the exception: one bad design never

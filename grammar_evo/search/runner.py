@@ -18,20 +18,21 @@ from pathlib import Path
 import numpy as np
 from pymoo.core.termination import Termination
 
-from analysis.pareto import non_dominated_mask
-from analysis.tables import design_id
 from grammar_evo.config import ExperimentConfig
+from grammar_evo.design.identity import design_id
+from grammar_evo.design.pareto import non_dominated_mask
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.space import genome_string
 from grammar_evo.errors import ConfigError
-from grammar_evo.executors import Executor, make_executor
-from grammar_evo.problem import DesignProblem
 from grammar_evo.search.algorithms import make_algorithm
 from grammar_evo.search.cache import Evaluations
+from grammar_evo.search.executors import Executor, make_executor
 from grammar_evo.search.operators import make_operators
 from grammar_evo.search.problem import DesignSearchProblem, genomes_of
 from grammar_evo.search.progress import Progress
 from grammar_evo.search.records import Record
+from grammar_evo.search.store import Store, store_path
 from grammar_evo.search.termination import describe_stop, make_termination
-from grammar_evo.store import Store, genome_string, store_path
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,6 @@ class SearchResult:
 
     run_dir: Path
     store: Path
-    report: Path | None
     seed: int
     status: str
     stop_reason: str
@@ -126,7 +126,7 @@ def open_executor(config: ExperimentConfig) -> Executor:
 
 def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: bool = False,
                executor: Executor | None = None, progress: Progress | None = None,
-               extra_termination: tuple[Termination, ...] = (), report: bool = True,
+               extra_termination: tuple[Termination, ...] = (),
                problem: DesignProblem | None = None) -> SearchResult:
     """Run one seed of ``config``; store everything in its run directory.
 
@@ -142,10 +142,9 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
     progress : Progress, optional
     extra_termination : pymoo terminations, optional
         Criteria added to the config's (e.g. a benchmark's "front recovered").
-    report : bool
-        Write the Markdown report into the run directory at the end.
     problem : DesignProblem, optional
-        The problem to search (default: built from the config's ``[problem]``).
+        The problem to search (default: the registered problem the config's ``[problem]``
+        names, see :func:`grammar_evo.design.registry.get_problem`).
 
     Raises
     ------
@@ -153,7 +152,7 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
         If the problem or a parameter is not allowed, the run directory holds a run and
         ``resume`` is false, or the stored run is another search or diverges on replay.
     """
-    from problems import get_problem
+    from grammar_evo.design.registry import get_problem
 
     seed = config.seeds[0] if seed is None else seed
     if problem is None:
@@ -167,7 +166,7 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
         store, resumed = _open_store(config, seed, search, tuple(problem.objectives), resume)
         try:
             return _search(config, seed, problem, store, executor, progress, extra_termination,
-                           resumed, report)
+                           resumed)
         finally:
             progress.close()
             store.close()
@@ -176,7 +175,7 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
             executor.close()
 
 
-def _search(config, seed, problem, store, executor, progress, extra, resumed, report):
+def _search(config, seed, problem, store, executor, progress, extra, resumed):
     cache = store.records() if resumed else {}
     completed = 0
 
@@ -220,13 +219,8 @@ def _search(config, seed, problem, store, executor, progress, extra, resumed, re
         raise
     stop = stop or describe_stop(termination)
     _finish(store, evaluations, status, stop, completed, algorithm)
-    report_path = None
-    if report:
-        from grammar_evo.search.report import write_report
-
-        report_path = write_report(store.path.parent)
     return SearchResult(
-        run_dir=store.path.parent, store=store.path, report=report_path, seed=seed,
+        run_dir=store.path.parent, store=store.path, seed=seed,
         status=status, stop_reason=stop, generations=completed,
         n_eval=algorithm.evaluator.n_eval, unique_designs=evaluations.n_unique,
         valid_designs=front.n_valid, evaluator_calls=evaluations.n_calls,

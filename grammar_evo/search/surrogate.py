@@ -24,7 +24,7 @@ from pymoo.operators.selection.rnd import RandomSelection
 from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
 from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
-from grammar_evo.descriptors import FEATURE_NAMES
+from grammar_evo.evaluators.descriptors import FEATURE_NAMES
 from grammar_evo.search.problem import genomes_of
 
 

@@ -14,10 +14,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from grammar_evo.errors import MeshError
-from grammar_evo.topology import Edge, Face, Topology, half_edges
+from grammar_evo.mesh.topology import Edge, Face, Topology, half_edges
 
 if TYPE_CHECKING:
-    from grammar_evo.strips import StripStructure
+    from grammar_evo.mesh.strips import StripStructure
 
 __all__ = ["Edge", "Face", "QuadMesh", "face_cycle", "mesh_defect", "normalise_face"]
 
@@ -320,8 +320,8 @@ class QuadMesh:
     # ------------------------------------------------------------------ strips
     @cached_property
     def strips(self) -> StripStructure:
-        """The strip structure of the mesh (see :mod:`grammar_evo.strips`)."""
-        from grammar_evo.strips import find_strips
+        """The strip structure of the mesh (see :mod:`grammar_evo.mesh.strips`)."""
+        from grammar_evo.mesh.strips import find_strips
 
         return find_strips(self)
 
@@ -352,7 +352,7 @@ class QuadMesh:
     # ------------------------------------------------------------------ validation
     def _validate(self) -> None:
         """Build the half-edge arrays and check the mesh with them (see
-        :func:`grammar_evo.topology.half_edges`), then check the genus."""
+        :func:`grammar_evo.mesh.topology.half_edges`), then check the genus."""
         self.__dict__["_topology"] = half_edges(self._faces, self.n_vertices)
         if self.genus != 0:
             raise MeshError(

@@ -10,12 +10,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from grammar_evo.deletion import delete_strips
-from grammar_evo.density import reduce_density
+from grammar_evo.design.groups import StripGroups
 from grammar_evo.errors import ConfigError
-from grammar_evo.groups import StripGroups
-from grammar_evo.isomorphism import canonical_key
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.grammar.density import reduce_density
+from grammar_evo.mesh.isomorphism import canonical_key
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 Genome = tuple[bool, ...]
 
@@ -118,3 +118,13 @@ def decode(space: DesignSpace, genome: Genome) -> Design:
         mesh = deletion.mesh
     reduced = reduce_density(mesh)
     return Design(genome, reduced, canonical_key(reduced), None, mesh.n_strips)
+
+
+def genome_string(genome: Genome) -> str:
+    """A genome as stored: a string of 0/1, gene 0 first."""
+    return "".join("1" if b else "0" for b in genome)
+
+
+def parse_genome(text: str) -> Genome:
+    """The inverse of :func:`genome_string`."""
+    return tuple(c == "1" for c in text)

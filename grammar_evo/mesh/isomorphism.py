@@ -17,7 +17,7 @@ import networkx as nx
 import numpy as np
 from networkx.algorithms.isomorphism import GraphMatcher
 
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 _VERTEX, _POLE, _BOUNDARY_EDGE = 0, 1, 2
 

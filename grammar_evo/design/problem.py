@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from grammar_evo.design import DesignSpace
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.design.space import DesignSpace
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 class EvaluationLike(Protocol):

@@ -1,5 +1,5 @@
 """The report of a run directory, read from its store only: ``report.md``, one self-contained
-``report.html`` (figures embedded) and a CSV per table (:func:`analysis.report.write_report`).
+``report.html`` (figures embedded) and a CSV per table (:func:`analysis.document.write_document`).
 
 Sections: the run summary; the design table like the paper's Tables 2 and 3 (metrics
 normalised by the maximum, min / max / avg. / st. dev. rows, Pareto and α-Pareto flags); the
@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from analysis.document import Section, markdown_table, run_sections, write_document
 from analysis.indicators import exact_front, indicator_row, key_strings
-from analysis.pareto import non_dominated_mask
-from analysis.report import Section, run_sections
-from analysis.report import write_report as write_sections
-from grammar_evo.store import STORE_NAME, read_table, store_path
+from analysis.tables import flag_fronts, front_shares, paper_table
+from grammar_evo.design.pareto import non_dominated_mask
+from grammar_evo.search.store import STORE_NAME, read_table, store_path
 
 REPORT_NAME = "report.md"
 # how many directories above a run an enumeration may be: a single seed's run directory is
@@ -53,7 +53,7 @@ def find_enumeration(run_dir: str | Path) -> Path | None:
     ConfigError
         If ``run_dir`` holds no store.
     """
-    from grammar_evo.search.enumerate import ENUMERATION_DIR
+    from grammar_evo.search.enumeration import ENUMERATION_DIR
 
     run_dir = store_path(run_dir).parent
     run = read_table(run_dir, "run").iloc[0]
@@ -165,7 +165,7 @@ def _indicators(designs: pd.DataFrame, enumeration: pd.DataFrame, objectives: li
         "in every normalised objective.", pd.DataFrame([row])))
 
 
-def write_report(run_dir: str | Path) -> Path:
+def write_run_report(run_dir: str | Path) -> Path:
     """Write the report of a run directory into it (``report.md``, ``report.html``, a CSV
     per table and the figures as PNG and SVG); return the Markdown file's path.
 
@@ -207,6 +207,27 @@ def write_report(run_dir: str | Path) -> Path:
         designs.drop(columns=["key", "metrics", "geometry", "timings"]))))
     kind = "Search" if run["kind"] == "search" else "Enumeration"
     seed = f", seed {run['seed']}" if run["kind"] == "search" else ""
-    files = write_sections(run_dir, f"{kind} of problem {run['problem']}{seed}", sections,
+    files = write_document(run_dir, f"{kind} of problem {run['problem']}{seed}", sections,
                            name=Path(REPORT_NAME).stem)
     return files.markdown
+
+
+def write_tables(run_dir: str | Path) -> tuple[Path, ...]:
+    """Write the paper table and the front shares of a run directory's store as CSV and
+    Markdown beside it; return the paths written."""
+    run_dir = Path(run_dir)
+    objectives = list(read_table(run_dir, "run").iloc[0]["objectives"])
+    designs = read_table(run_dir, "designs")
+    flagged = flag_fronts(designs, list(objectives))
+    out = []
+    try:
+        table = paper_table(flagged, list(objectives))
+    except ValueError as err:  # a metric without a positive maximum cannot be normalised
+        table = pd.DataFrame({"note": [f"no normalised table: {err}"]})
+    shares = pd.DataFrame([front_shares(flagged)])
+    for name, df, index in (("paper_table", table, True), ("front_shares", shares, False)):
+        csv, md = run_dir / f"{name}.csv", run_dir / f"{name}.md"
+        df.to_csv(csv, index=index)
+        md.write_text(markdown_table(df) + "\n")
+        out += [csv, md]
+    return tuple(out)

@@ -14,10 +14,10 @@ alone. Tests also check that other orders of removal reach isomorphic results.
 
 from __future__ import annotations
 
-from grammar_evo.deletion import Deletion, _collapse_face, delete_strips
-from grammar_evo.isomorphism import canonical_labels
-from grammar_evo.mesh import QuadMesh, face_cycle
-from grammar_evo.unionfind import least_members
+from grammar_evo.grammar.deletion import Deletion, _collapse_face, delete_strips
+from grammar_evo.mesh.isomorphism import canonical_labels
+from grammar_evo.mesh.quadmesh import QuadMesh, face_cycle
+from grammar_evo.mesh.unionfind import least_members
 
 
 def is_density_deletion(mesh: QuadMesh, deletion: Deletion) -> bool:

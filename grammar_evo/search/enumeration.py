@@ -1,8 +1,9 @@
 """The exhaustive baseline of a config's problem, stored like a search and tabulated.
 
-Every genome is decoded (:func:`grammar_evo.enumeration.decode_all`), each unique design is
+Every genome is decoded (:func:`grammar_evo.search.decoding.decode_all`), each unique design is
 evaluated once (its representative is its smallest genome) and committed as it completes, and
-the paper's tables are written as CSV and Markdown beside the store.
+its tables and report are written by the application (:mod:`analysis.tables`,
+:mod:`analysis.run_report`).
 """
 
 from __future__ import annotations
@@ -11,36 +12,34 @@ from collections import Counter
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-import pandas as pd
-
-from analysis.report import markdown_table
-from analysis.tables import flag_fronts, front_shares, paper_table
 from grammar_evo.config import ExperimentConfig
-from grammar_evo.design import as_genome
-from grammar_evo.enumeration import decode_all
+from grammar_evo.design.pareto import non_dominated_mask
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.registry import get_problem
+from grammar_evo.design.space import as_genome, genome_string
 from grammar_evo.errors import ConfigError
-from grammar_evo.executors import Executor
 from grammar_evo.search.cache import Evaluations
+from grammar_evo.search.decoding import decode_all
+from grammar_evo.search.executors import Executor
 from grammar_evo.search.progress import Progress
-from grammar_evo.search.report import write_report
 from grammar_evo.search.runner import open_executor
-from grammar_evo.store import Store, genome_string, read_table, store_path
+from grammar_evo.search.store import Store, read_table, store_path
 
 ENUMERATION_DIR = "enumeration"
 
 
 @dataclass(frozen=True)
 class EnumerationResult:
+    """The outcome of an enumeration: counts of genomes, unique designs and the exact front."""
+
     run_dir: Path
     store: Path
-    report: Path
     genomes: int
     designs: int
     valid_designs: int
     evaluator_calls: int
     front: int
     invalid: dict[str, int]
-    tables: tuple[Path, ...]
 
 
 def enumeration_dir(config: ExperimentConfig) -> Path:
@@ -50,17 +49,19 @@ def enumeration_dir(config: ExperimentConfig) -> Path:
 
 def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
                     executor: Executor | None = None,
-                    progress: Progress | None = None) -> EnumerationResult:
-    """Enumerate the config's problem into ``<output>/enumeration``; write its tables.
+                    progress: Progress | None = None,
+                    problem: DesignProblem | None = None) -> EnumerationResult:
+    """Enumerate a problem into ``<output>/enumeration`` of ``config``.
+
+    ``problem`` defaults to the registered problem the config's ``[problem]`` names.
 
     Raises
     ------
     ConfigError
         If the problem is unknown, or the directory holds a store and ``resume`` is false.
     """
-    from problems import get_problem
-
-    problem = get_problem(config.problem.name, **config.problem.params)
+    if problem is None:
+        problem = get_problem(config.problem.name, **config.problem.params)
     run_dir = enumeration_dir(config)
     path = store_path(run_dir)
     own = executor is None
@@ -77,15 +78,13 @@ def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
     finally:
         if own:
             executor.close()
-    tables = write_tables(run_dir, problem.objectives)
     designs = read_table(run_dir, "designs")
+    valid = designs["valid"].to_numpy(dtype=bool)
+    F = designs.loc[valid, list(problem.objectives)].to_numpy(dtype=float)
     return EnumerationResult(
-        run_dir=run_dir, store=path, report=write_report(run_dir),
-        genomes=2**problem.space.n_genes,
-        designs=len(designs), valid_designs=int(designs["valid"].sum()),
-        evaluator_calls=calls,
-        front=int(flag_fronts(designs, problem.objectives)["pareto"].sum()),
-        invalid=dict(invalid), tables=tables)
+        run_dir=run_dir, store=path, genomes=2**problem.space.n_genes,
+        designs=len(designs), valid_designs=int(valid.sum()), evaluator_calls=calls,
+        front=int(non_dominated_mask(F).sum()) if len(F) else 0, invalid=dict(invalid))
 
 
 def _open_store(config: ExperimentConfig, problem, path: Path, resume: bool) -> Store:
@@ -126,21 +125,3 @@ def _enumerate(config, problem, store: Store, executor: Executor,
     store.finish("completed", "every genome enumerated", generations=0, n_eval=len(reps),
                  unique_designs=len(reps), invalid=invalid)
     return evaluations.n_calls, invalid
-
-
-def write_tables(run_dir: Path, objectives) -> tuple[Path, ...]:
-    """Write the paper table and the front shares of a store as CSV and Markdown."""
-    designs = read_table(run_dir, "designs")
-    flagged = flag_fronts(designs, list(objectives))
-    out = []
-    try:
-        table = paper_table(flagged, list(objectives))
-    except ValueError as err:  # a metric without a positive maximum cannot be normalised
-        table = pd.DataFrame({"note": [f"no normalised table: {err}"]})
-    shares = pd.DataFrame([front_shares(flagged)])
-    for name, df, index in (("paper_table", table, True), ("front_shares", shares, False)):
-        csv, md = run_dir / f"{name}.csv", run_dir / f"{name}.md"
-        df.to_csv(csv, index=index)
-        md.write_text(markdown_table(df) + "\n")
-        out += [csv, md]
-    return tuple(out)

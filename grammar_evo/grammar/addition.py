@@ -1,7 +1,7 @@
 """The strip addition rule: cut the mesh along a polyedge and insert a row of quads.
 
 Around each vertex ``v`` of the polyedge the fan of faces is a circle of slots (see
-:func:`grammar_evo.polyedges.vertex_chords`); every visit of the polyedge draws a chord across
+:func:`grammar_evo.mesh.polyedges.vertex_chords`); every visit of the polyedge draws a chord across
 it: a pass from the edge it arrives by to the edge it leaves by, a boundary end from its edge to
 the outside, a pole end from its edge into the middle (no cut). The chords split the fan into
 regions and each region becomes a copy of ``v`` holding the faces of that region. The new quad
@@ -22,9 +22,9 @@ from itertools import pairwise
 import numpy as np
 
 from grammar_evo.errors import MeshError, PolyedgeError
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.polyedges import GAP, Polyedge, checked_chords, chords_cross
-from grammar_evo.strips import BOUNDARY, POLE
+from grammar_evo.mesh.polyedges import GAP, Polyedge, checked_chords, chords_cross
+from grammar_evo.mesh.quadmesh import QuadMesh
+from grammar_evo.mesh.strips import BOUNDARY, POLE
 
 # a copy moves OFFSET of half an edge length: new strips are a third as wide as their
 # neighbours on a regular grid
@@ -75,7 +75,7 @@ class Addition:
 
 
 def add_strip(mesh: QuadMesh, polyedge: Sequence[int]) -> Addition:
-    """Add a strip along ``polyedge`` (see :mod:`grammar_evo.polyedges` for the convention).
+    """Add a strip along ``polyedge`` (see :mod:`grammar_evo.mesh.polyedges` for the convention).
 
     Open polyedges end on the boundary (both copies of the end vertex lie on it) or at a pole
     (an interior or doubled end: the last face is a pseudo-quad there); polyedges along the
@@ -96,7 +96,7 @@ def add_strip(mesh: QuadMesh, polyedge: Sequence[int]) -> Addition:
     ------
     PolyedgeError
         If the polyedge is not valid for an addition (see
-        :func:`grammar_evo.polyedges.check_polyedge`).
+        :func:`grammar_evo.mesh.polyedges.check_polyedge`).
     """
     parts, chords = checked_chords(mesh, polyedge)
     xyz = mesh.vertices

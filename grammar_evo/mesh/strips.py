@@ -20,7 +20,7 @@ import networkx as nx
 import numpy as np
 
 if TYPE_CHECKING:
-    from grammar_evo.mesh import QuadMesh
+    from grammar_evo.mesh.quadmesh import QuadMesh
 
 Edge = tuple[int, int]
 

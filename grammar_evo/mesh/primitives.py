@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 def grid(nx: int, ny: int, size: tuple[float, float] = (1.0, 1.0)) -> QuadMesh:

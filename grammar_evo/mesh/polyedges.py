@@ -26,11 +26,11 @@ from itertools import pairwise
 from typing import TYPE_CHECKING
 
 from grammar_evo.errors import PolyedgeError
-from grammar_evo.strips import BOUNDARY, POLE
+from grammar_evo.mesh.strips import BOUNDARY, POLE
 
 if TYPE_CHECKING:
-    from grammar_evo.deletion import Deletion
-    from grammar_evo.mesh import QuadMesh
+    from grammar_evo.grammar.deletion import Deletion
+    from grammar_evo.mesh.quadmesh import QuadMesh
 
 Polyedge = tuple[int, ...]
 PASS, GAP = "pass", -1

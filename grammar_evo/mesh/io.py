@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from grammar_evo.errors import MeshError
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 COMPAS_MESH_DTYPE = "compas.datastructures/Mesh"
 

@@ -23,23 +23,24 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.comparison import comparison_table, enumeration_reference, final_indicators
+from analysis.comparison_tables import comparison_table, enumeration_reference, final_indicators
+from analysis.document import ReportFiles, Section, comparison_sections, write_document
 from analysis.figures import similarity_map
 from analysis.gallery import GalleryItem, design_gallery
 from analysis.indicators import exact_front, key_strings
-from analysis.report import ReportFiles, Section, comparison_sections, write_report
+from analysis.run_report import as_enumerated, largest_deviation, write_run_report, write_tables
 from analysis.similarity import distance_matrix
 from analysis.tables import flag_fronts
 from grammar_evo.config import AlgorithmConfig, ExperimentConfig, TerminationConfig
-from grammar_evo.design import decode
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.registry import get_problem
+from grammar_evo.design.space import decode, parse_genome
 from grammar_evo.errors import ConfigError
-from grammar_evo.executors import Executor
-from grammar_evo.problem import DesignProblem
-from grammar_evo.search.enumerate import EnumerationResult, run_enumeration
+from grammar_evo.search.enumeration import EnumerationResult, run_enumeration
+from grammar_evo.search.executors import Executor
 from grammar_evo.search.progress import Progress
-from grammar_evo.search.report import as_enumerated, largest_deviation
 from grammar_evo.search.runner import SearchResult, open_executor, run_search
-from grammar_evo.store import STORE_NAME, parse_genome, read_table
+from grammar_evo.search.store import STORE_NAME, read_table
 
 COMPARISON_DIR = "comparison"
 DEFAULT_SEEDS = tuple(range(1, 11))
@@ -63,7 +64,7 @@ class ComparisonResult:
     report : ReportFiles
     table : DataFrame
         One row per method, the enumeration last: ``runs``, ``full_recall`` and the median
-        and quartiles of each statistic (see :func:`analysis.comparison.comparison_table`).
+        and quartiles of each statistic (see :func:`analysis.comparison_tables.comparison_table`).
     budget : int
         The unique evaluations at which every run's final indicators are taken.
     seeds : tuple of int
@@ -157,8 +158,6 @@ def run_comparison(config: ExperimentConfig, seeds: Sequence[int] | None = None,
         If the problem or a parameter is not allowed, ``out_dir`` holds a run and ``resume``
         is false, or a stored run cannot be resumed.
     """
-    from problems import get_problem
-
     seeds = comparison_seeds(config, seeds)
     out = Path(out_dir) if out_dir is not None else config.output / COMPARISON_DIR
     methods = tuple(dict.fromkeys((config.algorithm.name, RANDOM)))
@@ -175,11 +174,13 @@ def run_comparison(config: ExperimentConfig, seeds: Sequence[int] | None = None,
         executor = open_executor(config)
     try:
         enumeration = run_enumeration(config, resume=True, executor=executor,
-                                      progress=progress)
+                                      progress=progress, problem=problem)
+        write_tables(enumeration.run_dir)
+        write_run_report(enumeration.run_dir)
         algorithm = method_config(config, methods[0], out, seeds)
         runs = {(methods[0], seed): run_search(algorithm, seed, resume=resume,
                                                executor=executor, progress=progress,
-                                               report=False, problem=problem)
+                                               problem=problem)
                 for seed in seeds}
         budget = comparison_budget([r.unique_designs for r in runs.values()],
                                    config.termination.unique_evaluations)
@@ -187,7 +188,7 @@ def run_comparison(config: ExperimentConfig, seeds: Sequence[int] | None = None,
             baseline = method_config(config, method, out, seeds, budget)
             runs.update({(method, seed): run_search(baseline, seed, resume=resume,
                                                     executor=executor, progress=progress,
-                                                    report=False, problem=problem)
+                                                    problem=problem)
                          for seed in seeds})
         files, table = _write_report(config, problem, enumeration, runs, budget, out, executor)
     finally:
@@ -218,7 +219,7 @@ def _write_report(config, problem, enumeration, runs, budget, out, executor):
     if len(flagged) <= MAX_MAP_DESIGNS:
         sections.append(_similarity(problem, flagged, [meshes[i] for i in flagged.index], out,
                                     executor))
-    files = write_report(out, f"Comparison on problem {problem.name}: {config.name}",
+    files = write_document(out, f"Comparison on problem {problem.name}: {config.name}",
                          sections)
     keys, F = exact_front(designs, objectives)
     table = comparison_table(final_indicators(tables, objectives, keys, F, budget=budget),
@@ -258,8 +259,8 @@ def design_roles(problem: DesignProblem, flagged: pd.DataFrame) -> dict[int, str
     problem's :data:`SAVED_INPUTS` (density reduced, as decoding does), the exact Pareto
     designs and the evaluation-invalid ones; a design with several roles gets the first
     of :data:`ROLE_ORDER`."""
-    from grammar_evo.density import reduce_density
-    from grammar_evo.isomorphism import canonical_key
+    from grammar_evo.grammar.density import reduce_density
+    from grammar_evo.mesh.isomorphism import canonical_key
     from problems.catalog import saved_mesh
 
     named = {decode(problem.space, (True,) * problem.space.n_genes).key.hex(): ["supermesh"]}

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from grammar_evo.geometry.densify import strip_density
-from grammar_evo.mesh import QuadMesh
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 FEATURE_NAMES = ("vertices", "faces", "strips", "singularities", "poles", "boundary_vertices",
                  "density", "dense_faces")

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg.lapack import dpbtrf, dpbtrs
 
-from grammar_evo.ordering import adjacency, reverse_cuthill_mckee
+from grammar_evo.linalg.ordering import adjacency, reverse_cuthill_mckee
 
 
 class BandedPattern:

@@ -14,9 +14,9 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 from grammar_evo.errors import ConfigError
-from grammar_evo.isomorphism import isomorphisms
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.unionfind import least_members
+from grammar_evo.mesh.isomorphism import isomorphisms
+from grammar_evo.mesh.quadmesh import QuadMesh
+from grammar_evo.mesh.unionfind import least_members
 
 StripGroups = tuple[tuple[int, ...], ...]
 

@@ -13,8 +13,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
-from grammar_evo.design import DesignSpace, as_genome, decode
-from grammar_evo.executors import Executor, SerialExecutor, chunks
+from grammar_evo.design.space import DesignSpace, as_genome, decode
+from grammar_evo.search.executors import Executor, SerialExecutor, chunks
 
 
 @dataclass(frozen=True)

@@ -10,8 +10,8 @@ from itertools import chain, islice
 import numpy as np
 
 from grammar_evo.errors import MeshError
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.unionfind import least_members
+from grammar_evo.mesh.quadmesh import QuadMesh
+from grammar_evo.mesh.unionfind import least_members
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,7 @@ class Deletion:
         Why the result is invalid; None when it is a valid mesh.
     rungs, closed, ends : dict
         Deleted strip (asked for or collateral) → its rungs, whether it is closed and its ends,
-        as in the input's :class:`~grammar_evo.strips.Strip`.
+        as in the input's :class:`~grammar_evo.mesh.strips.Strip`.
     polyedges : dict
         Deleted strip → the polyedge it collapsed into, as new vertices, computed on first use
         (a closed polyedge does not repeat its start; a single vertex is possible). Rungs whose

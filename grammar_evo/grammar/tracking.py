@@ -26,27 +26,27 @@ from dataclasses import dataclass, field
 from heapq import heappop, heappush
 from itertools import count, pairwise
 
-from grammar_evo.addition import Addition, add_strip
-from grammar_evo.deletion import Deletion
 from grammar_evo.errors import PolyedgeError
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.polyedges import (
+from grammar_evo.grammar.addition import Addition, add_strip
+from grammar_evo.grammar.deletion import Deletion
+from grammar_evo.mesh.polyedges import (
     Polyedge,
     PolyedgeParts,
     check_path,
     parse_polyedge,
     polyedge_ends,
 )
-from grammar_evo.strips import BOUNDARY
+from grammar_evo.mesh.quadmesh import QuadMesh
+from grammar_evo.mesh.strips import BOUNDARY
 
 
 def update_polyedge(polyedge: Sequence[int], result: Addition | Deletion) -> Polyedge:
     """Return ``polyedge`` of the mesh before ``result`` as a polyedge of the mesh after it.
 
-    After a :class:`~grammar_evo.deletion.Deletion` the vertices are mapped and repeats
+    After a :class:`~grammar_evo.grammar.deletion.Deletion` the vertices are mapped and repeats
     collapsed: the polyedge may shrink to a single vertex ``(v,)``, or become invalid for an
     addition (e.g. a closed one reduced to two vertices). After an
-    :class:`~grammar_evo.addition.Addition` it is the path through copies described in the
+    :class:`~grammar_evo.grammar.addition.Addition` it is the path through copies described in the
     module docstring; a single vertex split in two by the new strip becomes the rung between
     its two copies (so a strip that had shrunk to a vertex can be added back), otherwise it
     stays a single vertex. Pole marks stay.
@@ -211,7 +211,7 @@ def add_strips(
     single vertex may become an edge once other strips are added; pass
     ``longest_first=False`` to keep the given order. A polyedge along which no strip can be
     added when its turn comes (a single vertex, an edge used twice, ...; see
-    :func:`grammar_evo.polyedges.check_polyedge`), or that could not be carried over an
+    :func:`grammar_evo.mesh.polyedges.check_polyedge`), or that could not be carried over an
     earlier addition, is skipped and recorded with the reason in ``skipped``.
 
     Raises

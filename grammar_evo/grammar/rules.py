@@ -15,12 +15,12 @@ from dataclasses import dataclass
 import networkx as nx
 import numpy as np
 
-from grammar_evo.addition import add_strip
-from grammar_evo.deletion import delete_strips
-from grammar_evo.embedding import Curve, embed_on_curve
 from grammar_evo.errors import PolyedgeError
-from grammar_evo.mesh import QuadMesh
-from grammar_evo.tracking import add_strips
+from grammar_evo.grammar.addition import add_strip
+from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.grammar.tracking import add_strips
+from grammar_evo.mesh.embedding import Curve, embed_on_curve
+from grammar_evo.mesh.quadmesh import QuadMesh
 
 Point = tuple[float, float]
 

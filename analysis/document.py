@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.anytime import anytime_runs
-from analysis.comparison import (
+from analysis.comparison_tables import (
     comparison_table,
     enumeration_reference,
     final_indicators,
@@ -202,7 +202,7 @@ def _free_name(out: Path, stem: str, taken: list[Path]) -> Path:
     return path
 
 
-def write_report(out_dir: str | Path, title: str, sections: Iterable, name: str = "report",
+def write_document(out_dir: str | Path, title: str, sections: Iterable, name: str = "report",
                  max_rows: int = MAX_ROWS) -> ReportFiles:
     """Write ``<name>.md``, ``<name>.html`` and every DataFrame as a CSV into ``out_dir``.
 

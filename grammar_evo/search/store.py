@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
-from grammar_evo.design import Genome
+from grammar_evo.design.space import genome_string, parse_genome
 from grammar_evo.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -63,16 +63,6 @@ _GENERATION_COLUMNS = ("generation", "offspring", "n_eval", "unique_designs", "v
                        "front_size", "population", "population_genomes", "front", "ideal",
                        "nadir")
 _PACKAGES = ("grammar_evo", "pymoo", "numpy", "scipy", "networkx", "igraph", "pandas")
-
-
-def genome_string(genome: Genome) -> str:
-    """A genome as stored: a string of 0/1, gene 0 first."""
-    return "".join("1" if b else "0" for b in genome)
-
-
-def parse_genome(text: str) -> Genome:
-    """The inverse of :func:`genome_string`."""
-    return tuple(c == "1" for c in text)
 
 
 def package_versions() -> dict[str, str]:

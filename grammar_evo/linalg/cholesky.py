@@ -9,7 +9,7 @@ than the scatter itself. ``analysis/benchmarks/bench_frame.py`` measures the alt
 
 A pole's fan makes one node adjacent to dozens: in a band it would double the bandwidth (40
 against 21 nodes on the centre-pole pillow), so such hubs form a dense border eliminated last
-(see :func:`grammar_evo.ordering.bordered_order`). Cutting the band into segments of their own
+(see :func:`grammar_evo.linalg.ordering.bordered_order`). Cutting the band into segments of their own
 bandwidth was tried and dropped: each junction's dense coupling block costs as much as ``2b``
 rows of band, which ate the saving on these 3000-DOF frames.
 """
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg.lapack import dpbtrf, dpbtrs, dpotrf, dtbtrs, dtrtrs
 
-from grammar_evo.ordering import BorderedOrder
+from grammar_evo.linalg.ordering import BorderedOrder
 
 PIVOT_TOL = 1e-12
 """Smallest admissible Cholesky pivot of the unit-diagonal scaled stiffness matrix.
@@ -45,7 +45,7 @@ class BandedCholesky:
 
     ``S`` is the Jacobi scaling and ``P`` the elimination order. The first unknowns form a
     band factorised by LAPACK (``U``); the last ``n_border`` ones (the DOFs of hub nodes, see
-    :func:`grammar_evo.ordering.bordered_order`) form a dense border: ``W = U⁻ᵀ C`` couples
+    :func:`grammar_evo.linalg.ordering.bordered_order`) form a dense border: ``W = U⁻ᵀ C`` couples
     them to the band and ``V`` factorises their Schur complement ``D − WᵀW``.
 
     Attributes
