@@ -8,9 +8,12 @@ them.
 
 from __future__ import annotations
 
-import igraph
+from typing import TYPE_CHECKING
 
 from grammar_evo.mesh.quadmesh import QuadMesh
+
+if TYPE_CHECKING:
+    import igraph
 
 
 def face_key(cycles, poles) -> bytes:
@@ -36,6 +39,8 @@ def face_key(cycles, poles) -> bytes:
             a, b = len(colours), len(colours) + 1
             colours += [4 if k == 3 and i == 0 else 3, 5]
             edges += [(a, face), (a, index[c[i]]), (a, b), (b, index[c[(i + 1) % k]])]
+    import igraph  # on first use: igraph imports matplotlib (see mesh.isomorphism)
+
     g = igraph.Graph(n=len(colours), edges=edges)
     order = g.canonical_permutation(color=colours)
     perm = [0] * len(order)
@@ -63,6 +68,8 @@ def _coloured_graph(mesh: QuadMesh) -> igraph.Graph:
             colours.append(2)
         else:
             edges.append((u, v))
+    import igraph  # on first use: igraph imports matplotlib (see mesh.isomorphism)
+
     g = igraph.Graph(n=len(colours), edges=edges)
     g.vs["colour"] = colours
     return g

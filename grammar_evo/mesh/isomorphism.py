@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-import igraph
 import networkx as nx
 import numpy as np
 from networkx.algorithms.isomorphism import GraphMatcher
@@ -84,6 +83,9 @@ def _coloured_graph(mesh: QuadMesh) -> tuple[int, list[tuple[int, int]], list[in
 
 
 def _canonical_labelling(mesh: QuadMesh):
+    # imported on first use: igraph imports matplotlib, which the library does not load on import
+    import igraph
+
     n, edges, colours = _coloured_graph(mesh)
     g = igraph.Graph(n=n, edges=edges)
     # igraph's vector lists, for each canonical position, the vertex placed there
