@@ -10,14 +10,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from grammar_evo.algebra.distance import distance
 from grammar_evo.algebra.intermediary import intermediary
 from grammar_evo.algebra.union import COMMON, UnionResult, union
 from grammar_evo.mesh.isomorphism import canonical_key
 from grammar_evo.mesh.quadmesh import QuadMesh
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 KINDS = ("submesh", "supermesh", "intermediary")
 
@@ -100,5 +102,7 @@ def hybrids(meshes: Sequence[QuadMesh], fast: bool = True, max_orders: int = 24)
         provenance.append(prov)
     columns = ["kind", "parent", "n_strips", "n_vertices", "n_faces", "n_poles",
                "n_singularities"] + [f"{c}_{i}" for i in range(len(meshes)) for c in "ds"]
+    import pandas as pd  # on first use: importing the library does not load pandas
+
     table = pd.DataFrame(rows, columns=columns)
     return Hybrids(table, tuple(kept), tuple(provenance), u)
