@@ -36,7 +36,7 @@ LAYERS = (
     ("geometry",),
     ("mechanics",),
     ("evaluators",),
-    ("config",),
+    ("config", "memory"),  # memory: a config's run checked against the machine's memory
     ("search",),
     ("demo",),
     ("",),  # grammar_evo/__init__.py: the public API
