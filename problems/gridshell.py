@@ -25,7 +25,7 @@ import numpy as np
 from grammar_evo.design.groups import mirror, strip_groups
 from grammar_evo.design.space import DesignSpace
 from grammar_evo.grammar.rules import AddStrip, AddStrips, apply_rules
-from grammar_evo.mesh.embedding import ellipse
+from grammar_evo.mesh.embedding import parametric_ellipse
 from grammar_evo.mesh.quadmesh import QuadMesh
 
 SEMI_AXES = (7.5, 5.0)
@@ -67,7 +67,7 @@ def initial_quad(semi_axes: tuple[float, float] = SEMI_AXES) -> QuadMesh:
 @cache
 def gridshell_supermesh() -> tuple[QuadMesh, tuple[tuple[int, ...], ...]]:
     """The ten-strip supermesh and the polyedge of each addition (vertex paths)."""
-    mesh, record = apply_rules(initial_quad(), RULES, ellipse(*SEMI_AXES))
+    mesh, record = apply_rules(initial_quad(), RULES, parametric_ellipse(*SEMI_AXES))
     return mesh, tuple(record)
 
 

@@ -24,7 +24,7 @@ from functools import cache
 import numpy as np
 
 from grammar_evo.grammar.rules import AddStrip, AddStrips, apply_rules
-from grammar_evo.mesh.embedding import embed_on_curve, outer_boundary, square
+from grammar_evo.mesh.embedding import embed_on_curve, outer_boundary, parametric_square
 from grammar_evo.mesh.primitives import grid
 from grammar_evo.mesh.quadmesh import QuadMesh
 
@@ -74,7 +74,7 @@ def base_grid() -> QuadMesh:
 
 
 def build(rules) -> QuadMesh:
-    mesh, _ = apply_rules(base_grid(), rules, square(SIDE), square_anchors)
+    mesh, _ = apply_rules(base_grid(), rules, parametric_square(SIDE), square_anchors)
     return mesh
 
 
@@ -95,5 +95,5 @@ def pillow_union():
     if not result.supermeshes:
         raise RuntimeError("designs A and B have no union supermesh")
     sm = result.supermeshes[0]
-    mesh = embed_on_curve(sm.mesh, square(SIDE), square_anchors(sm.mesh))
+    mesh = embed_on_curve(sm.mesh, parametric_square(SIDE), square_anchors(sm.mesh))
     return result, mesh

@@ -22,7 +22,7 @@ from grammar_evo.design.problem import DesignProblem
 from grammar_evo.design.space import DesignSpace
 from grammar_evo.evaluators import PillowEvaluator, pillow_config
 from grammar_evo.grammar.rules import AddStrip, AddStrips, Rule, apply_rules
-from grammar_evo.mesh.embedding import square
+from grammar_evo.mesh.embedding import parametric_square
 from grammar_evo.mesh.quadmesh import QuadMesh
 from problems.catalog import pillow_mesh
 from problems.pillow import CORNERS, SIDE, square_anchors
@@ -73,7 +73,7 @@ def scale_space(g: int) -> DesignSpace:
         If ``g`` is not a member of the family.
     """
     member = MEMBERS[g]
-    mesh, _ = apply_rules(pillow_mesh(), member.rules, square(SIDE), square_anchors)
+    mesh, _ = apply_rules(pillow_mesh(), member.rules, parametric_square(SIDE), square_anchors)
     groups = strip_groups(mesh, [mirror(a) for a in member.mirrors], tolerance=0.05)
     space = DesignSpace(mesh, groups)
     if space.n_genes != g:

@@ -19,10 +19,19 @@ import scipy.sparse.linalg as spla
 from grammar_evo.mesh.quadmesh import QuadMesh
 
 Curve = Callable[[np.ndarray], np.ndarray]
+"""A closed plan curve: parameters t (n,) in [0, 1) to points (n, 2), t = 0 and 1 alike."""
 
 
-def ellipse(a: float, b: float) -> Curve:
-    """The ellipse of semi-axes ``a`` (x) and ``b`` (y), counter-clockwise, t in [0, 1)."""
+def parametric_ellipse(a: float, b: float) -> Curve:
+    """Return the ellipse of semi-axes ``a`` (x) and ``b`` (y) about the origin as a
+    :data:`Curve`: counter-clockwise, t in [0, 1) a fraction of the polar angle (not of the arc
+    length, unlike :class:`grammar_evo.geometry.curves.Ellipse`).
+
+    Examples
+    --------
+    >>> parametric_ellipse(2.0, 1.0)(np.array([0.0, 0.25])).round(12).tolist()
+    [[2.0, 0.0], [0.0, 1.0]]
+    """
 
     def point(t: np.ndarray) -> np.ndarray:
         angle = 2 * np.pi * np.asarray(t)
@@ -31,9 +40,16 @@ def ellipse(a: float, b: float) -> Curve:
     return point
 
 
-def square(side: float, center: tuple[float, float] = (0.0, 0.0)) -> Curve:
-    """The square of side ``side``, counter-clockwise from its lower-left corner: t = 0, 0.25,
-    0.5, 0.75 at the corners."""
+def parametric_square(side: float, center: tuple[float, float] = (0.0, 0.0)) -> Curve:
+    """Return the square of side ``side`` centred on ``center`` as a :data:`Curve`:
+    counter-clockwise from its lower-left corner, t = 0, 0.25, 0.5, 0.75 at the corners (unlike
+    :func:`grammar_evo.geometry.curves.square`, an arc-length curve with a corner at its origin).
+
+    Examples
+    --------
+    >>> parametric_square(2.0)(np.array([0.0, 0.125, 0.5])).tolist()
+    [[-1.0, -1.0], [0.0, -1.0], [1.0, 1.0]]
+    """
     cx, cy = center
     h = side / 2
     corners = np.array([(-h, -h), (h, -h), (h, h), (-h, h), (-h, -h)]) + (cx, cy)
