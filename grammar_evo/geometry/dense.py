@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from grammar_evo.errors import MeshError
-from grammar_evo.linalg.banded import rcm_order
+from grammar_evo.linalg.ordering import rcm_order
 
 _TOPOLOGY_CACHES = (
     "is_triangle", "corner_count", "edges", "edge_faces", "boundary_edges", "boundary_loops",

@@ -19,7 +19,8 @@ import numpy as np
 
 from grammar_evo.errors import GeometryError
 from grammar_evo.geometry.dense import DenseMesh
-from grammar_evo.linalg.banded import BandedPattern
+from grammar_evo.linalg.cholesky import BandedPattern, SingularMatrixError
+from grammar_evo.linalg.connectivity import unheld_part
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,7 +69,9 @@ def force_density(mesh: DenseMesh, fixed: np.ndarray, q: float | np.ndarray,
     ValueError
         If a force density is not positive and finite or an array has the wrong shape.
     GeometryError
-        If the equations are singular: some free vertices are not connected to a fixed one.
+        If the equations are singular: a connected part of free vertices is joined to no
+        fixed vertex (the message names one of its vertices), or, failing that, a pivot of
+        the factorisation vanishes (the message names its vertex).
     """
     n = mesh.n_vertices
     edges = mesh.edges
@@ -92,6 +95,13 @@ def force_density(mesh: DenseMesh, fixed: np.ndarray, q: float | np.ndarray,
     xyz = mesh.vertices.copy()
     u, v = edges[:, 0], edges[:, 1]
     if free.size:
+        # with every q > 0, D_ff is positive definite exactly when each connected part of
+        # the mesh holds a fixed vertex; otherwise the part floats (D_ff has a kernel)
+        loose = unheld_part(n, edges, mask)
+        if loose.size:
+            raise GeometryError(f"force density equations are singular: free vertex "
+                                f"{loose[0]} is in a connected part of {loose.size} vertices "
+                                f"joined to no fixed vertex")
         index = np.full(n, -1, dtype=np.int64)
         index[free] = np.arange(free.size)
         rows = np.concatenate([u, v, u, v])
@@ -103,16 +113,16 @@ def force_density(mesh: DenseMesh, fixed: np.ndarray, q: float | np.ndarray,
         pattern = BandedPattern(free.size, index[rows[keep]], index[cols[keep]], order=order)
         try:
             factor = pattern.factorise(values[keep])
-        except np.linalg.LinAlgError as err:
-            raise GeometryError(f"force density equations are singular: some free vertices "
-                                f"are not held by a fixed one ({err})") from err
+        except SingularMatrixError as err:
+            raise GeometryError(f"force density equations are singular at free vertex "
+                                f"{free[err.index]} ({err})") from err
         # the fixed vertices' pull on the free ones moves to the right-hand side
         coupled = (index[rows] >= 0) & (index[cols] < 0)
         rhs = np.take(loads, free, 0)
         pull = values[coupled][:, None] * np.take(xyz, cols[coupled], 0)
         for k in range(3):
             rhs[:, k] -= np.bincount(index[rows[coupled]], pull[:, k], free.size)
-        xyz[free] = pattern.solve(factor, rhs)
+        xyz[free] = factor.solve(rhs)
     vec = np.take(xyz, v, 0) - np.take(xyz, u, 0)
     lengths = np.sqrt(np.einsum("ij,ij->i", vec, vec))
     pull = q[:, None] * vec

@@ -18,7 +18,8 @@ import numpy as np
 
 from grammar_evo.geometry.areas import signed_plan_areas
 from grammar_evo.geometry.dense import DenseMesh
-from grammar_evo.linalg.banded import BandedPattern, zigzag_order
+from grammar_evo.linalg.cholesky import BandedPattern
+from grammar_evo.linalg.ordering import zigzag_order
 
 PAIRS = np.array([(0, 1), (1, 2), (2, 3), (3, 0), (0, 2), (1, 3)])
 TRIANGLE_PAIRS = np.array([True, True, False, True, False, False])
@@ -98,7 +99,7 @@ class SmoothingSystem:
         if self.free.size == 0:
             return np.zeros((0, 2))
         factor = self.pattern.factorise((self._sign * weights[self._pair])[self._ff])
-        step = self.pattern.solve(factor, -np.take(self.gradient(xy, weights), self.free, 0))
+        step = factor.solve(-np.take(self.gradient(xy, weights), self.free, 0))
         return np.take(xy, self.free, 0) + step
 
     def boundary_step(self, xy: np.ndarray, weights: np.ndarray, tangents: np.ndarray
@@ -115,4 +116,4 @@ class SmoothingSystem:
         ridge = np.full(ns, 1e-10 * np.abs(value).max(initial=0.0))
         factor = self._boundary.factorise(np.concatenate([value, ridge]))
         rhs = -np.sum(np.take(self.gradient(xy, weights), self.sliding, 0) * t, axis=1)
-        return self._boundary.solve(factor, rhs)
+        return factor.solve(rhs)

@@ -1,17 +1,25 @@
-"""Bordered band Cholesky factorisation assembled straight from element matrices.
+"""Bordered banded Cholesky factorisation of sparse symmetric positive definite matrices.
 
-On the 3444-DOF benchmark gridshell, reverse Cuthill–McKee on the node graph plus LAPACK's
-banded Cholesky (``dpbtrf``, the routine behind ``scipy.linalg.cholesky_banded``) factorises
-faster than SuperLU (``splu`` with ``MMD_AT_PLUS_A``, symmetric mode), and it reports a matrix
-that is not positive definite, which is how a mechanism shows up. Scattering the element
-entries directly into the band skips building and permuting a CSC matrix, which costs more
-than the scatter itself. ``analysis/benchmarks/bench_frame.py`` measures the alternatives.
+The one factorisation of geometry (force densities, smoothing) and mechanics (frame
+stiffness). The matrices are planar-graph Laplacians or frame stiffnesses of a few hundred
+nodes: after a reverse Cuthill–McKee order their band is a few dozen, and LAPACK's banded
+Cholesky (``dpbtrf``, the routine behind ``scipy.linalg.cholesky_banded``) factorises them
+faster than SuperLU (``splu`` with ``MMD_AT_PLUS_A``, symmetric mode; on the 3444-DOF benchmark
+gridshell, see ``analysis/benchmarks/bench_frame.py``). A :class:`BandedPattern` maps the
+entries of a sparsity pattern to their band slots once; each set of values is then a
+``bincount`` into the band and one factorisation. Scattering entries straight into the band
+skips building and permuting a CSC matrix, which costs more than the scatter itself.
 
 A pole's fan makes one node adjacent to dozens: in a band it would double the bandwidth (40
 against 21 nodes on the centre-pole pillow), so such hubs form a dense border eliminated last
-(see :func:`grammar_evo.linalg.ordering.bordered_order`). Cutting the band into segments of their own
-bandwidth was tried and dropped: each junction's dense coupling block costs as much as ``2b``
-rows of band, which ate the saving on these 3000-DOF frames.
+(see :func:`grammar_evo.linalg.ordering.bordered_order`). Cutting the band into segments of
+their own bandwidth was tried and dropped: each junction's dense coupling block costs as much
+as ``2b`` rows of band, which ate the saving on these 3000-DOF frames.
+
+A singular matrix shows up as a pivot that is zero up to rounding, and rounding can leave it
+slightly positive, which LAPACK accepts: hence :data:`PIVOT_TOL`. The solvers check the
+structure first (:func:`grammar_evo.linalg.connectivity.unheld_part`); the tolerance is the
+second line, for singular systems that no graph shows (a frame free to spin about a line).
 """
 
 from __future__ import annotations
@@ -21,17 +29,19 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg.lapack import dpbtrf, dpbtrs, dpotrf, dtbtrs, dtrtrs
 
-from grammar_evo.linalg.ordering import BorderedOrder
+from grammar_evo.linalg.ordering import rcm_order
 
 PIVOT_TOL = 1e-12
-"""Smallest admissible Cholesky pivot of the unit-diagonal scaled stiffness matrix.
+"""Smallest admissible Cholesky pivot relative to the largest diagonal entry, which is 1 once
+the matrix is scaled to a unit diagonal.
 
-A stable frame's pivots are bounded below by the smallest eigenvalue of the scaled matrix
-(around 1e-7 for a cantilever of 100 elements); a rigid-body mode leaves a rounding-level pivot.
+A stable frame's scaled pivots are bounded below by the smallest eigenvalue of the scaled
+matrix (around 1e-7 for a cantilever of 100 elements); a rigid-body mode, or the constant
+vector of a Laplacian, leaves a rounding-level pivot (around 1e-16).
 """
 
 
-class SingularMatrixError(ArithmeticError):
+class SingularMatrixError(np.linalg.LinAlgError):
     """The matrix is not positive definite (within ``PIVOT_TOL``) at unknown ``index``."""
 
     def __init__(self, message: str, index: int):
@@ -41,19 +51,19 @@ class SingularMatrixError(ArithmeticError):
 
 @dataclass(frozen=True, eq=False)
 class BandedCholesky:
-    """``S K S = Pᵀ Rᵀ R P`` with a bordered-band Cholesky factor ``R = [[U, W], [0, V]]``.
+    """``S A S = Pᵀ Rᵀ R P`` with a bordered-band Cholesky factor ``R = [[U, W], [0, V]]``.
 
     ``S`` is the Jacobi scaling and ``P`` the elimination order. The first unknowns form a
-    band factorised by LAPACK (``U``); the last ``n_border`` ones (the DOFs of hub nodes, see
-    :func:`grammar_evo.linalg.ordering.bordered_order`) form a dense border: ``W = U⁻ᵀ C`` couples
-    them to the band and ``V`` factorises their Schur complement ``D − WᵀW``.
+    band factorised by LAPACK (``U``); the last ``n_border`` ones (e.g. the DOFs of hub nodes,
+    see :func:`grammar_evo.linalg.ordering.bordered_order`) form a dense border: ``W = U⁻ᵀ C``
+    couples them to the band and ``V`` factorises their Schur complement ``D − WᵀW``.
 
     Attributes
     ----------
     order : ndarray of int, shape (n,)
         ``order[i]`` is the unknown eliminated in position ``i``.
     scale : ndarray, shape (n,)
-        ``1/sqrt(diag K)`` per unknown; it makes the pivot test independent of units.
+        ``1/sqrt(diag A)`` per unknown; it makes the pivot test independent of units.
     factor : ndarray, shape (bandwidth + 1, n - n_border)
         Upper banded Cholesky factor ``U`` of the band in LAPACK storage.
     coupling : ndarray, shape (n - n_border, n_border)
@@ -77,7 +87,8 @@ class BandedCholesky:
         return self.border.shape[0]
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """Solve ``K x = rhs`` for a vector (n,) or a block of right-hand sides (n, k)."""
+        """Return the solution of ``A x = rhs`` for a vector (n,) or a block (n, k)."""
+        rhs = np.asarray(rhs, dtype=float)
         block = rhs.reshape(rhs.shape[0], -1)
         scaled = (self.scale[:, None] * block)[self.order]
         if self.n_border == 0:
@@ -102,9 +113,137 @@ def _check_pivots(pivots: np.ndarray, order: np.ndarray) -> None:
                                   int(order[small[0]]))
 
 
+class BandedPattern:
+    """The bordered-band layout of a symmetric sparsity pattern in an elimination order.
+
+    Parameters
+    ----------
+    n : int
+        Matrix size.
+    rows, cols : ndarray of int
+        Positions of the entries that will be given values (duplicates are summed). The
+        pattern must be symmetric, and so must the values given to :meth:`factorise`: of each
+        off-diagonal pair only the entry in the upper triangle (in elimination order) is read.
+    order : ndarray of int, optional
+        Elimination order (a permutation of ``range(n)``); by default the reverse
+        Cuthill–McKee order of the pattern.
+    n_border : int
+        How many of the last unknowns of ``order`` form the dense border.
+    """
+
+    def __init__(self, n: int, rows: np.ndarray, cols: np.ndarray,
+                 order: np.ndarray | None = None, n_border: int = 0):
+        rows = np.asarray(rows, dtype=np.int64)
+        cols = np.asarray(cols, dtype=np.int64)
+        order = rcm_order(n, rows, cols) if order is None else np.asarray(order, np.int64)
+        position = np.empty(n, dtype=np.int64)
+        position[order] = np.arange(n)
+        a, b = position[rows], position[cols]
+        take = np.flatnonzero(a <= b)
+        self._lay_out(order, n_border, take, a[take], b[take], None)
+
+    @classmethod
+    def from_elements(cls, unknowns: np.ndarray, order: np.ndarray, n_border: int = 0
+                      ) -> BandedPattern:
+        """Return the pattern of ``Σ_e Pₑᵀ kₑ Pₑ`` for element matrices ``kₑ`` (d, d) on the
+        unknowns ``unknowns[e]`` (−1 for an eliminated DOF); :meth:`factorise` then takes the
+        element matrices' upper triangles, ``matrices[:, i, j]`` for ``(i, j)`` of
+        ``numpy.triu_indices(d)``."""
+        order = np.asarray(order, dtype=np.int64)
+        n = order.size
+        position = np.empty(n, dtype=np.int64)
+        position[order] = np.arange(n)
+        slot = np.where(unknowns >= 0, position[unknowns], -1)
+        i, j = np.triu_indices(slot.shape[1])
+        a, b = slot[:, i], slot[:, j]
+        keep = (a >= 0) & (b >= 0)
+        # an off-diagonal pair on one unknown stands for both (i, j) and (j, i)
+        weight = np.where((a == b) & (i != j), 2.0, 1.0)[keep]
+        a, b = a[keep], b[keep]
+        pattern = cls.__new__(cls)
+        pattern._lay_out(order, n_border, np.flatnonzero(keep), np.minimum(a, b),
+                         np.maximum(a, b), weight)
+        return pattern
+
+    def _lay_out(self, order: np.ndarray, n_border: int, take: np.ndarray, rows: np.ndarray,
+                 cols: np.ndarray, weight: np.ndarray | None) -> None:
+        # rows <= cols are positions in elimination order, the upper triangle of P A Pᵀ
+        n = order.size
+        nb = n - n_border
+        order = order.copy()
+        order.setflags(write=False)
+        self.n, self.order, self.n_border = n, order, n_border
+        self._take, self._weight, self._rows, self._cols = take, weight, rows, cols
+        on_diagonal = rows == cols
+        self._diagonal = np.flatnonzero(on_diagonal)
+        self._diagonal_row = rows[on_diagonal]
+        in_band = cols < nb
+        self.bandwidth = int(np.max(cols[in_band] - rows[in_band], initial=0))
+        w = self.bandwidth
+        # LAPACK upper band storage ab[w + i - j, j] = a[i, j], built as its Fortran-ordered
+        # transpose so dpbtrf can factorise in place without a copy
+        self._band = None if in_band.all() else np.flatnonzero(in_band)
+        self._band_slot = (cols * (w + 1) + (w + rows - cols))[in_band]
+        to_border = ~in_band & (rows < nb)
+        self._coupling = np.flatnonzero(to_border)
+        self._coupling_slot = rows[to_border] * n_border + cols[to_border] - nb
+        within = rows >= nb
+        self._schur = np.flatnonzero(within)
+        self._schur_slot = (rows[within] - nb) * n_border + cols[within] - nb
+
+    def factorise(self, values: np.ndarray) -> BandedCholesky:
+        """Return the Cholesky factorisation of the matrix with ``values`` at the pattern.
+
+        Raises
+        ------
+        SingularMatrixError
+            If a diagonal entry is not positive, LAPACK finds the matrix not positive definite
+            or a pivot of the unit-diagonal scaled matrix is below ``PIVOT_TOL``; its
+            ``index`` is the unknown (in the caller's numbering) where that happened.
+        """
+        n, nb, w, order = self.n, self.n - self.n_border, self.bandwidth, self.order
+        values = np.asarray(values, dtype=float).reshape(-1)[self._take]
+        if self._weight is not None:
+            values = values * self._weight
+        diag = np.bincount(self._diagonal_row, values[self._diagonal], minlength=n)
+        bad = np.flatnonzero(~(diag > 0))
+        if bad.size:
+            raise SingularMatrixError(f"diagonal entry {diag[bad[0]]:.3g} is not positive",
+                                      int(order[bad[0]]))
+        scale = 1.0 / np.sqrt(diag)
+        values = values * scale[self._rows] * scale[self._cols]
+        band = values if self._band is None else values[self._band]
+        band = np.bincount(self._band_slot, band, minlength=nb * (w + 1)).reshape(nb, w + 1).T
+        factor, info = dpbtrf(band, lower=0, overwrite_ab=1)
+        if info > 0:
+            # LAPACK reports the (1-based) leading minor that is not positive definite
+            raise SingularMatrixError("matrix is not positive definite", int(order[info - 1]))
+        _check_pivots(factor[w] ** 2, order)
+        nk = self.n_border
+        coupling, border = np.zeros((nb, nk)), np.zeros((nk, nk))
+        if nk:
+            coupling = np.bincount(self._coupling_slot, values[self._coupling],
+                                   minlength=nb * nk).reshape(nb, nk)
+            coupling, _ = dtbtrs(factor, coupling, uplo="U", trans="T", overwrite_b=1)
+            # dpotrf reads the upper triangle only, which is all the entries hold
+            schur = np.bincount(self._schur_slot, values[self._schur], minlength=nk * nk)
+            schur = schur.reshape(nk, nk) - coupling.T @ coupling
+            border, info = dpotrf(schur, lower=0, clean=1, overwrite_a=1)
+            if info > 0:
+                raise SingularMatrixError("matrix is not positive definite",
+                                          int(order[nb + info - 1]))
+            _check_pivots(np.diag(border) ** 2, order[nb:])
+        unknown_scale = np.empty(n)
+        unknown_scale[order] = scale
+        for array in (unknown_scale, factor, coupling, border):
+            array.setflags(write=False)
+        return BandedCholesky(order=order, scale=unknown_scale, factor=factor,
+                              coupling=coupling, border=border)
+
+
 def factorise_elements(matrices: np.ndarray, unknowns: np.ndarray, order: np.ndarray,
                        n_border: int = 0) -> BandedCholesky:
-    """Assemble and factorise ``K = Σ_e Pₑᵀ kₑ Pₑ`` in bordered-band form.
+    """Assemble and factorise ``A = Σ_e Pₑᵀ kₑ Pₑ`` in bordered-band form.
 
     Parameters
     ----------
@@ -120,88 +259,7 @@ def factorise_elements(matrices: np.ndarray, unknowns: np.ndarray, order: np.nda
     Raises
     ------
     SingularMatrixError
-        If a diagonal entry is not positive or a scaled pivot is below ``PIVOT_TOL``.
+        As :meth:`BandedPattern.factorise`.
     """
-    n = order.size
-    nb = n - n_border
-    position = np.empty(n, dtype=np.int64)
-    position[order] = np.arange(n)
-    slot = np.where(unknowns >= 0, position[unknowns], -1)
-    # each element pair of DOFs (i <= j) once, placed in the upper triangle of K
-    i, j = np.triu_indices(slot.shape[1])
-    a, b = slot[:, i], slot[:, j]
-    keep = (a >= 0) & (b >= 0)
-    # an off-diagonal pair on one unknown stands for both (i, j) and (j, i)
-    values = np.where((a == b) & (i != j), 2.0, 1.0) * matrices[:, i, j]
-    a, b, values = a[keep], b[keep], values[keep]
-    rows, cols = np.minimum(a, b), np.maximum(a, b)
-    on_diagonal = rows == cols
-    diag = np.bincount(rows[on_diagonal], values[on_diagonal], minlength=n)
-    bad = np.flatnonzero(~(diag > 0))
-    if bad.size:
-        raise SingularMatrixError("no positive stiffness", int(order[bad[0]]))
-    scale = 1.0 / np.sqrt(diag)
-    values = values * scale[rows] * scale[cols]
-    in_band = cols < nb
-    band_rows, band_cols = rows[in_band], cols[in_band]
-    bandwidth = int(np.max(band_cols - band_rows, initial=0))
-    # LAPACK upper band storage ab[bandwidth + i - j, j] = a[i, j], built as its Fortran-ordered
-    # transpose so dpbtrf can factorise in place without a copy
-    flat = band_cols * (bandwidth + 1) + (bandwidth + band_rows - band_cols)
-    band = np.bincount(flat, values[in_band],
-                       minlength=nb * (bandwidth + 1)).reshape(nb, bandwidth + 1).T
-    factor, info = dpbtrf(band, lower=0, overwrite_ab=1)
-    if info > 0:
-        # LAPACK reports the (1-based) leading minor that is not positive definite
-        raise SingularMatrixError("matrix is not positive definite", int(order[info - 1]))
-    _check_pivots(factor[bandwidth] ** 2, order)
-    coupling, border = np.zeros((nb, n_border)), np.zeros((n_border, n_border))
-    if n_border:
-        to_border = ~in_band & (rows < nb)
-        coupling = np.bincount(rows[to_border] * n_border + cols[to_border] - nb,
-                               values[to_border], minlength=nb * n_border
-                               ).reshape(nb, n_border)
-        coupling, _ = dtbtrs(factor, coupling, uplo="U", trans="T", overwrite_b=1)
-        within = rows >= nb
-        r, c, v = rows[within] - nb, cols[within] - nb, values[within]
-        # dpotrf reads the upper triangle only, which is all the entries hold
-        schur = np.bincount(r * n_border + c, v, minlength=n_border ** 2)
-        schur = schur.reshape(n_border, n_border) - coupling.T @ coupling
-        border, info = dpotrf(schur, lower=0, clean=1, overwrite_a=1)
-        if info > 0:
-            raise SingularMatrixError("matrix is not positive definite",
-                                      int(order[nb + info - 1]))
-        _check_pivots(np.diag(border) ** 2, order[nb:])
-    unknown_scale = np.empty(n)
-    unknown_scale[order] = scale
-    for array in (order, unknown_scale, factor, coupling, border):
-        array.setflags(write=False)
-    return BandedCholesky(order=order, scale=unknown_scale, factor=factor, coupling=coupling,
-                          border=border)
-
-
-def dof_order(nodes: BorderedOrder, free: np.ndarray) -> tuple[np.ndarray, int]:
-    """Elimination order of the free DOFs from a node order; the DOFs of a node stay adjacent.
-
-    Ordering the node graph (6× fewer vertices, 36× fewer entries than the DOF graph) gives the
-    same bandwidth at a fraction of the cost.
-
-    Parameters
-    ----------
-    nodes : BorderedOrder
-        Band nodes in elimination order, then the border nodes.
-    free : ndarray of bool, shape (6 * n_nodes,)
-
-    Returns
-    -------
-    order : ndarray of int
-        Reduced (free-DOF) indices in elimination order.
-    n_border : int
-        Number of free DOFs of the border nodes, the last of ``order``.
-    """
-    reduced = np.full(free.size, -1)
-    reduced[free] = np.arange(np.count_nonzero(free))
-    band = reduced[(6 * nodes.band[:, None] + np.arange(6)).ravel()]
-    border = reduced[(6 * nodes.border[:, None] + np.arange(6)).ravel()]
-    band, border = band[band >= 0], border[border >= 0]
-    return np.concatenate([band, border]), int(border.size)
+    i, j = np.triu_indices(matrices.shape[1])
+    return BandedPattern.from_elements(unknowns, order, n_border).factorise(matrices[:, i, j])

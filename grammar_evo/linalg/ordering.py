@@ -7,7 +7,8 @@ wider than starting from a pseudo-peripheral node (George & Liu, 1979) — 50 ag
 on the corner-pole pillow — i.e. a factorisation about 1.5× slower. A pole's fan of triangles
 also widens any band, because its many neighbours cannot all be numbered close to it:
 :func:`bordered_order` moves such hubs to a dense border eliminated last, when a cost model
-says the narrower band pays for the border.
+says the narrower band pays for the border. :func:`dof_order` turns a node order into an
+order of a frame's degrees of freedom; :func:`zigzag_order` numbers a path or a cycle.
 """
 
 from __future__ import annotations
@@ -86,6 +87,22 @@ def reverse_cuthill_mckee(graph: sp.csr_matrix) -> np.ndarray:
     return order[::-1].astype(np.int64)
 
 
+def rcm_order(n: int, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Return the reverse Cuthill–McKee order (from pseudo-peripheral nodes) of the graph with
+    edges ``(rows[i], cols[i])``; diagonal entries are ignored."""
+    edges = np.column_stack([rows, cols])
+    return reverse_cuthill_mckee(adjacency(n, edges[edges[:, 0] != edges[:, 1]]))
+
+
+def zigzag_order(n: int) -> np.ndarray:
+    """Return the order ``0, 1, n-1, 2, n-2, ...``: a band of 2 for a path or a cycle numbered
+    along itself (and of 2k for links k steps apart)."""
+    order = np.empty(n, dtype=np.int64)
+    order[0::2] = np.concatenate([[0], np.arange(n - 1, 0, -1)])[: (n + 1) // 2]
+    order[1::2] = np.arange(1, n // 2 + 1)
+    return order
+
+
 def bandwidth(order: np.ndarray, edges: np.ndarray) -> int:
     """Largest position difference along an edge when the nodes are numbered by ``order``.
 
@@ -134,3 +151,30 @@ def bordered_order(n: int, edges: np.ndarray) -> BorderedOrder:
     if n * b * b + 2 * n * b * h + h ** 3 / 3 < n * b0 * b0:
         return BorderedOrder(band, hubs)
     return BorderedOrder(plain, np.zeros(0, dtype=np.int64))
+
+
+def dof_order(nodes: BorderedOrder, free: np.ndarray) -> tuple[np.ndarray, int]:
+    """Elimination order of the free DOFs from a node order; the DOFs of a node stay adjacent.
+
+    Ordering the node graph (6× fewer vertices, 36× fewer entries than the DOF graph) gives the
+    same bandwidth at a fraction of the cost.
+
+    Parameters
+    ----------
+    nodes : BorderedOrder
+        Band nodes in elimination order, then the border nodes.
+    free : ndarray of bool, shape (6 * n_nodes,)
+
+    Returns
+    -------
+    order : ndarray of int
+        Reduced (free-DOF) indices in elimination order.
+    n_border : int
+        Number of free DOFs of the border nodes, the last of ``order``.
+    """
+    reduced = np.full(free.size, -1)
+    reduced[free] = np.arange(np.count_nonzero(free))
+    band = reduced[(6 * nodes.band[:, None] + np.arange(6)).ravel()]
+    border = reduced[(6 * nodes.border[:, None] + np.arange(6)).ravel()]
+    band, border = band[band >= 0], border[border >= 0]
+    return np.concatenate([band, border]), int(border.size)

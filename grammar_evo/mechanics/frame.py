@@ -13,13 +13,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from grammar_evo.errors import AnalysisError, FrameModelError
-from grammar_evo.linalg.cholesky import (
-    BandedCholesky,
-    SingularMatrixError,
-    dof_order,
-    factorise_elements,
-)
-from grammar_evo.linalg.ordering import BorderedOrder, bordered_order
+from grammar_evo.linalg.cholesky import BandedCholesky, SingularMatrixError, factorise_elements
+from grammar_evo.linalg.connectivity import unheld_part
+from grammar_evo.linalg.ordering import BorderedOrder, bordered_order, dof_order
 from grammar_evo.mechanics.elements import (
     local_axes,
     local_geometric_stiffness,
@@ -117,10 +113,16 @@ def factorise(assembly: Assembly, nodes: BorderedOrder | None = None) -> BandedC
     Raises
     ------
     AnalysisError
-        ``"mechanism: ..."`` naming the node and DOF where positive definiteness was lost (for
-        a rigid-body mode, the last DOF of the mode in elimination order).
+        ``"mechanism: ..."`` naming a node of a connected part of the frame that has no
+        support, or else the node and DOF where positive definiteness was lost (for a
+        rigid-body mode, the last DOF of the mode in elimination order).
     """
     model = assembly.model
+    # a part with no support moves as a rigid body: find it in the graph, not by rounding
+    loose = unheld_part(model.n_nodes, model.elements, model.supports.any(axis=1))
+    if loose.size:
+        raise AnalysisError(f"mechanism: stiffness matrix is singular: the part of the frame "
+                            f"with node {loose[0]} ({loose.size} nodes) has no support")
     if nodes is None:
         nodes = bordered_order(model.n_nodes, model.elements)
     order, n_border = dof_order(nodes, assembly.free)
