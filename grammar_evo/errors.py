@@ -38,3 +38,45 @@ class AnalysisError(GrammarEvoError):
     def __init__(self, reason: str):
         super().__init__(reason)
         self.reason = reason
+
+
+class StoreError(GrammarEvoError):
+    """A results store is damaged, truncated, read-only where it must be written, or not a
+    store at all; the message names the file."""
+
+
+class SearchLimitError(GrammarEvoError):
+    """A search reached its work or time limit before it finished; the attributes hold what
+    it had established by then (a partial result).
+
+    Attributes
+    ----------
+    reason : str
+        Which limit was reached, e.g. ``"max_nodes=1000 reached"``.
+    lower_bound, upper_bound : int
+        The best bounds on the sought value known when the search stopped.
+    level : int
+        The level being searched when the limit was reached (levels before it are complete).
+    nodes : int
+        Work units (candidate sets previewed or deleted, keys computed) done so far.
+    seconds : float
+        Elapsed wall time of the search.
+    """
+
+    def __init__(self, reason: str, lower_bound: int, upper_bound: int, level: int,
+                 nodes: int, seconds: float):
+        super().__init__(
+            f"search stopped at level {level} after {nodes} nodes and {seconds:.3g} s "
+            f"({reason}): the value lies between {lower_bound} and {upper_bound}"
+        )
+        self.reason = reason
+        self.lower_bound = lower_bound
+        self.upper_bound = upper_bound
+        self.level = level
+        self.nodes = nodes
+        self.seconds = seconds
+
+
+class ExecutorError(GrammarEvoError, RuntimeError):
+    """The tasks of a run cannot be carried out where they were sent (e.g. a Dask cluster that
+    has had no worker for too long); the message says where and for how long."""

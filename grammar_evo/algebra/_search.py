@@ -35,6 +35,7 @@ from functools import reduce
 from itertools import combinations
 from operator import or_
 
+from grammar_evo.algebra._budget import Budget
 from grammar_evo.algebra._symmetry import face_key, orbit, strip_symmetries
 from grammar_evo.grammar.deletion import Deletion, delete_strips
 from grammar_evo.mesh.isomorphism import canonical_key
@@ -233,15 +234,20 @@ def _memoised(key: tuple, make):
     return hit
 
 
-def candidates(mesh: QuadMesh, size: int) -> tuple[Candidate, ...]:
+def candidates(mesh: QuadMesh, size: int, budget: Budget | None = None
+               ) -> tuple[Candidate, ...]:
     """Return the sets of ``size`` strips of ``mesh`` whose deletion previews well, in
     lexicographic order (memoised). Every clean deletion of ``size`` strips is among them.
+    Each set previewed is a unit of ``budget``; an enumeration cut short is not memoised.
 
     Raises
     ------
     ValueError
         If ``size`` is negative.
+    SearchLimitError
+        If ``budget`` runs out.
     """
+    tick = (budget or Budget()).tick
     if size < 0:
         raise ValueError(f"cannot delete a negative number of strips ({size})")
     ident = (mesh.faces, mesh.vertices.tobytes())
@@ -255,6 +261,7 @@ def candidates(mesh: QuadMesh, size: int) -> tuple[Candidate, ...]:
         p = _memoised((ident, "prepared"), lambda: _prepare(mesh))
         out = []
         for strips in combinations(range(mesh.n_strips), size):
+            tick()
             preview = _preview(p, strips)
             if preview is not None:
                 coarse, cycles, poles = preview
@@ -280,7 +287,7 @@ def clear_cache() -> None:
 
 
 def group_by_key(
-    mesh: QuadMesh, cands, wanted: set
+    mesh: QuadMesh, cands, wanted: set, budget: Budget | None = None
 ) -> tuple[dict[bytes, list[Candidate]], int]:
     """Group the clean candidates of ``mesh`` whose signature is in ``wanted`` by canonical
     key, deleting and keying one candidate per orbit of the mesh's symmetries.
@@ -289,11 +296,19 @@ def group_by_key(
     each deletion made, then the number of strips once per key (it is the same for
     isomorphic results of deleting the same number of strips).
 
+    Each deletion made is a unit of ``budget``.
+
     Returns
     -------
     (dict, int)
         Key → candidates (built or not), and the number of keys computed.
+
+    Raises
+    ------
+    SearchLimitError
+        If ``budget`` runs out.
     """
+    tick = (budget or Budget()).tick
     generators = _memoised(((mesh.faces, mesh.vertices.tobytes()), "symmetries"),
                            lambda: strip_symmetries(mesh))
     index = {c.strips: c for c in cands}
@@ -309,6 +324,7 @@ def group_by_key(
         done |= members
         fk = c.face_key()
         if fk not in by_faces:
+            tick()
             d = c.deletion
             by_faces[fk] = None
             if d.keeps_topology and not d.collateral:

@@ -17,15 +17,23 @@ vertices, edges, boundary edges and poles, and the sorted valences with boundary
 flags) without building a mesh. Only the sets whose signature occurs on both sides are
 deleted for real, checked for cleanliness and matched by their exact canonical keys (BLISS):
 no pairwise test at all.
+
+The number of sets grows combinatorially with the numbers of strips, so a search can be given
+a work limit (``max_nodes``: sets previewed or deleted and keys computed) or a time limit
+(``max_seconds``), and a ``progress`` callback. At a limit it raises
+:class:`~grammar_evo.errors.SearchLimitError` with the bounds established so far: the levels
+searched without a submesh raise the lower bound, the maximum distance is the upper one.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 from itertools import combinations
 from math import prod
 
+from grammar_evo.algebra._budget import Budget, SearchProgress
 from grammar_evo.algebra._search import (
     Candidate,
     candidates,
@@ -35,7 +43,7 @@ from grammar_evo.algebra._search import (
 )
 from grammar_evo.grammar.deletion import Deletion, delete_strips
 from grammar_evo.mesh.isomorphism import mesh_matcher
-from grammar_evo.mesh.polyedges import Polyedge, deletion_polyedges
+from grammar_evo.mesh.polyedges import Polyedge
 from grammar_evo.mesh.quadmesh import QuadMesh
 
 
@@ -73,7 +81,7 @@ class Record:
         repeat their start, pole ends are doubled): adding strips along them restores the
         input. Strips are deleted together, so each polyedge is carried through the other
         deletions."""
-        return deletion_polyedges(self.source, self.deletion)
+        return self.deletion.polyedges
 
     @property
     def mesh(self) -> QuadMesh:
@@ -166,15 +174,17 @@ def _vf2(a: QuadMesh, b: QuadMesh) -> bool:
     return mesh_matcher(a, b).is_isomorphic()
 
 
-def _level_plain(big: QuadMesh, small: QuadMesh, k_big: int, k_small: int):
+def _level_plain(big: QuadMesh, small: QuadMesh, k_big: int, k_small: int, budget: Budget):
     """Algorithm 1 at one level: every pair of clean deletions, compared with VF2."""
     classes: list[tuple[QuadMesh, dict, dict]] = []
     checks = 0
     for s1 in combinations(range(big.n_strips), k_big):
+        budget.tick()
         d1 = delete_strips(big, s1)
         if not is_clean(big, d1):
             continue
         for s2 in combinations(range(small.n_strips), k_small):
+            budget.tick()
             d2 = delete_strips(small, s2)
             if not is_clean(small, d2):
                 continue
@@ -196,19 +206,19 @@ def _level_plain(big: QuadMesh, small: QuadMesh, k_big: int, k_small: int):
     return groups, checks, checks
 
 
-def _level_fast(big: QuadMesh, small: QuadMesh, k_big: int, k_small: int):
+def _level_fast(big: QuadMesh, small: QuadMesh, k_big: int, k_small: int, budget: Budget):
     """One level by previewed signatures and canonical keys; the smaller side first, to skip
     the larger enumeration when the smaller one has no candidate."""
-    side_small = candidates(small, k_small)
+    side_small = candidates(small, k_small, budget)
     if not side_small:
         return [], 0, 0
-    side_big = candidates(big, k_big)
+    side_big = candidates(big, k_big, budget)
     pairs = len(side_big) * len(side_small)
     common = common_signatures(side_big, side_small)
     if not common:
         return [], 0, pairs
-    g_big, n_big = group_by_key(big, side_big, common)
-    g_small, n_small = group_by_key(small, side_small, common)
+    g_big, n_big = group_by_key(big, side_big, common, budget)
+    g_small, n_small = group_by_key(small, side_small, common, budget)
     groups = [
         ([as_record(big, c) for c in g_big[key]], [as_record(small, c) for c in g_small[key]])
         for key in g_big.keys() & g_small.keys()
@@ -250,7 +260,10 @@ def check_same_space(meshes) -> None:
             )
 
 
-def distance(a: QuadMesh, b: QuadMesh, fast: bool = True) -> DistanceResult:
+def distance(a: QuadMesh, b: QuadMesh, fast: bool = True, *, max_nodes: int | None = None,
+             max_seconds: float | None = None,
+             progress: Callable[[SearchProgress], None] | None = None,
+             progress_every: int = 1000) -> DistanceResult:
     """Return the topological distance between ``a`` and ``b`` with their submeshes.
 
     Parameters
@@ -259,6 +272,16 @@ def distance(a: QuadMesh, b: QuadMesh, fast: bool = True) -> DistanceResult:
     fast : bool
         True for the signature and canonical-key search, False for the plain Algorithm 1
         with VF2; both return the same distance, k, n0 and submeshes.
+    max_nodes : int, optional
+        Stop after this many work units: sets of strips previewed (fast) or deleted (plain),
+        and deletions keyed (fast). Memoised previews from earlier calls cost nothing.
+    max_seconds : float, optional
+        Stop after this much wall time.
+    progress : callable, optional
+        Called with a :class:`SearchProgress` at the start of each level and every
+        ``progress_every`` work units.
+    progress_every : int
+        Work units between two progress reports.
 
     Returns
     -------
@@ -269,17 +292,25 @@ def distance(a: QuadMesh, b: QuadMesh, fast: bool = True) -> DistanceResult:
     TypeError
         If an input is not a QuadMesh.
     ValueError
-        If the inputs have different numbers of boundaries.
+        If the inputs have different numbers of boundaries, or a limit is negative.
+    SearchLimitError
+        If a limit is reached first; its ``lower_bound`` and ``upper_bound`` bound the
+        distance (the levels before its ``level`` were searched in full).
     """
     check_same_space([a, b])
     n1, n2 = a.n_strips, b.n_strips
     swapped = n1 < n2
     big, small = (b, a) if swapped else (a, b)
     nb, ns = big.n_strips, small.n_strips
+    budget = Budget(max_nodes, max_seconds, progress, progress_every, n_levels=ns,
+                    upper_bound=n1 + n2 - 2)
     level = _level_fast if fast else _level_plain
     checks = pairs = 0
     for k in range(ns):
-        groups, c, p = level(big, small, nb - ns + k, k)
+        # no submesh at the levels below k: the distance is at least this level's
+        budget.level, budget.lower_bound = k, nb - ns + 2 * k
+        budget.report()
+        groups, c, p = level(big, small, nb - ns + k, k, budget)
         checks += c
         pairs += p
         if groups:
