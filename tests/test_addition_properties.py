@@ -21,15 +21,15 @@ from grammar_evo.grammar.tracking import add_strips, update_polyedge
 from grammar_evo.mesh.isomorphism import is_isomorphic
 from grammar_evo.mesh.polyedges import (
     check_path,
-    deletion_polyedges,
     parse_polyedge,
     polyedge_defect,
     polyedge_ends,
 )
-from grammar_evo.mesh.primitives import annulus, grid
+from grammar_evo.mesh.primitives import annulus, grid, pole_disc
 from tests.conftest import EXAMPLES
 from tests.meshes import compas_example
 from tests.strategies import base_meshes
+from tests.strategies import meshes as deleted_meshes
 
 SETTINGS = settings(max_examples=50, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
@@ -150,10 +150,14 @@ def test_adding_then_deleting_the_new_strip_gives_the_mesh_back(mesh, data):
     assert is_isomorphic(back.mesh, mesh)
 
 
-def restorable(mesh, s):
-    """A strip the polyedge representation can give back: no two consecutive rungs share a
-    vertex (it does not turn around a pole) and no two of its faces share a side edge (it
-    does not run along itself)."""
+def expressible(mesh, s):
+    """Whether one addition can give strip ``s`` back after deleting it alone: the deletion is
+    clean (valid, no collateral deletion, same topology), no two consecutive rungs share a
+    vertex (the strip does not turn around a pole) and no two of its faces share a side edge
+    (it does not run along itself)."""
+    d = delete_strips(mesh, [s])
+    if not d.keeps_topology or d.collateral:
+        return False
     strip = mesh.strips[s]
     rungs = [set(r) for r in strip.rungs]
     pairs = list(zip(rungs, rungs[1:], strict=False)) + ([(rungs[-1], rungs[0])]
@@ -171,35 +175,62 @@ def restorable(mesh, s):
     return all(k == 1 for k in sides.values())
 
 
-def deletion_then_addition(mesh, s):
+def check_round_trip(mesh, s):
+    """Delete strip ``s`` and add it back along its restoring polyedge: the mesh comes back
+    exactly when the strip is expressible, and otherwise the polyedge is refused, and rightly
+    so: adding along what the strip left does not give the mesh back either."""
     d = delete_strips(mesh, [s])
-    if not d.keeps_topology or d.collateral:
-        return None
-    return add_strip(d.mesh, deletion_polyedges(mesh, d)[s]).mesh
+    if expressible(mesh, s):
+        assert is_isomorphic(add_strip(d.mesh, d.restoring_polyedge()).mesh, mesh), s
+        return
+    with pytest.raises(PolyedgeError):
+        d.restoring_polyedge()
+    if d.valid and s in d.polyedges:
+        try:
+            again = add_strip(d.mesh, d.polyedges[s]).mesh
+        except PolyedgeError:
+            return
+        assert not is_isomorphic(again, mesh), s
 
 
 @SETTINGS
-@given(meshes(), st.data())
-def test_deleting_a_strip_then_adding_along_its_polyedge_gives_the_mesh_back(mesh, data):
-    s = data.draw(st.integers(0, mesh.n_strips - 1))
-    assume(restorable(mesh, s))
-    again = deletion_then_addition(mesh, s)
-    assume(again is not None)
-    assert is_isomorphic(again, mesh)
+@given(st.one_of(meshes(), deleted_meshes()))
+def test_deleting_any_strip_then_adding_it_back_gives_the_mesh_or_a_polyedge_error(mesh):
+    for s in range(mesh.n_strips):
+        check_round_trip(mesh, s)
 
 
-def test_every_restorable_strip_of_the_compas_examples_comes_back(examples_dir):
-    for name, turning in (("coarse_quad_mesh_british_museum", set()),
-                          ("coarse_quad_mesh_british_museum_poles", {6, 8, 11, 12})):
-        mesh = compas_example(name)
-        # the corner strips of the pole mesh turn around a boundary pole
-        assert {s for s in range(mesh.n_strips) if not restorable(mesh, s)} == turning
-        for s in range(mesh.n_strips):
-            if s in turning:
-                d = delete_strips(mesh, [s])
-                assert len(deletion_polyedges(mesh, d)[s]) == 1
-            else:
-                assert is_isomorphic(deletion_then_addition(mesh, s), mesh), (name, s)
+@pytest.mark.parametrize(("name", "turning"), [("coarse_quad_mesh_british_museum", set()),
+                                               ("coarse_quad_mesh_british_museum_poles",
+                                                {6, 8, 11, 12})])
+def test_every_strip_of_the_compas_examples_comes_back_or_is_refused(examples_dir, name,
+                                                                      turning):
+    mesh = compas_example(name)
+    # by hand: every deletion is clean; the corner strips of the pole mesh turn around the
+    # boundary poles 0, 3, 16 and 19
+    for s in range(mesh.n_strips):
+        check_round_trip(mesh, s)
+        d = delete_strips(mesh, [s])
+        if s in turning:
+            with pytest.raises(PolyedgeError, match=f"strip {s} turns around the pole"):
+                d.restoring_polyedge()
+        else:
+            assert add_strip(d.mesh, d.restoring_polyedge()).mesh.n_faces == mesh.n_faces
+
+
+def test_a_strip_running_along_itself_is_refused():
+    disc = add_strip(add_strip(pole_disc(3), (2, 2, 1, 3, 0, 1)).mesh, (0, 1, 6, 5)).mesh
+    strip = disc.strips[4]
+    # strip 4 crosses faces 10 and 9 in direction 0, so their edges at positions 1 and 3 are
+    # its sides: (5, 11), (10, 6) and (6, 10), (9, 1); (6, 10) is a side of both faces
+    assert disc.faces[9] == (1, 6, 10, 9) and disc.faces[10] == (6, 5, 11, 10)
+    assert strip.directions[strip.faces.index(10)] == strip.directions[
+        strip.faces.index(9)] == 0
+    d = delete_strips(disc, [4])
+    assert d.keeps_topology and not d.collateral
+    with pytest.raises(PolyedgeError, match=r"runs along itself.* 10 and 9 .*\(6, 10\)"):
+        d.restoring_polyedge()
+    check_round_trip(disc, 4)
 
 
 @SETTINGS
@@ -279,7 +310,7 @@ def test_strips_deleted_one_by_one_come_back_in_reverse_order(mesh, data):
         if not d.keeps_topology or d.collateral:
             continue
         polyedges = [update_polyedge(pe, d) for pe in polyedges]
-        polyedges.append(deletion_polyedges(current, d)[alive[s]])
+        polyedges.append(d.polyedges[alive[s]])
         survivors = surviving_strips(current, d)
         alive = {a: survivors[b] for a, b in alive.items() if b in survivors}
         current = d.mesh

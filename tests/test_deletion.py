@@ -2,7 +2,9 @@
 
 import pytest
 
+from grammar_evo.errors import PolyedgeError
 from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.grammar.tracking import add_strips
 from grammar_evo.mesh.isomorphism import is_isomorphic
 from grammar_evo.mesh.primitives import annulus, grid, pole_disc
 from tests.meshes import from_cells, l_shape, plus_shape
@@ -111,16 +113,19 @@ def test_unknown_strip_raises():
         delete_strips(grid(2, 2), [9])
 
 
-def test_deletion_records_the_deleted_strips_and_clean_polyedges():
-    import weakref
-
-    a = annulus(6, 2)
-    ring = next(i for i, s in enumerate(a.strips) if s.closed)
-    radial = next(i for i, s in enumerate(a.strips) if not s.closed)
+def test_a_ring_and_a_radial_strip_leave_the_polyedges_that_give_them_back():
+    a = annulus(6, 2)  # vertex 6r + i on circle r at angle i; faces 0-5 inner ring, 6-11 outer
+    ring, radial = strip_of_faces(a, range(6)), strip_of_faces(a, [0, 6])
     d = delete_strips(a, [ring, radial])
-    for s in (ring, radial):
-        assert d.rungs[s] == a.strips[s].rungs
-        assert d.closed[s] == a.strips[s].closed
-        assert d.ends[s] == a.strips[s].ends
-    assert all(-1 not in path for path in d.polyedges.values())
-    assert weakref.ref(a)() is a
+    assert (d.closed, d.ends) == ({ring: True, radial: False},
+                                  {ring: (), radial: ("boundary", "boundary")})
+    # by hand: the ring merges i with 6 + i, the radial strip 0 with 1, 6 with 7 and 12 with
+    # 13; the classes {0, 1, 6, 7}, {2, 8}, {3, 9}, {4, 10}, {5, 11}, {12, 13}, 14 ... 17 are
+    # numbered 0 ... 9 in order of their least members, so the ring's rungs (i, 6 + i) leave
+    # the closed inner boundary 0-4 and the radial rungs, from the outside in, 5 and 0
+    assert d.polyedges == {ring: (0, 1, 2, 3, 4, 0), radial: (5, 0)}
+    assert is_isomorphic(d.mesh, annulus(5, 1))
+    with pytest.raises(PolyedgeError, match="not undone by one addition"):
+        d.restoring_polyedge()
+    both = add_strips(d.mesh, [d.polyedges[ring], d.polyedges[radial]])
+    assert not both.skipped and is_isomorphic(both.mesh, a)

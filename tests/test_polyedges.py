@@ -14,7 +14,6 @@ from grammar_evo.mesh.isomorphism import is_isomorphic
 from grammar_evo.mesh.polyedges import (
     canonical_polyedge,
     check_path,
-    deletion_polyedges,
     is_closed,
     parse_polyedge,
     polyedge_defect,
@@ -108,7 +107,7 @@ def test_check_path_accepts_single_vertices_and_optionally_repeated_edges():
 def test_a_grid_column_leaves_an_edge_that_gives_it_back():
     g = grid(2, 1)
     d = delete_strips(g, [strip_of_faces(g, [0])])
-    (pe,) = deletion_polyedges(g, d).values()
+    (pe,) = d.polyedges.values()
     assert len(pe) == 2 and not is_closed(pe)
     assert is_isomorphic(add_strip(d.mesh, pe).mesh, g)
 
@@ -117,7 +116,7 @@ def test_a_closed_strip_leaves_a_closed_polyedge():
     a = annulus(4, 2)
     inner_ring = strip_of_faces(a, [0, 1, 2, 3])
     d = delete_strips(a, [inner_ring])
-    pe = deletion_polyedges(a, d)[inner_ring]
+    pe = d.polyedges[inner_ring]
     assert is_closed(pe) and len(pe) == 5
     assert is_isomorphic(add_strip(d.mesh, pe).mesh, a)
 
@@ -126,7 +125,7 @@ def test_a_strip_ending_at_a_pole_leaves_a_doubled_end():
     disc = pole_disc(5)
     radial = strip_of_faces(disc, [0])
     d = delete_strips(disc, [radial])
-    pe = deletion_polyedges(disc, d)[radial]
+    pe = d.polyedges[radial]
     assert len(pe) == 3 and pe[1] == pe[2] == d.vertex_map[0]
     assert is_isomorphic(add_strip(d.mesh, pe).mesh, disc)
 
@@ -137,16 +136,16 @@ def test_a_strip_whose_rungs_all_merge_leaves_a_single_vertex():
     n_across = strip_of_faces(m, [2])  # both its rungs are rungs of the vertical strip
     d = delete_strips(m, [vertical, n_across])
     assert d.keeps_topology and d.mesh.n_faces == 1
-    pe = deletion_polyedges(m, d)
+    pe = d.polyedges
     assert len(pe[n_across]) == 1 and len(pe[vertical]) == 2
 
 
-def test_deletion_polyedges_need_a_valid_deletion():
+def test_polyedges_need_a_valid_deletion():
     g = grid(1, 1)
     d = delete_strips(g, [0])
     assert d.mesh is None
     with pytest.raises(PolyedgeError, match="no result mesh"):
-        deletion_polyedges(g, d)
+        _ = d.polyedges
 
 
 def test_compas_pole_strips_come_back_and_corner_strips_shrink(examples_dir):
@@ -154,11 +153,11 @@ def test_compas_pole_strips_come_back_and_corner_strips_shrink(examples_dir):
     # strip 5 runs between the boundary poles 0 and 3; strip 6 turns around pole 3
     assert mesh.strips[5].rungs[0] == (0, 0) and mesh.strips[5].rungs[-1] == (3, 3)
     d = delete_strips(mesh, [5])
-    pe = deletion_polyedges(mesh, d)[5]
+    pe = d.polyedges[5]
     assert pe[0] == pe[1] and pe[-1] == pe[-2]  # pole ends on the boundary
     assert is_isomorphic(add_strip(d.mesh, pe).mesh, mesh)
     turning = delete_strips(mesh, [6])
-    assert len(deletion_polyedges(mesh, turning)[6]) == 1
+    assert len(turning.polyedges[6]) == 1
 
 
 # ---------------------------------------------------------------- updates after a deletion

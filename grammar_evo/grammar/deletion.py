@@ -9,8 +9,10 @@ from itertools import chain, islice
 
 import numpy as np
 
-from grammar_evo.errors import MeshError
+from grammar_evo.errors import MeshError, PolyedgeError
+from grammar_evo.mesh.polyedges import Polyedge, PolyedgeParts
 from grammar_evo.mesh.quadmesh import QuadMesh
+from grammar_evo.mesh.strips import POLE
 from grammar_evo.mesh.unionfind import least_members
 
 
@@ -22,6 +24,8 @@ class Deletion:
     ----------
     mesh : QuadMesh or None
         The new mesh; None when the result is not a valid mesh (see ``reason``).
+    source : QuadMesh
+        The mesh the strips were deleted from.
     strips : frozenset of int
         The strips asked for.
     collateral : frozenset of int
@@ -38,14 +42,10 @@ class Deletion:
     rungs, closed, ends : dict
         Deleted strip (asked for or collateral) → its rungs, whether it is closed and its ends,
         as in the input's :class:`~grammar_evo.mesh.strips.Strip`.
-    polyedges : dict
-        Deleted strip → the polyedge it collapsed into, as new vertices, computed on first use
-        (a closed polyedge does not repeat its start; a single vertex is possible). Rungs whose
-        vertices all vanished are left out, so no entry holds a missing vertex; a strip none of
-        whose rungs left a vertex gives an empty polyedge.
     """
 
     mesh: QuadMesh | None
+    source: QuadMesh = field(repr=False, compare=False)
     strips: frozenset[int]
     collateral: frozenset[int]
     vertex_map: dict[int, int]
@@ -73,20 +73,104 @@ class Deletion:
         return len(self.strips) + len(self.collateral)
 
     @cached_property
-    def polyedges(self) -> dict[int, tuple[int, ...]]:
-        """Deleted strip → its polyedge in the new vertices (see the class docstring)."""
+    def polyedges(self) -> dict[int, Polyedge]:
+        """Return, for each deleted strip (asked for or collateral), the polyedge it collapsed
+        into, in the vertices of the result and in the convention of
+        :mod:`grammar_evo.mesh.polyedges`: a closed strip gives a closed polyedge (its start
+        repeated at the end), a pole end of the strip a doubled end, a strip whose rungs all
+        merged a single vertex ``(v,)``. A rung neither of whose vertices is left (the pole of
+        a pseudo-quad that was its only face) is skipped, and a strip none of whose rungs left
+        a vertex is absent. :meth:`restoring_polyedge` says when adding a strip along one
+        gives the input back.
+
+        Raises
+        ------
+        PolyedgeError
+            If the deletion has no valid result mesh.
+        """
+        if self.mesh is None:
+            raise PolyedgeError(f"the deletion has no result mesh: {self.reason}")
         vmap = self.vertex_map
-        out = {}
+        out: dict[int, Polyedge] = {}
         for s, rungs in self.rungs.items():
+            # the two ends of a rung merge, so both are left or neither is
+            kept = [vmap.get(a) for a, _b in rungs]
             path: list[int] = []
-            for a, _b in rungs:
-                v = vmap.get(a)
+            for v in kept:
                 if v is not None and (not path or path[-1] != v):
                     path.append(v)
-            if self.closed[s] and len(path) > 1 and path[0] == path[-1]:
-                path.pop()
-            out[s] = tuple(path)
+            if not path:
+                continue
+            closed = self.closed[s]
+            if closed and len(path) > 1 and path[0] != path[-1]:
+                path.append(path[0])
+            if len(set(path)) == 1:
+                out[s] = (path[0],)
+                continue
+            marks = (False, False) if closed else tuple(
+                end == POLE and v is not None
+                for end, v in zip(self.ends[s], (kept[0], kept[-1]), strict=True))
+            out[s] = PolyedgeParts(tuple(path), closed, marks).encode()  # type: ignore[arg-type]
         return out
+
+    def restoring_polyedge(self) -> Polyedge:
+        """Return the polyedge along which :func:`~grammar_evo.grammar.addition.add_strip`
+        undoes this deletion of one strip: the strip's entry in :attr:`polyedges`.
+
+        The addition rule cannot give back
+
+        * a deletion of several strips, or one with collateral deletions (one addition adds one
+          strip), or one that changed the boundaries or the Euler characteristic;
+        * a strip that turns around a pole: one that crosses a pseudo-quad ``(a, b, p, p)``
+          from ``(b, p)`` to ``(p, a)`` (its two rungs there share the pole);
+        * a strip that runs along itself: two of its faces share an edge that is a rung of
+          neither.
+
+        In every other case adding a strip along the polyedge gives a mesh isomorphic to the
+        input (a property test checks it on random meshes and the COMPAS examples).
+
+        Returns
+        -------
+        tuple of int
+            The polyedge, in the vertices of ``mesh``.
+
+        Raises
+        ------
+        PolyedgeError
+            In each of the cases above, naming the strip and the face, edge or vertex at fault.
+        """
+        polyedges = self.polyedges  # raises when there is no result mesh
+        if len(self.strips) != 1 or self.collateral:
+            raise PolyedgeError(
+                f"deleting strips {sorted(self.strips)} (collateral {sorted(self.collateral)}) "
+                "is not undone by one addition: only the deletion of one strip with no "
+                "collateral deletion is")
+        (s,) = self.strips
+        if self.boundaries_changed or self.euler_changed:
+            raise PolyedgeError(f"deleting strip {s} changed the boundaries or the Euler "
+                                "characteristic: an addition does not change them back")
+        _check_addable(self.source, s)
+        return polyedges[s]
+
+
+def _check_addable(mesh: QuadMesh, s: int) -> None:
+    """Raise PolyedgeError if strip ``s`` of ``mesh`` turns around a pole or runs along
+    itself."""
+    strip = mesh.strips[s]
+    rung_edges = {frozenset(r) for r in strip.rungs}
+    sides: dict[frozenset[int], int] = {}
+    for f, d in zip(strip.faces, strip.directions, strict=True):
+        face = mesh.faces[f]
+        if d == 1 and face[2] == face[3]:
+            raise PolyedgeError(f"strip {s} turns around the pole {face[2]} in face {f}: an "
+                                "addition does not make a strip turn")
+        for pos in (d + 1, (d + 3) % 4):
+            edge = frozenset((face[pos], face[(pos + 1) % 4]))
+            if len(edge) == 2 and edge not in rung_edges:
+                other = sides.setdefault(edge, f)
+                if other != f:
+                    raise PolyedgeError(f"strip {s} runs along itself: its faces {other} and "
+                                        f"{f} share the side edge {tuple(sorted(edge))}")
 
 
 def _collapse_face(f: tuple[int, ...]) -> tuple[int, int, int, int] | None:
@@ -173,6 +257,7 @@ def delete_strips(mesh: QuadMesh, strips: Iterable[int]) -> Deletion:
     gone = sorted(deleted | collateral)
     return Deletion(
         mesh=result,
+        source=mesh,
         strips=deleted,
         collateral=collateral,
         vertex_map=vertex_map,

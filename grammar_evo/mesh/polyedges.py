@@ -29,7 +29,6 @@ from grammar_evo.errors import PolyedgeError
 from grammar_evo.mesh.strips import BOUNDARY, POLE
 
 if TYPE_CHECKING:
-    from grammar_evo.grammar.deletion import Deletion
     from grammar_evo.mesh.quadmesh import QuadMesh
 
 Polyedge = tuple[int, ...]
@@ -277,45 +276,3 @@ def chords_cross(c: tuple[int, int], d: tuple[int, int]) -> bool:
     """Return True when chords ``c`` and ``d`` between distinct circle slots interleave."""
     lo, hi = min(c), max(c)
     return (lo < d[0] < hi) != (lo < d[1] < hi)
-
-
-def deletion_polyedges(mesh: QuadMesh, deletion: Deletion) -> dict[int, Polyedge]:
-    """Return, for each strip of ``mesh`` that ``deletion`` removed (asked for or collateral),
-    the polyedge it collapsed into, in the vertices of the result.
-
-    Adding a strip along it restores the strip: a closed strip gives a closed polyedge, a pole
-    end of the strip gives a doubled (pole) end. A strip whose rungs all merged gives a single
-    vertex ``(v,)``. A strip none of whose rungs left a vertex is absent; a rung that left
-    none (the pole of a pseudo-quad that was its only face) is skipped, so an addition along
-    the polyedge does not give that pole back.
-
-    Raises
-    ------
-    PolyedgeError
-        If the deletion has no valid result mesh.
-    """
-    if deletion.mesh is None:
-        raise PolyedgeError(f"the deletion has no result mesh: {deletion.reason}")
-    vmap = deletion.vertex_map
-    structure = mesh.strips
-    out: dict[int, Polyedge] = {}
-    for s in sorted(deletion.strips | deletion.collateral):
-        strip = structure.strips[s]
-        path = []
-        # a rung whose vertices all went (a pole with no face left) leaves nothing
-        kept = [vmap.get(a, vmap.get(b)) for a, b in strip.rungs]
-        for v in kept:
-            if v is not None and (not path or path[-1] != v):
-                path.append(v)
-        if not path:
-            continue
-        if strip.closed and len(path) > 1 and path[0] != path[-1]:
-            path.append(path[0])
-        if len(set(path)) == 1:
-            out[s] = (path[0],)
-            continue
-        marks = (False, False) if strip.closed else tuple(
-            e == POLE and v is not None for e, v in zip(strip.ends, (kept[0], kept[-1]),
-                                                       strict=True))
-        out[s] = PolyedgeParts(tuple(path), strip.closed, marks).encode()  # type: ignore[arg-type]
-    return out
