@@ -22,11 +22,13 @@ def _demo(args: argparse.Namespace) -> int:
 
 def _config(args: argparse.Namespace):
     """The config file with the command line's overrides applied."""
-    from grammar_evo.config import ExecutorConfig, load_config
+    from grammar_evo.config import ExecutorConfig, check_seed, check_workers, load_config
+    from grammar_evo.memory import check_memory
 
     config = load_config(args.config)
     changes: dict = {}
     if getattr(args, "seed", None) is not None:
+        check_seed(args.seed, "--seed")
         if len(config.seeds) > 1 and args.seed not in config.seeds:
             raise ConfigError(f"--seed {args.seed} is not one of the config's seeds "
                               f"{list(config.seeds)}")
@@ -34,6 +36,7 @@ def _config(args: argparse.Namespace):
     if args.output is not None:
         changes["output"] = Path(args.output).resolve()
     executor = config.executor
+    check_workers(args.workers, "--workers")
     if args.scheduler is not None:
         executor = ExecutorConfig("dask", None, args.scheduler)
     elif args.executor is not None or args.workers is not None:
@@ -44,7 +47,9 @@ def _config(args: argparse.Namespace):
             executor.workers if kind == executor.kind else None)
         scheduler = executor.scheduler if kind == executor.kind else None
         executor = ExecutorConfig(kind, workers, scheduler)
-    return dataclasses.replace(config, executor=executor, **changes)
+    config = dataclasses.replace(config, executor=executor, **changes)
+    check_memory(config)
+    return config
 
 
 def _progress(args: argparse.Namespace):
@@ -77,7 +82,8 @@ def _enumerate(args: argparse.Namespace) -> int:
     from grammar_evo.search.enumeration import run_enumeration
 
     config = _config(args)
-    r = run_enumeration(config, resume=args.resume, progress=_progress(args))
+    r = run_enumeration(config, resume=args.resume, progress=_progress(args),
+                        allow_large=args.allow_large)
     tables = write_tables(r.run_dir)
     report = write_run_report(r.run_dir)
     print(f"{config.name} (problem {config.problem.name}): enumerated {r.genomes} genomes, "
@@ -183,6 +189,9 @@ def build_parser() -> argparse.ArgumentParser:
         "(CSV and Markdown). Exit codes: 0 ok, 2 bad config or input.",
     )
     _executor_options(enum)
+    enum.add_argument("--allow-large", action="store_true",
+                      help="enumerate even past 2^24 genomes (refused otherwise: at about a "
+                      "millisecond a genome, 2^24 take hours)")
     enum.set_defaults(func=_enumerate)
     compare = sub.add_parser(
         "compare", help="compare the search over seeds with random search and the enumeration",

@@ -42,10 +42,13 @@ Schema (every key but ``[problem] name`` and one termination criterion is option
     kind = "process"                   # serial | process | dask
     workers = 2                        # process (default: cores)
     scheduler = "tcp://host:8786"      # dask (or pass --scheduler on the command line)
+    timeout = 10                       # dask: seconds to wait for the scheduler to answer
+    worker_timeout = 60                # dask: seconds the run waits with no worker at all
 """
 
 from __future__ import annotations
 
+import math
 import re
 import tomllib
 from dataclasses import asdict, dataclass, field
@@ -53,6 +56,7 @@ from pathlib import Path
 from typing import Any
 
 from grammar_evo.errors import ConfigError
+from grammar_evo.memory import check_memory
 
 ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "moead", "surrogate", "random")
 CROSSOVERS = ("uniform", "two_point", "hux")
@@ -69,6 +73,8 @@ _ONLY_FOR = {
     "pool": ("surrogate",),
     "n_initial": ("surrogate",),
 }
+# seeds are stored in SQLite INTEGER columns and must be valid numpy generator seeds
+MAX_SEED = 2**63 - 1
 
 
 @dataclass(frozen=True)
@@ -112,6 +118,8 @@ class ExecutorConfig:
     kind: str = "process"
     workers: int | None = None
     scheduler: str | None = None
+    timeout: float = 10.0
+    worker_timeout: float = 60.0
 
 
 @dataclass(frozen=True)
@@ -151,13 +159,26 @@ def load_config(path: str | Path) -> ExperimentConfig:
     Raises
     ------
     ConfigError
-        If the file is not TOML or a key is unknown, missing or not allowed.
+        If the file is not UTF-8 TOML, a key is unknown, missing or out of range, or the
+        run cannot fit in this machine's memory (see :func:`check_memory`).
     FileNotFoundError
         If there is no such file.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = Path(tempfile.mkdtemp()) / "toy.toml"
+    >>> _ = path.write_text('[problem]\\nname = "toy"\\n[termination]\\ngenerations = 3\\n')
+    >>> config = ge.load_config(path)
+    >>> config.name, config.output == path.parent / "out" / "toy"
+    ('toy', True)
     """
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"{path}: not UTF-8 text (byte {err.object[err.start]:#04x} at "
+                          f"offset {err.start})") from err
     except tomllib.TOMLDecodeError as err:
         raise ConfigError(f"{path}: not valid TOML: {err}") from err
     try:
@@ -169,7 +190,17 @@ def load_config(path: str | Path) -> ExperimentConfig:
 
 def parse_config(data: dict, base: Path | None = None, default_name: str = "run",
                  source: Path | None = None) -> ExperimentConfig:
-    """Validate a config given as a dict (a parsed TOML document); see :func:`load_config`."""
+    """Validate a config given as a dict (a parsed TOML document); see :func:`load_config`.
+
+    The memory check assumes the smallest problem (one gene); :func:`check_memory` repeats it
+    once the problem's genes are known.
+
+    Examples
+    --------
+    >>> config = ge.parse_config({"problem": {"name": "toy"}, "termination": {"generations": 3}})
+    >>> config.name, config.problem.name, config.termination.generations, config.seeds
+    ('run', 'toy', 3, (1,))
+    """
     _keys("top level", data, {"name", "seed", "seeds", "output", "problem", "algorithm",
                               "operators", "termination", "executor"})
     name = _get(data, "top level", "name", str, default_name)
@@ -177,10 +208,13 @@ def parse_config(data: dict, base: Path | None = None, default_name: str = "run"
         raise ConfigError(f"name must be letters, digits, '_', '-' or '.', got {name!r}")
     if "problem" not in data:
         raise ConfigError("[problem] section is missing (it needs at least a name)")
-    output = Path(_get(data, "top level", "output", str, f"out/{name}"))
+    output = _get(data, "top level", "output", str, f"out/{name}")
+    if not output.strip() or "\0" in output:
+        raise ConfigError(f"top level output must be a directory path, got {output!r}")
+    output = Path(output)
     if not output.is_absolute():
         output = (base or Path.cwd()) / output
-    return ExperimentConfig(
+    config = ExperimentConfig(
         name=name,
         problem=_problem(_section(data, "problem")),
         algorithm=_algorithm(_section(data, "algorithm")),
@@ -191,6 +225,8 @@ def parse_config(data: dict, base: Path | None = None, default_name: str = "run"
         output=output,
         source=source,
     )
+    check_memory(config)
+    return config
 
 
 def _section(data: dict, name: str) -> dict:
@@ -227,6 +263,8 @@ def _choice(section: dict, where: str, key: str, allowed: tuple[str, ...], defau
 
 
 def _int(section: dict, where: str, key: str, default: int | None, least: int) -> int | None:
+    # no upper bound here: sizes are bounded by check_memory, counts of generations or
+    # evaluations only stop a run
     value = _get(section, where, key, int, default)
     if value is not None and value < least:
         raise ConfigError(f"{where} {key} must be an integer >= {least}, got {value}")
@@ -235,6 +273,7 @@ def _int(section: dict, where: str, key: str, default: int | None, least: int) -
 
 def _probability(section: dict, where: str, key: str, default: float | None) -> float | None:
     value = _get(section, where, key, (int, float), default)
+    # NaN compares false with everything, so it fails this test too
     if value is not None and not 0 <= value <= 1:
         raise ConfigError(f"{where} {key} must be a probability in [0, 1], got {value}")
     return None if value is None else float(value)
@@ -244,8 +283,21 @@ def _problem(s: dict) -> ProblemConfig:
     _keys("[problem]", s, {"name", "params"})
     if "name" not in s:
         raise ConfigError("[problem] name is missing (a problem name, e.g. 'gridshell')")
-    return ProblemConfig(_get(s, "[problem]", "name", str, None),
-                         dict(_get(s, "[problem]", "params", dict, {})))
+    params = dict(_get(s, "[problem]", "params", dict, {}))
+    _finite_params(params, "[problem] params")
+    return ProblemConfig(_get(s, "[problem]", "name", str, None), params)
+
+
+def _finite_params(value: Any, where: str) -> None:
+    """Refuse NaN and infinities anywhere in the problem's parameters: no builder means them."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f"{where} must be a finite number, got {value}")
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _finite_params(item, f"{where}.{key}")
+    elif isinstance(value, list):
+        for i, item in enumerate(value):
+            _finite_params(item, f"{where}[{i}]")
 
 
 def _algorithm(s: dict) -> AlgorithmConfig:
@@ -320,9 +372,14 @@ def parse_duration(value: int | float | str, where: str = "duration") -> float:
             raise ConfigError(f"{where} must be seconds or a string like '90s', '5m', '1h', "
                               f"got {value!r}")
         value = float(match[1]) * units[match[2] or "s"]
-    if value <= 0:
-        raise ConfigError(f"{where} must be positive, got {value}")
-    return float(value)
+    try:
+        seconds = float(value)
+    except OverflowError:
+        seconds = math.inf
+    # NaN would never stop a run, an infinity is no limit: leave the key out for that
+    if not math.isfinite(seconds) or seconds <= 0:
+        raise ConfigError(f"{where} must be a positive, finite number of seconds, got {value}")
+    return seconds
 
 
 def _seeds(data: dict) -> tuple[int, ...]:
@@ -333,20 +390,59 @@ def _seeds(data: dict) -> tuple[int, ...]:
         if (not isinstance(seeds, list) or not seeds
                 or not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds)):
             raise ConfigError(f"seeds must be a non-empty list of integers, got {seeds!r}")
+        for seed in seeds:
+            check_seed(seed, "top level seeds")
         if len(set(seeds)) != len(seeds):
             raise ConfigError(f"seeds must be distinct, got {seeds}")
         return tuple(seeds)
-    return (_get(data, "top level", "seed", int, 1),)
+    return (check_seed(_get(data, "top level", "seed", int, 1), "top level seed"),)
+
+
+def check_seed(seed: int, where: str = "seed") -> int:
+    """Return ``seed`` if it is an integer in [0, 2^63 - 1] (what the store and numpy take).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``where``, if it is not.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+        raise ConfigError(f"{where} must be an integer in [0, 2^63 - 1], got {seed!r}")
+    return seed
+
+
+def check_workers(workers: int | None, where: str = "[executor] workers") -> int | None:
+    """Return ``workers`` if it is None (one per core) or a positive integer.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``where``, if it is not: 0 would silently mean every core.
+    """
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise ConfigError(f"{where} must be an integer >= 1 (leave it out for one per core), "
+                          f"got {workers!r}")
+    return workers
 
 
 def _executor(s: dict) -> ExecutorConfig:
     w = "[executor]"
     _keys(w, s, {f for f in ExecutorConfig.__dataclass_fields__})
     kind = _choice(s, w, "kind", EXECUTORS, "process")
-    workers = _int(s, w, "workers", None, 1)
+    workers = check_workers(_get(s, w, "workers", int, None), f"{w} workers")
     scheduler = _get(s, w, "scheduler", str, None)
+    if scheduler is not None and not scheduler.strip():
+        raise ConfigError(f"{w} scheduler must be an address like 'tcp://host:8786', got ''")
     if workers is not None and kind != "process":
         raise ConfigError(f"{w} workers applies only to kind = 'process', not {kind!r}")
     if scheduler is not None and kind != "dask":
         raise ConfigError(f"{w} scheduler applies only to kind = 'dask', not {kind!r}")
-    return ExecutorConfig(kind, workers, scheduler)
+    timeouts = {}
+    for key in ("timeout", "worker_timeout"):
+        if key in s:
+            if kind != "dask":
+                raise ConfigError(f"{w} {key} applies only to kind = 'dask', not {kind!r}")
+            timeouts[key] = parse_duration(_get(s, w, key, (int, float, str), None),
+                                           f"{w} {key}")
+    return ExecutorConfig(kind, workers, scheduler, **timeouts)

@@ -26,6 +26,8 @@ from grammar_evo.search.runner import open_executor
 from grammar_evo.search.store import Store, read_table, store_path
 
 ENUMERATION_DIR = "enumeration"
+LARGE_ENUMERATION_GENES = 24
+"""Past this many genes (2^24 genomes, hours of decoding), enumerating needs ``allow_large``."""
 
 
 @dataclass(frozen=True)
@@ -50,7 +52,8 @@ def enumeration_dir(config: ExperimentConfig) -> Path:
 def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
                     executor: Executor | None = None,
                     progress: Progress | None = None,
-                    problem: DesignProblem | None = None) -> EnumerationResult:
+                    problem: DesignProblem | None = None,
+                    allow_large: bool = False) -> EnumerationResult:
     """Enumerate a problem into ``<output>/enumeration`` of ``config``.
 
     ``problem`` defaults to the registered problem the config's ``[problem]`` names.
@@ -58,10 +61,19 @@ def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
     Raises
     ------
     ConfigError
-        If the problem is unknown, or the directory holds a store and ``resume`` is false.
+        If the problem is unknown, it has more than 2^24 genomes and ``allow_large`` is false,
+        or the directory holds a store and ``resume`` is false.
     """
     if problem is None:
         problem = get_problem(config.problem.name, **config.problem.params)
+    n_genes = problem.space.n_genes
+    if n_genes > LARGE_ENUMERATION_GENES and not allow_large:
+        hours = 2**n_genes * 1e-3 / 3600
+        raise ConfigError(
+            f"problem {config.problem.name!r} has 2^{n_genes} = {2**n_genes:,} genomes, more "
+            f"than 2^{LARGE_ENUMERATION_GENES}: decoding them all takes about {hours:,.0f} "
+            "hours at a millisecond each; pass --allow-large (allow_large=True) to enumerate "
+            "anyway")
     run_dir = enumeration_dir(config)
     path = store_path(run_dir)
     own = executor is None

@@ -24,6 +24,7 @@ from grammar_evo.design.pareto import non_dominated_mask
 from grammar_evo.design.problem import DesignProblem
 from grammar_evo.design.space import genome_string
 from grammar_evo.errors import ConfigError
+from grammar_evo.memory import check_memory
 from grammar_evo.search.algorithms import make_algorithm
 from grammar_evo.search.cache import Evaluations
 from grammar_evo.search.executors import Executor, make_executor
@@ -157,6 +158,7 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
     seed = config.seeds[0] if seed is None else seed
     if problem is None:
         problem = get_problem(config.problem.name, **config.problem.params)
+    check_memory(config, problem.space.n_genes, len(problem.objectives))
     search = {**config.search_dict(), "seed": seed}
     own_executor = executor is None
     if own_executor:
