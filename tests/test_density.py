@@ -1,15 +1,20 @@
 """Density reduction: the paper's "redundant denser versions of the same topology"."""
 
 import random
+from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from grammar_evo.grammar.deletion import delete_strips
+from grammar_evo.geometry.densify import densify
+from grammar_evo.grammar.deletion import delete_strips, surviving_strips
 from grammar_evo.grammar.density import density_strips, is_density_deletion, reduce_density
-from grammar_evo.mesh.isomorphism import is_isomorphic
+from grammar_evo.mesh.io import read_compas_json
+from grammar_evo.mesh.isomorphism import canonical_labels, is_isomorphic
 from grammar_evo.mesh.primitives import annulus, grid, pole_disc
+from grammar_evo.mesh.quadmesh import QuadMesh
 from tests.meshes import l_shape, plus_shape, relabelled
 from tests.strategies import meshes
 
@@ -69,3 +74,105 @@ def test_local_precheck_never_rejects_a_density_strip(mesh):
     for s in range(mesh.n_strips):
         if is_density_deletion(mesh, delete_strips(mesh, [s])):
             assert _may_be_density(mesh, s)
+
+
+# ---------------------------------------------------------------------- the slow reference
+# The rule applied naively, with none of reduce_density's machinery: strips ranked once by
+# their least rung under the input's canonical labels, carried through each deletion by
+# surviving_strips (ranked afresh by the new mesh's labels should they not map one to one);
+# at each step every strip is deleted in full and judged by is_density_deletion, in rank
+# order, and the first density-only one goes.
+
+
+def _ranked(mesh):
+    labels = canonical_labels(mesh).tolist()
+
+    def least_rung(s):
+        return min(tuple(sorted((labels[a], labels[b]))) for a, b in mesh.strips[s].rungs
+                   if a != b)
+
+    return {s: i for i, s in enumerate(sorted(range(mesh.n_strips), key=least_rung))}
+
+
+def reference_reduction(mesh):
+    rank = _ranked(mesh)
+    while True:
+        for s in sorted(rank, key=rank.get):
+            deletion = delete_strips(mesh, [s])
+            if is_density_deletion(mesh, deletion):
+                break
+        else:
+            return mesh
+        survivors = surviving_strips(mesh, deletion)
+        carried = {survivors[t]: r for t, r in rank.items() if t != s and t in survivors}
+        mesh = deletion.mesh
+        rank = carried if sorted(carried) == list(range(mesh.n_strips)) else _ranked(mesh)
+
+
+def previous_reduction(mesh):
+    """The rule as first written: canonical labels recomputed at every step."""
+    while True:
+        order = sorted(_ranked(mesh).items(), key=lambda item: item[1])
+        for s, _ in order:
+            deletion = delete_strips(mesh, [s])
+            if is_density_deletion(mesh, deletion):
+                mesh = deletion.mesh
+                break
+        else:
+            return mesh
+
+
+def assert_same_mesh(a, b):
+    assert a.faces == b.faces
+    np.testing.assert_array_equal(a.vertices, b.vertices)
+
+
+def dense_version(mesh, density):
+    dense = densify(mesh, density)
+    polygons = dense.polygons()
+    poles = {i: p[2] for i, p in enumerate(polygons) if len(p) == 3}
+    return QuadMesh.from_triangles(dense.vertices, polygons, poles)
+
+
+@settings(max_examples=60, deadline=None)
+@given(meshes(max_deletions=3), st.integers(1, 3), st.integers(0, 10**6))
+def test_reduction_is_the_reference_reduction(mesh, density, seed):
+    for m in (mesh, dense_version(mesh, density), relabelled(mesh, seed)):
+        fast = reduce_density(m)
+        assert_same_mesh(fast, reference_reduction(m))
+        assert is_isomorphic(fast, previous_reduction(m))
+
+
+def problem_meshes():
+    return sorted(Path(__file__).resolve().parents[1].glob("problems/data/*.json"))
+
+
+@pytest.mark.parametrize("path", problem_meshes(), ids=lambda p: p.stem)
+def test_problem_meshes_reduce_as_the_reference(path):
+    mesh = read_compas_json(path)
+    for m in (mesh, dense_version(mesh, 2)):
+        fast = reduce_density(m)
+        assert_same_mesh(fast, reference_reduction(m))
+        assert is_isomorphic(fast, previous_reduction(m))
+
+
+def test_grids_reduce_to_the_same_mesh_as_before():
+    # on a grid every order leaves the four corners where they were, so the result is
+    # exactly the reduction of the rule as first written
+    for n, m in [(3, 2), (6, 5), (9, 1)]:
+        assert_same_mesh(reduce_density(grid(n, m)), previous_reduction(grid(n, m)))
+
+
+def test_large_grid_is_reduced_in_place(monkeypatch):
+    # simple strips are deleted on the working mesh: no full deletion, no canonical
+    # labelling after the first
+    import grammar_evo.grammar.density as density
+
+    calls = []
+    monkeypatch.setattr(density, "delete_strips", lambda *a: calls.append(a))
+    labels = density.canonical_labels
+    monkeypatch.setattr(density, "canonical_labels", lambda m: calls.append(m) or labels(m))
+    reduced = reduce_density(grid(120, 80, size=(12.0, 8.0)))
+    assert len(calls) == 1
+    assert reduced.faces == ((0, 2, 3, 1),)
+    np.testing.assert_array_equal(reduced.vertices[:, :2], [[0, 0], [0, 8], [12, 0], [12, 8]])

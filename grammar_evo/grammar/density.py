@@ -14,7 +14,15 @@ alone. Tests also check that other orders of removal reach isomorphic results.
 
 from __future__ import annotations
 
-from grammar_evo.grammar.deletion import Deletion, _collapse_face, delete_strips
+import heapq
+
+from grammar_evo.grammar._density_patch import GLOBAL, WorkingMesh
+from grammar_evo.grammar.deletion import (
+    Deletion,
+    _collapse_face,
+    delete_strips,
+    surviving_strips,
+)
 from grammar_evo.mesh.isomorphism import canonical_labels
 from grammar_evo.mesh.quadmesh import QuadMesh, face_cycle
 from grammar_evo.mesh.unionfind import least_members
@@ -172,16 +180,71 @@ def _canonical_strip_order(mesh: QuadMesh) -> list[int]:
 def reduce_density(mesh: QuadMesh) -> QuadMesh:
     """Return ``mesh`` with density-only strips deleted until none is left.
 
-    Each step deletes the first density-only strip in canonical order (by canonical vertex
-    labels), so isomorphic inputs make corresponding choices and reach isomorphic results.
+    Strips are ordered once, by their least rung under the canonical vertex labels of
+    ``mesh``, and keep their place through the deletions; each step deletes the first
+    density-only strip in that order, so isomorphic inputs make corresponding choices and
+    reach isomorphic results. (Should a deletion not map the other strips one to one onto
+    the new mesh's, the new mesh's strips are ordered afresh by its canonical labels.)
+
+    Only the strips near a deleted one can change status, so after a deletion only they are
+    checked again; simple strips are checked and deleted in place on a
+    :class:`~grammar_evo.grammar._density_patch.WorkingMesh`, the others on the full mesh.
+
+    Examples
+    --------
+    >>> ge.reduce_density(ge.grid(3, 2)).n_faces  # every strip of a grid is density only
+    1
+    >>> ge.reduce_density(ge.pole_disc(4)).n_faces  # deleting a strip here would change the pole
+    4
     """
-    while True:
-        for s in _canonical_strip_order(mesh):
-            if not _may_be_density(mesh, s):
+    work = WorkingMesh(mesh)
+    rank = {s: i for i, s in enumerate(_canonical_strip_order(mesh))}
+    heap = sorted((r, s) for s, r in rank.items())
+    queued = set(rank)
+    far = set()  # strips rejected for a reason a deletion anywhere can change
+    while heap:
+        _, s = heapq.heappop(heap)
+        queued.discard(s)
+        verdict = work.check(s)
+        if verdict is None:
+            current = work.mesh()
+            t = work.mesh_strip(s)
+            if not _may_be_density(current, t):
                 continue
-            deletion = delete_strips(mesh, [s])
-            if is_density_deletion(mesh, deletion):
-                mesh = deletion.mesh
+            deletion = delete_strips(current, [t])
+            if not is_density_deletion(current, deletion):
+                far.add(s)
+                continue
+            work, rank = _restart(current, deletion, work, rank, s)
+            heap = sorted((r, t) for t, r in rank.items())
+            queued, far = set(rank), set()
+            continue
+        if verdict is GLOBAL:
+            far.add(s)
+        elif verdict:
+            del rank[s]
+            for t in (work.apply(verdict) | far) - queued:
+                heapq.heappush(heap, (rank[t], t))
+                queued.add(t)
+            far.clear()
+    return work.mesh()
+
+
+def _restart(current: QuadMesh, deletion: Deletion, work: WorkingMesh, rank: dict[int, int],
+             s: int) -> tuple[WorkingMesh, dict[int, int]]:
+    """A working mesh of the result of ``deletion`` (of strip ``s`` of ``work``, the mesh
+    ``current``) and the ranks of its strips: carried over when the other strips map one to
+    one onto the new ones, else the new mesh's canonical order."""
+    survivors = surviving_strips(current, deletion)
+    new_rank = {}
+    for t, r in rank.items():
+        if t != s:
+            new = survivors.get(work.mesh_strip(t))
+            if new is None or new in new_rank:
                 break
-        else:
-            return mesh
+            new_rank[new] = r
+    else:
+        if len(new_rank) == deletion.mesh.n_strips:
+            return WorkingMesh(deletion.mesh), new_rank
+    order = _canonical_strip_order(deletion.mesh)
+    return WorkingMesh(deletion.mesh), {t: i for i, t in enumerate(order)}

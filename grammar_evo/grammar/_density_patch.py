@@ -1,0 +1,341 @@
+"""The working mesh of density reduction: strip deletions checked and made in place, locally.
+
+:func:`grammar_evo.grammar.density.reduce_density` deletes strips one by one. Rebuilding the
+mesh at each step costs a pass over all of it, so a long reduction is quadratic. A
+:class:`WorkingMesh` keeps the faces, the faces of each vertex, the strips of each face, the
+boundary half-edges, vertex signatures and positions in dictionaries, and checks and makes a
+deletion by touching only the faces around the strip.
+
+It does so for *simple* strips, the usual case: not self-crossing, no pseudo-quad, all rung
+vertices distinct, and no face beside the strip with two corners that merge. Deleting a simple
+strip then keeps every other face a face and every other strip one strip, and the result is a
+valid mesh exactly when every vertex around the strip is one fan with each directed edge run
+once: it stays connected (no collateral deletion means each face of the strip has a face beside
+it, which joins its two merged rungs), so with the Euler characteristic and the number of
+boundaries kept it stays of genus 0. The checks read the faces within two rings of the strip;
+the number of boundaries, the only global quantity, is counted by walking the boundary loops
+the strip touches. For other strips :meth:`WorkingMesh.check` answers None and the caller
+decides on the full mesh.
+
+Vertex and face numbers are those of the mesh the working mesh started from; :meth:`mesh`
+renumbers them in order, as :func:`~grammar_evo.grammar.deletion.delete_strips` does, and
+merged vertices are placed as it places them, so the result is the mesh that deleting the same
+strips one after another gives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from grammar_evo.mesh.quadmesh import QuadMesh
+
+GLOBAL = "global"  # rejected for a reason far from the strip: the number of boundaries
+
+
+def _cycle(face: tuple[int, ...]) -> tuple[int, ...]:
+    return face[:3] if face[2] == face[3] else face
+
+
+def _is_regular(sig: tuple[int, bool, bool]) -> bool:
+    valence, on_boundary, pole = sig
+    return not pole and valence == (3 if on_boundary else 4)
+
+
+def _rank(sig: tuple[int, bool, bool]) -> int:
+    """Priority of a vertex's position in a merge, as in ``delete_strips``."""
+    valence, on_boundary, _ = sig
+    if on_boundary:
+        return 3 if valence != 3 else 2
+    return int(not _is_regular(sig))
+
+
+def _fan(w: int, faces) -> tuple[int, bool] | None:
+    """``(valence, on boundary)`` of ``w`` amid ``faces`` (tuples, each with ``w`` once), or
+    None when they are not one fan around it."""
+    after = {}  # corner before w in a face -> the corner after it
+    for face in faces:
+        c = _cycle(face)
+        i = c.index(w)
+        before = c[i - 1]
+        if before in after:
+            return None
+        after[before] = c[(i + 1) % len(c)]
+    n = len(after)
+    starts = after.keys() - set(after.values())
+    if len(starts) > 1:
+        return None
+    first = next(iter(starts)) if starts else next(iter(after))
+    v, steps = after[first], 1
+    while v in after and v != first and steps <= n:
+        v, steps = after[v], steps + 1
+    if steps != n:
+        return None
+    return (n + 1, True) if starts else (n, False)
+
+
+@dataclass
+class Change:
+    """An accepted deletion, as :meth:`WorkingMesh.check` found it."""
+
+    strip: int
+    faces: frozenset[int]
+    rungs: tuple[tuple[int, int], ...]
+    mapped: dict[int, tuple[int, ...]]  # kept face beside the strip -> its merged corners
+    signatures: dict[int, tuple[int, bool, bool]]  # changed vertex -> its new signature
+    gone: frozenset[int]  # merged classes left without a face
+    old_boundary: tuple[tuple[int, int], ...]
+    new_boundary: tuple[tuple[int, int], ...]
+
+
+class WorkingMesh:
+    """A mesh being reduced, in dictionaries that a strip deletion updates locally."""
+
+    def __init__(self, mesh: QuadMesh):
+        self.faces = dict(enumerate(mesh.faces))
+        self.vertex_faces: dict[int, set[int]] = {}
+        for fi, face in self.faces.items():
+            for v in set(face):
+                self.vertex_faces.setdefault(v, set()).add(fi)
+        structure = mesh.strips
+        self.face_strips = dict(enumerate(structure.face_strips))
+        self.strip_faces = {s: set(strip.faces) for s, strip in enumerate(structure.strips)}
+        self.next_boundary = dict(mesh.boundary_halfedges)
+        self.prev_boundary = {v: u for u, v in self.next_boundary.items()}
+        self.signatures = {v: mesh.singularity_signature(v) for v in range(mesh.n_vertices)}
+        self.positions = dict(enumerate(mesh.vertices.tolist()))
+        self._mesh: QuadMesh | None = mesh
+        self._face_rank = {f: f for f in self.faces}
+
+    # ------------------------------------------------------------------ output
+    def mesh(self) -> QuadMesh:
+        """The current mesh, vertices and faces renumbered in order (cached until a change)."""
+        if self._mesh is None:
+            vertices = sorted(self.vertex_faces)
+            index = {v: i for i, v in enumerate(vertices)}
+            order = sorted(self.faces)
+            faces = tuple(tuple(index[v] for v in self.faces[f]) for f in order)
+            xyz = np.array([self.positions[v] for v in vertices], dtype=float).reshape(-1, 3)
+            self._mesh = QuadMesh._from_normalised(xyz, faces)
+            self._face_rank = {f: i for i, f in enumerate(order)}
+        return self._mesh
+
+    def mesh_strip(self, s: int) -> int:
+        """The number of strip ``s`` in :meth:`mesh`."""
+        mesh = self.mesh()
+        f = min(self.strip_faces[s])
+        return mesh.strips.face_strips[self._face_rank[f]][self.face_strips[f].index(s)]
+
+    @property
+    def strips(self) -> list[int]:
+        return list(self.strip_faces)
+
+    # ------------------------------------------------------------------ checking
+    def check(self, s: int) -> Change | bool | str | None:
+        """Whether deleting strip ``s`` alone is density only.
+
+        Returns
+        -------
+        Change, False, GLOBAL or None
+            The deletion when it is; False when it is not for a reason read off the faces
+            within two rings of the strip; :data:`GLOBAL` when it would change the number of
+            boundaries; None when the strip is not simple (see the module docstring).
+        """
+        faces = self.faces
+        gone = frozenset(self.strip_faces[s])
+        rungs = set()
+        for g in gone:
+            pair = self.face_strips[g]
+            face = faces[g]
+            if pair[0] == pair[1] or face[2] == face[3]:
+                return None
+            d = pair.index(s)
+            for a, b in ((face[d], face[d + 1]), (face[d + 2], face[(d + 3) & 3])):
+                rungs.add((a, b) if a < b else (b, a))
+        root = {v: a for a, b in rungs for v in (a, b)}
+        if len(root) != 2 * len(rungs):
+            return None
+        for g in gone:
+            for t in self.face_strips[g]:
+                if t != s and self.strip_faces[t] <= gone:
+                    return False  # a collateral deletion
+        if len(gone) == len(faces):
+            return False  # nothing would be left
+        mapped = {}
+        for f in {f for v in root for f in self.vertex_faces[v]} - gone:
+            face = tuple(root.get(v, v) for v in faces[f])
+            if len(set(face)) != len(_cycle(faces[f])):
+                return None
+            mapped[f] = face
+        runs = set()
+        for face in mapped.values():
+            c = _cycle(face)
+            for i in range(len(c)):
+                edge = (c[i - 1], c[i])
+                if edge in runs:
+                    return False  # an edge run twice: not a valid mesh
+                runs.add(edge)
+        signatures = self._new_signatures(root, gone, mapped)
+        if signatures is None or not self._keeps_singularities(root, signatures):
+            return False
+        classes = set(root.values())
+        dead = frozenset(c for c in classes if c not in signatures)
+        if self._euler_change(root, gone, signatures):
+            return False
+        old_boundary = {(u, w) for u in root if (w := self.next_boundary.get(u)) is not None}
+        old_boundary |= {(u, v) for v in root if (u := self.prev_boundary.get(v)) is not None}
+        new_boundary = {(u, v) for u, v in runs
+                        if (v, u) not in runs and (u in classes or v in classes)}
+        loops = self._loops_changed(old_boundary, new_boundary)
+        if loops is None:
+            return None
+        if loops:
+            return GLOBAL
+        return Change(s, gone, tuple(sorted(rungs)), mapped, signatures, dead,
+                      tuple(sorted(old_boundary)), tuple(sorted(new_boundary)))
+
+    def _new_signatures(self, root, gone, mapped):
+        """New signature of each merged class with a face and each corner beside the strip
+        whose fan changes, or None if one of them is not one fan.
+
+        A corner off the rungs keeps its fan, renamed, unless two of its neighbours merge:
+        only then can an edge of it double or its boundary change."""
+        members: dict[int, list[int]] = {}
+        for v, r in root.items():
+            members.setdefault(r, []).append(v)
+        around = [(c, set().union(*(self.vertex_faces[m] for m in group)) - gone)
+                  for c, group in members.items()]
+        beside: dict[int, set[int]] = {}  # corner off the rungs -> its neighbours on them
+        for f in mapped:
+            c = _cycle(self.faces[f])
+            k = len(c)
+            for i, x in enumerate(c):
+                if x not in root:
+                    for y in (c[i - 1], c[(i + 1) % k]):
+                        if y in root:
+                            beside.setdefault(x, set()).add(y)
+        around += [(x, self.vertex_faces[x]) for x, ys in beside.items()
+                   if len({root[y] for y in ys}) < len(ys)]
+        out = {}
+        for w, fs in around:
+            if not fs:
+                continue  # a class left without a face vanishes
+            tuples = [mapped.get(f) or self.faces[f] for f in fs]
+            fan = _fan(w, tuples)
+            if fan is None:
+                return None
+            pole = any(t[2] == t[3] == w for t in tuples)
+            out[w] = (*fan, pole)
+        return out
+
+    def _keeps_singularities(self, root, signatures) -> bool:
+        """Whether each singular vertex keeps its signature in a vertex of its own and no
+        regular vertex turns singular."""
+        special: dict[int, list[int]] = {}
+        for v, r in root.items():
+            if not _is_regular(self.signatures[v]):
+                special.setdefault(r, []).append(v)
+        for w, sig in signatures.items():
+            if w in root:
+                group = special.get(w, [])
+                if len(group) > 1:
+                    return False
+                old = self.signatures[group[0]] if group else None
+            else:
+                old = None if _is_regular(self.signatures[w]) else self.signatures[w]
+            if (sig != old) if old is not None else not _is_regular(sig):
+                return False
+        # a singular vertex must not vanish with its class
+        return all(r in signatures for r in special)
+
+    def _euler_change(self, root, gone, signatures) -> int:
+        """V - E + F after the deletion minus before. Only the rung vertices and the corners
+        in ``signatures`` change valence, and twice the number of edges is the sum of the
+        valences."""
+        old = self.signatures
+        d_valence = sum(sig[0] for sig in signatures.values())
+        d_valence -= sum(old[v][0] for v in root)
+        d_valence -= sum(old[w][0] for w in signatures if w not in root)
+        d_vertices = sum(1 for w in signatures if w in root) - len(root)
+        return d_vertices - d_valence // 2 - len(gone)
+
+    def _loops_changed(self, old, new) -> bool | None:
+        """Whether the boundary loops through the half-edges ``old`` (before) and ``new``
+        (after) differ in number; None if the new boundary is not made of loops."""
+        overlay = {u: v for u, v in new}
+        moved = {u for u, _ in old} | overlay.keys()
+        limit = len(self.next_boundary) + len(new) + 1
+
+        def count(edges, step):
+            left, loops = set(edges), 0
+            while left:
+                start, v = left.pop()
+                loops += 1
+                for _ in range(limit):
+                    if v == start:
+                        break
+                    w = step(v)
+                    if w is None:
+                        return None
+                    left.discard((v, w))
+                    v = w
+                else:
+                    return None
+            return loops
+
+        before = count(old, self.next_boundary.get)
+        after = count(new, lambda u: overlay.get(u) if u in moved else self.next_boundary.get(u))
+        if before is None or after is None:
+            return None
+        return before != after
+
+    # ------------------------------------------------------------------ changing
+    def apply(self, change: Change) -> set[int]:
+        """Make the deletion; return the strips whose status may have changed: those with a
+        face within two rings of the faces beside the deleted strip."""
+        self._mesh = None
+        self._merge_positions(change)
+        for g in change.faces:
+            del self.faces[g]
+            for t in self.face_strips.pop(g):
+                if t != change.strip:
+                    self.strip_faces[t].discard(g)
+        del self.strip_faces[change.strip]
+        self.faces.update(change.mapped)
+        for a, b in change.rungs:
+            merged = (self.vertex_faces.pop(a) | self.vertex_faces.pop(b)) - change.faces
+            del self.signatures[b]
+            if a in change.gone:
+                del self.signatures[a]
+            else:
+                self.vertex_faces[a] = merged
+        self.signatures.update(change.signatures)
+        for u, v in change.old_boundary:
+            del self.next_boundary[u]
+            del self.prev_boundary[v]
+        for u, v in change.new_boundary:
+            self.next_boundary[u] = v
+            self.prev_boundary[v] = u
+        ring = set(change.mapped)
+        for _ in range(2):
+            ring = {f for g in ring for v in self.faces[g] for f in self.vertex_faces[v]}
+        return {t for f in ring for t in self.face_strips[f]}
+
+    def _merge_positions(self, change: Change) -> None:
+        """Place each merged vertex at the mean of its members of highest priority, summed in
+        vertex order from -0.0, as ``delete_strips`` does."""
+        for a, b in change.rungs:
+            pb = self.positions.pop(b)
+            if a in change.gone:
+                del self.positions[a]
+                continue
+            ranks = (_rank(self.signatures[a]), _rank(self.signatures[b]))
+            best = max(ranks)
+            members = [p for p, k in zip((self.positions[a], pb), ranks, strict=True)
+                       if k == best]
+            x = y = z = -0.0
+            for px, py, pz in members:
+                x, y, z = x + px, y + py, z + pz
+            n = len(members)
+            self.positions[a] = [x / n, y / n, z / n]
