@@ -2,11 +2,25 @@
 
 
 class GrammarEvoError(Exception):
-    """Base class of every error raised by grammar_evo."""
+    """Base class of every error raised by grammar_evo.
+
+    Examples
+    --------
+    >>> issubclass(ge.MeshError, ge.GrammarEvoError), issubclass(ge.ConfigError, ValueError)
+    (True, True)
+    """
 
 
 class MeshError(GrammarEvoError, ValueError):
-    """A mesh is not a valid coarse quad mesh; the message names the face, edge or vertex."""
+    """A mesh is not a valid coarse quad mesh; the message names the face, edge or vertex.
+
+    Examples
+    --------
+    >>> ge.QuadMesh([(0, 0), (1, 0), (1, 1)], [(0, 1, 2, 5)])
+    Traceback (most recent call last):
+        ...
+    grammar_evo.errors.MeshError: face 0 (0, 1, 2, 5) has vertex index 5 out of range (3 vertices)
+    """
 
 
 class PolyedgeError(GrammarEvoError, ValueError):
@@ -14,7 +28,15 @@ class PolyedgeError(GrammarEvoError, ValueError):
 
 
 class ConfigError(GrammarEvoError, ValueError):
-    """A configuration value is missing or not allowed; the message names the key."""
+    """A configuration value is missing or not allowed; the message names the key.
+
+    Examples
+    --------
+    >>> ge.parse_config({"name": "run"})
+    Traceback (most recent call last):
+        ...
+    grammar_evo.errors.ConfigError: [problem] section is missing (it needs at least a name)
+    """
 
 
 class GeometryError(GrammarEvoError, ValueError):

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from grammar_evo.errors import ConfigError
+from grammar_evo.errors import ConfigError, StoreError
 from grammar_evo.search.records import Record
 from grammar_evo.search.store import (
     STORE_NAME,
@@ -148,7 +148,7 @@ def test_errors(tmp_path):
         read_table(tmp_path, "people")
     (tmp_path / "junk").mkdir()
     (tmp_path / "junk" / STORE_NAME).write_text("not a database")
-    with pytest.raises(ConfigError, match="not a grammar_evo results store"):
+    with pytest.raises(StoreError, match="junk/results.sqlite is not a grammar_evo results"):
         Store.open(tmp_path / "junk")
     for bad in (("valid",), ("a b",), ("1x",), ("eval_order",)):
         with pytest.raises(ConfigError, match="cannot be a store column"):

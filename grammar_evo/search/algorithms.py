@@ -84,6 +84,17 @@ def default_partitions(n_obj: int, pop_size: int) -> int:
     return p
 
 
+# pymoo's MOEA/D refuses constrained problems: invalid designs rank last by their penalty alone
+_UNCONSTRAINED = frozenset({"moead"})
+
+
+def handles_constraints(config: AlgorithmConfig) -> bool:
+    """Whether the algorithm of ``config`` takes a constrained problem: the
+    :class:`DesignSearchProblem` to give :func:`make_algorithm` has ``constrained`` set to
+    this."""
+    return config.name not in _UNCONSTRAINED
+
+
 def make_algorithm(config: AlgorithmConfig, operators: Operators,
                    problem: DesignSearchProblem) -> Algorithm:
     """Return the pymoo algorithm of ``config`` for ``problem``.
@@ -115,7 +126,8 @@ def make_algorithm(config: AlgorithmConfig, operators: Operators,
     if config.name == "moead":
         if problem.constrained:
             raise ConfigError("algorithm moead needs an unconstrained problem "
-                              "(DesignSearchProblem(..., constrained=False))")
+                              "(DesignSearchProblem(..., constrained=handles_constraints("
+                              "config)))")
         return ParallelMOEAD(ref_dirs, n_neighbors=min(config.n_neighbors, len(ref_dirs)),
                              prob_neighbor_mating=config.prob_neighbor_mating, **ops)
     if config.name == "surrogate":

@@ -22,8 +22,10 @@ from grammar_evo.search.cache import Evaluations
 from grammar_evo.search.decoding import decode_all
 from grammar_evo.search.executors import Executor
 from grammar_evo.search.progress import Progress
-from grammar_evo.search.runner import open_executor
+from grammar_evo.search.rundir import RunLock, check_output
+from grammar_evo.search.runner import executor_of, record_failure
 from grammar_evo.search.store import Store, read_table, store_path
+from grammar_evo.search.store_files import discard_partial
 
 ENUMERATION_DIR = "enumeration"
 LARGE_ENUMERATION_GENES = 24
@@ -62,7 +64,23 @@ def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
     ------
     ConfigError
         If the problem is unknown, it has more than 2^24 genomes and ``allow_large`` is false,
-        or the directory holds a store and ``resume`` is false.
+        the output is not allowed, another process uses the directory, or the directory holds
+        a store and ``resume`` is false.
+    StoreError
+        If the stored enumeration's store is damaged or read-only.
+
+    Like a search (:func:`~grammar_evo.search.runner.run_search`), an enumeration holds its
+    directory's lock, and one that ends by an error is recorded as ``failed``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> config = ge.parse_config({"problem": {"name": "toy"}, "output": tempfile.mkdtemp(),
+    ...                           "executor": {"kind": "serial"}, "algorithm": {"pop_size": 4},
+    ...                           "termination": {"generations": 3}})
+    >>> result = ge.run_enumeration(config)  # into <output>/enumeration
+    >>> result.genomes, result.designs  # 2^10 genomes, and the toy space holds 4 designs
+    (1024, 4)
     """
     if problem is None:
         problem = get_problem(config.problem.name, **config.problem.params)
@@ -74,22 +92,21 @@ def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
             f"than 2^{LARGE_ENUMERATION_GENES}: decoding them all takes about {hours:,.0f} "
             "hours at a millisecond each; pass --allow-large (allow_large=True) to enumerate "
             "anyway")
+    check_output(config.output, config.source)
     run_dir = enumeration_dir(config)
+    run_dir.mkdir(parents=True, exist_ok=True)
     path = store_path(run_dir)
-    own = executor is None
-    if own:
-        executor = open_executor(config)
-    progress = progress or Progress()
-    try:
+    with RunLock(run_dir), executor_of(config, executor) as ex:
         store = _open_store(config, problem, path, resume)
+        progress = progress or Progress()
         try:
-            calls, invalid = _enumerate(config, problem, store, executor, progress)
+            calls, invalid = _enumerate(config, problem, store, ex, progress)
+        except BaseException as err:
+            record_failure(store, err)
+            raise
         finally:
             progress.close()
             store.close()
-    finally:
-        if own:
-            executor.close()
     designs = read_table(run_dir, "designs")
     valid = designs["valid"].to_numpy(dtype=bool)
     F = designs.loc[valid, list(problem.objectives)].to_numpy(dtype=float)
@@ -101,6 +118,7 @@ def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
 
 def _open_store(config: ExperimentConfig, problem, path: Path, resume: bool) -> Store:
     info = {"name": config.name, "problem": asdict(config.problem)}
+    discard_partial(path)
     if not (resume and path.exists()):
         return Store.create(path, kind="enumeration", problem=config.problem.name,
                             objectives=problem.objectives, seed=None, config=info,

@@ -11,7 +11,10 @@ are computed again.
 
 from __future__ import annotations
 
+import sqlite3
 from collections import Counter
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -25,14 +28,16 @@ from grammar_evo.design.problem import DesignProblem
 from grammar_evo.design.space import genome_string
 from grammar_evo.errors import ConfigError
 from grammar_evo.memory import check_memory
-from grammar_evo.search.algorithms import make_algorithm
+from grammar_evo.search.algorithms import handles_constraints, make_algorithm
 from grammar_evo.search.cache import Evaluations
 from grammar_evo.search.executors import Executor, make_executor
 from grammar_evo.search.operators import make_operators
 from grammar_evo.search.problem import DesignSearchProblem, genomes_of
 from grammar_evo.search.progress import Progress
 from grammar_evo.search.records import Record
+from grammar_evo.search.rundir import RunLock, check_output
 from grammar_evo.search.store import Store, store_path
+from grammar_evo.search.store_files import discard_partial
 from grammar_evo.search.termination import describe_stop, make_termination
 
 
@@ -80,6 +85,61 @@ class _Front:
         self.F = F[keep]
 
 
+@dataclass(frozen=True)
+class SearchContext:
+    """What one session of a run works with; ``session`` is the run row's config (the
+    search dict with its seed) and ``resumed`` whether the store held the run already."""
+
+    config: ExperimentConfig
+    seed: int
+    problem: DesignProblem
+    store: Store
+    executor: Executor
+    progress: Progress
+    extra_termination: tuple[Termination, ...]
+    session: dict
+    resumed: bool
+
+
+class _Search:
+    """The moving parts of a session: the cache, the pymoo problem and algorithm, the front so
+    far, the last completed generation, and whether the session has begun writing (a resumed
+    run writes nothing while it only replays stored generations)."""
+
+    def __init__(self, ctx: SearchContext):
+        self.ctx = ctx
+        self.stored = ctx.store.records() if ctx.resumed else {}
+        self.evaluations = Evaluations(ctx.problem, ctx.executor, dict(self.stored),
+                                       self._on_record)
+        self.problem = DesignSearchProblem(ctx.problem, self.evaluations,
+                                           constrained=handles_constraints(ctx.config.algorithm))
+        operators = make_operators(ctx.config.operators, ctx.problem.space.n_genes)
+        self.algorithm = make_algorithm(ctx.config.algorithm, operators, self.problem)
+        self.termination = make_termination(ctx.config.termination, *ctx.extra_termination)
+        self.algorithm.setup(self.problem, seed=ctx.seed, termination=self.termination)
+        self.front = _Front(len(ctx.problem.objectives))
+        self.completed = 0
+        self.writing = not ctx.resumed
+
+    def begin_writing(self) -> None:
+        """Start the resumed session in the run row (once), before its first write."""
+        if not self.writing:
+            self.ctx.store.begin_session(self.ctx.session, asdict(self.ctx.config.executor))
+            self.writing = True
+
+    def _on_record(self, record: Record, first_seen: int) -> None:
+        self.begin_writing()
+        self.ctx.store.add_record(record, first_seen)
+        self.ctx.progress.evaluated()
+
+    def finish(self, status: str, stop: str) -> None:
+        self.begin_writing()
+        self.ctx.store.finish(status, stop, generations=self.completed,
+                              n_eval=self.algorithm.evaluator.n_eval,
+                              unique_designs=self.evaluations.n_unique,
+                              invalid=invalid_counts(self.evaluations))
+
+
 def _check_resumable(store: Store, search: dict) -> None:
     info = store.run_info()
     if info["kind"] != "search":
@@ -93,9 +153,12 @@ def _check_resumable(store: Store, search: dict) -> None:
                               "change on resume)")
 
 
-def _open_store(config: ExperimentConfig, seed: int, search: dict, objectives: tuple[str, ...],
-                resume: bool) -> tuple[Store, bool]:
-    path = store_path(config.run_dir(seed))
+def _open_store(config: ExperimentConfig, run_dir: Path, search: dict,
+                objectives: tuple[str, ...], resume: bool) -> tuple[Store, bool]:
+    """The run's store (resumed, or created) and whether it was resumed; the caller holds the
+    run directory's lock."""
+    path = store_path(run_dir)
+    discard_partial(path)
     if resume and path.exists():
         store = Store.open(path)
         try:
@@ -103,10 +166,9 @@ def _open_store(config: ExperimentConfig, seed: int, search: dict, objectives: t
         except ConfigError:
             store.close()
             raise
-        store.begin_session(search, asdict(config.executor))
         return store, True
     return Store.create(path, kind="search", problem=config.problem.name,
-                        objectives=objectives, seed=seed, config=search,
+                        objectives=objectives, seed=search["seed"], config=search,
                         executor=asdict(config.executor)), False
 
 
@@ -120,7 +182,8 @@ def open_executor(config: ExperimentConfig) -> Executor:
     """
     e = config.executor
     try:
-        return make_executor(e.kind, e.workers, e.scheduler)
+        return make_executor(e.kind, e.workers, e.scheduler, timeout=e.timeout,
+                             worker_timeout=e.worker_timeout)
     except OSError as err:  # distributed raises OSError (or its TimeoutError) on connection
         raise ConfigError(f"cannot reach the Dask scheduler at {e.scheduler}: {err}") from err
 
@@ -129,7 +192,13 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
                executor: Executor | None = None, progress: Progress | None = None,
                extra_termination: tuple[Termination, ...] = (),
                problem: DesignProblem | None = None) -> SearchResult:
-    """Run one seed of ``config``; store everything in its run directory.
+    """Run one seed of ``config``; store everything in its run directory, which no other
+    process may use meanwhile (:class:`~grammar_evo.search.rundir.RunLock`).
+
+    A session that ends by an error is recorded in the run row (status ``failed``, the error
+    as its stop reason) and the error raised again. A resumed run writes nothing while it
+    replays stored generations, so a resume that fails there (the replay diverges, or the
+    termination would stop before the stored run ends) leaves the store as it was.
 
     Parameters
     ----------
@@ -137,7 +206,8 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
     seed : int, optional
         Default: the config's first seed.
     resume : bool
-        Continue the run stored in the run directory (a new run if there is none).
+        Continue the run stored in the run directory (a new run if there is none), with the
+        config's termination, which may be longer than the stored run's but not shorter.
     executor : Executor, optional
         Default: the config's executor (created and closed here).
     progress : Progress, optional
@@ -150,8 +220,21 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
     Raises
     ------
     ConfigError
-        If the problem or a parameter is not allowed, the run directory holds a run and
-        ``resume`` is false, or the stored run is another search or diverges on replay.
+        If the output is not allowed, another process uses the run directory, the problem or
+        a parameter is not allowed, the run directory holds a run and ``resume`` is false, or
+        the stored run is another search, diverges on replay or goes beyond the termination.
+    StoreError
+        If the stored run's store is damaged or read-only.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> config = ge.parse_config({"problem": {"name": "toy"}, "output": tempfile.mkdtemp(),
+    ...                           "executor": {"kind": "serial"}, "algorithm": {"pop_size": 4},
+    ...                           "termination": {"generations": 3}})
+    >>> result = ge.run_search(config)
+    >>> result.status, result.generations, result.unique_designs <= 4  # the toy has 4 designs
+    ('completed', 3, True)
     """
     from grammar_evo.design.registry import get_problem
 
@@ -159,74 +242,124 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
     if problem is None:
         problem = get_problem(config.problem.name, **config.problem.params)
     check_memory(config, problem.space.n_genes, len(problem.objectives))
-    search = {**config.search_dict(), "seed": seed}
-    own_executor = executor is None
-    if own_executor:
-        executor = open_executor(config)
-    progress = progress or Progress()
-    try:
-        store, resumed = _open_store(config, seed, search, tuple(problem.objectives), resume)
+    check_output(config.output, config.source)
+    run_dir = config.run_dir(seed)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    with RunLock(run_dir), executor_of(config, executor) as ex:
+        search = {**config.search_dict(), "seed": seed}
+        store, resumed = _open_store(config, run_dir, search, tuple(problem.objectives),
+                                     resume)
+        progress = progress or Progress()
         try:
-            return _search(config, seed, problem, store, executor, progress, extra_termination,
-                           resumed)
+            return _search(SearchContext(config, seed, problem, store, ex, progress,
+                                         tuple(extra_termination), search, resumed))
         finally:
             progress.close()
             store.close()
-    finally:
-        if own_executor:
-            executor.close()
 
 
-def _search(config, seed, problem, store, executor, progress, extra, resumed):
-    cache = store.records() if resumed else {}
-    completed = 0
-
-    def on_record(record: Record, first_seen: int) -> None:
-        store.add_record(record, first_seen)
-        progress.evaluated()
-
-    evaluations = Evaluations(problem, executor, cache, on_record)
-    pymoo_problem = DesignSearchProblem(problem, evaluations,
-                                        constrained=config.algorithm.name != "moead")
-    algorithm = make_algorithm(config.algorithm,
-                               make_operators(config.operators, problem.space.n_genes),
-                               pymoo_problem)
-    termination = make_termination(config.termination, *extra)
-    algorithm.setup(pymoo_problem, seed=seed, termination=termination)
-    front = _Front(len(problem.objectives))
-    progress.start(f"{config.name} seed {seed}", config.termination.generations,
-                   config.termination.unique_evaluations)
-    status, stop = "completed", None
+@contextmanager
+def executor_of(config: ExperimentConfig, executor: Executor | None) -> Iterator[Executor]:
+    """``executor``, or the config's, created here and closed on leaving."""
+    if executor is not None:
+        yield executor
+        return
+    own = open_executor(config)
     try:
-        while algorithm.has_next():
-            pop = algorithm.ask()
-            if pop is None or len(pop) == 0:
-                status = "exhausted"
-                stop = (f"no unseen design left after {evaluations.n_unique} unique designs: "
-                        "100 rounds of mating (or sampling) found none, the design space is "
-                        "exhausted")
-                break
-            generation = algorithm.n_gen
-            n_designs, n_genomes = len(evaluations.run_designs), len(evaluations.run_genomes)
-            algorithm.evaluator.eval(pymoo_problem, pop, algorithm=algorithm)
-            algorithm.tell(infills=pop)
-            new_keys = list(evaluations.run_designs)[n_designs:]
-            front.add([evaluations.cache[k] for k in new_keys], problem.objectives)
-            _store_generation(store, evaluations, algorithm, generation, len(pop), front,
-                              list(evaluations.run_genomes)[n_genomes:])
-            completed = generation
-            progress.generation(generation, evaluations.n_unique, front.n_valid, len(front.ids))
-    except KeyboardInterrupt:
-        _finish(store, evaluations, "interrupted", "interrupted", completed, algorithm)
+        yield own
+    finally:
+        own.close()
+
+
+def _search(ctx: SearchContext) -> SearchResult:
+    s = _Search(ctx)
+    ctx.progress.start(f"{ctx.config.name} seed {ctx.seed}", ctx.config.termination.generations,
+                       ctx.config.termination.unique_evaluations)
+    try:
+        status, stop = _generations(s)
+        _check_not_shortened(s)
+        s.finish(status, stop)
+    except BaseException as err:
+        if s.writing:  # the counts too, so that the row matches what was stored
+            with suppress(sqlite3.Error):
+                s.finish(*ended_by(err))
         raise
-    stop = stop or describe_stop(termination)
-    _finish(store, evaluations, status, stop, completed, algorithm)
+    return _result(s, status, stop)
+
+
+def _generations(s: _Search) -> tuple[str, str]:
+    """Run generations until the termination or exhaustion; return the status and why."""
+    algorithm, evaluations = s.algorithm, s.evaluations
+    while algorithm.has_next():
+        pop = algorithm.ask()
+        if pop is None or len(pop) == 0:
+            return "exhausted", (f"no unseen design left after {evaluations.n_unique} unique "
+                                 "designs: 100 rounds of mating (or sampling) found none, the "
+                                 "design space is exhausted")
+        generation = algorithm.n_gen
+        n_designs, n_genomes = len(evaluations.run_designs), len(evaluations.run_genomes)
+        algorithm.evaluator.eval(s.problem, pop, algorithm=algorithm)
+        algorithm.tell(infills=pop)
+        new_keys = list(evaluations.run_designs)[n_designs:]
+        s.front.add([evaluations.cache[k] for k in new_keys], s.ctx.problem.objectives)
+        _store_generation(s, generation, len(pop), list(evaluations.run_genomes)[n_genomes:])
+        s.completed = generation
+        s.ctx.progress.generation(generation, evaluations.n_unique, s.front.n_valid,
+                                  len(s.front.ids))
+    return "completed", describe_stop(s.termination)
+
+
+def _check_not_shortened(s: _Search) -> None:
+    """Refuse to end a resumed run before the end of its stored data: its row would then
+    contradict the generations and designs stored beyond (and shortening would lose them).
+
+    Raises
+    ------
+    ConfigError
+        If the store holds a generation after the last completed one, or designs the run
+        never reached.
+    """
+    store = s.ctx.store
+    last = store.last_generation()
+    unreached = set(s.stored) - set(s.evaluations.run_designs)
+    if last <= s.completed and not unreached:
+        return
+    old = store.run_info()["config"]["termination"]
+    raise ConfigError(
+        f"cannot resume {store.path} with [termination] {_terms(s.ctx.session['termination'])}:"
+        f" the run would stop at generation {s.completed}, but the store holds {last} "
+        f"generations and {len(s.stored)} designs (its termination: {_terms(old)}); a run "
+        "cannot be shortened: resume with a termination at least as long, or start a new run "
+        "directory")
+
+
+def _terms(termination: dict) -> str:
+    return ", ".join(f"{k} = {v}" for k, v in termination.items() if v is not None)
+
+
+def ended_by(err: BaseException) -> tuple[str, str]:
+    """The status and stop reason of a session that ``err`` ended: ``interrupted`` for a
+    KeyboardInterrupt, else ``failed`` and the error's message."""
+    if isinstance(err, KeyboardInterrupt):
+        return "interrupted", "interrupted"
+    return "failed", f"{type(err).__name__}: {err}"
+
+
+def record_failure(store: Store, err: BaseException) -> None:
+    """Record in ``store`` that its session ended by ``err`` (see :func:`ended_by`), if the
+    store can still be written: it may be what failed (a full disk)."""
+    with suppress(sqlite3.Error):
+        store.end_session(*ended_by(err))
+
+
+def _result(s: _Search, status: str, stop: str) -> SearchResult:
+    store, evaluations = s.ctx.store, s.evaluations
     return SearchResult(
-        run_dir=store.path.parent, store=store.path, seed=seed,
-        status=status, stop_reason=stop, generations=completed,
-        n_eval=algorithm.evaluator.n_eval, unique_designs=evaluations.n_unique,
-        valid_designs=front.n_valid, evaluator_calls=evaluations.n_calls,
-        reused=evaluations.n_reused, front=tuple(sorted(front.ids)), resumed=resumed)
+        run_dir=store.path.parent, store=store.path, seed=s.ctx.seed,
+        status=status, stop_reason=stop, generations=s.completed,
+        n_eval=s.algorithm.evaluator.n_eval, unique_designs=evaluations.n_unique,
+        valid_designs=s.front.n_valid, evaluator_calls=evaluations.n_calls,
+        reused=evaluations.n_reused, front=tuple(sorted(s.front.ids)), resumed=s.ctx.resumed)
 
 
 def _design_of(evaluations: Evaluations, genome) -> str | None:
@@ -234,18 +367,21 @@ def _design_of(evaluations: Evaluations, genome) -> str | None:
     return None if key is None else design_id(key)
 
 
-def _store_generation(store: Store, evaluations: Evaluations, algorithm, generation: int,
-                      offspring: int, front: _Front, new_genomes: list) -> None:
+def _store_generation(s: _Search, generation: int, offspring: int, new_genomes: list) -> None:
     """Store the generation's new genomes and its row; on replay, check it against the stored
-    row instead."""
-    store.add_genomes(
-        (genome_string(g), _design_of(evaluations, g), evaluations.decode(g).key,
-         evaluations.decode(g).reason, generation) for g in new_genomes)
-    population = genomes_of(algorithm.pop.get("X"))
+    row instead.
+
+    Raises
+    ------
+    ConfigError
+        If the replayed generation differs from the stored one.
+    """
+    store, evaluations, front = s.ctx.store, s.evaluations, s.front
+    population = genomes_of(s.algorithm.pop.get("X"))
     row = {
-        "generation": generation, "offspring": offspring, "n_eval": algorithm.evaluator.n_eval,
-        "unique_designs": evaluations.n_unique, "valid_designs": front.n_valid,
-        "front_size": len(front.ids),
+        "generation": generation, "offspring": offspring,
+        "n_eval": s.algorithm.evaluator.n_eval, "unique_designs": evaluations.n_unique,
+        "valid_designs": front.n_valid, "front_size": len(front.ids),
         "population": [_design_of(evaluations, g) for g in population],
         "population_genomes": [genome_string(g) for g in population],
         "front": sorted(front.ids),
@@ -254,6 +390,10 @@ def _store_generation(store: Store, evaluations: Evaluations, algorithm, generat
     }
     stored = store.generation(generation)
     if stored is None:
+        s.begin_writing()
+        store.add_genomes(
+            (genome_string(g), _design_of(evaluations, g), evaluations.decode(g).key,
+             evaluations.decode(g).reason, generation) for g in new_genomes)
         store.add_generation(row)
     elif stored != row:
         changed = sorted(k for k in row if stored[k] != row[k])
@@ -275,21 +415,21 @@ def invalid_counts(evaluations: Evaluations) -> Counter:
     return counts
 
 
-def _finish(store, evaluations, status, stop, generations, algorithm) -> None:
-    store.finish(status, stop, generations=generations, n_eval=algorithm.evaluator.n_eval,
-                 unique_designs=evaluations.n_unique, invalid=invalid_counts(evaluations))
-
-
 def run_experiment(config: ExperimentConfig, *, resume: bool = False,
                    executor: Executor | None = None,
                    progress: Progress | None = None) -> list[SearchResult]:
-    """Run every seed of ``config`` (one run directory each) on one executor."""
-    own = executor is None
-    if own:
-        executor = open_executor(config)
-    try:
-        return [run_search(config, seed, resume=resume, executor=executor, progress=progress)
+    """Run every seed of ``config`` (one run directory each) on one executor; raises as
+    :func:`run_search`.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> config = ge.parse_config({"problem": {"name": "toy"}, "output": tempfile.mkdtemp(),
+    ...                           "seeds": [1, 2], "executor": {"kind": "serial"},
+    ...                           "algorithm": {"pop_size": 4}, "termination": {"generations": 2}})
+    >>> [(result.seed, result.run_dir.name) for result in ge.run_experiment(config)]
+    [(1, 'seed-1'), (2, 'seed-2')]
+    """
+    with executor_of(config, executor) as ex:
+        return [run_search(config, seed, resume=resume, executor=ex, progress=progress)
                 for seed in config.seeds]
-    finally:
-        if own:
-            executor.close()

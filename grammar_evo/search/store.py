@@ -5,7 +5,8 @@ Tables (read each back with :func:`read_table`, one call per table):
 ``run``
     One row: kind (``search`` or ``enumeration``), problem, objectives, seed, config, executor,
     package versions, started / ended (UTC), sessions (1 + resumes), status (``running``,
-    ``completed``, ``exhausted``, ``interrupted``), stop reason, generations, pymoo ``n_eval``,
+    ``completed``, ``exhausted``, ``interrupted``, ``failed``), stop reason (for a failed
+    run, the error), generations, pymoo ``n_eval``,
     unique designs, invalid genomes by reason.
 ``designs``
     Every evaluated design: key (primary key), short ``design`` id, the genome evaluated,
@@ -21,7 +22,11 @@ Tables (read each back with :func:`read_table`, one call per table):
     all valid designs so far (ids, ties kept) with its ideal and nadir points.
 
 Each evaluation is committed as it arrives; the database runs in WAL mode, so a killed process
-loses nothing that was committed.
+loses nothing that was committed. A store is created whole or not at all (built in a temporary
+file beside it, then renamed), so a run killed while creating it leaves no store behind. Readers
+(:func:`read_table`, ``Store.open(..., readonly=True)``) open it read-only and check its
+integrity and schema first: a damaged file gives a :class:`~grammar_evo.errors.StoreError`
+naming it, never a half-read table.
 """
 
 from __future__ import annotations
@@ -40,7 +45,16 @@ from typing import TYPE_CHECKING, Any
 import pandas as pd
 
 from grammar_evo.design.space import genome_string, parse_genome
-from grammar_evo.errors import ConfigError
+from grammar_evo.errors import ConfigError, StoreError
+from grammar_evo.search.store_files import (
+    check_integrity,
+    check_tables,
+    connect_read,
+    connect_write,
+    create_atomically,
+    loads,
+    writable,
+)
 
 if TYPE_CHECKING:
     from grammar_evo.search.records import Record
@@ -86,14 +100,6 @@ def store_path(run_dir: str | Path) -> Path:
     return run_dir if run_dir.suffix == ".sqlite" else run_dir / STORE_NAME
 
 
-def _connect(path: Path) -> sqlite3.Connection:
-    con = sqlite3.connect(path)
-    # WAL keeps committed transactions across a kill -9; NORMAL skips the fsync per commit
-    con.execute("PRAGMA journal_mode=WAL")
-    con.execute("PRAGMA synchronous=NORMAL")
-    return con
-
-
 def _objective_columns(objectives: Sequence[str]) -> list[str]:
     taken = (*_DESIGN_COLUMNS, "eval_order")
     for name in objectives:
@@ -101,6 +107,69 @@ def _objective_columns(objectives: Sequence[str]) -> list[str]:
             raise ConfigError(f"objective name {name!r} cannot be a store column: it must be "
                               f"an identifier other than {', '.join(taken)}")
     return list(objectives)
+
+
+def _build(con: sqlite3.Connection, columns: list[str], row: tuple) -> None:
+    """Create a store's tables in ``con`` and its run row (``row``: kind, problem, objectives,
+    seed, config, executor, versions, started, schema)."""
+    objective_sql = "".join(f", {c} REAL" for c in columns)
+    con.executescript(f"""
+        CREATE TABLE run (id INTEGER PRIMARY KEY CHECK (id = 1), kind TEXT, problem TEXT,
+            objectives TEXT, seed INTEGER, config TEXT, executor TEXT, versions TEXT,
+            started TEXT, ended TEXT, sessions INTEGER, status TEXT, stop_reason TEXT,
+            generations INTEGER, n_eval INTEGER, unique_designs INTEGER, invalid TEXT,
+            schema INTEGER);
+        CREATE TABLE designs (key BLOB PRIMARY KEY, design TEXT NOT NULL, genome TEXT,
+            valid INTEGER NOT NULL, reason TEXT{objective_sql}, metrics TEXT,
+            geometry TEXT, generation INTEGER, seconds REAL, timings TEXT,
+            eval_order INTEGER);
+        CREATE TABLE genomes (genome TEXT PRIMARY KEY, design TEXT, key BLOB, reason TEXT,
+            generation INTEGER);
+        CREATE TABLE generations (generation INTEGER PRIMARY KEY, offspring INTEGER,
+            n_eval INTEGER, unique_designs INTEGER, valid_designs INTEGER,
+            front_size INTEGER, population TEXT, population_genomes TEXT, front TEXT,
+            ideal TEXT, nadir TEXT);
+    """)
+    con.execute(
+        "INSERT INTO run (id, kind, problem, objectives, seed, config, executor, versions, "
+        "started, sessions, status, invalid, schema) VALUES (1, ?, ?, ?, ?, ?, ?, ?, ?, 1, "
+        "'running', '{}', ?)", row)
+
+
+_REQUIRED = {"run": ("id", "kind", *_JSON["run"], "status", "sessions"),
+             "designs": _DESIGN_COLUMNS,
+             "genomes": ("genome", "design", "key", "reason", "generation"),
+             "generations": _GENERATION_COLUMNS}
+
+
+def _checked(con: sqlite3.Connection, path: Path) -> sqlite3.Connection:
+    """``con``, once its file has passed SQLite's integrity check and has a store's tables,
+    one run row with readable JSON, and a designs column per objective; closed otherwise.
+
+    Raises
+    ------
+    StoreError
+        Naming the file and what is wrong with it.
+    """
+    try:
+        check_integrity(con, path)
+        check_tables(con, path, _REQUIRED)
+        rows = con.execute(f"SELECT {', '.join(_JSON['run'])} FROM run").fetchall()
+        if len(rows) != 1:
+            raise StoreError(f"{path} is damaged: its run table has {len(rows)} rows, not 1")
+        values = {n: loads(t, path, f"run.{n}") for n, t in zip(_JSON["run"], rows[0],
+                                                                  strict=True)}
+        if not isinstance(values["objectives"], list):
+            raise StoreError(f"{path} is damaged: run.objectives is not a list of names")
+        check_tables(con, path, {"designs": [str(o) for o in values["objectives"]]})
+        return con
+    except sqlite3.DatabaseError as err:
+        con.close()
+        raise StoreError(f"{path} is not a grammar_evo results store, or is damaged: "
+                         f"{err}") from err
+    except BaseException:
+        con.close()
+        raise
 
 
 class Store:
@@ -116,6 +185,10 @@ class Store:
                seed: int | None, config: dict, executor: dict) -> Store:
         """Create a store for a new run.
 
+        The store is built in a temporary file and renamed into place complete (see
+        :func:`~grammar_evo.search.store_files.create_atomically`): a process killed meanwhile
+        leaves no store, so the run can simply be started again.
+
         Raises
         ------
         ConfigError
@@ -127,55 +200,39 @@ class Store:
                               "or choose another output directory")
         columns = _objective_columns(objectives)
         path.parent.mkdir(parents=True, exist_ok=True)
-        con = _connect(path)
-        objective_sql = "".join(f", {c} REAL" for c in columns)
-        con.executescript(f"""
-            CREATE TABLE run (id INTEGER PRIMARY KEY CHECK (id = 1), kind TEXT, problem TEXT,
-                objectives TEXT, seed INTEGER, config TEXT, executor TEXT, versions TEXT,
-                started TEXT, ended TEXT, sessions INTEGER, status TEXT, stop_reason TEXT,
-                generations INTEGER, n_eval INTEGER, unique_designs INTEGER, invalid TEXT,
-                schema INTEGER);
-            CREATE TABLE designs (key BLOB PRIMARY KEY, design TEXT NOT NULL, genome TEXT,
-                valid INTEGER NOT NULL, reason TEXT{objective_sql}, metrics TEXT,
-                geometry TEXT, generation INTEGER, seconds REAL, timings TEXT,
-                eval_order INTEGER);
-            CREATE TABLE genomes (genome TEXT PRIMARY KEY, design TEXT, key BLOB, reason TEXT,
-                generation INTEGER);
-            CREATE TABLE generations (generation INTEGER PRIMARY KEY, offspring INTEGER,
-                n_eval INTEGER, unique_designs INTEGER, valid_designs INTEGER,
-                front_size INTEGER, population TEXT, population_genomes TEXT, front TEXT,
-                ideal TEXT, nadir TEXT);
-        """)
-        con.execute(
-            "INSERT INTO run (id, kind, problem, objectives, seed, config, executor, versions, "
-            "started, sessions, status, invalid, schema) VALUES (1, ?, ?, ?, ?, ?, ?, ?, ?, 1, "
-            "'running', '{}', ?)",
-            (kind, problem, json.dumps(list(objectives)), seed, json.dumps(config),
-             json.dumps(executor), json.dumps(package_versions()), now(), SCHEMA_VERSION))
-        con.commit()
-        return cls(path, con)
+        row = (kind, problem, json.dumps(list(objectives)), seed, json.dumps(config),
+               json.dumps(executor), json.dumps(package_versions()), now(), SCHEMA_VERSION)
+        create_atomically(path, lambda con: _build(con, columns, row))
+        return cls(path, connect_write(path))
 
     @classmethod
-    def open(cls, path: str | Path) -> Store:
-        """Open an existing store.
+    def open(cls, path: str | Path, *, readonly: bool = False) -> Store:
+        """Open an existing store to resume its run (or, ``readonly``, only to read it), once
+        it has passed SQLite's integrity check and has a store's schema.
 
         Raises
         ------
         ConfigError
-            If there is no store at ``path`` or it is not one.
+            If there is no store at ``path``.
+        StoreError
+            If the file is not a store or is damaged, or is read-only and ``readonly`` is
+            false.
         """
         path = store_path(path)
         if not path.is_file():
             raise ConfigError(f"no results store at {path}")
-        con = None
+        if readonly:
+            return cls(path, _checked(connect_read(path), path))
+        if not writable(path):
+            raise StoreError(f"{path} is read-only: resuming writes to the store; make it "
+                             "writable, or copy the run directory and resume the copy")
+        _checked(connect_read(path), path).close()
         try:
-            con = _connect(path)
+            con = connect_write(path)
             _add_eval_order(con)
-            return cls(path, con)
         except sqlite3.DatabaseError as err:
-            if con is not None:
-                con.close()
-            raise ConfigError(f"{path} is not a grammar_evo results store: {err}") from err
+            raise StoreError(f"cannot write {path}: {err}") from err
+        return cls(path, con)
 
     def _one(self, sql: str, params: tuple = ()) -> Any:
         row = self._con.execute(sql, params).fetchone()
@@ -186,8 +243,7 @@ class Store:
         cur = self._con.execute("SELECT * FROM run")
         row = dict(zip([d[0] for d in cur.description], cur.fetchone(), strict=True))
         for name in _JSON["run"]:
-            if row[name] is not None:
-                row[name] = json.loads(row[name])
+            row[name] = loads(row[name], self.path, f"run.{name}")
         return row
 
     def begin_session(self, config: dict, executor: dict) -> None:
@@ -220,9 +276,18 @@ class Store:
 
         rows = self._con.execute("SELECT key, genome, valid, reason, metrics, geometry, seconds, "
                                  "timings FROM designs")
-        return {key: Record(key, parse_genome(genome), bool(valid), reason, json.loads(metrics),
-                            json.loads(geometry), seconds, json.loads(timings))
-                for key, genome, valid, reason, metrics, geometry, seconds, timings in rows}
+        out = {}
+        for key, genome, valid, reason, metrics, geometry, seconds, timings in rows:
+            where = f"designs row of genome {genome!r}"
+            try:
+                bits = parse_genome(genome)
+            except (TypeError, ValueError) as err:
+                raise StoreError(f"{self.path} is damaged: {where}: {err}") from err
+            out[key] = Record(key, bits, bool(valid), reason,
+                              loads(metrics, self.path, f"{where}, metrics"),
+                              loads(geometry, self.path, f"{where}, geometry"), seconds,
+                              loads(timings, self.path, f"{where}, timings"))
+        return out
 
     def add_genomes(self, rows: Iterable[tuple[str, str | None, bytes | None, str | None,
                                                int | None]]) -> None:
@@ -238,8 +303,12 @@ class Store:
             return None
         out = dict(zip([d[0] for d in cur.description], row, strict=True))
         for name in _JSON["generations"]:
-            out[name] = json.loads(out[name])
+            out[name] = loads(out[name], self.path, f"generation {n}, {name}")
         return out
+
+    def last_generation(self) -> int:
+        """The number of the last stored generation (0 if none)."""
+        return self._one("SELECT COALESCE(MAX(generation), 0) FROM generations")
 
     def add_generation(self, row: dict[str, Any]) -> None:
         """Store a completed generation (the keys of :data:`_GENERATION_COLUMNS`)."""
@@ -252,11 +321,20 @@ class Store:
     def finish(self, status: str, stop_reason: str, *, generations: int, n_eval: int,
                unique_designs: int, invalid: dict[str, int]) -> None:
         """Record the end of a session."""
+        self._con.rollback()  # a statement an error interrupted, if the session ends by one
         self._con.execute(
             "UPDATE run SET ended = ?, status = ?, stop_reason = ?, generations = ?, "
             "n_eval = ?, unique_designs = ?, invalid = ?",
             (now(), status, stop_reason, generations, n_eval, unique_designs,
              json.dumps(dict(sorted(invalid.items())))))
+        self._con.commit()
+
+    def end_session(self, status: str, reason: str) -> None:
+        """Record that the session ended early: ``status`` (``failed`` after an error,
+        ``interrupted``) and why. What was committed before stays."""
+        self._con.rollback()  # a statement the error interrupted
+        self._con.execute("UPDATE run SET ended = ?, status = ?, stop_reason = ?",
+                          (now(), status, reason))
         self._con.commit()
 
     def close(self) -> None:
@@ -290,23 +368,32 @@ def read_table(run_dir: str | Path, table: str) -> pd.DataFrame:
     order (designs and genomes by generation first seen, then id). A schema-1 store (opened
     read-only here) gets its designs' ``eval_order`` from insertion order.
 
+    The store is opened read-only (reading never changes it, and a read-only store can be
+    read) and checked first (see :meth:`Store.open`).
+
     Raises
     ------
     ConfigError
         If the table name is unknown or there is no store.
+    StoreError
+        If the file is not a store or is damaged.
     """
     if table not in TABLES:
         raise ConfigError(f"table must be one of {', '.join(TABLES)}, got {table!r}")
     path = store_path(run_dir)
     if not path.is_file():
         raise ConfigError(f"no results store at {path}")
-    with closing(sqlite3.connect(path)) as con:
+    with closing(_checked(connect_read(path), path)) as con:
         extra = ""
         if table == "designs" and "eval_order" not in _columns(con, table):
             extra = ", rowid AS eval_order"  # as _add_eval_order
-        df = pd.read_sql_query(f"SELECT *{extra} FROM {table} ORDER BY {_ORDER[table]}", con)
+        try:
+            df = pd.read_sql_query(f"SELECT *{extra} FROM {table} ORDER BY {_ORDER[table]}",
+                                   con)
+        except (sqlite3.DatabaseError, pd.errors.DatabaseError) as err:
+            raise StoreError(f"{path} is damaged: reading table {table}: {err}") from err
     for name in _JSON[table]:
-        df[name] = [None if v is None else json.loads(v) for v in df[name]]
+        df[name] = [loads(v, path, f"{table}.{name}") for v in df[name]]
     if "valid" in df:
         df["valid"] = df["valid"].astype(bool)
     return df
