@@ -296,6 +296,12 @@ def distance(a: QuadMesh, b: QuadMesh, fast: bool = True, *, max_nodes: int | No
     SearchLimitError
         If a limit is reached first; its ``lower_bound`` and ``upper_bound`` bound the
         distance (the levels before its ``level`` were searched in full).
+
+    Examples
+    --------
+    >>> result = ge.distance(ge.grid(3, 1), ge.grid(2, 2))  # 4 strips each, a 2 x 1 in common
+    >>> result.distance, result.n0
+    (2, 3)
     """
     check_same_space([a, b])
     n1, n2 = a.n_strips, b.n_strips

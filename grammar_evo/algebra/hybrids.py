@@ -72,6 +72,12 @@ def hybrids(meshes: Sequence[QuadMesh], fast: bool = True, max_orders: int = 24)
         If ``meshes`` is empty or the meshes have different numbers of boundaries.
     TypeError
         If an input is not a QuadMesh.
+
+    Examples
+    --------
+    >>> family = ge.hybrids([ge.grid(3, 1), ge.grid(2, 2)])
+    >>> family.table[["kind", "n_strips", "d_0", "d_1"]].values.tolist()
+    [['submesh', 3, 1, 1], ['supermesh', 5, 1, 1]]
     """
     meshes = list(meshes)
     u = union(meshes, fast=fast, max_orders=max_orders)

@@ -86,6 +86,12 @@ def intermediary(
     ------
     ValueError
         If ``strips`` is missing for a bare mesh, or names a strip not in the mesh.
+
+    Examples
+    --------
+    >>> supermesh = ge.union([ge.grid(3, 1), ge.grid(2, 2)]).supermeshes[0]  # a 3 x 2 grid
+    >>> sorted(it.mesh.n_faces for it in ge.intermediary(supermesh))  # the inputs, 3 x 1 and 2 x 2
+    [3, 4]
     """
     if isinstance(supermesh, Supermesh):
         mesh, provenance = supermesh.mesh, supermesh.provenance

@@ -65,6 +65,12 @@ def intersection(meshes: Sequence[QuadMesh], fast: bool = True) -> tuple[Submesh
         If ``meshes`` is empty or the meshes have different numbers of boundaries.
     TypeError
         If an input is not a QuadMesh.
+
+    Examples
+    --------
+    >>> subs = ge.intersection([ge.grid(3, 1), ge.grid(2, 2)])
+    >>> [ge.is_isomorphic(sub.mesh, ge.grid(2, 1)) for sub in subs]
+    [True]
     """
     meshes = list(meshes)
     if not meshes:

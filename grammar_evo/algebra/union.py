@@ -230,6 +230,12 @@ def union(meshes: Sequence[QuadMesh], fast: bool = True, max_orders: int = 24) -
         If ``meshes`` is empty or the meshes have different numbers of boundaries.
     TypeError
         If an input is not a QuadMesh.
+
+    Examples
+    --------
+    >>> result = ge.union([ge.grid(3, 1), ge.grid(2, 2)])
+    >>> [ge.is_isomorphic(sm.mesh, ge.grid(3, 2)) for sm in result.supermeshes]
+    [True]
     """
     subs = intersection(meshes, fast=fast)
     input_keys = [canonical_key(m) for m in meshes]

@@ -101,6 +101,12 @@ def strip_groups(
     ConfigError
         If an override does not partition the strips, or a symmetry has no automorphism within
         ``tolerance`` (mean vertex mismatch, in model units).
+
+    Examples
+    --------
+    >>> mirror = np.diag([-1.0, 1.0, 1.0])  # x -> -x about the grid's centre
+    >>> ge.strip_groups(ge.grid(2, 2), [mirror], center=(0.5, 0.5, 0.0))
+    ((0, 3), (1,), (2,))
     """
     n = mesh.n_strips
     if override is not None:

@@ -37,7 +37,13 @@ def alpha_pareto_mask(F, alpha: float = 1.0) -> np.ndarray:
 
 
 def non_dominated_mask(F) -> np.ndarray:
-    """Return the mask of the non-dominated designs (ties kept)."""
+    """Return the mask of the non-dominated designs (ties kept).
+
+    Examples
+    --------
+    >>> ge.non_dominated_mask([[1, 2], [2, 1], [2, 2], [1, 2]]).tolist()
+    [True, True, False, True]
+    """
     return alpha_pareto_mask(F, 1.0)
 
 

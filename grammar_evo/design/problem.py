@@ -34,6 +34,12 @@ class DesignProblem:
         Metric names, in objective order.
     info : dict
         Free description (how the supermesh was built, symmetry, references).
+
+    Examples
+    --------
+    >>> problem = ge.get_problem("toy")
+    >>> problem.name, problem.objectives, problem.space.n_genes
+    ('toy', ('faces', 'singular', 'inv_length'), 10)
     """
 
     name: str

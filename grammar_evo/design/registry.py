@@ -22,7 +22,13 @@ def problem_builders() -> dict[str, Callable[..., DesignProblem]]:
 
 
 def problem_names() -> list[str]:
-    """The names of the registered problems, sorted."""
+    """The names of the registered problems, sorted.
+
+    Examples
+    --------
+    >>> {"gridshell", "pillow", "toy"} <= set(ge.problem_names())
+    True
+    """
     return sorted(problem_builders())
 
 
@@ -33,6 +39,11 @@ def get_problem(name: str, **params) -> DesignProblem:
     ------
     ConfigError
         If no problem of that name is registered, or a parameter is not accepted.
+
+    Examples
+    --------
+    >>> ge.get_problem("toy", teeth=3).space.n_genes
+    9
     """
     builders = problem_builders()
     if name not in builders:

@@ -28,6 +28,12 @@ class DesignSpace:
     ------
     ConfigError
         If the groups do not partition the supermesh's strips.
+
+    Examples
+    --------
+    >>> space = ge.DesignSpace(ge.grid(3, 2), ((0, 1, 2), (3, 4)))
+    >>> space.n_genes, space.cleared_strips((True, False))
+    (2, (3, 4))
     """
 
     supermesh: QuadMesh
@@ -103,7 +109,17 @@ def genome_index(genome: Genome) -> int:
 
 
 def decode(space: DesignSpace, genome: Genome) -> Design:
-    """Decode a genome into a design; an invalid design carries its reason, never raises."""
+    """Decode a genome into a design; an invalid design carries its reason, never raises.
+
+    Examples
+    --------
+    >>> space = ge.DesignSpace(ge.grid(3, 2), ((0,), (1,), (2,), (3,), (4,)))
+    >>> design = ge.decode(space, (True, False, True, True, True))
+    >>> design.valid, design.key == ge.canonical_key(ge.grid(1, 1))  # density reduced
+    (True, True)
+    >>> ge.decode(space, (False,) * 5).reason
+    'invalid mesh: empty mesh: every face was deleted'
+    """
     genome = as_genome(genome, space.n_genes)
     cleared = space.cleared_strips(genome)
     mesh = space.supermesh

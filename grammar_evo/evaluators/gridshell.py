@@ -77,7 +77,16 @@ class GridshellConfig:
 
 
 class GridshellEvaluator(Evaluator):
-    """Load path, panel curvature, planarisation deviation and panel skewness of a design."""
+    """Load path, panel curvature, planarisation deviation and panel skewness of a design.
+
+    Examples
+    --------
+    >>> from grammar_evo.evaluators import GridshellConfig
+    >>> evaluator = ge.GridshellEvaluator(GridshellConfig(target_faces=16))  # coarse, fast
+    >>> evaluation = evaluator.evaluate(ge.pole_disc(4, radius=5.0))
+    >>> evaluation.valid, sorted(evaluation.metrics)
+    (True, ['C', 'D', 'LP', 'S'])
+    """
 
     metric_names: ClassVar[tuple[str, ...]] = ("LP", "C", "D", "S")
     units: ClassVar[dict[str, str]] = {"LP": "force·m", "C": "-", "D": "m", "S": "-"}

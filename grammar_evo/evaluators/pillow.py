@@ -109,7 +109,16 @@ def pillow_config(span: float = 10.0, height: float = 2.0,
 
 
 class PillowEvaluator(Evaluator):
-    """Edge-length disparity and the strain energies under a mesh load and a point load."""
+    """Edge-length disparity and the strain energies under a mesh load and a point load.
+
+    Examples
+    --------
+    >>> from grammar_evo.evaluators import PillowConfig
+    >>> evaluator = ge.PillowEvaluator(PillowConfig(target_faces=16, second_order=False))
+    >>> evaluation = evaluator.evaluate(ge.grid(2, 2, size=(10.0, 10.0)))  # on the 10 m square
+    >>> evaluation.valid, sorted(evaluation.metrics)
+    (True, ['E_M', 'E_P', 'L'])
+    """
 
     metric_names: ClassVar[tuple[str, ...]] = ("L", "E_M", "E_P")
     units: ClassVar[dict[str, str]] = {"L": "-", "E_M": "J", "E_P": "J"}

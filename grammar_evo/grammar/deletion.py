@@ -204,6 +204,14 @@ def delete_strips(mesh: QuadMesh, strips: Iterable[int]) -> Deletion:
     ------
     IndexError
         If a strip index is not a strip of ``mesh``.
+
+    Examples
+    --------
+    >>> result = ge.delete_strips(ge.grid(3, 2), [0])
+    >>> result.valid, result.collateral, ge.is_isomorphic(result.mesh, ge.grid(2, 2))
+    (True, frozenset(), True)
+    >>> ge.delete_strips(ge.grid(1, 1), [0]).reason
+    'empty mesh: every face was deleted'
     """
     structure = mesh.strips
     deleted = frozenset(int(s) for s in strips)

@@ -219,6 +219,12 @@ def add_strips(
     PolyedgeError
         If an input polyedge is not a path along edges of ``mesh``; the message gives its
         index.
+
+    Examples
+    --------
+    >>> result = ge.add_strips(ge.grid(2, 1), [[2, 3], [0, 2, 4]])  # a column, then a row
+    >>> ge.is_isomorphic(result.mesh, ge.grid(3, 2)), result.skipped
+    (True, {})
     """
     current = []
     n_edges = []

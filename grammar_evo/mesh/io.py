@@ -78,6 +78,14 @@ def read_compas_json(path: str | Path) -> QuadMesh:
     ------
     MeshError
         If the file is not JSON or not a valid mesh; the message names the file.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = ge.write_compas_json(ge.pole_disc(5), Path(tempfile.mkdtemp()) / "disc.json")
+    >>> disc = ge.read_compas_json(path)
+    >>> disc.n_faces, sorted(disc.poles)
+    (5, [0])
     """
     path = Path(path)
     try:
@@ -119,14 +127,31 @@ def mesh_to_compas_data(mesh: QuadMesh, name: str = "Mesh") -> dict[str, Any]:
 
 
 def write_compas_json(mesh: QuadMesh, path: str | Path, name: str = "Mesh") -> Path:
-    """Write a mesh as COMPAS 2 JSON (pole data kept); return the path."""
+    """Write a mesh as COMPAS 2 JSON (pole data kept); return the path.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = ge.write_compas_json(ge.grid(3, 2), Path(tempfile.mkdtemp()) / "grid.json")
+    >>> ge.is_isomorphic(ge.read_compas_json(path), ge.grid(3, 2))
+    True
+    """
     path = Path(path)
     path.write_text(json.dumps(mesh_to_compas_data(mesh, name), indent=1))
     return path
 
 
 def write_obj(mesh: QuadMesh, path: str | Path) -> Path:
-    """Write a mesh as Wavefront OBJ (pseudo-quads as triangles, poles in comments)."""
+    """Write a mesh as Wavefront OBJ (pseudo-quads as triangles, poles in comments).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = ge.write_obj(ge.grid(3, 2), Path(tempfile.mkdtemp()) / "grid.obj")
+    >>> lines = path.read_text().splitlines()
+    >>> sum(line.startswith("v ") for line in lines), sum(line.startswith("f ") for line in lines)
+    (12, 6)
+    """
     path = Path(path)
     lines = [f"# grammar_evo coarse quad mesh: {mesh.n_vertices} vertices, {mesh.n_faces} faces"]
     lines += [f"# pole {p + 1}" for p in sorted(mesh.poles)]

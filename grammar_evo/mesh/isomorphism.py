@@ -50,7 +50,15 @@ def mesh_matcher(a: QuadMesh, b: QuadMesh) -> GraphMatcher:
 
 
 def is_isomorphic(a: QuadMesh, b: QuadMesh) -> bool:
-    """Return True when the labelled edge graphs of ``a`` and ``b`` are isomorphic (VF2)."""
+    """Return True when the labelled edge graphs of ``a`` and ``b`` are isomorphic (VF2).
+
+    Examples
+    --------
+    >>> ge.is_isomorphic(ge.grid(3, 2), ge.grid(2, 3))
+    True
+    >>> ge.is_isomorphic(ge.grid(3, 2), ge.grid(6, 1))  # both have 5 strips
+    False
+    """
     if _invariants(a) != _invariants(b):
         return False
     return mesh_matcher(a, b).is_isomorphic()
@@ -102,7 +110,15 @@ def canonical_labels(mesh: QuadMesh) -> np.ndarray:
 
 
 def canonical_key(mesh: QuadMesh) -> bytes:
-    """Return an exact key of the isomorphism class of ``mesh``: equal keys iff isomorphic."""
+    """Return an exact key of the isomorphism class of ``mesh``: equal keys iff isomorphic.
+
+    Examples
+    --------
+    >>> ge.canonical_key(ge.grid(3, 2)) == ge.canonical_key(ge.grid(2, 3))
+    True
+    >>> ge.canonical_key(ge.grid(3, 2)) == ge.canonical_key(ge.grid(6, 1))
+    False
+    """
     n, edges, colours, perm = _canonical_labelling(mesh)
     e = perm[np.asarray(edges, dtype=np.int64)]
     e.sort(axis=1)

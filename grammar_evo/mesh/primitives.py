@@ -11,6 +11,12 @@ def grid(nx: int, ny: int, size: tuple[float, float] = (1.0, 1.0)) -> QuadMesh:
     """Return an ``nx`` × ``ny`` grid of quads over ``[0, size[0]] × [0, size[1]]``.
 
     Vertex ``i * (ny + 1) + j`` sits at column ``i``, row ``j``.
+
+    Examples
+    --------
+    >>> mesh = ge.grid(3, 2)
+    >>> mesh.n_faces, mesh.n_vertices, mesh.n_strips
+    (6, 12, 5)
     """
     if nx < 1 or ny < 1:
         raise ValueError(f"a grid needs at least one face in each direction, got {nx}×{ny}")
@@ -28,7 +34,14 @@ def grid(nx: int, ny: int, size: tuple[float, float] = (1.0, 1.0)) -> QuadMesh:
 
 
 def pole_disc(k: int, radius: float = 1.0) -> QuadMesh:
-    """Return a disc of ``k`` pseudo-quads around a central pole (vertex 0)."""
+    """Return a disc of ``k`` pseudo-quads around a central pole (vertex 0).
+
+    Examples
+    --------
+    >>> disc = ge.pole_disc(4)
+    >>> disc.n_faces, sorted(disc.poles), disc.faces[0]
+    (4, [0], (1, 2, 0, 0))
+    """
     if k < 2:
         raise ValueError(f"a pole disc needs at least 2 pseudo-quads, got {k}")
     angles = 2 * np.pi * np.arange(k) / k
@@ -41,6 +54,12 @@ def annulus(k: int, rings: int = 1, radii: tuple[float, float] = (1.0, 2.0)) -> 
     """Return a ring of ``k`` × ``rings`` quads around a hole.
 
     Vertex ``r * k + i`` is on circle ``r`` (0 inner) at angle ``2πi/k``.
+
+    Examples
+    --------
+    >>> ring = ge.annulus(8)
+    >>> ring.n_faces, len(ring.boundaries), ring.n_strips
+    (8, 2, 9)
     """
     if k < 3 or rings < 1:
         raise ValueError(f"an annulus needs k >= 3 and rings >= 1, got k={k}, rings={rings}")

@@ -135,6 +135,11 @@ def find_strips(mesh: QuadMesh) -> StripStructure:
 
     Strips are numbered in order of their first (face, direction): a guarantee the rules rely
     on, since faces appended to a mesh leave the numbers of the strips of earlier faces alone.
+
+    Examples
+    --------
+    >>> sorted(len(strip.faces) for strip in ge.find_strips(ge.grid(3, 2)).strips)
+    [2, 2, 2, 3, 3]
     """
     faces = mesh.faces
     twin = mesh._topology.twin.tolist()
