@@ -132,3 +132,28 @@ def test_vertices_are_read_only_and_with_vertices_keeps_topology():
     assert np.allclose(moved.vertices, g.vertices + 1.0)
     with pytest.raises(MeshError, match="shape"):
         g.with_vertices(np.zeros((3, 3)))
+
+
+SQUARE = [(0, 0), (1, 0), (1, 1), (0, 1)]
+
+
+@pytest.mark.parametrize("index", [2.7, 2.5, float("nan"), float("inf"), True, "2", None])
+def test_a_non_integer_vertex_index_is_refused_not_truncated(index):
+    # int(2.7) would silently make the face (0, 1, 2, 3)
+    with pytest.raises(MeshError, match=r"face 0 .*: vertex index .* is not an integer"):
+        QuadMesh(SQUARE, [(0, 1, index, 3)])
+
+
+def test_exactly_integral_float_indices_are_taken():
+    # a face array read as floats, e.g. by np.loadtxt, holds 2.0 for vertex 2
+    m = QuadMesh(SQUARE, np.array([[0, 1, 2, 3]], dtype=float))
+    assert m.faces == ((0, 1, 2, 3),) and all(type(v) is int for v in m.faces[0])
+    assert QuadMesh(SQUARE, [(np.int32(0), 1, np.float64(2.0), 3)]).faces == ((0, 1, 2, 3),)
+
+
+def test_from_triangles_refuses_non_integer_corners_and_poles():
+    xyz = [*SQUARE, (2, 0.5)]
+    with pytest.raises(MeshError, match=r"face 1 .*: vertex index 4\.2 is not an integer"):
+        QuadMesh.from_triangles(xyz, [(0, 1, 2, 3), (1, 4.2, 2)], {1: 4})
+    with pytest.raises(MeshError, match=r"face 1 .*: pole 4\.5 is not an integer"):
+        QuadMesh.from_triangles(xyz, [(0, 1, 2, 3), (1, 4, 2)], {1: 4.5})

@@ -7,6 +7,7 @@ looks like a triangle but behaves like a quad, is stored as ``(a, b, p, p)``: ``
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Iterable, Mapping, Sequence
 from functools import cached_property
 from typing import TYPE_CHECKING
@@ -22,18 +23,31 @@ if TYPE_CHECKING:
 __all__ = ["Edge", "Face", "QuadMesh", "face_cycle", "mesh_defect", "normalise_face"]
 
 
+def _corner(value, face: Sequence, index: int, what: str = "vertex index") -> int:
+    """A face's vertex index as an int: an integer, or a float that is exactly one (2.0, as a
+    float array of faces holds it); 2.7, NaN, True or "2" are refused, never truncated."""
+    if not isinstance(value, bool | np.bool_):
+        try:
+            return operator.index(value)
+        except TypeError:
+            if isinstance(value, float | np.floating) and float(value).is_integer():
+                return int(value)
+    raise MeshError(f"face {index} {tuple(face)}: {what} {value!r} is not an integer")
+
+
 def normalise_face(face: Sequence[int], index: int) -> Face:
     """Return the face as a quad or as a pseudo-quad rotated to ``(a, b, p, p)``.
 
     Raises
     ------
     MeshError
-        If the face has not four corners or is more degenerate than a pseudo-quad.
+        If the face has not four corners, a corner is not an integer (see :class:`QuadMesh`)
+        or the face is more degenerate than a pseudo-quad.
     """
     if len(face) != 4:
         raise MeshError(f"face {index} {tuple(face)} has {len(face)} vertices, not 4")
-    a, b, c, d = face
-    f = (int(a), int(b), int(c), int(d))
+    a, b, c, d = (_corner(v, face, index) for v in face)
+    f = (a, b, c, d)
     distinct = len(set(f))
     if distinct == 4:
         return f
@@ -69,14 +83,15 @@ class QuadMesh:
         Vertex positions (a missing z is 0).
     faces : iterable of 4-sequences
         Faces as vertex indices, counter-clockwise; pseudo-quads as ``(a, b, p, p)`` in any
-        rotation.
+        rotation. An index is an integer; a float is taken only when it is exactly integral
+        (2.0, as faces read into a float array are), never truncated (2.7 is an error).
 
     Raises
     ------
     MeshError
-        If a face is neither a quad nor a pseudo-quad, a vertex index is out of range, an edge
-        has more than two faces, orientation is inconsistent, a vertex is isolated or
-        non-manifold, the mesh is disconnected or its genus is not 0.
+        If a face is neither a quad nor a pseudo-quad, a vertex index is not an integer or out
+        of range, an edge has more than two faces, orientation is inconsistent, a vertex is
+        isolated or non-manifold, the mesh is disconnected or its genus is not 0.
     """
 
     __slots__ = ("_vertices", "_faces", "__dict__", "__weakref__")
@@ -120,15 +135,16 @@ class QuadMesh:
         Raises
         ------
         MeshError
-            If a triangle has no pole in ``face_pole`` or its pole is not one of its corners.
+            If a triangle has no pole in ``face_pole`` or its pole is not one of its corners,
+            or a vertex index or pole is not an integer.
         """
         quads = []
-        for i, face in enumerate(faces):
-            face = tuple(int(v) for v in face)
+        for i, corners in enumerate(faces):
+            face = tuple(_corner(v, corners, i) for v in corners)
             if len(face) == 3:
                 if i not in face_pole:
                     raise MeshError(f"triangle face {i} {face} has no pole in face_pole")
-                pole = int(face_pole[i])
+                pole = _corner(face_pole[i], face, i, "pole")
                 if pole not in face:
                     raise MeshError(f"face {i} {face}: its pole {pole} is not one of its corners")
                 k = face.index(pole)
