@@ -2,7 +2,7 @@
 17–18 and 23–24).
 
 :func:`enumerate_problem` is pure apart from the executor: it decodes every genome, evaluates
-each unique design once and returns an :class:`EnumerationResult`; :func:`write_baseline`
+each unique design once and returns a :class:`Baseline`; :func:`write_baseline`
 writes its tables (CSV, Markdown) and gallery figure.
 """
 
@@ -29,8 +29,9 @@ PAPER_COUNTS = {
 
 
 @dataclass(frozen=True)
-class EnumerationResult:
-    """Every design of a problem's space.
+class Baseline:
+    """Every design of a problem's space, evaluated in memory (the stored enumeration of a
+    config is :class:`grammar_evo.search.enumeration.EnumerationResult`).
 
     Attributes
     ----------
@@ -57,7 +58,7 @@ class EnumerationResult:
 
 
 def enumerate_problem(problem: DesignProblem, executor: Executor | None = None,
-                      alpha: float = ALPHA) -> EnumerationResult:
+                      alpha: float = ALPHA) -> Baseline:
     """Enumerate, deduplicate and evaluate every design of ``problem``."""
     t0 = time.perf_counter()
     found = decode_all(problem.space, executor)
@@ -86,12 +87,12 @@ def enumerate_problem(problem: DesignProblem, executor: Executor | None = None,
         rows.append(row)
     table = flag_fronts(pd.DataFrame(rows), problem.objectives, alpha)
     t3 = time.perf_counter()
-    return EnumerationResult(problem, table, dict(found.invalid),
+    return Baseline(problem, table, dict(found.invalid),
                              [(d, e) for d, e, _ in results],
                              {"decode": t1 - t0, "evaluate": t2 - t1, "tables": t3 - t2})
 
 
-def counts(result: EnumerationResult) -> dict[str, float]:
+def counts(result: Baseline) -> dict[str, float]:
     """Our counts: genomes, invalid genomes, unique designs, evaluation-invalid designs, and
     the Pareto and α-Pareto fronts with their shares."""
     table = result.table
@@ -105,7 +106,7 @@ def counts(result: EnumerationResult) -> dict[str, float]:
     return out
 
 
-def comparison_with_paper(result: EnumerationResult) -> pd.DataFrame:
+def comparison_with_paper(result: Baseline) -> pd.DataFrame:
     """Our counts beside the paper's, for the problem's name."""
     ours = counts(result)
     paper = PAPER_COUNTS.get(result.problem.name, {})
@@ -115,7 +116,7 @@ def comparison_with_paper(result: EnumerationResult) -> pd.DataFrame:
                          "paper": [paper.get(n, float("nan")) for n in names]}, index=names)
 
 
-def gallery_items(result: EnumerationResult) -> list[GalleryItem]:
+def gallery_items(result: Baseline) -> list[GalleryItem]:
     """Gallery entries in table order, with dense meshes where the evaluation kept one."""
     items = []
     metrics = result.problem.objectives
@@ -131,7 +132,7 @@ def gallery_items(result: EnumerationResult) -> list[GalleryItem]:
     return items
 
 
-def write_baseline(result: EnumerationResult, out_dir: str | Path) -> list[Path]:
+def write_baseline(result: Baseline, out_dir: str | Path) -> list[Path]:
     """Write the design table (CSV), the paper-style table and counts (Markdown) and the
     gallery (PNG, SVG) into ``out_dir``; return the files written."""
     out = Path(out_dir)
