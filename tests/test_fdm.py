@@ -1,11 +1,17 @@
-"""Force Density Method: hand solutions, equilibrium, load path."""
+"""Force Density Method: hand solutions, equilibrium, load path, singular systems found by
+structure."""
 
 from __future__ import annotations
 
+import re
+
+import networkx as nx
 import numpy as np
 import pytest
-from hypothesis import given, settings
+import scipy.sparse as sp
+from hypothesis import event, given, settings
 from hypothesis import strategies as st
+from scipy.sparse.linalg import spsolve
 
 from grammar_evo.errors import GeometryError
 from grammar_evo.geometry.areas import tributary_areas
@@ -106,3 +112,114 @@ def test_bad_input():
         force_density(mesh, [1, 2, 3, 4], 1.0, np.zeros((4, 3)))
     with pytest.raises(GeometryError, match="singular"):
         force_density(mesh, [], 1.0, np.zeros((5, 3)))
+
+
+def floating_vertex(message: str) -> int:
+    """The vertex named by the structural check's error."""
+    found = re.search(r"free vertex (\d+) is in a connected part of \d+ vert(?:ex|ices) "
+                      r"joined to no fixed vertex", message)
+    assert found, message
+    return int(found.group(1))
+
+
+def test_grids_with_nothing_fixed_are_singular():
+    # a force density matrix with no fixed vertex is a graph Laplacian: singular, however
+    # its last pivot rounds (LAPACK alone accepted 36 of the issue's 60 grids)
+    for p in range(1, 6):
+        for q in range(1, 5):
+            for density in range(1, 9):
+                mesh = densify(grid(p, q, (float(p), float(q))), density)
+                loads = np.tile([0.0, 0.0, -1.0], (mesh.n_vertices, 1))
+                with pytest.raises(GeometryError, match="singular") as caught:
+                    force_density(mesh, [], float(density), loads)
+                assert 0 <= floating_vertex(str(caught.value)) < mesh.n_vertices
+
+
+def test_a_floating_grid_beside_a_held_one_is_named():
+    # two 2 x 2 grids side by side, not touching; only the left one's boundary is fixed
+    left = densify(grid(2, 2, (2.0, 2.0)), 1)
+    n = left.n_vertices
+    xyz = np.vstack([left.vertices, left.vertices + [5.0, 0.0, 0.0]])
+    mesh = DenseMesh(xyz, np.vstack([left.faces, left.faces + n]))
+    with pytest.raises(GeometryError) as caught:
+        force_density(mesh, np.flatnonzero(left.boundary_mask), 1.0, np.zeros((2 * n, 3)))
+    assert n <= floating_vertex(str(caught.value)) < 2 * n
+
+
+@st.composite
+def grid_patches(draw):
+    """Up to three grids of quads in one vertex numbering (shuffled), the next grid glued at
+    one vertex to the previous one or apart, and a random set of fixed vertices."""
+    xyz, faces, offset, starts = [], [], 0, []
+    for k in range(draw(st.integers(1, 3))):
+        starts.append(offset)
+        a, b = draw(st.integers(1, 3)), draw(st.integers(1, 3))
+        i, j = np.meshgrid(np.arange(a + 1), np.arange(b + 1), indexing="ij")
+        ids = offset + np.arange((a + 1) * (b + 1)).reshape(a + 1, b + 1)
+        if k and draw(st.booleans()):
+            # glue this grid's first corner onto the last vertex of the previous one
+            ids = ids - 1
+            ids[0, 0] = offset - 1
+        points = np.column_stack([i.ravel() + 10.0 * k, j.ravel(), np.zeros(i.size)])
+        xyz.append(points[ids.ravel() >= offset])
+        faces.append(np.column_stack([ids[:-1, :-1].ravel(), ids[1:, :-1].ravel(),
+                                      ids[1:, 1:].ravel(), ids[:-1, 1:].ravel()]))
+        offset = int(ids.max()) + 1
+    xyz, faces = np.vstack(xyz), np.vstack(faces)
+    n = len(xyz)
+    fixed = np.array(draw(st.lists(st.booleans(), min_size=n, max_size=n)))
+    for start, stop in zip(starts, [*starts[1:], n], strict=True):
+        if draw(st.booleans()):
+            fixed[start:stop] = False  # this grid's own vertices all free
+    relabel = np.array(draw(st.permutations(range(n))), dtype=np.int64)
+    moved = np.empty_like(xyz)
+    moved[relabel] = xyz
+    return DenseMesh(moved, relabel[faces]), fixed[np.argsort(relabel)]
+
+
+def d_matrix(mesh: DenseMesh, q: np.ndarray) -> sp.csr_matrix:
+    """``Cᵀ diag(q) C`` from the edge-vertex incidence ``C``."""
+    m = mesh.n_edges
+    c = sp.csr_matrix((np.tile([-1.0, 1.0], m), (np.repeat(np.arange(m), 2),
+                                                   mesh.edges.ravel())),
+                      shape=(m, mesh.n_vertices))
+    return (c.T @ sp.diags(q) @ c).tocsr()
+
+
+@settings(max_examples=80, deadline=None)
+@given(grid_patches(), st.floats(0.5, 5.0))
+def test_free_parts_joined_to_no_fixed_vertex_are_named(case, scale):
+    mesh, fixed = case
+    n = mesh.n_vertices
+    rng = np.random.default_rng(n)
+    q = scale * rng.uniform(0.5, 2.0, mesh.n_edges)
+    loads = rng.standard_normal((n, 3))
+    # the definition, by networkx: components of the free vertices through free-free edges,
+    # each needing an edge to a fixed vertex
+    free_graph = nx.Graph()
+    free_graph.add_nodes_from(np.flatnonzero(~fixed).tolist())
+    touching = set()
+    for u, v in mesh.edges.tolist():
+        if not fixed[u] and not fixed[v]:
+            free_graph.add_edge(u, v)
+        elif fixed[u] != fixed[v]:
+            touching.add(v if fixed[u] else u)
+    floating = set()
+    for part in nx.connected_components(free_graph):
+        if not part & touching:
+            floating |= part
+    event("a free part floats" if floating else "every free part is held")
+    if floating:
+        with pytest.raises(GeometryError) as caught:
+            force_density(mesh, fixed, q, loads)
+        assert floating_vertex(str(caught.value)) in floating
+        return
+    result = force_density(mesh, fixed, q, loads)
+    # D_ff x_f = p_f - D_fx x_x, solved by SuperLU
+    d = d_matrix(mesh, q)
+    free = np.flatnonzero(~fixed)
+    if free.size:
+        rhs = loads[free] - d[free][:, fixed] @ mesh.vertices[fixed]
+        expected = spsolve(d[free][:, free].tocsc(), rhs).reshape(-1, 3)
+        np.testing.assert_allclose(result.mesh.vertices[free], expected, rtol=1e-8, atol=1e-9)
+    np.testing.assert_array_equal(result.mesh.vertices[fixed], mesh.vertices[fixed])

@@ -5,8 +5,12 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import networkx as nx
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.sparse.linalg import spsolve
 
 from grammar_evo.errors import GrammarEvoError
 from grammar_evo.mechanics import (
@@ -18,6 +22,7 @@ from grammar_evo.mechanics import (
     FrameModelError,
     Section,
     analyse,
+    assemble,
     circular_hollow_section,
     point_load,
     support_mask,
@@ -283,6 +288,71 @@ class TestMechanisms:
                            Iy=RECT.Iy, Iz=RECT.Iz, J=RECT.J)
         with pytest.raises(AnalysisError, match="node 2"):
             analyse(model, point_load(3, 1, (0, 0, -1e3)))
+
+
+@st.composite
+def chain_frames(draw):
+    """Up to three straight chains of bars, each fixed at one of its nodes or at none, a
+    chain's first node optionally the last node of the previous one; nodes shuffled."""
+    nodes, elements, fixed = [], [], []
+    for k in range(draw(st.integers(1, 3))):
+        n_el = draw(st.integers(1, 3))
+        direction = unit(draw(st.sampled_from(list(DIRECTIONS.values()))))
+        glued = bool(k) and draw(st.booleans())
+        start = nodes[-1] if glued else np.array([0.0, 4.0 * k, 0.0])
+        first = len(nodes) - 1 if glued else len(nodes)
+        fresh = start + np.outer(np.arange(n_el + 1), direction)
+        nodes.extend(fresh[1:] if glued else fresh)
+        chain = [first, *range(first + 1, first + n_el + 1)]
+        elements.extend(zip(chain[:-1], chain[1:], strict=True))
+        if draw(st.booleans()):
+            fixed.append(draw(st.sampled_from(chain)))
+    n = len(nodes)
+    relabel = np.array(draw(st.permutations(range(n))), dtype=np.int64)
+    xyz = np.empty((n, 3))
+    xyz[relabel] = np.array(nodes)
+    return FrameModel(xyz, relabel[np.array(elements)],
+                      support_mask(n, fixed=relabel[fixed].tolist()), E=E, G=G, A=RECT.A,
+                      Iy=RECT.Iy, Iz=RECT.Iz, J=RECT.J)
+
+
+class TestUnsupportedParts:
+    def test_a_floating_bar_beside_a_cantilever_is_named(self):
+        # nodes 0, 2, 4: a cantilever fixed at node 0; nodes 1, 3: a bar that nothing holds
+        nodes = np.array([[0, 0, 0], [0, 2, 0], [1, 0, 0], [1, 2, 0], [2, 0, 0.0]])
+        model = FrameModel(nodes, [[0, 2], [2, 4], [1, 3]], support_mask(5, fixed=[0]), E=E,
+                           G=G, A=RECT.A, Iy=RECT.Iy, Iz=RECT.Iz, J=RECT.J)
+        with pytest.raises(AnalysisError, match=r"part of the frame with node 1 \(2 nodes\) "
+                                                r"has no support"):
+            analyse(model, point_load(5, 4, (0, 0, -1e3)))
+
+    @settings(max_examples=60, deadline=None)
+    @given(chain_frames())
+    def test_every_unsupported_part_is_found_and_named(self, model):
+        graph = nx.Graph()
+        graph.add_nodes_from(range(model.n_nodes))
+        graph.add_edges_from(model.elements.tolist())
+        held = model.supports.any(axis=1)
+        floating = set()
+        for part in nx.connected_components(graph):
+            if not held[list(part)].any():
+                floating |= part
+        loads = np.zeros((model.n_nodes, 6))
+        loads[:, 2] = -1e3
+        if floating:
+            with pytest.raises(AnalysisError, match="has no support") as caught:
+                analyse(model, loads)
+            named = int(caught.value.reason.split("the part of the frame with node ")[1]
+                        .split()[0])
+            assert named in floating
+            return
+        # a tree of rigid-jointed bars fixed somewhere in each part is stable
+        result = analyse(model, loads)
+        free = ~model.supports.reshape(-1)
+        k = assemble(model).stiffness
+        np.testing.assert_allclose(result.displacements.reshape(-1)[free],
+                                   spsolve(k, loads.reshape(-1)[free]), rtol=1e-7,
+                                   atol=1e-12)
 
 
 class TestValidation:

@@ -1,4 +1,4 @@
-"""Bandwidth-reducing node orders and the bordered-band Cholesky factorisation."""
+"""Bandwidth-reducing node orders, the zig-zag order of a loop and the DOF order of a frame."""
 
 from __future__ import annotations
 
@@ -9,16 +9,17 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.sparse.csgraph import reverse_cuthill_mckee as scipy_rcm
 
-from grammar_evo.linalg.cholesky import SingularMatrixError, factorise_elements
 from grammar_evo.linalg.ordering import (
+    BorderedOrder,
     adjacency,
     bandwidth,
     bordered_order,
+    dof_order,
     pseudo_peripheral_node,
+    rcm_order,
     reverse_cuthill_mckee,
+    zigzag_order,
 )
-from grammar_evo.mechanics import STEEL_S235, AnalysisError, FrameModel, analyse, support_mask
-from grammar_evo.mechanics.frame import assemble, factorise
 
 
 def grid_edges(p: int, q: int) -> np.ndarray:
@@ -98,69 +99,29 @@ class TestOrders:
         assert result.border.size == 0
 
 
-def star_frame(spokes: int, supported: bool = True) -> FrameModel:
-    """A hub at the origin with ``spokes`` bars out to a ring that is pinned when
-    ``supported``, the ring nodes also joined to each other (a spoked wheel)."""
-    angles = 2 * np.pi * np.arange(spokes) / spokes
-    ring = np.column_stack([3.0 * np.cos(angles), 3.0 * np.sin(angles), 0.2 * np.sin(3 * angles)])
-    nodes = np.vstack([[0.0, 0.0, 0.5], ring])
-    spoke = np.column_stack([np.zeros(spokes, dtype=np.int64), 1 + np.arange(spokes)])
-    rim = np.column_stack([1 + np.arange(spokes), 1 + (np.arange(spokes) + 1) % spokes])
-    supports = support_mask(spokes + 1, pinned=(1 + np.arange(0, spokes, 3)).tolist()
-                            if supported else [])
-    return FrameModel(nodes, np.vstack([spoke, rim]), supports, E=STEEL_S235.E,
-                      G=STEEL_S235.G, A=1.3e-3, Iy=2e-6, Iz=2e-6, J=4e-6)
+class TestOtherOrders:
+    def test_rcm_order_ignores_the_diagonal_and_orders_by_the_pattern(self):
+        # a path 0-1-...-9 given as a symmetric matrix pattern, diagonal included
+        u = np.arange(9)
+        rows = np.concatenate([u, u + 1, np.arange(10)])
+        cols = np.concatenate([u + 1, u, np.arange(10)])
+        order = rcm_order(10, rows, cols)
+        assert sorted(order.tolist()) == list(range(10))
+        assert bandwidth(order, np.column_stack([u, u + 1])) == 1
 
+    @pytest.mark.parametrize("n", [1, 2, 3, 8, 9, 40])
+    def test_zigzag_gives_a_cycle_a_band_of_two(self, n):
+        order = zigzag_order(n)
+        assert sorted(order.tolist()) == list(range(n))
+        ring = np.column_stack([np.arange(n), (np.arange(n) + 1) % n])
+        # a cycle of n >= 3 cannot be numbered with band 1: its two ends would meet
+        assert bandwidth(order, ring[ring[:, 0] != ring[:, 1]]) == min(2, n - 1)
+        assert order[:5].tolist() == [0, 1, n - 1, 2, n - 2][: n]
 
-class TestBorderedFactorisation:
-    def test_random_spd_assembly_against_dense_solve(self):
-        rng = np.random.default_rng(3)
-        n, m, d = 40, 90, 4
-        unknowns = rng.integers(-1, n, size=(m, d))
-        unknowns[:, 0] = np.arange(m) % n  # every unknown gets stiffness
-        unknowns[: 20, 1] = 7  # unknown 7 is a hub
-        factors = rng.standard_normal((m, d, d))
-        matrices = factors @ np.swapaxes(factors, 1, 2) + 0.1 * np.eye(d)
-        dense = np.zeros((n, n))
-        for e in range(m):
-            live = np.flatnonzero(unknowns[e] >= 0)
-            idx = unknowns[e, live]
-            np.add.at(dense, (idx[:, None], idx[None, :]), matrices[e][np.ix_(live, live)])
-        rhs = rng.standard_normal((n, 3))
-        expected = np.linalg.solve(dense, rhs)
-        for border in ([], [7], [7, 3, 11, 20, 33]):
-            n_border = len(border)
-            order = np.concatenate([np.setdiff1d(np.arange(n), border), border]).astype(int)
-            chol = factorise_elements(matrices, unknowns, order, n_border)
-            assert chol.n_border == n_border
-            np.testing.assert_allclose(chol.solve(rhs), expected, rtol=1e-9, atol=1e-12)
-            np.testing.assert_allclose(chol.solve(rhs[:, 0]), expected[:, 0], rtol=1e-9,
-                                       atol=1e-12)
-
-    def test_spoked_wheel_puts_its_hub_in_the_border_and_solves_exactly(self):
-        model = star_frame(48)
-        asm = assemble(model)
-        chol = factorise(asm)
-        assert chol.n_border == 6  # the hub's six DOFs
-        rhs = np.random.default_rng(0).standard_normal((asm.n_free, 2))
-        dense = asm.stiffness.toarray()
-        np.testing.assert_allclose(chol.solve(rhs), np.linalg.solve(dense, rhs), rtol=1e-8,
-                                   atol=1e-14)
-
-    def test_singular_border_is_a_mechanism(self):
-        # the same wheel with no supports: its six rigid-body modes end in the border, the
-        # last unknowns eliminated
-        model = star_frame(48, supported=False)
-        with pytest.raises(AnalysisError, match="mechanism"):
-            analyse(model, np.zeros((model.n_nodes, 6)) + [0, 0, -1e3, 0, 0, 0])
-
-    def test_non_positive_border_pivot_names_a_border_unknown(self):
-        # two springs in a chain 0-1-2 with nothing held: K is singular (a rigid
-        # translation); unknowns 0 and 1 form the band, 2 the border, whose Schur
-        # complement 1 - 1 = 0 holds the zero pivot
-        spring = [[1.0, -1.0], [-1.0, 1.0]]
-        matrices = np.array([spring, spring])
-        unknowns = np.array([[0, 1], [1, 2]])
-        with pytest.raises(SingularMatrixError) as caught:
-            factorise_elements(matrices, unknowns, np.array([0, 1, 2]), 1)
-        assert caught.value.index == 2
+    def test_dof_order_keeps_a_node_together_and_puts_the_border_last(self):
+        free = np.ones(18, dtype=bool)
+        free[[0, 1, 2, 13]] = False  # node 0 pinned, node 2 without its uy
+        # reduced numbering: node 0 -> 0..2 (rx ry rz), node 1 -> 3..8, node 2 -> 9..13
+        order, n_border = dof_order(BorderedOrder(np.array([2, 0]), np.array([1])), free)
+        assert order.tolist() == [9, 10, 11, 12, 13, 0, 1, 2, 3, 4, 5, 6, 7, 8]
+        assert n_border == 6

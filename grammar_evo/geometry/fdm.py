@@ -99,9 +99,10 @@ def force_density(mesh: DenseMesh, fixed: np.ndarray, q: float | np.ndarray,
         # the mesh holds a fixed vertex; otherwise the part floats (D_ff has a kernel)
         loose = unheld_part(n, edges, mask)
         if loose.size:
+            size = "1 vertex" if loose.size == 1 else f"{loose.size} vertices"
             raise GeometryError(f"force density equations are singular: free vertex "
-                                f"{loose[0]} is in a connected part of {loose.size} vertices "
-                                f"joined to no fixed vertex")
+                                f"{loose[0]} is in a connected part of {size} joined to no "
+                                f"fixed vertex")
         index = np.full(n, -1, dtype=np.int64)
         index[free] = np.arange(free.size)
         rows = np.concatenate([u, v, u, v])

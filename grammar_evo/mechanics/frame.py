@@ -121,8 +121,9 @@ def factorise(assembly: Assembly, nodes: BorderedOrder | None = None) -> BandedC
     # a part with no support moves as a rigid body: find it in the graph, not by rounding
     loose = unheld_part(model.n_nodes, model.elements, model.supports.any(axis=1))
     if loose.size:
+        size = "1 node" if loose.size == 1 else f"{loose.size} nodes"
         raise AnalysisError(f"mechanism: stiffness matrix is singular: the part of the frame "
-                            f"with node {loose[0]} ({loose.size} nodes) has no support")
+                            f"with node {loose[0]} ({size}) has no support")
     if nodes is None:
         nodes = bordered_order(model.n_nodes, model.elements)
     order, n_border = dof_order(nodes, assembly.free)
