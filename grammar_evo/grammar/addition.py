@@ -25,6 +25,7 @@ from grammar_evo.errors import MeshError, PolyedgeError
 from grammar_evo.mesh.polyedges import GAP, Polyedge, checked_chords, chords_cross
 from grammar_evo.mesh.quadmesh import QuadMesh
 from grammar_evo.mesh.strips import BOUNDARY, POLE
+from grammar_evo.mesh.unionfind import least_members
 
 # a copy moves OFFSET of half an edge length: new strips are a third as wide as their
 # neighbours on a regular grid
@@ -97,91 +98,130 @@ def add_strip(mesh: QuadMesh, polyedge: Sequence[int]) -> Addition:
     PolyedgeError
         If the polyedge is not valid for an addition (see
         :func:`grammar_evo.mesh.polyedges.check_polyedge`).
+
+    Examples
+    --------
+    >>> mesh = ge.grid(2, 1)  # vertices 2 and 3 end the edge between its two quads
+    >>> result = ge.add_strip(mesh, [2, 3])
+    >>> result.mesh.n_faces, ge.is_isomorphic(result.mesh, ge.grid(3, 1))
+    (3, True)
     """
     parts, chords = checked_chords(mesh, polyedge)
-    xyz = mesh.vertices
-    coords = xyz.tolist()
     n = mesh.n_vertices
     bnd = mesh.boundary_vertices
-    new_xyz: list[np.ndarray] = []
-    origin = list(range(n))
-    vertex_map: dict[int, tuple[int, ...]] = {}
-    corners: dict[int, dict[int, int]] = {}  # face -> {old corner: new vertex}
-    sides: dict[int, dict[int, tuple[int, int]]] = {}  # v -> {neighbour: (before, after)}
-    crossing_faces: list[tuple[int, int, int, int]] = []
-    placed: dict[int, object] = {}  # copy -> position
-    for v, visits in chords.items():
-        split = _split(mesh.valence(v), v in bnd, visits)
-        fan = mesh.vertex_faces(v)
-        ids = []
-        for k in range(len(split.region_faces)):
-            if k == split.primary:
-                ids.append(v)
-            else:
-                ids.append(n + len(new_xyz))
-                new_xyz.append(xyz[v])
-                origin.append(v)
-        vertex_map[v] = (v, *(i for i in ids if i != v))
-        nbrs = mesh.vertex_neighbours(v)
-        if len(ids) > 1:
-            offsets = _sector_positions(mesh, coords, v, split)
-            # copies still on the boundary stay, to keep the outline, but where the strip ends
-            # on the boundary the two sides of its last rung slide apart along it (unless the
-            # strip lies outside there)
-            slide = any(kind == BOUNDARY for kind, _ in visits) and all(split.region_faces)
-            if slide:  # as far as a sixth of the shortest edge at v, so no face flips
-                spokes = xyz[list(nbrs)] - xyz[v]
-                lengths = np.linalg.norm(spokes, axis=1)
-                reach = 0.5 * OFFSET * lengths.min()
-            for k, rims in enumerate(split.region_rims):
-                if len(rims) == 1 and slide and lengths[rims[0]] > 0:
-                    j = rims[0]
-                    placed[ids[k]] = xyz[v] + reach / lengths[j] * spokes[j]
-                elif not rims and k in offsets:
-                    placed[ids[k]] = offsets[k]
-        for j, k in enumerate(split.face_region):
-            if k != split.primary:
-                corners.setdefault(fan[j], {})[v] = ids[k]
-        sides[v] = {nbrs[s // 2]: (ids[b], ids[a]) for s, (b, a) in split.cut_sides.items()}
-        crossing_faces.extend(tuple(ids[k] for k in q) for q in split.crossings)
-
-    faces = list(mesh.faces)
-    for f, repl in corners.items():
-        faces[f] = tuple(repl.get(c, c) for c in faces[f])
-    path = parts.path
+    splits = {v: _split(mesh.valence(v), v in bnd, visits) for v, visits in chords.items()}
+    ids = _copy_ids(n, splits)
+    faces = _reattached_faces(mesh, splits, ids)
     first_new = len(faces)
-    reference = None
-    for u, w in pairwise(path):
-        u_right, u_left = sides[u][w]
-        w_left, w_right = sides[w][u]
-        if u_right == u_left:
-            quad, direction = (w_right, w_left, u_left, u_left), 0
-        elif w_right == w_left:
-            quad, direction = (u_left, u_right, w_right, w_right), 0
-        else:
-            quad, direction = (u_right, w_right, w_left, u_left), 1
-        if reference is None:
-            reference = (len(faces), direction)
-        faces.append(quad)
-    faces.extend(crossing_faces)
-
-    out = np.vstack([xyz, np.array(new_xyz).reshape(-1, 3)]) if new_xyz else xyz.copy()
-    for c, p in placed.items():
-        out[c] = p
+    quads, direction = _strip_quads(parts.path, _cut_sides(mesh, splits, ids))
+    faces += quads
+    faces += [tuple(ids[v][k] for k in q) for v, split in splits.items() for q in split.crossings]
+    origin = (*range(n), *(v for v, row in ids.items() for i in row if i != v))
+    xyz = mesh.vertices[list(origin)]  # every copy starts where its vertex is
+    coords = mesh.vertices.tolist()
+    for v, visits in chords.items():
+        for c, p in _copy_positions(mesh, coords, v, visits, splits[v], ids[v]).items():
+            xyz[c] = p
     try:
-        new_mesh = QuadMesh(out, faces)
-    except MeshError as err:  # a gap in the case analysis above, never expected
+        new_mesh = QuadMesh(xyz, faces)
+    except MeshError as err:  # a gap in the case analysis of _split, never expected
         raise PolyedgeError(f"adding a strip along {tuple(polyedge)} gave an invalid mesh: "
                             f"{err}") from err
     return Addition(
         mesh=new_mesh,
         source=mesh,
         polyedge=tuple(int(v) for v in polyedge),
-        vertex_map={v: vertex_map.get(v, (v,)) for v in range(n)},
-        origin=tuple(origin),
+        vertex_map={v: (v, *(i for i in ids[v] if i != v)) if v in ids else (v,)
+                    for v in range(n)},
+        origin=origin,
         new_faces=tuple(range(first_new, len(faces))),
-        crossing=reference,  # type: ignore[arg-type]
+        crossing=(first_new, direction),
     )
+
+
+def _copy_ids(n: int, splits: dict[int, _Split]) -> dict[int, tuple[int, ...]]:
+    """Vertex of each region of each split vertex: the primary region keeps the vertex, the
+    others get new indices from ``n`` on, vertex by vertex, region by region."""
+    out = {}
+    for v, split in splits.items():
+        row = []
+        for k in range(len(split.region_faces)):
+            row.append(v if k == split.primary else n)
+            n += k != split.primary
+        out[v] = tuple(row)
+    return out
+
+
+def _reattached_faces(mesh: QuadMesh, splits: dict[int, _Split],
+                      ids: dict[int, tuple[int, ...]]) -> list[tuple[int, ...]]:
+    """The old faces, each corner at a split vertex replaced by the copy of its region."""
+    faces = list(mesh.faces)
+    corners: dict[int, dict[int, int]] = {}  # face -> {old corner: new vertex}
+    for v, split in splits.items():
+        fan = mesh.vertex_faces(v)
+        for j, k in enumerate(split.face_region):
+            if k != split.primary:
+                corners.setdefault(fan[j], {})[v] = ids[v][k]
+    for f, repl in corners.items():
+        faces[f] = tuple(repl.get(c, c) for c in faces[f])
+    return faces
+
+
+def _cut_sides(mesh: QuadMesh, splits: dict[int, _Split], ids: dict[int, tuple[int, ...]]
+               ) -> dict[int, dict[int, tuple[int, int]]]:
+    """For each split vertex and each neighbour the polyedge runs to, the copies before and
+    after that edge (counter-clockwise)."""
+    out = {}
+    for v, split in splits.items():
+        nbrs, row = mesh.vertex_neighbours(v), ids[v]
+        out[v] = {nbrs[s // 2]: (row[b], row[a]) for s, (b, a) in split.cut_sides.items()}
+    return out
+
+
+def _strip_quads(path: Sequence[int], sides: dict[int, dict[int, tuple[int, int]]]
+                 ) -> tuple[list[tuple[int, int, int, int]], int]:
+    """The faces of the new strip, one per polyedge edge, and the direction in which the strip
+    crosses the first: a pseudo-quad where an end vertex has a single copy (a pole end)."""
+    quads = []
+    directions = []
+    for u, w in pairwise(path):
+        u_right, u_left = sides[u][w]
+        w_left, w_right = sides[w][u]
+        if u_right == u_left:
+            quads.append((w_right, w_left, u_left, u_left))
+            directions.append(0)
+        elif w_right == w_left:
+            quads.append((u_left, u_right, w_right, w_right))
+            directions.append(0)
+        else:
+            quads.append((u_right, w_right, w_left, u_left))
+            directions.append(1)
+    return quads, directions[0]
+
+
+def _copy_positions(mesh: QuadMesh, coords: list, v: int, visits, split: _Split,
+                    row: tuple[int, ...]) -> dict[int, object]:
+    """Where the copies of ``v`` go (those that move): copies still on the boundary stay, to
+    keep the outline, but where the strip ends on the boundary the two sides of its last rung
+    slide apart along it (unless the strip lies outside there); copies now inside move into
+    their sector (:func:`_sector_positions`)."""
+    if len(row) == 1:
+        return {}
+    xyz = mesh.vertices
+    offsets = _sector_positions(mesh, coords, v, split)
+    slide = any(kind == BOUNDARY for kind, _ in visits) and all(split.region_faces)
+    if slide:  # as far as a sixth of the shortest edge at v, so no face flips
+        spokes = xyz[list(mesh.vertex_neighbours(v))] - xyz[v]
+        lengths = np.linalg.norm(spokes, axis=1)
+        reach = 0.5 * OFFSET * lengths.min()
+    out: dict[int, object] = {}
+    for k, rims in enumerate(split.region_rims):
+        if len(rims) == 1 and slide and lengths[rims[0]] > 0:
+            j = rims[0]
+            out[row[k]] = xyz[v] + reach / lengths[j] * spokes[j]
+        elif not rims and k in offsets:
+            out[row[k]] = offsets[k]
+    return out
 
 
 def _sector_positions(mesh: QuadMesh, coords: list, v: int, split: _Split
@@ -256,79 +296,90 @@ class _Split:
 
 
 def _split(valence: int, on_boundary: bool, visits) -> _Split:
-    size = 2 * valence
-    gap = size - 1
+    """Split the fan of a vertex of ``valence`` by the chords of its ``visits`` (see
+    :func:`grammar_evo.mesh.polyedges.vertex_chords`): the arcs between consecutive cuts that
+    no chord separates form one region."""
+    gap = 2 * valence - 1
     cuts = sorted({gap if s == GAP else s for _, cut in visits for s in cut}
                   | ({gap} if on_boundary else set()))
+    pairs, crossing_arcs = _joined_arcs(cuts, gap, on_boundary, visits)
+    classes = least_members(len(cuts), pairs)
+    number = {c: k for k, c in enumerate(sorted(set(classes)))}
+    region = [number[c] for c in classes]  # arc -> region, in order of their first arcs
+    return _regions(cuts, region, valence, on_boundary, crossing_arcs)
+
+
+def _joined_arcs(cuts: list[int], gap: int, on_boundary: bool, visits
+                 ) -> tuple[list[tuple[int, int]], list[tuple[int, int, int, int]]]:
+    """The pairs of arcs (arc i runs from cut i) in one region, and the four arcs, counter-
+    clockwise, around each crossing of two chords."""
     r = len(cuts)
     after = {s: i for i, s in enumerate(cuts)}
-    parent = list(range(r))
-
-    def find(x: int) -> int:
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    def union(a: int, b: int) -> None:
-        parent[find(a)] = find(b)
 
     def before(s: int) -> int:
         return (after[s] - 1) % r
 
-    full = []
-    for kind, cut in visits:
-        if kind == POLE:
-            union(before(cut[0]), after[cut[0]])
-        else:
-            full.append(tuple(gap if s == GAP else s for s in cut))
+    pairs = [(before(cut[0]), after[cut[0]]) for kind, cut in visits if kind == POLE]
     if on_boundary and not any(kind == BOUNDARY for kind, _ in visits):
-        union(before(gap), after[gap])  # the outside is not a cut: one region across it
-    crossed: dict[int, int] = {}  # each chord crosses at most one (vertex_chords checks it)
-    for i, c in enumerate(full):
-        for j in range(i + 1, len(full)):
-            if chords_cross(c, full[j]):
-                crossed[i], crossed[j] = j, i
+        pairs.append((before(gap), after[gap]))  # the outside is not a cut: one region across
+    full = [tuple(gap if s == GAP else s for s in cut) for kind, cut in visits if kind != POLE]
+    crossed = _crossed(full)
     crossing_arcs = []
     for i, (x, y) in enumerate(full):
-        if i not in crossed:
-            union(before(x), after[y])
-            union(after[x], before(y))
+        if i not in crossed:  # the chord joins the arcs on either side of it across the fan
+            pairs += [(before(x), after[y]), (after[x], before(y))]
         elif crossed[i] > i:
             x2, y2 = full[crossed[i]]
-            if not (x2 - x) % size < (y - x) % size:
+            if not (x2 - x) % (gap + 1) < (y - x) % (gap + 1):
                 x2, y2 = y2, x2  # so that x, x2, y, y2 run counter-clockwise
-            union(before(x), after[y2])
-            union(after[x], before(x2))
-            union(after[x2], before(y))
-            union(after[y], before(y2))
+            pairs += [(before(x), after[y2]), (after[x], before(x2)), (after[x2], before(y)),
+                      (after[y], before(y2))]
             crossing_arcs.append((before(x), after[x], after[x2], after[y]))
-    roots = sorted({find(a) for a in range(r)})
-    number = {root: k for k, root in enumerate(roots)}
+    return pairs, crossing_arcs
+
+
+def _crossed(chords: list[tuple[int, ...]]) -> dict[int, int]:
+    """Chord → the chord it crosses (each crosses at most one: vertex_chords checks it)."""
+    out = {}
+    for i, c in enumerate(chords):
+        for j in range(i + 1, len(chords)):
+            if chords_cross(c, chords[j]):
+                out[i], out[j] = j, i
+    return out
+
+
+def _regions(cuts: list[int], region: list[int], valence: int, on_boundary: bool,
+             crossing_arcs: list[tuple[int, int, int, int]]) -> _Split:
+    """The split of a fan whose arcs lie in the given regions."""
+    r = len(cuts)
+    n_regions = max(region) + 1
+
+    def region_at(slot: int) -> int:
+        return region[(bisect_right(cuts, slot) - 1) % r]
+
     n_faces = valence - 1 if on_boundary else valence
-    face_region = [number[find((bisect_right(cuts, 2 * j + 1) - 1) % r)] for j in range(n_faces)]
-    region_faces: list[list[int]] = [[] for _ in roots]
+    face_region = [region_at(2 * j + 1) for j in range(n_faces)]
+    region_faces: list[list[int]] = [[] for _ in range(n_regions)]
     for j, k in enumerate(face_region):
         region_faces[k].append(j)
-    primary = max(range(len(roots)), key=lambda k: (len(region_faces[k]), -k))
-    region_rims: list[list[int]] = [[] for _ in roots]
+    region_rims: list[list[int]] = [[] for _ in range(n_regions)]
     if on_boundary:
-        for j in {0, valence - 1}:
-            if 2 * j not in after:
-                region_rims[number[find((bisect_right(cuts, 2 * j) - 1) % r)]].append(j)
-    region_arcs: list[list[int]] = [[] for _ in roots]
-    for a in range(r):
-        region_arcs[number[find(a)]].append(a)
+        cut = set(cuts)
+        for j in sorted({0, valence - 1}):
+            if 2 * j not in cut:
+                region_rims[region_at(2 * j)].append(j)
+    region_arcs: list[list[int]] = [[] for _ in range(n_regions)]
+    for a, k in enumerate(region):
+        region_arcs[k].append(a)
     return _Split(
         cuts=cuts,
         region_arcs=region_arcs,
         region_faces=region_faces,
         region_rims=region_rims,
         face_region=face_region,
-        # neighbour slots are even, the gap is odd
-        cut_sides={s: (number[find(before(s))], number[find(after[s])]) for s in cuts
+        # neighbour slots are even, the gap is odd; arc i starts at cut i
+        cut_sides={s: (region[(i - 1) % r], region[i]) for i, s in enumerate(cuts)
                    if s % 2 == 0},
-        crossings=[tuple(number[find(a)] for a in q) for q in crossing_arcs],  # type: ignore[misc]
-        primary=primary,
+        crossings=[tuple(region[a] for a in q) for q in crossing_arcs],  # type: ignore[misc]
+        primary=max(range(n_regions), key=lambda k: (len(region_faces[k]), -k)),
     )
-
