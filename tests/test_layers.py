@@ -7,7 +7,8 @@ only and do not. The checks are:
 - the library never imports the application (``analysis``, ``problems``); only ``cli`` may;
 - no import cycle between modules;
 - each module imports only modules of its own layer or of lower layers (``LAYERS``);
-- ``import grammar_evo`` loads no plotting, progress-bar, dataframe or optimiser library.
+- ``import grammar_evo`` loads no plotting, progress-bar, dataframe or optimiser library and
+  sets no environment variable.
 """
 
 import ast
@@ -219,3 +220,15 @@ def test_importing_the_library_loads_no_heavy_dependency(statement):
     ).stdout
     loaded = set(json.loads(out))
     assert not loaded & set(NOT_LOADED), f"{statement} loads {sorted(loaded & set(NOT_LOADED))}"
+
+
+def test_importing_the_library_leaves_the_environment_alone():
+    # thread limits and allocator settings are the application's to choose (cli, workers)
+    code = (
+        "import json, os; before = dict(os.environ); import grammar_evo; "
+        "print(json.dumps({k: v for k, v in os.environ.items() if before.get(k) != v}))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
+    assert json.loads(out) == {}
