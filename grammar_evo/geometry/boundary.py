@@ -15,6 +15,7 @@ import numpy as np
 from grammar_evo.errors import GeometryError
 from grammar_evo.geometry.curves import BoundaryCurve
 from grammar_evo.geometry.dense import DenseMesh
+from grammar_evo.mesh.embedding import largest_loop
 from grammar_evo.mesh.quadmesh import QuadMesh
 
 _CLAMP = 1e-9
@@ -28,15 +29,11 @@ def coarse_corners(mesh: QuadMesh) -> tuple[int, ...]:
 
 def outer_loop(mesh: DenseMesh) -> np.ndarray:
     """The boundary loop enclosing the largest plan area, oriented counter-clockwise."""
-    best, best_area = None, -1.0
-    for loop in mesh.boundary_loops:
-        p = mesh.vertices[loop, :2]
-        area = 0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
-        if abs(area) > best_area:
-            best, best_area, sign = loop, abs(area), area
-    if best is None:
+    if not mesh.boundary_loops:
         raise GeometryError("the dense mesh has no boundary to put on the curve")
-    return best if sign > 0 else best[::-1].copy()
+    best, area = largest_loop(mesh.vertices, mesh.boundary_loops)
+    loop = mesh.boundary_loops[best]
+    return loop if area > 0 else loop[::-1].copy()
 
 
 def _assign_corners(mesh: DenseMesh, curve: BoundaryCurve, loop: np.ndarray, coarse: np.ndarray,

@@ -21,6 +21,7 @@ import scipy.sparse as sp
 
 from grammar_evo.errors import MeshError
 from grammar_evo.linalg.ordering import rcm_order
+from grammar_evo.mesh.quadmesh import successor_loops
 
 _TOPOLOGY_CACHES = (
     "is_triangle", "corner_count", "edges", "edge_faces", "boundary_edges", "boundary_loops",
@@ -205,20 +206,7 @@ class DenseMesh:
         start = np.where(ef[:, 0] >= 0, e[:, 0], e[:, 1])
         end = np.where(ef[:, 0] >= 0, e[:, 1], e[:, 0])
         nxt = dict(zip(start.tolist(), end.tolist(), strict=True))
-        loops = []
-        seen: set[int] = set()
-        for s in sorted(nxt):
-            if s in seen:
-                continue
-            loop = [s]
-            seen.add(s)
-            v = nxt[s]
-            while v != s:
-                loop.append(v)
-                seen.add(v)
-                v = nxt[v]
-            loops.append(_readonly(np.array(loop, dtype=np.int64)))
-        return tuple(loops)
+        return tuple(_readonly(np.array(loop, dtype=np.int64)) for loop in successor_loops(nxt))
 
     @cached_property
     def boundary_vertices(self) -> np.ndarray:

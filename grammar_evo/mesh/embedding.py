@@ -10,7 +10,7 @@ Inner boundary loops (holes) are left to the barycentric solve as well.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 import scipy.sparse as sp
@@ -63,13 +63,36 @@ def parametric_square(side: float, center: tuple[float, float] = (0.0, 0.0)) -> 
     return point
 
 
-def outer_boundary(mesh: QuadMesh) -> tuple[int, ...]:
-    """The boundary loop of largest plan area (counter-clockwise)."""
-    def area(loop):
-        p = mesh.vertices[list(loop), :2]
-        return 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
+def largest_loop(vertices: np.ndarray, loops: Sequence[Sequence[int]]) -> tuple[int, float]:
+    """Return the index of the loop of vertex indices enclosing the largest plan area (the first
+    of equals) and its signed area, positive when the loop runs counter-clockwise: how the outer
+    boundary of a coarse or a dense mesh is found.
 
-    return max(mesh.boundaries, key=lambda loop: abs(area(loop)))
+    Raises
+    ------
+    ValueError
+        If there is no loop.
+    """
+    if not loops:
+        raise ValueError("there is no loop to choose the largest of")
+    areas = []
+    for loop in loops:
+        p = vertices[list(loop), :2]
+        areas.append(0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1)
+                                        - np.roll(p[:, 0], -1) * p[:, 1])))
+    best = max(range(len(loops)), key=lambda i: abs(areas[i]))
+    return best, areas[best]
+
+
+def outer_boundary(mesh: QuadMesh) -> tuple[int, ...]:
+    """The boundary loop of largest plan area (counter-clockwise when the faces are).
+
+    Raises
+    ------
+    ValueError
+        If the mesh has no boundary.
+    """
+    return mesh.boundaries[largest_loop(mesh.vertices, mesh.boundaries)[0]]
 
 
 def boundary_parameters(mesh: QuadMesh, loop: tuple[int, ...],

@@ -74,6 +74,32 @@ def face_cycle(face: Face) -> tuple[int, ...]:
     return face[:3] if face[2] == face[3] else face
 
 
+def successor_loops(successor: Mapping[int, int]) -> tuple[tuple[int, ...], ...]:
+    """Return the cycles of ``successor``, a permutation of its keys (a boundary vertex → the
+    next one along the boundary), each starting at its least element, sorted by it: the one
+    walk along boundary loops, of coarse and dense meshes alike.
+
+    Raises
+    ------
+    KeyError
+        If a value of ``successor`` is not one of its keys.
+    """
+    loops = []
+    seen: set[int] = set()
+    for start in sorted(successor):
+        if start in seen:
+            continue
+        loop = [start]
+        seen.add(start)
+        v = successor[start]
+        while v != start:
+            loop.append(v)
+            seen.add(v)
+            v = successor[v]
+        loops.append(tuple(loop))
+    return tuple(loops)
+
+
 class QuadMesh:
     """An immutable coarse quad mesh of genus 0, validated on construction.
 
@@ -237,21 +263,7 @@ class QuadMesh:
     def boundaries(self) -> tuple[tuple[int, ...], ...]:
         """Boundary loops as vertex cycles, in face orientation, each starting at its least
         vertex, sorted by that vertex."""
-        nxt = {u: v for (u, v) in self.boundary_halfedges}
-        loops = []
-        seen: set[int] = set()
-        for start in sorted(nxt):
-            if start in seen:
-                continue
-            loop = [start]
-            seen.add(start)
-            v = nxt[start]
-            while v != start:
-                loop.append(v)
-                seen.add(v)
-                v = nxt[v]
-            loops.append(tuple(loop))
-        return tuple(loops)
+        return successor_loops({u: v for (u, v) in self.boundary_halfedges})
 
     @property
     def n_boundaries(self) -> int:
