@@ -11,13 +11,13 @@ from grammar_evo.search.duplicates import KeyDuplicateElimination
 from grammar_evo.search.enumeration import EnumerationResult, run_enumeration
 from grammar_evo.search.operators import Operators, make_operators
 from grammar_evo.search.problem import INVALID_OBJECTIVE, DesignSearchProblem
-from grammar_evo.search.records import EvaluationTask, Record
+from grammar_evo.search.records import Record, RecordTask
 from grammar_evo.search.runner import SearchResult, run_experiment, run_search
 from grammar_evo.search.termination import UniqueEvaluations, make_termination
 
 __all__ = [
     "INVALID_OBJECTIVE", "Decoded", "DesignSearchProblem", "EnumerationResult",
-    "EvaluationTask", "Evaluations", "KeyDuplicateElimination", "Operators", "RandomSearch",
-    "Record", "SearchResult", "UniqueEvaluations", "make_algorithm", "make_operators",
+    "Evaluations", "KeyDuplicateElimination", "Operators", "RandomSearch",
+    "Record", "RecordTask", "SearchResult", "UniqueEvaluations", "make_algorithm", "make_operators",
     "make_termination", "run_enumeration", "run_experiment", "run_search",
 ]

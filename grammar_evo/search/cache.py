@@ -20,7 +20,7 @@ from grammar_evo.design.problem import DesignProblem
 from grammar_evo.design.space import Genome, decode, genome_index
 from grammar_evo.evaluators.descriptors import mesh_features
 from grammar_evo.search.executors import Executor, SerialExecutor
-from grammar_evo.search.records import EvaluationTask, Record
+from grammar_evo.search.records import Record, RecordTask
 
 Identity = bytes | tuple[str, str]
 
@@ -58,7 +58,7 @@ class Evaluations:
         self.executor = executor or SerialExecutor()
         self.cache: dict[bytes, Record] = dict(cache or {})
         self.on_record = on_record
-        self.task = EvaluationTask(problem.space, problem.evaluator, tuple(problem.objectives))
+        self.task = RecordTask(problem.space, problem.evaluator, tuple(problem.objectives))
         self._decoded: dict[Genome, Decoded] = {}
         # evaluators that know their pipeline describe designs better than bare counts
         self._describe = getattr(problem.evaluator, "descriptors", mesh_features)

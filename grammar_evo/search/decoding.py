@@ -40,7 +40,9 @@ class DecodeTask:
 
 @dataclass(frozen=True)
 class EvaluateTask:
-    """Decode one genome and evaluate its design (picklable, for any executor)."""
+    """Decode one genome and evaluate its design: the raw ``(design, evaluation, seconds)``,
+    an evaluator's error raised (picklable, for any executor). A search wraps it in
+    :class:`~grammar_evo.search.records.RecordTask`, which turns both into a record."""
 
     space: DesignSpace
     evaluator: Any

@@ -122,9 +122,11 @@ def check_objectives(metrics: dict, objectives: Sequence[str]) -> str | None:
 
 
 @dataclass(frozen=True)
-class EvaluationTask:
-    """Decode a genome index and evaluate its design (through
-    :class:`~grammar_evo.search.decoding.EvaluateTask`); return a :class:`Record` (picklable).
+class RecordTask:
+    """Decode a genome index, evaluate its design and return its :class:`Record` (picklable).
+
+    Unlike :class:`~grammar_evo.search.decoding.EvaluateTask`, which it calls and which returns
+    the raw ``(design, evaluation, seconds)``, it never lets an evaluator's error through.
 
     The design must be valid once decoded (the driver only sends those). An evaluator that
     raises yields an invalid record whose reason names the exception: one bad design never
