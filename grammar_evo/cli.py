@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import statistics
 import sys
 from pathlib import Path
 
 from grammar_evo.errors import ConfigError, GrammarEvoError
-from grammar_evo.runtime import keep_freed_memory
+from grammar_evo.runtime import keep_freed_memory, single_blas_thread
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 2, 130
+EXIT_BROKEN_PIPE = 141  # what a shell reports for a program ended by SIGPIPE
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -222,18 +224,27 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; return the exit code (0 ok, 2 bad config or input)."""
+    """Run the command line; return the exit code (0 ok, 2 bad config or input, 130
+    interrupted, 141 output closed by its reader, as by ``grammar-evo demo | head -1``)."""
     keep_freed_memory()
     parser = build_parser()
     args = parser.parse_args(argv)
+    single_blas_thread()
     try:
-        return args.func(args)
+        code = args.func(args)
+        # the last buffered output meets a closed pipe here, not at exit
+        sys.stdout.flush()
+        return code
     except (GrammarEvoError, FileNotFoundError) as err:
         print(f"grammar-evo: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("grammar-evo: interrupted; continue with --resume", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # the reader has gone: what is still buffered would fail again at exit
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
 
 
 if __name__ == "__main__":

@@ -1,57 +1,226 @@
-"""Process settings for evaluation workers."""
+"""Process settings of evaluation processes, and worker processes that end with their parent.
+
+Each check runs in a fresh interpreter, so that what it sees was set by the code under test and
+not inherited from the test process (process-pool workers are forked from their parent).
+"""
 
 from __future__ import annotations
 
+import json
+import os
+import signal
 import subprocess
 import sys
 import textwrap
+import time
+from pathlib import Path
 
 import pytest
 
-from grammar_evo.runtime import keep_freed_memory
-from grammar_evo.search.executors import ProcessExecutor
+linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"),
+                                reason="reads /proc and glibc's heap")
 
-# allocate, touch and free a 32 MB array several times; count the page faults of the last
-# rounds, once the heap has reached its high-water mark
-PROBE = textwrap.dedent("""
-    import resource, sys
-    import numpy as np
-    from grammar_evo.runtime import keep_freed_memory
-    if sys.argv[1] == "tuned":
-        assert keep_freed_memory()
-    for _ in range(3):
-        np.ones(4 << 20).sum()
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
-    for _ in range(5):
-        np.ones(4 << 20).sum()
-    print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+# a 32 MB array is above glibc's largest default mmap threshold (32 MB on 64-bit systems), so
+# by default it gets a memory map of its own and leaves the heap small; kept in the heap, it
+# leaves the heap at least that large after it is freed
+PROBES = textwrap.dedent("""
+    import ctypes, json, os, threading
+
+    def heap_after_free():
+        import numpy as np
+        a = np.ones(4 << 20)
+        del a
+        size = 0
+        with open("/proc/self/maps") as maps:
+            # the heap may be listed as several consecutive mappings
+            for line in maps:
+                if line.rstrip().endswith("[heap]"):
+                    lo, hi = line.split()[0].split("-")
+                    size += int(hi, 16) - int(lo, 16)
+        return size
+
+    def blas_threads():
+        import numpy, scipy.linalg
+        from threadpoolctl import threadpool_info
+        return max(d["num_threads"] for d in threadpool_info())
+
+    def pdeathsig():
+        value = ctypes.c_int(0)
+        ctypes.CDLL(None).prctl(2, ctypes.byref(value), 0, 0, 0)  # PR_GET_PDEATHSIG
+        return value.value
+
+    def state(_=None):
+        return {"heap": heap_after_free(), "blas_threads": blas_threads(),
+                "pdeathsig": pdeathsig(),
+                "threads": sorted(t.name for t in threading.enumerate())}
 """)
+HEAP_MIN = 32 << 20
 
 
-def faults(mode: str) -> int:
-    out = subprocess.run([sys.executable, "-c", PROBE, mode], capture_output=True, text=True,
-                         check=True)
-    return int(out.stdout.strip())
+def probe(script: str) -> dict:
+    """The JSON that ``script`` (run after :data:`PROBES` in a fresh interpreter) prints."""
+    out = subprocess.run([sys.executable, "-c", PROBES + textwrap.dedent(script)],
+                         capture_output=True, text=True, check=True, timeout=120)
+    return json.loads(out.stdout)
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's allocator only")
-def test_freed_memory_is_reused_without_page_faults():
-    if not keep_freed_memory():
-        pytest.skip("the C library is not glibc")
-    # kept in the heap, the pages of a freed array are reused without faulting; by default
-    # glibc may map and unmap them (how often depends on its adaptive thresholds, so the
-    # benchmark, not this test, shows the difference)
-    assert faults("tuned") < 100
+@linux_only
+def test_freed_memory_stays_in_the_heap():
+    default = probe("print(json.dumps(state()))")
+    tuned = probe("""
+        from grammar_evo.runtime import keep_freed_memory
+        assert keep_freed_memory() and keep_freed_memory()
+        print(json.dumps(state()))
+    """)
+    assert default["heap"] < HEAP_MIN  # the probe can tell the settings apart
+    assert tuned["heap"] >= HEAP_MIN
 
 
-def test_setting_is_idempotent():
-    assert keep_freed_memory() == keep_freed_memory()
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="one core: one BLAS thread anyway")
+def test_blas_is_held_to_one_thread_only_when_asked():
+    plain = probe("""
+        import grammar_evo.search.executors
+        print(json.dumps(state()))
+    """)
+    limited = probe("""
+        from grammar_evo.runtime import single_blas_thread
+        single_blas_thread()
+        print(json.dumps(state()))
+    """)
+    # importing the library changes nothing; the call limits numpy's and scipy's BLAS alike
+    assert plain["blas_threads"] > 1
+    assert limited["blas_threads"] == 1
 
 
-def _tuned(_) -> bool:
-    return keep_freed_memory()
+@linux_only
+def test_tuned_call_tunes_the_process_it_runs_in():
+    out = probe("""
+        from grammar_evo.runtime import tuned_call
+        print(json.dumps(tuned_call(state, None)))
+    """)
+    assert out["heap"] >= HEAP_MIN and out["blas_threads"] == 1
 
 
-def test_process_workers_are_tuned():
-    with ProcessExecutor(workers=1) as executor:
-        assert executor.map(_tuned, [0]) == [keep_freed_memory()]
+@linux_only
+def test_process_workers_are_tuned_and_watch_their_parent():
+    out = probe("""
+        from grammar_evo.search.executors import ProcessExecutor
+        with ProcessExecutor(workers=1) as executor:
+            worker = executor.map(state, [0])[0]
+        print(json.dumps({"parent": state(), "worker": worker}))
+    """)
+    parent, worker = out["parent"], out["worker"]
+    # the parent is untuned, so the worker's settings are its own initializer's
+    assert parent["heap"] < HEAP_MIN and parent["pdeathsig"] == 0
+    assert worker["heap"] >= HEAP_MIN
+    assert worker["pdeathsig"] == signal.SIGKILL
+    assert "end-with-parent" in worker["threads"]
+    if (os.cpu_count() or 1) > 1:
+        assert parent["blas_threads"] > 1 and worker["blas_threads"] == 1
+
+
+def _children(pid: int) -> set[int]:
+    """Live processes whose parent is ``pid``, from /proc."""
+    out = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            # the command name, in parentheses, may hold spaces: the fields follow the last ')'
+            fields = stat.read_text().rpartition(")")[2].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid and fields[0] != "Z":
+            out.add(int(stat.parent.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
+    except OSError:
+        return False
+    return fields[0] != "Z"  # a zombie has ended; only its exit status is left
+
+
+def _wait_for(condition, timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.05)
+    return condition()
+
+
+def _end(pids) -> None:
+    for pid in pids:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+
+
+TOY_RUN = """
+name = "orphans"
+[problem]
+name = "toy"
+params = { teeth = 8, delay = 5.0 }
+[algorithm]
+pop_size = 8
+[termination]
+generations = 100
+[executor]
+kind = "process"
+workers = 2
+"""
+
+
+@linux_only
+def test_killing_a_run_ends_its_workers(tmp_path):
+    config = tmp_path / "orphans.toml"
+    config.write_text(TOY_RUN)
+    run = subprocess.Popen([sys.executable, "-m", "grammar_evo.cli", "run", str(config),
+                            "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    workers: set[int] = set()
+    try:
+        # every evaluation sleeps 5 s, so the workers are busy when the run is killed
+        started = _wait_for(lambda: len(workers.update(_children(run.pid)) or workers) >= 2,
+                            timeout=60)
+        assert started, f"no workers started: {run.stderr.read1().decode() if run.poll() else ''}"
+        run.send_signal(signal.SIGKILL)
+        run.wait(timeout=10)
+        survivors = lambda: {pid for pid in workers if _alive(pid)}  # noqa: E731
+        assert _wait_for(lambda: not survivors(), timeout=5), f"workers {survivors()} survive"
+    finally:
+        run.kill()
+        _end(workers)
+        run.stderr.close()
+
+
+WATCHED_CHILD = """
+import subprocess, sys, time
+child = subprocess.Popen([sys.executable, "-c", '''
+import os, sys, time
+from grammar_evo.runtime import end_with_parent
+end_with_parent(kernel_signal=False)
+print(os.getpid(), flush=True)
+time.sleep(60)
+'''], stdout=sys.stdout)
+time.sleep(60)
+"""
+
+
+@linux_only
+def test_the_watchdog_alone_ends_an_orphan():
+    # without the kernel's signal (as off Linux), the watchdog thread must end the child
+    middle = subprocess.Popen([sys.executable, "-c", WATCHED_CHILD], stdout=subprocess.PIPE,
+                              text=True)
+    child = None
+    try:
+        child = int(middle.stdout.readline())
+        assert _alive(child)
+        middle.send_signal(signal.SIGKILL)
+        middle.wait(timeout=10)
+        assert _wait_for(lambda: not _alive(child), timeout=3), "the orphan is still alive"
+    finally:
+        middle.kill()
+        _end([child] if child else [])
+        middle.stdout.close()

@@ -14,23 +14,17 @@ Run: ``python -m analysis.benchmarks.bench_decode [--genomes 60] [--designs 4] [
 
 from __future__ import annotations
 
-import os
+import argparse
+import statistics
+import sys
+import time
 
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")  # before numpy loads BLAS, as grammar_evo would
+import numpy as np
 
-import argparse  # noqa: E402
-import statistics  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-from analysis.benchmarks.common import report  # noqa: E402
-from grammar_evo.design.problem import DesignProblem  # noqa: E402
-from grammar_evo.design.registry import get_problem  # noqa: E402
-from grammar_evo.design.space import decode  # noqa: E402
-from grammar_evo.runtime import keep_freed_memory  # noqa: E402
+from analysis.benchmarks.common import report, tune_process
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.registry import get_problem
+from grammar_evo.design.space import decode
 
 TARGET_SHARE = 0.2
 PROBLEMS = (("scale", {"g": 8}), ("scale", {"g": 20}), ("scale", {"g": 32}),
@@ -93,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="calls per genome and per design, the least time kept")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
-    keep_freed_memory()  # as in a search worker
+    tune_process()  # as in a search worker
     rng = np.random.default_rng(args.seed)
     for name, params in PROBLEMS:
         lines = bench_problem(get_problem(name, **params), args.genomes, args.designs,

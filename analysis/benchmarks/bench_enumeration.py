@@ -14,8 +14,8 @@ import tempfile
 import time
 
 from analysis.baseline import comparison_with_paper, enumerate_problem, write_baseline
+from analysis.benchmarks.common import tune_process
 from grammar_evo.design.registry import get_problem
-from grammar_evo.runtime import keep_freed_memory
 from grammar_evo.search.executors import ProcessExecutor
 
 TARGET_SECONDS = 10.0
@@ -51,7 +51,7 @@ def main() -> int:
     parser.add_argument("--problems", default="gridshell,pillow")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
-    keep_freed_memory()  # as in a search worker
+    tune_process()  # as in a search worker
     lines = []
     for name in args.problems.split(","):
         lines += bench(name, args.workers)

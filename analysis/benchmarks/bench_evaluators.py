@@ -13,31 +13,25 @@ Run with ``python -m analysis.benchmarks.bench_evaluators [--repeats 20]``.
 
 from __future__ import annotations
 
-import os
+import argparse
+import resource
+import statistics
+import time
 
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")  # before numpy loads BLAS
+import numpy as np
+from scipy.linalg.lapack import dpbtrf
 
-import argparse  # noqa: E402
-import resource  # noqa: E402
-import statistics  # noqa: E402
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-from scipy.linalg.lapack import dpbtrf  # noqa: E402
-
-from analysis.benchmarks.common import report  # noqa: E402
-from grammar_evo.evaluators import (  # noqa: E402
+from analysis.benchmarks.common import report, tune_process
+from grammar_evo.evaluators import (
     Evaluator,
     GridshellEvaluator,
     PillowEvaluator,
     pillow_config,
 )
-from grammar_evo.mesh.primitives import grid, pole_disc  # noqa: E402
-from grammar_evo.mesh.quadmesh import QuadMesh  # noqa: E402
-from grammar_evo.runtime import keep_freed_memory  # noqa: E402
-from problems.gridshell import gridshell_supermesh, initial_quad  # noqa: E402
-from problems.pillow import pillow_inputs  # noqa: E402
+from grammar_evo.mesh.primitives import grid, pole_disc
+from grammar_evo.mesh.quadmesh import QuadMesh
+from problems.gridshell import gridshell_supermesh, initial_quad
+from problems.pillow import pillow_inputs
 
 TARGETS = {"gridshell": 30e-3, "pillow": 40e-3}
 QUIET_KERNEL = 6.2e-3
@@ -124,7 +118,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--default-allocator", action="store_true",
                         help="leave glibc's allocator as it is (search workers tune it)")
     args = parser.parse_args(argv)
-    tuned = not args.default_allocator and keep_freed_memory()
+    tuned = tune_process(allocator=not args.default_allocator)
     print(f"allocator keeps freed memory, as in a search worker: {tuned}")
     for kind, (evaluator, meshes) in designs().items():
         print(f"{kind} ({', '.join(evaluator.metric_names)}), target "

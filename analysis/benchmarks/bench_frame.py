@@ -21,6 +21,7 @@ from collections.abc import Callable
 import numpy as np
 import scipy.sparse.linalg as spla
 
+from analysis.benchmarks.common import tune_process
 from grammar_evo.mechanics import (
     CHS_114_3X4,
     CHS_457_2X6_3,
@@ -32,7 +33,6 @@ from grammar_evo.mechanics import (
     support_mask,
     surface_load,
 )
-from grammar_evo.runtime import keep_freed_memory
 
 FRAME_BUDGET_S = 25e-3
 N_GRID = 24
@@ -86,7 +86,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--span", type=float, default=10.0, help="plan side in m")
     parser.add_argument("--rise", type=float, default=2.0, help="height in m")
     args = parser.parse_args(argv)
-    keep_freed_memory()  # as in a search worker
+    tune_process()  # as in a search worker
     model, loads = gridshell(args.span, args.rise)
     asm = assemble(model)
     chol = factorise(asm)

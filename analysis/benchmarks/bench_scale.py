@@ -38,6 +38,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.benchmarks.bench_search import Lookup
+from analysis.benchmarks.common import tune_process
 from analysis.indicators import hypervolume_ratio, recall
 from grammar_evo.config import AlgorithmConfig, TerminationConfig, parse_config
 from grammar_evo.design.pareto import non_dominated_mask
@@ -45,7 +46,6 @@ from grammar_evo.design.problem import DesignProblem
 from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import as_genome, decode
 from grammar_evo.mesh.isomorphism import canonical_key
-from grammar_evo.runtime import keep_freed_memory
 from grammar_evo.search import run_search
 from grammar_evo.search.enumeration import enumeration_dir, run_enumeration
 from grammar_evo.search.executors import SerialExecutor
@@ -212,7 +212,7 @@ def main() -> int:
     parser.add_argument("--budget-share", type=float, default=0.10)
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
-    keep_freed_memory()  # as in a search worker
+    tune_process()  # as in a search worker
     lines = ["# Beyond enumeration: the scalable pillow family", ""]
     enumerated = [int(g) for g in args.g.split(",") if g]
     if enumerated:

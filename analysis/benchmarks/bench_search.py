@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 from pymoo.core.termination import Termination
 
+from analysis.benchmarks.common import tune_process
 from grammar_evo.config import (
     AlgorithmConfig,
     ExecutorConfig,
@@ -46,7 +47,6 @@ from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import as_genome
 from grammar_evo.evaluators.descriptors import mesh_features
 from grammar_evo.mesh.isomorphism import canonical_key
-from grammar_evo.runtime import keep_freed_memory
 from grammar_evo.search import Evaluations, run_search
 from grammar_evo.search.decoding import decode_all
 from grammar_evo.search.executors import ProcessExecutor, SerialExecutor
@@ -218,7 +218,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--problems", default="gridshell,pillow")
     parser.add_argument("--seeds", type=int, default=10)
     args = parser.parse_args(argv)
-    keep_freed_memory()  # as in a search worker
+    tune_process()  # as in a search worker
     print(f"Machine: 2 workers run pure CPU work {calibration():.2f} times as fast as 1.\n")
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.problems.split(","):

@@ -1,4 +1,4 @@
-"""Helpers shared by the benchmark scripts: median timing and target ratios."""
+"""Helpers shared by the benchmark scripts: process settings, median timing and target ratios."""
 
 from __future__ import annotations
 
@@ -7,8 +7,17 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from grammar_evo.runtime import keep_freed_memory, single_blas_thread
+
 SHARED = Path(__file__).resolve().parents[2].parent / "shared"
 EXAMPLES = SHARED / "data" / "compas_examples"
+
+
+def tune_process(allocator: bool = True) -> bool:
+    """Tune this process as the CLI and the search workers are: BLAS on one thread and, unless
+    ``allocator`` is False, freed memory kept in the heap; return whether the latter holds."""
+    single_blas_thread()
+    return allocator and keep_freed_memory()
 
 
 def median_seconds(fn: Callable[[], object], repeats: int = 50, warmup: int = 3) -> float:

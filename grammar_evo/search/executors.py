@@ -8,15 +8,26 @@ differs, and callers sort by index where order matters.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import re
+import threading
+import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from functools import partial
 from typing import Any
 
-from grammar_evo.errors import ConfigError
-from grammar_evo.runtime import keep_freed_memory, tuned_call
+from grammar_evo.config import ExecutorConfig
+from grammar_evo.errors import ConfigError, ExecutorError
+from grammar_evo.runtime import end_with_parent, keep_freed_memory, single_blas_thread, tuned_call
+
+CONNECT_TIMEOUT = ExecutorConfig.timeout
+"""Default seconds to wait for a Dask scheduler to answer (``[executor] timeout``)."""
+WORKER_TIMEOUT = ExecutorConfig.worker_timeout
+"""Default seconds a Dask run waits with no worker before it fails (``[executor]
+worker_timeout``)."""
 
 
 class Executor(ABC):
@@ -71,8 +82,16 @@ class ProcessExecutor(Executor):
 
     def _ensure_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers,
-                                             initializer=keep_freed_memory)
+            context = multiprocessing.get_context()
+            # a forkserver's workers are its children, not ours: they watch whoever their
+            # parent is (the forkserver ends with this process)
+            parent = None if context.get_start_method() == "forkserver" else os.getpid()
+            # the kernel's signal follows the thread that starts the workers: only the main
+            # thread is sure to live as long as the pool
+            kernel_signal = threading.current_thread() is threading.main_thread()
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context,
+                                             initializer=_worker_setup,
+                                             initargs=(parent, kernel_signal))
         return self._pool
 
     def _do(self, fn, items):
@@ -100,20 +119,75 @@ class ProcessExecutor(Executor):
             self._pool = None
 
 
-class DaskExecutor(Executor):
-    """Runs tasks on a Dask distributed cluster, given its scheduler address or a client."""
+def _worker_setup(parent: int | None, kernel_signal: bool) -> None:
+    """Tune a process-pool worker, and have it end with the process that owns the pool."""
+    end_with_parent(parent, kernel_signal=kernel_signal)
+    keep_freed_memory()
+    single_blas_thread()
 
-    def __init__(self, address: str | None = None, client: Any = None):
+
+_HOST = re.compile(r"[A-Za-z0-9_]([A-Za-z0-9_.-]*[A-Za-z0-9_])?|\[[0-9A-Fa-f:.]+\]")
+
+
+def scheduler_address(address: str) -> str:
+    """Return a Dask scheduler address in full (``tcp://host:port``), checked for its form.
+
+    Accepted: ``tcp://host:port``, ``tls://host:port`` and ``host:port`` (tcp); the host is a
+    name, an IPv4 address or an IPv6 address in brackets.
+
+    Raises
+    ------
+    ConfigError
+        Naming the address and what is wrong with it.
+    """
+    what = f"Dask scheduler address {address!r}"
+    if not isinstance(address, str) or not address.strip():
+        raise ConfigError(f"{what} is empty: give tcp://host:port")
+    protocol, sep, rest = address.partition("://")
+    if not sep:
+        protocol, rest = "tcp", address
+    elif protocol not in ("tcp", "tls"):
+        raise ConfigError(f"{what}: the protocol must be tcp:// or tls://, not {protocol}://")
+    host, colon, port = rest.rpartition(":")
+    if not colon or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ConfigError(f"{what} needs a port from 1 to 65535 after the host (host:port)")
+    if not _HOST.fullmatch(host):
+        raise ConfigError(f"{what}: {host!r} is not a host name or IP address")
+    return f"{protocol}://{rest}"
+
+
+class DaskExecutor(Executor):
+    """Runs tasks on a Dask distributed cluster, given its scheduler address or a client.
+
+    ``timeout`` bounds the wait for the scheduler to answer (seconds); ``worker_timeout``
+    bounds how long a task map waits while the cluster has no worker at all.
+    """
+
+    def __init__(self, address: str | None = None, client: Any = None, *,
+                 timeout: float = CONNECT_TIMEOUT, worker_timeout: float = WORKER_TIMEOUT):
+        for key, value in (("timeout", timeout), ("worker_timeout", worker_timeout)):
+            if not value > 0:
+                raise ConfigError(f"executor {key} must be a positive number of seconds, "
+                                  f"got {value!r}")
+        self.worker_timeout = worker_timeout
         try:
             from distributed import Client
         except ImportError as err:  # pragma: no cover - depends on the environment
             raise ConfigError(
                 "executor 'dask' needs the 'distributed' package: pip install 'grammar_evo[dask]'"
             ) from err
-        if client is None and not address:
-            raise ConfigError("executor 'dask' needs a scheduler address (tcp://host:8786)")
         self._own = client is None
-        self.client = client if client is not None else Client(address)
+        if client is not None:
+            self.client = client
+            return
+        if not address:
+            raise ConfigError("executor 'dask' needs a scheduler address (tcp://host:8786)")
+        full = scheduler_address(address)
+        try:
+            self.client = Client(full, timeout=timeout)
+        except OSError as err:  # distributed's connection timeout is an OSError too
+            raise ConfigError(f"cannot reach the Dask scheduler at {address!r} within "
+                              f"{timeout:g} s ([executor] timeout): {err}") from err
 
     def _do(self, fn, items):
         from distributed import as_completed
@@ -121,8 +195,41 @@ class DaskExecutor(Executor):
         # workers may join the cluster at any time, so each task tunes its own process
         futures = self.client.map(partial(tuned_call, fn), list(items), pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
-        for future in as_completed(futures):
-            yield index[future.key], future.result()
+        completed = as_completed(futures, loop=self.client.loop)
+        check_every = min(1.0, self.worker_timeout / 4)
+        checked = time.monotonic()
+        lost_since = None
+        while not completed.is_empty():
+            batch = completed.next_batch(block=False)
+            for future in batch:
+                yield index[future.key], future.result()
+            now = time.monotonic()
+            if batch:
+                checked, lost_since = now, None
+                continue
+            # polling, because as_completed cannot wait with a timeout; results still arrive
+            # while this thread sleeps, so only the hand-over is delayed
+            time.sleep(0.02)
+            if now - checked < check_every:
+                continue
+            checked = now
+            if self._workers():
+                lost_since = None
+                continue
+            lost_since = now if lost_since is None else lost_since
+            if now - lost_since >= self.worker_timeout:
+                self.client.cancel(futures)
+                raise ExecutorError(
+                    f"the Dask cluster at {self.client.scheduler.address} has had no worker "
+                    f"for {self.worker_timeout:g} s ([executor] worker_timeout); "
+                    f"{completed.count()} of {len(futures)} tasks were unfinished")
+
+    def _workers(self) -> int:
+        """The number of workers in the cluster now (0 if the scheduler does not answer)."""
+        try:
+            return len(self.client.nthreads())
+        except OSError:
+            return 0
 
     def close(self) -> None:
         if self._own:
@@ -130,20 +237,23 @@ class DaskExecutor(Executor):
 
 
 def make_executor(kind: str = "process", workers: int | None = None,
-                  scheduler: str | None = None) -> Executor:
-    """Return an executor by name: ``"serial"``, ``"process"`` or ``"dask"``.
+                  scheduler: str | None = None, *, timeout: float = CONNECT_TIMEOUT,
+                  worker_timeout: float = WORKER_TIMEOUT) -> Executor:
+    """Return an executor by name: ``"serial"``, ``"process"`` or ``"dask"`` (the timeouts, in
+    seconds, are the Dask executor's).
 
     Raises
     ------
     ConfigError
-        If the name is unknown.
+        If the name is unknown, or the Dask scheduler address is malformed or does not answer
+        within ``timeout``.
     """
     if kind == "serial":
         return SerialExecutor()
     if kind == "process":
         return ProcessExecutor(workers)
     if kind == "dask":
-        return DaskExecutor(scheduler)
+        return DaskExecutor(scheduler, timeout=timeout, worker_timeout=worker_timeout)
     raise ConfigError(f"executor must be one of 'serial', 'process', 'dask', got {kind!r}")
 
 
