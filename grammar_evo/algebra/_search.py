@@ -40,6 +40,7 @@ from grammar_evo.algebra._symmetry import face_key, orbit, strip_symmetries
 from grammar_evo.grammar.deletion import Deletion, delete_strips
 from grammar_evo.mesh.isomorphism import canonical_key
 from grammar_evo.mesh.quadmesh import QuadMesh
+from grammar_evo.mesh.unionfind import least_members
 
 _CACHE_SIZE = 256
 
@@ -112,24 +113,7 @@ def _preview(p: _Prepared, strips: tuple[int, ...]):
     for t, mask in enumerate(p.face_masks):
         if t not in chosen and not mask & ~gone:
             return None
-    parent = list(range(p.mesh.n_vertices))
-    for s in strips:
-        for a, b in p.rungs[s]:
-            while parent[a] != a:
-                a = parent[a]
-            while parent[b] != b:
-                b = parent[b]
-            if a != b:
-                if a < b:
-                    parent[b] = a
-                else:
-                    parent[a] = b
-    root = parent  # flattened below: root[v] is the least vertex of v's class
-    for v in range(len(parent)):
-        r = v
-        while parent[r] != r:
-            r = parent[r]
-        root[v] = r
+    root = least_members(p.mesh.n_vertices, [r for s in strips for r in p.rungs[s]])
     cycles = []
     poles = set()
     alive = 0

@@ -15,18 +15,20 @@ def least_members(n: int, pairs: Iterable[tuple[int, int]]) -> list[int]:
         If a pair holds an element outside ``0 .. n - 1``.
     """
     parent = list(range(n))
-
-    def find(x: int) -> int:
-        while parent[x] != x:
-            parent[x] = x = parent[parent[x]]  # path halving keeps the trees flat
-        return x
-
-    pairs = list(pairs)
     for a, b in pairs:
-        ra, rb = find(a), find(b)
-        if ra != rb:
-            parent[max(ra, rb)] = min(ra, rb)
-    # only paired elements ever left their own class: point them straight at their class
-    for a, b in pairs:
-        parent[a], parent[b] = find(a), find(b)
+        if not (0 <= a < n and 0 <= b < n):
+            raise IndexError(f"pair ({a}, {b}) holds an element outside 0 .. {n - 1}")
+        # inlined finds with path halving: the rules call this in their inner loops
+        while parent[a] != a:
+            parent[a] = a = parent[parent[a]]
+        while parent[b] != b:
+            parent[b] = b = parent[parent[b]]
+        if a < b:
+            parent[b] = a
+        elif b < a:
+            parent[a] = b
+    # a class only ever points at a smaller one, so parent[v] <= v: in increasing order, each
+    # element's parent already names its class when the element is reached
+    for v in range(n):
+        parent[v] = parent[parent[v]]
     return parent
