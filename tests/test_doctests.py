@@ -1,5 +1,6 @@
 """The public API's examples run: every name in ``grammar_evo.__all__`` documents itself with a
-numpy-style Examples section, and the doctests of the modules that define those names pass.
+numpy-style Examples section, and the doctests of the modules that define those names (and of
+any other library module with an example) pass.
 
 Examples use ``ge`` (``import grammar_evo as ge``) and ``np`` (numpy) without importing them,
 as numpy's and networkx's documentation do; everything else they import themselves.
@@ -9,6 +10,7 @@ import doctest
 import importlib
 import inspect
 import io
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,7 +18,20 @@ import pytest
 import grammar_evo as ge
 
 PUBLIC = sorted(set(ge.__all__) - {"__version__"})
-MODULES = sorted({"grammar_evo", *(getattr(ge, name).__module__ for name in PUBLIC)})
+PACKAGE = Path(ge.__file__).parent
+
+
+def modules_with_examples() -> set[str]:
+    """The library's modules whose source holds an example (``>>>``), public or not."""
+    names = set()
+    for path in PACKAGE.rglob("*.py"):
+        if ">>> " in path.read_text():
+            parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+            names.add(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return names
+
+
+MODULES = sorted({*modules_with_examples(), *(getattr(ge, name).__module__ for name in PUBLIC)})
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
 
