@@ -29,6 +29,7 @@ from analysis.comparison_tables import (
 )
 from analysis.figures import anytime_curves, parallel_coordinates, scatter_matrix
 from analysis.indicators import exact_front, indicator_row
+from analysis.publish import staged
 from analysis.tables import ALPHA, flag_fronts, front_shares, paper_table
 
 IMAGE_TYPES = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg",
@@ -204,7 +205,8 @@ def _free_name(out: Path, stem: str, taken: list[Path]) -> Path:
 
 def write_document(out_dir: str | Path, title: str, sections: Iterable, name: str = "report",
                  max_rows: int = MAX_ROWS) -> ReportFiles:
-    """Write ``<name>.md``, ``<name>.html`` and every DataFrame as a CSV into ``out_dir``.
+    """Write ``<name>.md``, ``<name>.html`` and every DataFrame as a CSV into ``out_dir``,
+    never over a file that no report wrote there (see :mod:`analysis.publish`).
 
     Parameters
     ----------
@@ -229,9 +231,17 @@ def write_document(out_dir: str | Path, title: str, sections: Iterable, name: st
         If a section or item has the wrong type.
     FileNotFoundError
         If a figure file is missing or empty.
+    ConfigError
+        If one of the files to write exists and no report wrote it; then none is written.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    with staged(out) as tmp:
+        return _write_document(out, tmp, title, sections, name, max_rows)
+
+
+def _write_document(out: Path, tmp: Path, title: str, sections: Iterable, name: str,
+                    max_rows: int) -> ReportFiles:
+    """:func:`write_document` with the files written into ``tmp``, named as in ``out``."""
     md = [f"# {title}", ""]
     body = [f"<h1>{html.escape(title)}</h1>"]
     tables: list[Path] = []
@@ -246,7 +256,7 @@ def write_document(out_dir: str | Path, title: str, sections: Iterable, name: st
                     body.append(tag)
             elif isinstance(item, pd.DataFrame):
                 csv = _free_name(out, slug(section.heading), tables)
-                item.to_csv(csv, index=_has_index(item))
+                item.to_csv(tmp / csv.name, index=_has_index(item))
                 tables.append(csv)
                 shown = item.head(max_rows)
                 note = (f"{len(shown)} of {len(item)} rows shown; " if len(item) > max_rows
@@ -257,9 +267,9 @@ def write_document(out_dir: str | Path, title: str, sections: Iterable, name: st
                 md += [item.strip(), ""]
                 body.append(text_html(item))
     md_path = out / f"{name}.md"
-    md_path.write_text("\n".join(md))
+    (tmp / md_path.name).write_text("\n".join(md))
     html_path = out / f"{name}.html"
-    html_path.write_text(
+    (tmp / html_path.name).write_text(
         f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         f"<title>{html.escape(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"
         + "\n".join(body) + "\n</body>\n</html>\n")

@@ -21,8 +21,10 @@ import pandas as pd
 
 from analysis.document import Section, markdown_table, run_sections, write_document
 from analysis.indicators import exact_front, indicator_row, key_strings
+from analysis.publish import staged
 from analysis.tables import flag_fronts, front_shares, paper_table
 from grammar_evo.design.pareto import non_dominated_mask
+from grammar_evo.search.rundir import lock_holder
 from grammar_evo.search.store import STORE_NAME, read_table, store_path
 
 REPORT_NAME = "report.md"
@@ -132,18 +134,30 @@ def _summary(run: pd.Series, designs: pd.DataFrame, run_dir: Path,
     if run["kind"] == "search":
         items["seed"] = run["seed"]
     items.update({
-        "status": f"{run['status']} ({run['stop_reason']})",
+        "status": _status(run, run_dir),
         "started": run["started"], "ended": run["ended"], "sessions": run["sessions"],
         "objectives (minimised)": ", ".join(run["objectives"]),
         "unique designs evaluated": len(designs),
         "valid designs": int(designs["valid"].sum()),
     })
     if run["kind"] == "search":
-        items.update({"generations": run["generations"], "pymoo n_eval": run["n_eval"],
+        termination = run["config"].get("termination") or {}
+        items.update({"termination": ", ".join(f"{k} = {v}" for k, v in termination.items()
+                                               if v is not None),
+                      "generations": run["generations"], "pymoo n_eval": run["n_eval"],
                       "exact front": "-" if enumeration is None
                       else os.path.relpath(enumeration, run_dir)})
     items["versions"] = ", ".join(f"{k} {v}" for k, v in (run["versions"] or {}).items())
     return items
+
+
+def _status(run: pd.Series, run_dir: Path) -> str:
+    """The run's status and why; a run marked running that no process holds the lock of was
+    killed (nothing else leaves a session unrecorded)."""
+    if run["status"] == "running" and lock_holder(run_dir) is None:
+        return ("running when last stored, but no process runs it: it was killed; continue it "
+                "with --resume")
+    return f"{run['status']} ({run['stop_reason']})"
 
 
 def _indicators(designs: pd.DataFrame, enumeration: pd.DataFrame, objectives: list[str],
@@ -169,19 +183,32 @@ def write_run_report(run_dir: str | Path) -> Path:
     """Write the report of a run directory into it (``report.md``, ``report.html``, a CSV
     per table and the figures as PNG and SVG); return the Markdown file's path.
 
+    The report is written whole first and then moved in, replacing only files a report wrote
+    (:mod:`analysis.publish`): a user's ``report.md`` or ``designs.csv`` in the run directory
+    makes it refuse, naming the file, before anything is written.
+
     Raises
     ------
     ConfigError
-        If ``run_dir`` holds no store.
+        If ``run_dir`` holds no store, or a file of the report exists and no report wrote it.
+    StoreError
+        If the store (or the enumeration's beside it) is damaged.
     """
     run_dir = store_path(run_dir).parent
+    with staged(run_dir) as tmp:
+        markdown = _write_report(run_dir, tmp)
+    return run_dir / markdown.name
+
+
+def _write_report(run_dir: Path, tmp: Path) -> Path:
+    """Write the report of ``run_dir`` into ``tmp`` (links and paths as from ``run_dir``)."""
     run = read_table(run_dir, "run").iloc[0]
     designs = read_table(run_dir, "designs")
     objectives = list(run["objectives"])
     enumeration = find_enumeration(run_dir)
     summary = _summary(run, designs, run_dir, enumeration)
     if _normalisable(designs, objectives):
-        sections = run_sections(designs, objectives, run_dir, summary)
+        sections = run_sections(designs, objectives, tmp, summary)
         if enumeration is not None:
             sections.append(_indicators(designs, read_table(enumeration, "designs"),
                                         objectives, os.path.relpath(enumeration, run_dir)))
@@ -207,15 +234,24 @@ def write_run_report(run_dir: str | Path) -> Path:
         designs.drop(columns=["key", "metrics", "geometry", "timings"]))))
     kind = "Search" if run["kind"] == "search" else "Enumeration"
     seed = f", seed {run['seed']}" if run["kind"] == "search" else ""
-    files = write_document(run_dir, f"{kind} of problem {run['problem']}{seed}", sections,
+    files = write_document(tmp, f"{kind} of problem {run['problem']}{seed}", sections,
                            name=Path(REPORT_NAME).stem)
     return files.markdown
 
 
 def write_tables(run_dir: str | Path) -> tuple[Path, ...]:
     """Write the paper table and the front shares of a run directory's store as CSV and
-    Markdown beside it; return the paths written."""
-    run_dir = Path(run_dir)
+    Markdown beside it; return the paths written.
+
+    Raises
+    ------
+    ConfigError
+        If there is no store, or a file to write exists and no report wrote it (then none
+        is written: see :mod:`analysis.publish`).
+    StoreError
+        If the store is damaged.
+    """
+    run_dir = store_path(run_dir).parent
     objectives = list(read_table(run_dir, "run").iloc[0]["objectives"])
     designs = read_table(run_dir, "designs")
     flagged = flag_fronts(designs, list(objectives))
@@ -225,9 +261,10 @@ def write_tables(run_dir: str | Path) -> tuple[Path, ...]:
     except ValueError as err:  # a metric without a positive maximum cannot be normalised
         table = pd.DataFrame({"note": [f"no normalised table: {err}"]})
     shares = pd.DataFrame([front_shares(flagged)])
-    for name, df, index in (("paper_table", table, True), ("front_shares", shares, False)):
-        csv, md = run_dir / f"{name}.csv", run_dir / f"{name}.md"
-        df.to_csv(csv, index=index)
-        md.write_text(markdown_table(df) + "\n")
-        out += [csv, md]
+    with staged(run_dir) as tmp:
+        for name, df, index in (("paper_table", table, True),
+                                ("front_shares", shares, False)):
+            df.to_csv(tmp / f"{name}.csv", index=index)
+            (tmp / f"{name}.md").write_text(markdown_table(df) + "\n")
+            out += [run_dir / f"{name}.csv", run_dir / f"{name}.md"]
     return tuple(out)

@@ -133,10 +133,12 @@ class _Search:
         self.ctx.progress.evaluated()
 
     def finish(self, status: str, stop: str) -> None:
+        """Record the end of the session; ``unique_designs`` counts the stored designs, which
+        include those of an unfinished generation when an error ends the run."""
         self.begin_writing()
         self.ctx.store.finish(status, stop, generations=self.completed,
                               n_eval=self.algorithm.evaluator.n_eval,
-                              unique_designs=self.evaluations.n_unique,
+                              unique_designs=self.ctx.store.n_designs(),
                               invalid=invalid_counts(self.evaluations))
 
 

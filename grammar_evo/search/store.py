@@ -306,6 +306,10 @@ class Store:
             out[name] = loads(out[name], self.path, f"generation {n}, {name}")
         return out
 
+    def n_designs(self) -> int:
+        """The number of stored designs."""
+        return self._one("SELECT COUNT(*) FROM designs")
+
     def last_generation(self) -> int:
         """The number of the last stored generation (0 if none)."""
         return self._one("SELECT COALESCE(MAX(generation), 0) FROM generations")
