@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from grammar_evo.geometry.densify import densify
+from grammar_evo.grammar._density_patch import GLOBAL, WorkingMesh, _fan
 from grammar_evo.grammar.deletion import delete_strips, surviving_strips
 from grammar_evo.grammar.density import density_strips, is_density_deletion, reduce_density
 from grammar_evo.mesh.io import read_compas_json
@@ -176,3 +177,49 @@ def test_large_grid_is_reduced_in_place(monkeypatch):
     assert len(calls) == 1
     assert reduced.faces == ((0, 2, 3, 1),)
     np.testing.assert_array_equal(reduced.vertices[:, :2], [[0, 0], [0, 8], [12, 0], [12, 8]])
+
+
+def _verdicts(work):
+    def kind(v):
+        return v if v is None or isinstance(v, (bool, str)) else "density only"
+
+    return {s: kind(work.check(s)) for s in work.strips}
+
+
+@settings(max_examples=40, deadline=None)
+@given(meshes(max_deletions=3), st.integers(1, 2))
+def test_only_strips_near_a_deletion_change_status(mesh, density):
+    # every strip whose verdict differs after a deletion is among the strips apply returns,
+    # the only ones reduce_density checks again
+    work = WorkingMesh(dense_version(mesh, density))
+    before = _verdicts(work)
+    for s, verdict in before.items():
+        if verdict == "density only":
+            near = work.apply(work.check(s))
+            after = _verdicts(work)
+            assert {t for t in after if after[t] != before[t]} <= near
+            break
+
+
+def test_fan_of_a_vertex_by_hand():
+    # vertex 0 amid quads: four around it (interior, valence 4); three in a row (boundary,
+    # valence 4); two that meet only at it (not one fan); a pseudo-quad with its pole there
+    around = [(0, 1, 2, 3), (0, 3, 4, 5), (0, 5, 6, 7), (0, 7, 8, 1)]
+    assert _fan(0, around) == (4, False)
+    assert _fan(0, around[:3]) == (4, True)
+    assert _fan(0, [around[0], around[2]]) is None
+    assert _fan(0, [(1, 3, 0, 0), (3, 5, 0, 0)]) == (3, True)
+
+
+@settings(max_examples=80, deadline=None)
+@given(meshes(max_deletions=3), st.integers(1, 2))
+def test_working_mesh_judges_each_strip_as_a_full_deletion(mesh, density):
+    # where the working mesh gives a verdict (None defers to the full mesh), it is the one
+    # deleting the strip in full gives
+    for m in (mesh, dense_version(mesh, density)):
+        work = WorkingMesh(m)
+        for s in range(m.n_strips):
+            verdict = work.check(s)
+            if verdict is not None:
+                full = is_density_deletion(m, delete_strips(m, [s]))
+                assert full == (verdict not in (False, GLOBAL)), s

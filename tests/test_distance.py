@@ -3,7 +3,8 @@
 import pytest
 
 from grammar_evo.algebra import distance
-from grammar_evo.algebra._search import is_clean
+from grammar_evo.algebra._search import clear_cache, is_clean
+from grammar_evo.errors import GrammarEvoError, SearchLimitError
 from grammar_evo.grammar.deletion import delete_strips
 from grammar_evo.mesh.isomorphism import is_isomorphic
 from grammar_evo.mesh.primitives import annulus, grid, pole_disc
@@ -179,3 +180,67 @@ def test_different_numbers_of_boundaries_are_refused():
 def test_non_mesh_is_refused():
     with pytest.raises(TypeError, match="input 1"):
         distance(grid(2, 2), "grid")
+
+
+# ---------------------------------------------------------------------- limits and progress
+
+
+def _cold_distance(a, b, **kw):
+    clear_cache()  # memoised previews from earlier tests would cost no work
+    return distance(a, b, **kw)
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_work_limit_stops_with_the_bounds_found_so_far(fast):
+    # 10(e): n1 = 8, n2 = 6, no submesh below k = 3, so a search stopped during level 2 knows
+    # the distance is at least 8 - 6 + 2 * 2 = 6 and at most 8 + 6 - 2 = 12 (it is 8)
+    m1, m2 = cases.table1_e()
+    starts = {}
+    _cold_distance(m1, m2, fast=fast,
+                   progress=lambda p: starts.setdefault(p.level, p.nodes))
+    limit = starts[2] + 1
+    with pytest.raises(SearchLimitError, match="max_nodes") as caught:
+        _cold_distance(m1, m2, fast=fast, max_nodes=limit)
+    err = caught.value
+    assert (err.level, err.lower_bound, err.upper_bound, err.nodes) == (2, 6, 12, limit)
+    assert isinstance(err, GrammarEvoError)
+
+
+def test_large_grids_stop_at_a_time_limit():
+    # the measured case of issue #13: 10 × 10 against 3 × 7 grids, 20 and 10 strips; at
+    # level 0 the distance is known to be at least 20 - 10 and at most 20 + 10 - 2
+    with pytest.raises(SearchLimitError, match="max_seconds") as caught:
+        _cold_distance(grid(10, 10), grid(3, 7), max_seconds=0.2)
+    err = caught.value
+    assert (err.level, err.lower_bound, err.upper_bound) == (0, 10, 28)
+    assert err.seconds >= 0.2 and err.nodes > 0
+
+
+def test_progress_reports_levels_and_counts():
+    m1, m2 = cases.table1_d()  # k = 1: levels 0 and 1 are searched
+    seen = []
+    result = _cold_distance(m1, m2, progress=seen.append, progress_every=5)
+    assert sorted({p.level for p in seen}) == [0, 1]
+    assert all(p.n_levels == 5 and p.upper_bound == 9 for p in seen)
+    assert [p.lower_bound for p in seen if p.level == 1][0] == 3
+    counts = [p.nodes for p in seen]
+    assert counts == sorted(counts) and counts[0] == 0
+    assert any(p.nodes and p.nodes % 5 == 0 for p in seen)
+    assert result.distance == 3
+
+
+@pytest.mark.parametrize("name", sorted(cases.PAPER_TABLE1))
+def test_generous_limits_change_nothing(name):
+    m1, m2 = getattr(cases, f"table1_{name}")()
+    plain = distance(m1, m2)
+    limited = _cold_distance(m1, m2, max_nodes=10**7, max_seconds=3600, progress=lambda p: None)
+    assert (limited.distance, limited.k, limited.n0, limited.n_checks) == (
+        plain.distance, plain.k, plain.n0, plain.n_checks)
+    assert [s.mesh.faces for s in limited.submeshes] == [s.mesh.faces for s in plain.submeshes]
+
+
+def test_negative_limits_are_refused():
+    with pytest.raises(ValueError, match="max_nodes"):
+        distance(grid(2, 2), grid(1, 1), max_nodes=-1)
+    with pytest.raises(ValueError, match="max_seconds"):
+        distance(grid(2, 2), grid(1, 1), max_seconds=-1.0)
