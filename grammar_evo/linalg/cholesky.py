@@ -95,11 +95,16 @@ class BandedCholesky:
             y, _ = dpbtrs(self.factor, scaled, lower=0, overwrite_b=1)
         else:
             nb = self.factor.shape[1]
-            z, _ = dtbtrs(self.factor, scaled[:nb], uplo="U", trans="T", overwrite_b=1)
+            # an all-border matrix skips the band: LAPACK returns an empty solution with zero
+            # strides, which numpy's matmul misreads (it gave inf)
+            z = head = scaled[:nb]
+            if nb:
+                z, _ = dtbtrs(self.factor, z, uplo="U", trans="T", overwrite_b=1)
             tail, _ = dtrtrs(self.border, scaled[nb:] - self.coupling.T @ z, trans=1,
                              overwrite_b=1)
             tail, _ = dtrtrs(self.border, tail, overwrite_b=1)
-            head, _ = dtbtrs(self.factor, z - self.coupling @ tail, uplo="U", overwrite_b=1)
+            if nb:
+                head, _ = dtbtrs(self.factor, z - self.coupling @ tail, uplo="U", overwrite_b=1)
             y = np.vstack([head, tail])
         x = np.empty_like(y)
         x[self.order] = y
@@ -224,7 +229,8 @@ class BandedPattern:
         if nk:
             coupling = np.bincount(self._coupling_slot, values[self._coupling],
                                    minlength=nb * nk).reshape(nb, nk)
-            coupling, _ = dtbtrs(factor, coupling, uplo="U", trans="T", overwrite_b=1)
+            if nb:
+                coupling, _ = dtbtrs(factor, coupling, uplo="U", trans="T", overwrite_b=1)
             # dpotrf reads the upper triangle only, which is all the entries hold
             schur = np.bincount(self._schur_slot, values[self._schur], minlength=nk * nk)
             schur = schur.reshape(nk, nk) - coupling.T @ coupling
