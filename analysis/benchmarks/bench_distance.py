@@ -6,10 +6,15 @@ isomorphism checks of each (plain: VF2 tests between deletion results, the paper
 fast: canonical keys computed after the signature filter) and the number of candidate pairs
 (plain: clean pairs; fast: previewed pairs), beside the paper's time and checks. Times are
 CPU times of this process (``time.process_time``), which a busy shared machine disturbs less
-than wall time; the wall-clock medians are printed too, with the load average. Run from the
-repository root::
+than wall time; the wall-clock medians are printed too, with the load average.
 
-    python -m analysis.benchmarks.bench_distance [--repeat 15] [--plain-repeat 3]
+Then the case of issue #13 that has no answer in reasonable time, a 10 × 10 grid against a
+3 × 7 grid (20 and 10 strips; C(20, 10) = 184 756 sets to preview at level 0 alone), searched
+with a time limit (``--grid-limit``, default 5 s) and a progress callback: it prints when the
+search stopped against the limit (target: within 10 % of it), the work done, the progress
+reports and the bounds of the partial result. Run from the repository root::
+
+    python -m analysis.benchmarks.bench_distance [--repeat 15] [--plain-repeat 3] [--grid-limit 5]
 """
 
 from __future__ import annotations
@@ -27,6 +32,8 @@ if str(ROOT) not in sys.path:
 
 from grammar_evo.algebra import distance  # noqa: E402
 from grammar_evo.algebra._search import clear_cache  # noqa: E402
+from grammar_evo.errors import SearchLimitError  # noqa: E402
+from grammar_evo.mesh.primitives import grid  # noqa: E402
 from tests import algebra_cases as cases  # noqa: E402
 
 
@@ -73,6 +80,25 @@ def run(repeat: int, plain_repeat: int) -> list[dict]:
     return rows
 
 
+def limited_grids(seconds: float) -> str:
+    """The 10 × 10 against 3 × 7 grid distance under a time limit: a summary line."""
+    clear_cache()
+    reports = []
+    start = time.perf_counter()
+    try:
+        result = distance(grid(10, 10), grid(3, 7), max_seconds=seconds,
+                          progress=reports.append)
+    except SearchLimitError as err:
+        stopped = time.perf_counter() - start
+        over = stopped / seconds - 1
+        return (f"10 × 10 vs 3 × 7 grids, max_seconds={seconds:g}: stopped after "
+                f"{stopped:.2f} s ({over:+.0%} over the limit, target ≤ +10 %), level "
+                f"{err.level}, {err.nodes} nodes, {len(reports)} progress reports; distance "
+                f"between {err.lower_bound} and {err.upper_bound}")
+    return (f"10 × 10 vs 3 × 7 grids: finished within {seconds:g} s "
+            f"({time.perf_counter() - start:.2f} s): distance {result.distance}")
+
+
 def markdown(rows: list[dict]) -> str:
     """Return the rows as a markdown table."""
     head = ("| case | (n1,n2,n0,k,d,#sub) | classes | paper s | plain s | fast s | ×paper | "
@@ -96,6 +122,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=15, help="runs of the fast search")
     parser.add_argument("--plain-repeat", type=int, default=3, help="runs of the plain search")
+    parser.add_argument("--grid-limit", type=float, default=5.0,
+                        help="time limit (s) of the 10 × 10 vs 3 × 7 grid distance")
     args = parser.parse_args(argv)
     rows = run(args.repeat, args.plain_repeat)
     print(markdown(rows))
@@ -104,6 +132,7 @@ def main(argv=None) -> int:
     e = next(r for r in rows if r["case"] == "10(e)")
     print(f"slowest speed-up over the paper: {worst:.0f}x (target 100x); "
           f"10(e): {e['fast_s']:.4f} s (target < 0.1 s)")
+    print(limited_grids(args.grid_limit))
     return 0
 
 
