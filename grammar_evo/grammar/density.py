@@ -6,10 +6,17 @@ vertex maps to a distinct vertex with the same (valence, on boundary, is pole), 
 has no other singular vertex.
 
 :func:`reduce_density` deletes such strips one at a time until none is left. At each step the
-strip deleted is the first density-only one in an order given by a canonical labelling of the
-mesh's vertices: isomorphic inputs are the same labelled graph under their canonical labels, so
-they delete corresponding strips and the result depends on the isomorphism class of the input
-alone. Tests also check that other orders of removal reach isomorphic results.
+strip deleted is the first density-only one in an order given once by a canonical labelling of
+the input's vertices, each strip keeping its place through the deletions: isomorphic inputs are
+the same labelled graph under their canonical labels, so they delete corresponding strips and
+the result depends on the isomorphism class of the input alone. Tests also check that other
+orders of removal reach isomorphic results, among them the first version's, which labelled
+each intermediate mesh afresh.
+
+A deletion changes the status of the strips near it only, so :func:`reduce_density` checks
+only those again, and it checks and deletes simple strips in place, on a working mesh
+(:mod:`grammar_evo.grammar._density_patch`), rather than rebuilding the mesh at every step:
+a 300 × 300 grid takes seconds instead of minutes.
 """
 
 from __future__ import annotations
