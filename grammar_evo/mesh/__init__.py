@@ -6,6 +6,7 @@ from grammar_evo.mesh.io import (
     mesh_from_compas_data,
     mesh_to_compas_data,
     read_compas_json,
+    read_obj,
     write_compas_json,
     write_obj,
 )
@@ -30,6 +31,7 @@ __all__ = [
     "mesh_to_compas_data",
     "pole_disc",
     "read_compas_json",
+    "read_obj",
     "strip_graph",
     "write_compas_json",
     "write_obj",
