@@ -1,7 +1,9 @@
 """Experiment configs: TOML files that say what to search, how, for how long and where to store.
 
 A config is validated on load; every error is a :class:`~grammar_evo.errors.ConfigError`
-naming the key (``[section] key``) and the allowed values. Relative ``output`` paths are read
+naming the key (``[section] key``) and the allowed values: numbers are finite and in range,
+seeds in [0, 2^63 - 1], and sizes whose run cannot fit in memory are refused with the
+estimate (:mod:`grammar_evo.memory`). Relative ``output`` paths are read
 from the config file's directory, so a run does not depend on the working directory.
 
 Schema (every key but ``[problem] name`` and one termination criterion is optional)::

@@ -94,6 +94,9 @@ def test_load_errors_name_the_file(tmp_path):
         load_config(bad)
     with pytest.raises(FileNotFoundError):
         load_config(tmp_path / "absent.toml")
+    bad.write_bytes("# Mod\u00e8le\n[problem]\nname = 'toy'\n".encode("latin-1"))
+    with pytest.raises(ConfigError, match=r"bad\.toml: not UTF-8 text \(byte 0xe8"):
+        load_config(bad)
 
 
 def test_seeds_get_their_own_directories():
