@@ -145,17 +145,28 @@ class WorkingMesh:
         faces = self.faces
         gone = frozenset(self.strip_faces[s])
         rungs = set()
+        pole_ends = set()
         for g in gone:
             pair = self.face_strips[g]
             face = faces[g]
-            if pair[0] == pair[1] or face[2] == face[3]:
+            if pair[0] == pair[1]:
                 return None
             d = pair.index(s)
+            if face[2] == face[3]:
+                if d:
+                    return None  # the strip turns around a pole
+                pole_ends.add(face[2])
+                rungs.add((face[0], face[1]) if face[0] < face[1] else (face[1], face[0]))
+                continue
             for a, b in ((face[d], face[d + 1]), (face[d + 2], face[(d + 3) & 3])):
                 rungs.add((a, b) if a < b else (b, a))
         root = {v: a for a, b in rungs for v in (a, b)}
-        if len(root) != 2 * len(rungs):
+        if len(root) != 2 * len(rungs) or not pole_ends.isdisjoint(root):
             return None
+        if pole_ends:
+            # the pole where the strip ends keeps the images of its neighbours in other
+            # faces, two of which (the rung before it) merge: its valence drops
+            return False
         for g in gone:
             for t in self.face_strips[g]:
                 if t != s and self.strip_faces[t] <= gone:
