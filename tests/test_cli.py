@@ -152,3 +152,25 @@ def test_compare(tmp_path, capsys):
 def test_demo_still_works(capsys):
     assert main(["demo"]) == 0
     assert "strips" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("unbuffered", [False, True])
+def test_output_into_a_closed_pipe_ends_quietly(unbuffered):
+    # `grammar-evo demo | head -1`, with the reader gone before anything is written; buffered,
+    # the output meets the closed pipe only when it is flushed
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    if unbuffered:
+        env["PYTHONUNBUFFERED"] = "1"
+    read, write = os.pipe()
+    os.close(read)
+    try:
+        done = subprocess.run([sys.executable, "-m", "grammar_evo.cli", "demo"], stdout=write,
+                              stderr=subprocess.PIPE, text=True, timeout=120, env=env)
+    finally:
+        os.close(write)
+    assert done.stderr == ""  # no traceback, no "Exception ignored"
+    assert done.returncode == 141

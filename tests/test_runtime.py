@@ -6,6 +6,7 @@ not inherited from the test process (process-pool workers are forked from their 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -152,10 +153,8 @@ def _wait_for(condition, timeout: float) -> bool:
 
 def _end(pids) -> None:
     for pid in pids:
-        try:
+        with contextlib.suppress(OSError):
             os.kill(pid, signal.SIGKILL)
-        except OSError:
-            pass
 
 
 TOY_RUN = """
