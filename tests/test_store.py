@@ -1,13 +1,20 @@
 """The SQLite results store: what is written is read back, one pandas call per table."""
 
+import os
+import re
 import sqlite3
+import subprocess
+import sys
 from contextlib import closing
+from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from grammar_evo.config import load_config
 from grammar_evo.errors import ConfigError, StoreError
+from grammar_evo.search import run_search
 from grammar_evo.search.records import Record
 from grammar_evo.search.store import (
     STORE_NAME,
@@ -155,6 +162,12 @@ def test_errors(tmp_path):
             new_store(tmp_path / f"o{len(bad[0])}{bad[0][0]}", objectives=bad)
 
 
+def cli(*args):
+    quiet = ["--quiet"] if args[0] == "run" else []
+    return subprocess.run([sys.executable, "-m", "grammar_evo.cli", *map(str, args), *quiet],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+
+
 @settings(max_examples=50, deadline=None)
 @given(st.lists(st.booleans(), min_size=1, max_size=30))
 def test_genome_strings(bits):
@@ -163,3 +176,166 @@ def test_genome_strings(bits):
     assert len(text) == len(genome) and set(text) <= {"0", "1"}
     assert text[0] == ("1" if genome[0] else "0")
     assert parse_genome(text) == genome
+
+
+# --- damaged, truncated, garbage and read-only stores: one clear error naming the file
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = """name = "t"
+seed = 1
+output = "run"
+[problem]
+name = "toy"
+[algorithm]
+pop_size = 6
+[termination]
+generations = 2
+[executor]
+kind = "serial"
+"""
+
+
+def stored_run(tmp_path):
+    """A real run's directory and its config file."""
+    config = tmp_path / "c.toml"
+    config.write_text(CONFIG)
+    run_search(load_config(config))
+    return tmp_path / "run", config
+
+
+def truncate(db):
+    db.write_bytes(db.read_bytes()[: db.stat().st_size // 2])
+
+
+def garbage(db):
+    db.write_bytes(bytes(range(256)) * 40)
+
+
+def empty(db):
+    db.write_bytes(b"")
+
+
+def corrupt_index(db):
+    """Damage the designs' key index only: reading the table still works, SQLite's integrity
+    check does not pass."""
+    with closing(sqlite3.connect(db)) as con:
+        root = con.execute("SELECT rootpage FROM sqlite_master "
+                           "WHERE name = 'sqlite_autoindex_designs_1'").fetchone()[0]
+        page = con.execute("PRAGMA page_size").fetchone()[0]
+        assert len(con.execute("SELECT * FROM designs").fetchall()) > 0
+    with db.open("r+b") as f:
+        f.seek(root * page - 100)  # the cells, at the end of the index's page
+        f.write(bytes(range(100)))
+    with closing(sqlite3.connect(db)) as con:  # the table itself still reads
+        assert len(con.execute("SELECT * FROM designs").fetchall()) > 0
+
+
+def sql(*statements):
+    def damage(db):
+        with closing(sqlite3.connect(db)) as con:
+            for statement in statements:
+                con.execute(statement)
+            con.commit()
+    return damage
+
+
+DAMAGES = {
+    "truncated": (truncate, "is not a grammar_evo results store, or is damaged"),
+    "garbage": (garbage, "is not a grammar_evo results store, or is damaged"),
+    "empty file": (empty, "is not a grammar_evo results store: it has no table 'run'"),
+    "corrupt index": (corrupt_index, "damaged"),
+    "no generations table": (sql("DROP TABLE generations"), "it has no table 'generations'"),
+    "no run row": (sql("DELETE FROM run"), "its run table has 0 rows, not 1"),
+    "run JSON": (sql("UPDATE run SET config = '{broken'"), "run.config holds '{broken'"),
+    "designs JSON": (sql("UPDATE designs SET metrics = 'nan]'"), "designs.metrics"),
+    "objective column": (sql("ALTER TABLE designs DROP COLUMN faces"),
+                         "table 'designs' lacks the columns faces"),
+}
+
+
+@pytest.mark.parametrize("damage", DAMAGES)
+def test_a_damaged_store_gives_one_clear_error(tmp_path, damage):
+    run_dir, config = stored_run(tmp_path)
+    db = run_dir / STORE_NAME
+    spoil, message = DAMAGES[damage]
+    spoil(db)
+    with pytest.raises(StoreError, match=re.escape(str(db))) as err:
+        read_table(run_dir, "designs")
+    assert message in str(err.value)
+    for command in (("report", run_dir), ("run", config, "--resume")):
+        out = cli(*command)
+        assert out.returncode == 2, out.stderr
+        assert out.stderr.startswith(f"grammar-evo: error: {db}") and message in out.stderr
+        assert len(out.stderr.strip().splitlines()) == 1  # one line, no traceback
+
+
+def test_a_damaged_store_is_not_resumed(tmp_path):
+    run_dir, config = stored_run(tmp_path)
+    db = run_dir / STORE_NAME
+    corrupt_index(db)
+    spoilt = db.read_bytes()
+    with pytest.raises(StoreError, match="damaged"):
+        Store.open(run_dir)
+    with pytest.raises(StoreError, match="damaged"):
+        run_search(load_config(config), resume=True)
+    assert db.read_bytes() == spoilt  # nothing written into it
+
+
+@pytest.fixture
+def read_only():
+    """Make a file read-only for this process: chattr +i as root (whom mode bits do not
+    bind), chmod otherwise; undone at the end."""
+    done = []
+
+    def make(path):
+        if os.geteuid() == 0:
+            if subprocess.run(["chattr", "+i", str(path)], capture_output=True).returncode:
+                pytest.skip("cannot make a file read-only for root here (no chattr +i)")
+            done.append(lambda: subprocess.run(["chattr", "-i", str(path)], check=True))
+        else:
+            path.chmod(0o444)
+            done.append(lambda: path.chmod(0o644))
+
+    yield make
+    for undo in done:
+        undo()
+
+
+def test_a_read_only_store_is_read_but_not_resumed(tmp_path, read_only):
+    run_dir, config = stored_run(tmp_path)
+    db = run_dir / STORE_NAME
+    before = db.read_bytes()
+    read_only(db)
+    with pytest.raises(OSError):
+        db.open("r+b")
+    designs = read_table(run_dir, "designs")  # reading needs no write
+    assert len(designs) == read_table(run_dir, "run").iloc[0]["unique_designs"] > 0
+    out = cli("report", run_dir)
+    assert out.returncode == 0, out.stderr
+    assert (run_dir / "report.md").is_file()
+    with pytest.raises(StoreError, match=f"{re.escape(str(db))} is read-only"):
+        Store.open(run_dir)
+    out = cli("run", config, "--resume")
+    assert out.returncode == 2
+    assert out.stderr.strip() == (f"grammar-evo: error: {db} is read-only: resuming writes to "
+                                  "the store; make it writable, or copy the run directory and "
+                                  "resume the copy")
+    assert db.read_bytes() == before
+
+
+def test_reading_never_writes_the_store(tmp_path):
+    run_dir, _ = stored_run(tmp_path)
+    db = run_dir / STORE_NAME
+    before = db.read_bytes()
+    # a schema-1 store: reading gives eval_order without adding the column
+    with closing(sqlite3.connect(db)) as con:
+        con.execute("ALTER TABLE designs DROP COLUMN eval_order")
+        con.commit()
+    before = db.read_bytes()
+    for table in ("run", "designs", "genomes", "generations"):
+        read_table(run_dir, table)
+    with Store.open(run_dir, readonly=True) as store:
+        assert store.records() and store.run_info()["kind"] == "search"
+        with pytest.raises(sqlite3.OperationalError, match="readonly"):
+            store.add_genomes([("1", None, None, "empty", 1)])
+    assert db.read_bytes() == before

@@ -278,15 +278,15 @@ class Store:
                                  "timings FROM designs")
         out = {}
         for key, genome, valid, reason, metrics, geometry, seconds, timings in rows:
-            where = f"designs row of genome {genome!r}"
             try:
                 bits = parse_genome(genome)
             except (TypeError, ValueError) as err:
-                raise StoreError(f"{self.path} is damaged: {where}: {err}") from err
-            out[key] = Record(key, bits, bool(valid), reason,
-                              loads(metrics, self.path, f"{where}, metrics"),
-                              loads(geometry, self.path, f"{where}, geometry"), seconds,
-                              loads(timings, self.path, f"{where}, timings"))
+                raise StoreError(f"{self.path} is damaged: designs.genome {genome!r}: "
+                                 f"{err}") from err
+            m, g, t = (loads(text, self.path, f"designs.{name} (genome {genome})")
+                       for name, text in (("metrics", metrics), ("geometry", geometry),
+                                          ("timings", timings)))
+            out[key] = Record(key, bits, bool(valid), reason, m, g, seconds, t)
         return out
 
     def add_genomes(self, rows: Iterable[tuple[str, str | None, bytes | None, str | None,
