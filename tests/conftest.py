@@ -4,6 +4,12 @@ from pathlib import Path
 
 import pytest
 
+from grammar_evo.runtime import single_blas_thread
+
+# as in the CLI and the workers: the evaluators run many times slower when BLAS threads fight
+# over the cores
+single_blas_thread()
+
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 EXAMPLES = SHARED / "data" / "compas_examples"
 
