@@ -1,7 +1,7 @@
 """The similarity algebra of Oval et al. (sections 2.2-2.3): distance, intersection, union,
 intermediary meshes and the family of hybrids."""
 
-from grammar_evo.algebra.distance import DistanceResult, Record, Submesh, distance
+from grammar_evo.algebra.distance import DistanceResult, Submesh, SubmeshDeletion, distance
 from grammar_evo.algebra.hybrids import Hybrids, hybrids
 from grammar_evo.algebra.intermediary import Intermediary, intermediary
 from grammar_evo.algebra.intersection import intersection
@@ -12,8 +12,8 @@ __all__ = [
     "DistanceResult",
     "Hybrids",
     "Intermediary",
-    "Record",
     "Submesh",
+    "SubmeshDeletion",
     "Supermesh",
     "UnionResult",
     "distance",

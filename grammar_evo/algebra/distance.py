@@ -48,7 +48,7 @@ from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 @dataclass(frozen=True)
-class Record:
+class SubmeshDeletion:
     """One way an input reaches a submesh: a clean deletion and the polyedges it leaves.
 
     The deletion is made on first access (records found by symmetry are not built until
@@ -102,13 +102,13 @@ class Submesh:
     ----------
     mesh : QuadMesh
         The representative: the copy of ``records[0][0]``.
-    records : tuple of tuple of Record
+    records : tuple of tuple of SubmeshDeletion
         For each input, in input order, every clean deletion of that input whose result is
         isomorphic to ``mesh``, sorted by deleted strips.
     """
 
     mesh: QuadMesh
-    records: tuple[tuple[Record, ...], ...]
+    records: tuple[tuple[SubmeshDeletion, ...], ...]
 
     @property
     def n_strips(self) -> int:
@@ -199,8 +199,8 @@ def _level_plain(big: QuadMesh, small: QuadMesh, k_big: int, k_small: int, budge
             else:
                 classes.append((d1.mesh, {d1.strips: d1}, {d2.strips: d2}))
     groups = [
-        ([Record(big, d.strips, d) for d in r1.values()],
-         [Record(small, d.strips, d) for d in r2.values()])
+        ([SubmeshDeletion(big, d.strips, d) for d in r1.values()],
+         [SubmeshDeletion(small, d.strips, d) for d in r2.values()])
         for _, r1, r2 in classes
     ]
     return groups, checks, checks
@@ -226,9 +226,9 @@ def _level_fast(big: QuadMesh, small: QuadMesh, k_big: int, k_small: int, budget
     return groups, n_big + n_small, pairs
 
 
-def as_record(mesh: QuadMesh, c: Candidate) -> Record:
+def as_record(mesh: QuadMesh, c: Candidate) -> SubmeshDeletion:
     """The record of a candidate, reusing its deletion when it was built."""
-    return Record(mesh, frozenset(c.strips), c.built)
+    return SubmeshDeletion(mesh, frozenset(c.strips), c.built)
 
 
 def make_submeshes(groups) -> tuple[Submesh, ...]:

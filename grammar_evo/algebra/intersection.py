@@ -18,8 +18,8 @@ from collections.abc import Sequence
 
 from grammar_evo.algebra._search import candidates, group_by_key, mesh_signature
 from grammar_evo.algebra.distance import (
-    Record,
     Submesh,
+    SubmeshDeletion,
     as_record,
     check_same_space,
     distance,
@@ -29,7 +29,7 @@ from grammar_evo.mesh.isomorphism import canonical_key
 from grammar_evo.mesh.quadmesh import QuadMesh
 
 
-def records_for(meshes: Sequence[QuadMesh], sub: QuadMesh) -> list[list[Record]]:
+def records_for(meshes: Sequence[QuadMesh], sub: QuadMesh) -> list[list[SubmeshDeletion]]:
     """Return, for each mesh, a record of every clean deletion of it whose result is
     isomorphic to ``sub``."""
     key, sig = canonical_key(sub), mesh_signature(sub)

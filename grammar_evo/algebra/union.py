@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from itertools import permutations, product
 
 from grammar_evo.algebra._search import is_clean
-from grammar_evo.algebra.distance import Record, Submesh
+from grammar_evo.algebra.distance import Submesh, SubmeshDeletion
 from grammar_evo.algebra.intersection import intersection
 from grammar_evo.errors import PolyedgeError
 from grammar_evo.grammar.deletion import delete_strips
@@ -54,7 +54,7 @@ class Supermesh:
     mesh : QuadMesh
     submesh : Submesh
         The submesh it was built on.
-    records : tuple of Record
+    records : tuple of SubmeshDeletion
         For each input, the record (way of reaching the submesh) whose polyedges were added;
         the strips were added to the copy of ``records[0]``.
     additions : tuple of (int, int, tuple)
@@ -68,7 +68,7 @@ class Supermesh:
 
     mesh: QuadMesh
     submesh: Submesh
-    records: tuple[Record, ...]
+    records: tuple[SubmeshDeletion, ...]
     additions: tuple[Item, ...]
     provenance: tuple[int | None, ...]
     sources: tuple[tuple[int, int] | None, ...]
@@ -106,11 +106,11 @@ class UnionResult:
 
 
 def _mapped_options(
-    i: int, records: Sequence[Record], target: QuadMesh
-) -> list[tuple[Record, tuple[Item, ...]]]:
+    i: int, records: Sequence[SubmeshDeletion], target: QuadMesh
+) -> list[tuple[SubmeshDeletion, tuple[Item, ...]]]:
     """Every distinct set of input i's polyedges mapped onto ``target`` by a bijection, with
     the record it comes from."""
-    options: dict[tuple, tuple[Record, tuple[Item, ...]]] = {}
+    options: dict[tuple, tuple[SubmeshDeletion, tuple[Item, ...]]] = {}
     for rec in records:
         items = sorted(rec.polyedges.items())
         for phi in isomorphisms(rec.mesh, target):
@@ -120,7 +120,7 @@ def _mapped_options(
     return list(options.values())
 
 
-def _build(sub: Submesh, records: tuple[Record, ...], items: tuple[Item, ...]
+def _build(sub: Submesh, records: tuple[SubmeshDeletion, ...], items: tuple[Item, ...]
            ) -> Supermesh | None:
     """Add the polyedges to the base copy in the given order; None when one could not be
     added or the strips could not be traced."""
