@@ -328,7 +328,11 @@ class WorkingMesh:
         for u, v in change.new_boundary:
             self.next_boundary[u] = v
             self.prev_boundary[v] = u
-        ring = set(change.mapped)
+        return self.near(a for a, _ in change.rungs)
+
+    def near(self, vertices) -> set[int]:
+        """The strips with a face within two rings of the faces of ``vertices``."""
+        ring = {f for v in vertices for f in self.vertex_faces.get(v, ())}
         for _ in range(2):
             ring = {f for g in ring for v in self.faces[g] for f in self.vertex_faces[v]}
         return {t for f in ring for t in self.face_strips[f]}

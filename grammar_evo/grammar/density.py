@@ -222,9 +222,18 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
             if not is_density_deletion(current, deletion):
                 far.add(s)
                 continue
-            work, rank = _restart(current, deletion, work, rank, s)
-            heap = sorted((r, t) for t, r in rank.items())
-            queued, far = set(rank), set()
+            moved = _carried(current, deletion, work, s)
+            work = WorkingMesh(deletion.mesh)
+            if moved is None:  # the strips do not map one to one: rank them afresh
+                rank = {t: i for i, t in enumerate(_canonical_strip_order(deletion.mesh))}
+                queued, far = set(rank), set()
+            else:
+                rank = {moved[t]: r for t, r in rank.items() if t != s}
+                near = work.near({deletion.vertex_map[v] for rung in deletion.rungs[t]
+                                  for v in rung if v in deletion.vertex_map})
+                queued = {moved[t] for t in queued | far} | near
+                far = set()
+            heap = sorted((rank[t], t) for t in queued)
             continue
         if verdict is GLOBAL:
             far.add(s)
@@ -237,21 +246,19 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
     return work.mesh()
 
 
-def _restart(current: QuadMesh, deletion: Deletion, work: WorkingMesh, rank: dict[int, int],
-             s: int) -> tuple[WorkingMesh, dict[int, int]]:
-    """A working mesh of the result of ``deletion`` (of strip ``s`` of ``work``, the mesh
-    ``current``) and the ranks of its strips: carried over when the other strips map one to
-    one onto the new ones, else the new mesh's canonical order."""
+def _carried(current: QuadMesh, deletion: Deletion, work: WorkingMesh,
+             s: int) -> dict[int, int] | None:
+    """Each strip of ``work`` but ``s`` → its strip in the result of ``deletion`` (of strip
+    ``s``, made on ``current``, the mesh of ``work``), or None unless that is one to one onto
+    the new strips."""
     survivors = surviving_strips(current, deletion)
-    new_rank = {}
-    for t, r in rank.items():
+    moved = {}
+    for t in work.strips:
         if t != s:
             new = survivors.get(work.mesh_strip(t))
-            if new is None or new in new_rank:
-                break
-            new_rank[new] = r
-    else:
-        if len(new_rank) == deletion.mesh.n_strips:
-            return WorkingMesh(deletion.mesh), new_rank
-    order = _canonical_strip_order(deletion.mesh)
-    return WorkingMesh(deletion.mesh), {t: i for i, t in enumerate(order)}
+            if new is None:
+                return None
+            moved[t] = new
+    if len(set(moved.values())) != len(moved) or len(moved) != deletion.mesh.n_strips:
+        return None
+    return moved
