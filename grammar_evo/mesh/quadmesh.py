@@ -118,6 +118,12 @@ class QuadMesh:
         If a face is neither a quad nor a pseudo-quad, a vertex index is not an integer or out
         of range, an edge has more than two faces, orientation is inconsistent, a vertex is
         isolated or non-manifold, the mesh is disconnected or its genus is not 0.
+
+    Examples
+    --------
+    >>> quad = ge.QuadMesh([(0, 0), (1, 0), (1, 1), (0, 1)], [(0, 1, 2, 3)])
+    >>> quad.n_faces, quad.n_strips, quad.vertices[2].tolist()
+    (1, 2, [1.0, 1.0, 0.0])
     """
 
     __slots__ = ("_vertices", "_faces", "__dict__", "__weakref__")
