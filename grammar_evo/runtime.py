@@ -62,10 +62,11 @@ _single_thread = False
 def single_blas_thread() -> None:
     """Hold the BLAS (and OpenMP) libraries of this process to one thread.
 
-    The evaluators factorise many small banded systems, which run several times faster on one
-    BLAS thread than on several fighting for the cores; parallelism comes from worker
-    processes instead. numpy and scipy each load their own BLAS, so both are imported first:
-    the limit reaches only the libraries loaded when it is set. Idempotent.
+    The evaluators factorise many small banded systems, which run many times faster on one
+    BLAS thread than on several fighting for the cores (8 to 16 times in bench_evaluators on
+    the 2-core benchmark machines); parallelism comes from worker processes instead. numpy
+    and scipy each load their own BLAS, so both are imported first: the limit reaches only
+    the libraries loaded when it is set. Idempotent.
     """
     global _single_thread
     if not _single_thread:
