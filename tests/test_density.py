@@ -16,6 +16,7 @@ from grammar_evo.mesh.io import read_compas_json
 from grammar_evo.mesh.isomorphism import canonical_labels, is_isomorphic
 from grammar_evo.mesh.primitives import annulus, grid, pole_disc
 from grammar_evo.mesh.quadmesh import QuadMesh
+from tests import algebra_cases as cases
 from tests.meshes import l_shape, plus_shape, relabelled
 from tests.strategies import meshes
 
@@ -223,3 +224,25 @@ def test_working_mesh_judges_each_strip_as_a_full_deletion(mesh, density):
             if verdict is not None:
                 full = is_density_deletion(m, delete_strips(m, [s]))
                 assert full == (verdict not in (False, GLOBAL)), s
+
+
+def pole_rings(k, rings):
+    """A pole with ``k`` rays and ``rings`` circles around it (``k`` pseudo-quads, then
+    rings of quads)."""
+    curves = [cases.ray(360 * i / k + 7, (0.0, 0.0)) for i in range(k)]
+    curves += [cases.loop((0.0, 0.0), 0.25 + 0.6 * r / max(rings, 1)) for r in range(rings)]
+    return cases.arrangement_mesh(curves)
+
+
+@pytest.mark.parametrize(("k", "rings"), [(4, 2), (5, 3), (6, 3)])
+def test_rings_around_a_pole_shrink_in_place(k, rings, monkeypatch):
+    # every ring of faces but one is density only (the one left keeps the boundary apart
+    # from the pole): k pseudo-quads around the pole remain, and the ring of pseudo-quads
+    # shrinks into the pole on the working mesh, with no full deletion
+    import grammar_evo.grammar.density as density
+
+    mesh = pole_rings(k, rings)
+    expected = reference_reduction(mesh)
+    assert expected.n_faces == k and len(expected.poles) == 1
+    monkeypatch.setattr(density, "delete_strips", lambda *a: pytest.fail("full deletion"))
+    assert_same_mesh(reduce_density(mesh), expected)
