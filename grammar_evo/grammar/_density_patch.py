@@ -38,16 +38,6 @@ def _cycle(face: tuple[int, ...]) -> tuple[int, ...]:
     return face[:3] if face[2] == face[3] else face
 
 
-def _pseudo_quad(face: tuple[int, ...]) -> int | None:
-    """The rotation that brings the doubled corner of a face with three distinct corners to
-    positions 2 and 3, as ``delete_strips`` normalises it; None if the doubled corners are
-    not next to each other."""
-    for i in range(4):
-        if face[i] == face[(i + 1) % 4]:
-            return (i + 2) % 4
-    return None
-
-
 def _is_regular(sig: tuple[int, bool, bool]) -> bool:
     valence, on_boundary, pole = sig
     return not pole and valence == (3 if on_boundary else 4)
@@ -91,9 +81,8 @@ class Change:
 
     strip: int
     faces: frozenset[int]
-    groups: tuple[tuple[int, ...], ...]  # vertices merged together, least first
+    rungs: tuple[tuple[int, int], ...]
     mapped: dict[int, tuple[int, ...]]  # kept face beside the strip -> its merged corners
-    swapped: frozenset[int]  # mapped faces rotated by an odd number of corners
     signatures: dict[int, tuple[int, bool, bool]]  # changed vertex -> its new signature
     gone: frozenset[int]  # merged classes left without a face
     old_boundary: tuple[tuple[int, int], ...]
@@ -156,7 +145,7 @@ class WorkingMesh:
         faces = self.faces
         gone = frozenset(self.strip_faces[s])
         rungs = set()
-        pole_ends, turns = set(), set()
+        pole_ends = set()
         for g in gone:
             pair = self.face_strips[g]
             face = faces[g]
@@ -164,20 +153,16 @@ class WorkingMesh:
                 return None
             d = pair.index(s)
             if face[2] == face[3]:
-                (turns if d else pole_ends).add(face[2])
-                if not d:
-                    rungs.add((face[0], face[1]) if face[0] < face[1] else (face[1], face[0]))
-                    continue
+                if d:
+                    return None  # the strip turns around a pole
+                pole_ends.add(face[2])
+                rungs.add((face[0], face[1]) if face[0] < face[1] else (face[1], face[0]))
+                continue
             for a, b in ((face[d], face[d + 1]), (face[d + 2], face[(d + 3) & 3])):
                 rungs.add((a, b) if a < b else (b, a))
-        if turns:
-            root = self._pole_ring(turns, gone, rungs)
-            if root is None:
-                return None
-        else:
-            root = {v: a for a, b in rungs for v in (a, b)}
-            if len(root) != 2 * len(rungs) or not pole_ends.isdisjoint(root):
-                return None
+        root = {v: a for a, b in rungs for v in (a, b)}
+        if len(root) != 2 * len(rungs) or not pole_ends.isdisjoint(root):
+            return None
         if pole_ends:
             # the pole where the strip ends keeps the images of its neighbours in other
             # faces, two of which (the rung before it) merge: its valence drops
@@ -188,19 +173,11 @@ class WorkingMesh:
                     return False  # a collateral deletion
         if len(gone) == len(faces):
             return False  # nothing would be left
-        mapped, swapped = {}, set()
+        mapped = {}
         for f in {f for v in root for f in self.vertex_faces[v]} - gone:
             face = tuple(root.get(v, v) for v in faces[f])
             if len(set(face)) != len(_cycle(faces[f])):
-                if not turns or len(set(face)) != 3 or len(set(faces[f])) != 4:
-                    return None
-                # around a pole ring the next ring of quads closes into pseudo-quads
-                rotation = _pseudo_quad(face)
-                if rotation is None:
-                    return None
-                face = face[rotation:] + face[:rotation]
-                if rotation & 1:
-                    swapped.add(f)  # its two strips swap directions
+                return None
             mapped[f] = face
         runs = set()
         for face in mapped.values():
@@ -226,27 +203,8 @@ class WorkingMesh:
             return None
         if loops:
             return GLOBAL
-        groups: dict[int, list[int]] = {}
-        for v in sorted(root):
-            groups.setdefault(root[v], []).append(v)
-        return Change(s, gone, tuple(map(tuple, groups.values())), mapped, frozenset(swapped),
-                      signatures, dead, tuple(sorted(old_boundary)), tuple(sorted(new_boundary)))
-
-    def _pole_ring(self, turns, gone, rungs) -> dict[int, int] | None:
-        """The merge of a strip turning around an interior pole through all its faces, each
-        a pseudo-quad whose corners are distinct: all rung vertices become one, or None when
-        the strip is not such a ring. Deleting it shrinks the disc of the pole's faces to a
-        point, which keeps the surface."""
-        (p,) = turns if len(turns) == 1 else (None,)
-        if p is None or self.signatures[p][1] or gone != self.vertex_faces[p]:
-            return None
-        if any(self.faces[g][2] != p or self.faces[g][3] != p for g in gone):
-            return None
-        ring = {v for r in rungs for v in r}
-        if len(ring) != len(gone) + 1:
-            return None
-        least = min(ring)
-        return {v: least for v in ring}
+        return Change(s, gone, tuple(sorted(rungs)), mapped, signatures, dead,
+                      tuple(sorted(old_boundary)), tuple(sorted(new_boundary)))
 
     def _new_signatures(self, root, gone, mapped):
         """New signature of each merged class with a face and each corner beside the strip
@@ -356,16 +314,13 @@ class WorkingMesh:
                     self.strip_faces[t].discard(g)
         del self.strip_faces[change.strip]
         self.faces.update(change.mapped)
-        for f in change.swapped:
-            self.face_strips[f] = self.face_strips[f][::-1]
-        for group in change.groups:
-            merged = set().union(*(self.vertex_faces.pop(v) for v in group)) - change.faces
-            for v in group[1:]:
-                del self.signatures[v]
-            if group[0] in change.gone:
-                del self.signatures[group[0]]
+        for a, b in change.rungs:
+            merged = (self.vertex_faces.pop(a) | self.vertex_faces.pop(b)) - change.faces
+            del self.signatures[b]
+            if a in change.gone:
+                del self.signatures[a]
             else:
-                self.vertex_faces[group[0]] = merged
+                self.vertex_faces[a] = merged
         self.signatures.update(change.signatures)
         for u, v in change.old_boundary:
             del self.next_boundary[u]
@@ -373,7 +328,7 @@ class WorkingMesh:
         for u, v in change.new_boundary:
             self.next_boundary[u] = v
             self.prev_boundary[v] = u
-        return self.near(group[0] for group in change.groups)
+        return self.near(a for a, _ in change.rungs)
 
     def near(self, vertices) -> set[int]:
         """The strips with a face within two rings of the faces of ``vertices``."""
@@ -385,15 +340,17 @@ class WorkingMesh:
     def _merge_positions(self, change: Change) -> None:
         """Place each merged vertex at the mean of its members of highest priority, summed in
         vertex order from -0.0, as ``delete_strips`` does."""
-        for group in change.groups:
-            points = [self.positions.pop(v) for v in group]
-            if group[0] in change.gone:
+        for a, b in change.rungs:
+            pb = self.positions.pop(b)
+            if a in change.gone:
+                del self.positions[a]
                 continue
-            ranks = [_rank(self.signatures[v]) for v in group]
+            ranks = (_rank(self.signatures[a]), _rank(self.signatures[b]))
             best = max(ranks)
-            members = [p for p, k in zip(points, ranks, strict=True) if k == best]
+            members = [p for p, k in zip((self.positions[a], pb), ranks, strict=True)
+                       if k == best]
             x = y = z = -0.0
             for px, py, pz in members:
                 x, y, z = x + px, y + py, z + pz
             n = len(members)
-            self.positions[group[0]] = [x / n, y / n, z / n]
+            self.positions[a] = [x / n, y / n, z / n]
