@@ -14,8 +14,14 @@ once: it stays connected (no collateral deletion means each face of the strip ha
 it, which joins its two merged rungs), so with the Euler characteristic and the number of
 boundaries kept it stays of genus 0. The checks read the faces within two rings of the strip;
 the number of boundaries, the only global quantity, is counted by walking the boundary loops
-the strip touches. For other strips :meth:`WorkingMesh.check` answers None and the caller
-decides on the full mesh.
+the strip touches. A strip ending at a pole is never density only (two neighbours of the pole
+merge, so its valence drops) and is rejected in place too. For other strips
+:meth:`WorkingMesh.check` answers None and the caller decides on the full mesh.
+
+After a deletion only the strips with a face within two rings of the faces around the merged
+vertices (:meth:`WorkingMesh.near`) can change status: those are all the faces a check of
+theirs reads that the deletion changed. A strip rejected for a global reason (the number of
+boundaries here, anything on the full mesh) is checked again after every deletion.
 
 Vertex and face numbers are those of the mesh the working mesh started from; :meth:`mesh`
 renumbers them in order, as :func:`~grammar_evo.grammar.deletion.delete_strips` does, and
