@@ -33,7 +33,6 @@ from analysis.similarity import distance_matrix
 from analysis.tables import flag_fronts
 from grammar_evo.config import AlgorithmConfig, ExperimentConfig, TerminationConfig
 from grammar_evo.design.problem import DesignProblem
-from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import decode, parse_genome
 from grammar_evo.errors import ConfigError
 from grammar_evo.search.enumeration import EnumerationResult, run_enumeration
@@ -41,6 +40,7 @@ from grammar_evo.search.executors import Executor
 from grammar_evo.search.progress import Progress
 from grammar_evo.search.runner import SearchResult, open_executor, run_search
 from grammar_evo.search.store import STORE_NAME, read_table
+from grammar_evo.spec.build import problem_of
 
 COMPARISON_DIR = "comparison"
 DEFAULT_SEEDS = tuple(range(1, 11))
@@ -168,7 +168,7 @@ def run_comparison(config: ExperimentConfig, seeds: Sequence[int] | None = None,
                 if path.exists():
                     raise ConfigError(f"{path} already exists: pass --resume to continue "
                                       "or reuse the runs, or choose another output directory")
-    problem = get_problem(config.problem.name, **config.problem.params)
+    problem = problem_of(config.problem)
     own = executor is None
     if own:
         executor = open_executor(config)

@@ -15,6 +15,8 @@ Schema (every key but ``[problem] name`` and one termination criterion is option
     [problem]
     name = "gridshell"
     params = {}                        # keyword arguments of the problem's builder
+    # or a problem defined by data: inputs = [...] or supermesh = "...", evaluator, boundary...
+    # (every key in grammar_evo/spec/schema.py)
 
     [algorithm]
     name = "nsga2"                     # nsga2 | nsga3 | smsemoa | moead | surrogate | random
@@ -59,6 +61,7 @@ from typing import Any
 
 from grammar_evo.errors import ConfigError
 from grammar_evo.memory import check_memory
+from grammar_evo.spec.schema import ProblemSpec, is_spec, parse_problem_spec
 
 ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "moead", "surrogate", "random")
 CROSSOVERS = ("uniform", "two_point", "hux")
@@ -81,8 +84,12 @@ MAX_SEED = 2**63 - 1
 
 @dataclass(frozen=True)
 class ProblemConfig:
+    """A registered problem (``name`` and its builder's ``params``), or a problem defined by
+    data (``spec``, see :mod:`grammar_evo.spec.schema`)."""
+
     name: str
     params: dict = field(default_factory=dict)
+    spec: ProblemSpec | None = None
 
 
 @dataclass(frozen=True)
@@ -218,7 +225,7 @@ def parse_config(data: dict, base: Path | None = None, default_name: str = "run"
         output = (base or Path.cwd()) / output
     config = ExperimentConfig(
         name=name,
-        problem=_problem(_section(data, "problem")),
+        problem=_problem(_section(data, "problem"), base),
         algorithm=_algorithm(_section(data, "algorithm")),
         operators=_operators(_section(data, "operators")),
         termination=_termination(_section(data, "termination")),
@@ -281,7 +288,14 @@ def _probability(section: dict, where: str, key: str, default: float | None) -> 
     return None if value is None else float(value)
 
 
-def _problem(s: dict) -> ProblemConfig:
+def _problem(s: dict, base: Path | None = None) -> ProblemConfig:
+    if is_spec(s):
+        if "params" in s:
+            raise ConfigError("[problem] params applies only to a registered problem; a "
+                              "problem defined by inputs or supermesh takes its settings as keys")
+        _finite_params(s, "[problem]")
+        spec = parse_problem_spec(s, base)
+        return ProblemConfig(spec.name, {}, spec)
     _keys("[problem]", s, {"name", "params"})
     if "name" not in s:
         raise ConfigError("[problem] name is missing (a problem name, e.g. 'gridshell')")

@@ -37,7 +37,9 @@ LAYERS = (
     ("geometry",),
     ("mechanics",),
     ("evaluators",),
-    ("config", "memory"),  # memory: a config's run checked against the machine's memory
+    # memory: a config's run checked against the machine's memory; spec: the [problem] schema
+    # and the builder of a problem defined by data
+    ("config", "memory", "spec"),
     ("search",),
     ("demo",),
     ("",),  # grammar_evo/__init__.py: the public API

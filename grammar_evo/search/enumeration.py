@@ -15,7 +15,6 @@ from pathlib import Path
 from grammar_evo.config import ExperimentConfig
 from grammar_evo.design.pareto import non_dominated_mask
 from grammar_evo.design.problem import DesignProblem
-from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import as_genome, genome_string
 from grammar_evo.errors import ConfigError
 from grammar_evo.search.cache import Evaluations
@@ -26,6 +25,7 @@ from grammar_evo.search.rundir import RunLock, check_output
 from grammar_evo.search.runner import executor_of, record_failure
 from grammar_evo.search.store import Store, read_table, store_path
 from grammar_evo.search.store_files import discard_partial
+from grammar_evo.spec.build import problem_of
 
 ENUMERATION_DIR = "enumeration"
 LARGE_ENUMERATION_GENES = 24
@@ -83,7 +83,7 @@ def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
     (1024, 4)
     """
     if problem is None:
-        problem = get_problem(config.problem.name, **config.problem.params)
+        problem = problem_of(config.problem)
     n_genes = problem.space.n_genes
     if n_genes > LARGE_ENUMERATION_GENES and not allow_large:
         hours = 2**n_genes * 1e-3 / 3600

@@ -238,11 +238,11 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
     >>> result.status, result.generations, result.unique_designs <= 4  # the toy has 4 designs
     ('completed', 3, True)
     """
-    from grammar_evo.design.registry import get_problem
+    from grammar_evo.spec.build import problem_of
 
     seed = config.seeds[0] if seed is None else seed
     if problem is None:
-        problem = get_problem(config.problem.name, **config.problem.params)
+        problem = problem_of(config.problem)
     check_memory(config, problem.space.n_genes, len(problem.objectives))
     check_output(config.output, config.source)
     run_dir = config.run_dir(seed)

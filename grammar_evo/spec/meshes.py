@@ -1,0 +1,170 @@
+"""Reading a problem's mesh files and the plan geometry the evaluators need from them."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from grammar_evo.errors import ConfigError, MeshError
+from grammar_evo.geometry.curves import BoundaryCurve, Ellipse, Polygon, rectangle
+from grammar_evo.mesh.embedding import embed_on_curve, largest_loop
+from grammar_evo.mesh.io import read_compas_json, read_obj
+from grammar_evo.mesh.quadmesh import QuadMesh
+from grammar_evo.spec.schema import BoundarySpec
+
+
+def read_mesh(path: str | Path, where: str) -> QuadMesh:
+    """Read a COMPAS JSON or OBJ quad mesh, counter-clockwise in plan.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``where`` and the file, if it cannot be read or is not a manifold quad mesh.
+    """
+    path = Path(path)
+    try:
+        mesh = read_obj(path) if path.suffix.lower() == ".obj" else read_compas_json(path)
+    except MeshError as err:
+        raise ConfigError(f"{where}: {err}") from err
+    except FileNotFoundError as err:
+        raise ConfigError(f"{where}: no such file {path}") from err
+    return counter_clockwise(mesh)
+
+
+def plan_area(mesh: QuadMesh) -> float:
+    """The signed plan area of ``mesh`` (positive when its faces run counter-clockwise)."""
+    xy = mesh.vertices[:, :2]
+    total = 0.0
+    for cycle in mesh.cycles:
+        p = xy[list(cycle)]
+        total += 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1)
+                                    - np.roll(p[:, 0], -1) * p[:, 1]))
+    return total
+
+
+def counter_clockwise(mesh: QuadMesh) -> QuadMesh:
+    """``mesh`` with every face reversed when they run clockwise in plan (COMPAS meshes come
+    either way; the evaluators take counter-clockwise faces)."""
+    if plan_area(mesh) >= 0:
+        return mesh
+    faces = [(b, a, c, d) if c == d else (a, d, c, b) for a, b, c, d in mesh.faces]
+    return QuadMesh(mesh.vertices, faces)
+
+
+def outer_and_holes(mesh: QuadMesh) -> tuple[tuple[int, ...], tuple[tuple[int, ...], ...]]:
+    """The outer boundary loop (counter-clockwise) and the inner ones of ``mesh``."""
+    loops = mesh.boundaries
+    if not loops:
+        raise ConfigError("the supermesh has no boundary")
+    best, area = largest_loop(mesh.vertices, loops)
+    outer = loops[best] if area > 0 else tuple(reversed(loops[best]))
+    return outer, tuple(loop for i, loop in enumerate(loops) if i != best)
+
+
+def boundary_curve(spec: BoundarySpec, mesh: QuadMesh) -> BoundaryCurve:
+    """The plan boundary ``spec`` states; ``kind = "mesh"`` takes the supermesh's outer
+    boundary as a polygon through its coarse vertices.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``[problem.boundary]``, if the curve cannot be built.
+    """
+    w = "[problem.boundary]"
+    try:
+        if spec.kind == "ellipse":
+            return Ellipse(*spec.semi_axes, centre=spec.center)
+        if spec.kind == "circle":
+            return Ellipse(spec.radius, spec.radius, centre=spec.center)
+        if spec.kind == "rectangle":
+            w_, h = spec.size
+            origin = spec.origin if spec.origin is not None else (-w_ / 2, -h / 2)
+            return rectangle(w_, h, origin)
+        if spec.kind == "polygon":
+            points = np.array(spec.points)
+            area = 0.5 * np.sum(points[:, 0] * np.roll(points[:, 1], -1)
+                                - np.roll(points[:, 0], -1) * points[:, 1])
+            # either orientation is the same plan outline
+            return Polygon(tuple(map(tuple, points[::-1] if area < 0 else points)))
+        outer, _ = outer_and_holes(mesh)
+        return Polygon(tuple(map(tuple, mesh.vertices[list(outer), :2].tolist())))
+    except ConfigError as err:
+        raise ConfigError(f"{w} kind = {spec.kind!r}: {err}") from err
+
+
+def redraw_on_curve(mesh: QuadMesh, curve: BoundaryCurve) -> QuadMesh:
+    """``mesh`` redrawn in plan: the outer boundary vertices nearest the curve's corners on
+    them, the others evenly spaced in arc length between (or, on a curve without corners,
+    evenly all round), interior vertices by Tutte's embedding (see
+    :func:`grammar_evo.mesh.embedding.embed_on_curve`).
+
+    Raises
+    ------
+    ConfigError
+        If two corners have the same nearest boundary vertex.
+    """
+    outer, _ = outer_and_holes(mesh)
+    xy = mesh.vertices[list(outer), :2]
+    anchors: dict[int, float] = {}
+    for s in curve.corners:
+        v = outer[int(np.argmin(np.linalg.norm(xy - curve.point(np.array([s]))[0], axis=1)))]
+        if v in anchors:
+            raise ConfigError(f"[problem] redraw: two corners of the plan curve have the same "
+                              f"nearest boundary vertex {v}")
+        anchors[v] = float(s) / curve.length
+    return embed_on_curve(mesh, lambda t: curve.point(np.asarray(t) * curve.length),
+                          anchors or None)
+
+
+def fit_tolerance(spec: BoundarySpec, curve: BoundaryCurve) -> float:
+    """How far a supermesh boundary vertex may lie off the curve (default 2 % of its length)."""
+    return spec.fit_tolerance if spec.fit_tolerance is not None else 0.02 * curve.length
+
+
+def check_fit(mesh: QuadMesh, curve: BoundaryCurve, tolerance: float, where: str) -> None:
+    """Check that the outer boundary of ``mesh`` lies on ``curve`` within ``tolerance``.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``where`` and the farthest vertex, if it does not.
+    """
+    outer, _ = outer_and_holes(mesh)
+    xy = mesh.vertices[list(outer), :2]
+    off = np.linalg.norm(curve.point(curve.project(xy)) - xy, axis=1)
+    worst = int(np.argmax(off))
+    if off[worst] > tolerance:
+        v = outer[worst]
+        raise ConfigError(f"{where}: the supermesh's boundary does not fit the stated plan: "
+                          f"vertex {v} at ({xy[worst, 0]:.3g}, {xy[worst, 1]:.3g}) lies "
+                          f"{off[worst]:.3g} off the curve (fit_tolerance {tolerance:.3g})")
+
+
+def bounding_box(curve: BoundaryCurve) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The origin and size of the plan box of ``curve`` (exact for polygons and ellipses)."""
+    if isinstance(curve, Polygon):
+        xy = np.array(curve.points)
+    elif isinstance(curve, Ellipse):
+        (cx, cy), a, b = curve.centre, curve.a, curve.b
+        xy = np.array([(cx - a, cy - b), (cx + a, cy + b)])
+    else:
+        xy = curve.point(np.linspace(0.0, curve.length, 721))
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    return (float(lo[0]), float(lo[1])), (float(hi[0] - lo[0]), float(hi[1] - lo[1]))
+
+
+def check_quads(meshes: Sequence[QuadMesh], where: Sequence[str]) -> None:
+    """Check that the meshes have the same number of boundaries (the algebra's premise).
+
+    Raises
+    ------
+    ConfigError
+        Naming the first input that differs from the first.
+    """
+    n = meshes[0].n_boundaries
+    for mesh, name in zip(meshes, where, strict=True):
+        if mesh.n_boundaries != n:
+            raise ConfigError(f"{name} has {mesh.n_boundaries} boundaries, {where[0]} has {n}: "
+                              "the union needs inputs with the same boundaries")
