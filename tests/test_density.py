@@ -242,3 +242,16 @@ def test_rings_around_a_pole_reduce_as_the_reference(k, rings):
     expected = reference_reduction(mesh)
     assert expected.n_faces == k and len(expected.poles) == 1
     assert_same_mesh(reduce_density(mesh), expected)
+
+
+def test_an_interior_singularity_that_would_reach_the_boundary_stays():
+    # three quads around an interior vertex of valence 3: deleting any strip (two faces)
+    # merges that vertex with a boundary one, which becomes a corner of valence 2; the
+    # singularity changes, so nothing is density only and the mesh is already reduced
+    hexagon = [(np.cos(a), np.sin(a), 0.0) for a in np.linspace(0, 2 * np.pi, 7)[:-1]]
+    mesh = QuadMesh([(0.0, 0.0, 0.0), *hexagon], [(0, 1, 2, 3), (0, 3, 4, 5), (0, 5, 6, 1)])
+    work = WorkingMesh(mesh)
+    assert mesh.n_strips == 3
+    assert [work.check(s) for s in range(3)] == [False] * 3
+    assert density_strips(mesh) == ()
+    assert reduce_density(mesh) is mesh
