@@ -40,7 +40,9 @@ def _config(args: argparse.Namespace):
     executor = config.executor
     check_workers(args.workers, "--workers")
     if args.scheduler is not None:
-        executor = ExecutorConfig("dask", None, args.scheduler)
+        # a Dask config's timeouts still hold
+        executor = dataclasses.replace(executor, kind="dask", workers=None,
+                                       scheduler=args.scheduler)
     elif args.executor is not None or args.workers is not None:
         kind = args.executor or executor.kind
         if args.workers is not None and kind != "process":

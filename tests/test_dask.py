@@ -117,6 +117,18 @@ def test_cli_reports_a_bad_scheduler_without_a_traceback(tmp_path, capsys):
     assert "grammar-evo: error:" in err and "http://" in err and "Traceback" not in err
 
 
+def test_the_scheduler_option_keeps_the_config_timeout(tmp_path, capsys):
+    from grammar_evo.cli import main
+
+    path = tmp_path / "c.toml"
+    path.write_text('[problem]\nname = "toy"\n[termination]\ngenerations = 2\n[executor]\n'
+                    f'kind = "dask"\nscheduler = "tcp://127.0.0.1:{free_port()}"\ntimeout = 1\n')
+    start = time.monotonic()
+    assert main(["run", str(path), "--scheduler", f"127.0.0.1:{free_port()}", "--quiet"]) == 2
+    assert time.monotonic() - start < 5
+    assert "within 1 s" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("executor, message", [
     ({"kind": "dask", "timeout": 0}, "[executor] timeout must be a positive"),
     ({"kind": "dask", "worker_timeout": -5}, "[executor] worker_timeout must be a positive"),
