@@ -28,6 +28,15 @@ LABELS = {"hv_ratio": "hypervolume ratio", "igd_plus": "IGD+", "epsilon": "addit
 ROLES = {"input": ("s", "#2ca02c"), "submesh": ("v", "#9467bd"),
          "supermesh": ("^", "#ff7f0e"), "pareto": ("o", FOUND)}
 MARKERS = ("x", "+", "1", "2", "3", "4")
+# above this many valid designs, a scatter matrix names only the found fronts' designs
+MAX_NAMED = 60
+
+
+def axis_label(name: str, units: Mapping[str, str] | None) -> str:
+    """An objective's axis label with its unit, ``name [unit]``; ``[?]`` when the evaluator
+    declares none."""
+    unit = (units or {}).get(name)
+    return f"{name} [{unit}]" if unit else f"{name} [?]"
 
 
 def save_figure(fig, path: str | Path) -> list[Path]:
@@ -68,11 +77,13 @@ def _found_fronts(valid: pd.DataFrame, F: np.ndarray, found_keys) -> dict[str, n
 
 
 def scatter_matrix(table: pd.DataFrame, objectives: Sequence[str], exact_keys, found_keys,
-                   path: str | Path) -> list[Path]:
+                   path: str | Path, units: Mapping[str, str] | None = None) -> list[Path]:
     """Draw every pair of objectives of the valid designs of ``table`` (grey), the exact
-    front (``exact_keys``, red rings; None to omit) and the front of the found designs
-    (the non-dominated ones among ``found_keys``, crosses; a mapping label → keys draws one
-    front per label, e.g. per method); histograms on the diagonal.
+    front (``exact_keys``, red rings; None when there is none: then it is neither drawn nor
+    in the legend) and the front of the found designs (the non-dominated ones among
+    ``found_keys``, crosses; a mapping label → keys draws one front per label, e.g. per
+    method); histograms on the diagonal. Each point is labelled by its ``design`` id (only
+    the found fronts' above :data:`MAX_NAMED` designs); axes carry ``units`` (name → unit).
 
     Raises
     ------
@@ -85,8 +96,9 @@ def scatter_matrix(table: pd.DataFrame, objectives: Sequence[str], exact_keys, f
     exact = valid["key"].isin(exact_set).to_numpy()
     fronts = _found_fronts(valid, F, found_keys)
     colours = plt.get_cmap("tab10")
+    named = _named(valid, fronts)
     m = len(objectives)
-    fig, axes = plt.subplots(m, m, figsize=(2.3 * m + 0.6, 2.3 * m + 0.3), squeeze=False)
+    fig, axes = plt.subplots(m, m, figsize=(2.6 * m + 0.6, 2.6 * m + 0.3), squeeze=False)
     for i in range(m):
         for j in range(m):
             ax = axes[i, j]
@@ -95,31 +107,48 @@ def scatter_matrix(table: pd.DataFrame, objectives: Sequence[str], exact_keys, f
                 ax.hist(F[:, i], bins=min(20, max(len(F), 1)), color=GREY)
             else:
                 ax.scatter(F[:, j], F[:, i], s=8, c=GREY, label="designs")
-                ax.scatter(F[exact, j], F[exact, i], s=40, facecolors="none",
-                           edgecolors=EXACT, label="exact front")
+                if exact_keys is not None:
+                    ax.scatter(F[exact, j], F[exact, i], s=40, facecolors="none",
+                               edgecolors=EXACT, label="exact front")
                 for k, (label, front) in enumerate(fronts.items()):
                     ax.scatter(F[front, j], F[front, i], s=22, c=[colours(k % 10)],
                                marker=MARKERS[k % len(MARKERS)], label=label)
+                for r in np.flatnonzero(named):
+                    ax.annotate(valid["design"].iat[r], (F[r, j], F[r, i]), xytext=(2, 2),
+                                textcoords="offset points", fontsize=4.5, color="#333333")
             if i == m - 1:
-                ax.set_xlabel(objectives[j], fontsize=7)
+                ax.set_xlabel(axis_label(objectives[j], units), fontsize=7)
             if j == 0:
-                ax.set_ylabel(objectives[i], fontsize=7)
+                ax.set_ylabel(axis_label(objectives[i], units), fontsize=7)
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     if m > 1:
         handles, labels = axes[1, 0].get_legend_handles_labels()
         fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.93),
                    ncol=len(labels), fontsize=7, frameon=False)
     sizes = ", ".join(f"{label}: {int(f.sum())}" for label, f in fronts.items())
-    fig.suptitle(f"{len(valid)} valid designs, exact front: {int(exact.sum())}, {sizes}",
-                 fontsize=8, y=0.99)
+    exact_size = "" if exact_keys is None else f", exact front: {int(exact.sum())}"
+    fig.suptitle(f"{len(valid)} valid designs{exact_size}, {sizes}"
+                 + ("" if named.all() else "; ids of the fronts' designs"), fontsize=8, y=0.99)
     return save_figure(fig, path)
 
 
+def _named(valid: pd.DataFrame, fronts: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Which valid designs a scatter matrix labels by id: all of them up to
+    :data:`MAX_NAMED`, else those of a found front (none without a ``design`` column)."""
+    if "design" not in valid.columns:
+        return np.zeros(len(valid), dtype=bool)
+    if len(valid) <= MAX_NAMED:
+        return np.ones(len(valid), dtype=bool)
+    return np.logical_or.reduce([*fronts.values(), np.zeros(len(valid), dtype=bool)])
+
+
 def parallel_coordinates(table: pd.DataFrame, objectives: Sequence[str], path: str | Path,
-                         pareto: str = "pareto", label: str = "design") -> list[Path]:
+                         pareto: str = "pareto", label: str = "design",
+                         units: Mapping[str, str] | None = None) -> list[Path]:
     """Draw the Pareto designs (column ``pareto``; computed if absent) across the objectives,
     each scaled to [0, 1] between its minimum and maximum over the valid designs (0 best),
-    the other valid designs faint, each Pareto line labelled by column ``label``.
+    the other valid designs faint, each Pareto line labelled by column ``label``; each axis
+    is named with its unit (``units``) and its range.
 
     Raises
     ------
@@ -144,7 +173,9 @@ def parallel_coordinates(table: pd.DataFrame, objectives: Sequence[str], path: s
     colours = plt.get_cmap("tab10")
     for k, (y, name) in enumerate(zip(scaled[front], names[front], strict=True)):
         ax.plot(x, y, marker="o", ms=3, lw=1.4, color=colours(k % 10), label=name)
-    ax.set_xticks(x, objectives, fontsize=8)
+    ranges = [f"{axis_label(n, units)}\n{lo[k]:.3g} to {hi[k]:.3g}" if len(F) else
+              axis_label(n, units) for k, n in enumerate(objectives)]
+    ax.set_xticks(x, ranges, fontsize=7)
     ax.set_xlim(-0.2, max(len(objectives) - 1, 0) + 0.2)
     ax.set_ylim(-0.05, 1.05)
     ax.set_ylabel("normalised (0 = best valid, 1 = worst)", fontsize=7)

@@ -1,6 +1,7 @@
 """Figures write non-empty PNG and SVG files; the similarity matrix of grids against a
 closed formula; classical MDS recovers planar configurations."""
 
+import matplotlib
 import numpy as np
 import pandas as pd
 import pytest
@@ -40,6 +41,28 @@ def test_scatter_matrix(tmp_path):
     assert_figure(paths, "two")
     with pytest.raises(ValueError, match="lacks the columns"):
         scatter_matrix(TABLE, ["f", "nope"], None, [], tmp_path / "x")
+
+
+def svg_text(paths):
+    return paths[1].read_text()
+
+
+def test_scatter_matrix_names_designs_gives_units_and_no_absent_front(tmp_path):
+    with matplotlib.rc_context({"svg.fonttype": "none"}):  # text as text, to be read back
+        alone = svg_text(scatter_matrix(TABLE, ["f", "g"], None, [b"\x01"], tmp_path / "n",
+                                        units={"f": "kN"}))
+        exact = svg_text(scatter_matrix(TABLE, ["f", "g"], ["01"], [b"\x01"], tmp_path / "e"))
+    # every valid design named, not the invalid d5
+    assert all(f">{d}<" in alone for d in ("d1", "d2", "d3", "d4")) and ">d5<" not in alone
+    assert "f [kN]" in alone and "g [?]" in alone
+    assert "exact front" not in alone and "exact front: 1" in exact
+
+
+def test_parallel_coordinates_axes_have_units_and_ranges(tmp_path):
+    with matplotlib.rc_context({"svg.fonttype": "none"}):
+        text = svg_text(parallel_coordinates(TABLE, ["f", "g"], tmp_path / "u",
+                                             units={"f": "m", "g": "J"}))
+    assert "f [m]" in text and "g [J]" in text and "1 to 3" in text
 
 
 def test_parallel_coordinates(tmp_path):
