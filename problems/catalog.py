@@ -50,13 +50,22 @@ def _space(mesh: QuadMesh) -> DesignSpace:
     return DesignSpace(mesh, strip_groups(mesh, SYMMETRY, tolerance=0.05))
 
 
-def build_gridshell(target_faces: int = 500, load: float = 0.3, force_density: float = 1.0,
-                    rebuild: bool = False) -> DesignProblem:
-    """The gridshell on the 15 m × 10 m ellipse: metrics LP, C, D, S."""
-    config = GridshellConfig(target_faces=target_faces, load=load, force_density=force_density)
+def build_gridshell(target_faces: int = 500, load: float = 1.0, rise: float | None = 2.5,
+                    force_density: float = 1.0, rebuild: bool = False) -> DesignProblem:
+    """The gridshell on the 15 m × 10 m ellipse: objectives LP, C, D, S (W, the warp left by
+    the planarisation, is reported too).
+
+    ``load`` is the vertical load in kN/m² of plan and ``rise`` the height of the form found
+    (m); ``force_density`` is used instead of the rise when ``rise`` is None (see README,
+    "Structural cases").
+    """
+    config = GridshellConfig(target_faces=target_faces, load=load, rise=rise,
+                             force_density=force_density)
     return DesignProblem("gridshell", _space(gridshell_mesh(rebuild)),
                          GridshellEvaluator(config), ("LP", "C", "D", "S"),
-                         {"boundary": "ellipse 15 m x 10 m", "symmetry": "mirrors x, y"})
+                         {"boundary": "ellipse 15 m x 10 m", "symmetry": "mirrors x, y",
+                          "load": f"{load:g} kN/m2 of plan",
+                          "rise": "from force density" if rise is None else f"{rise:g} m"})
 
 
 def build_pillow(target_faces: int = 500, second_order: bool = True,

@@ -51,9 +51,11 @@ POLE = disc(6, 4.0, 0.3)
 def test_gridshell_runs_and_records_stages(mesh):
     e = GRIDSHELL.evaluate(mesh)
     assert e.valid and e.reason is None, e.reason
-    assert set(e.metrics) == {"LP", "C", "D", "S"}
+    assert set(e.metrics) == {"LP", "C", "D", "S", "W"}
     assert all(np.isfinite(v) and v > 0 for v in e.metrics.values())
+    assert e.metrics["W"] <= 1e-4 and e.info["planarity"] == e.metrics["W"]
     assert list(e.timings) == ["densify", "relax", "fdm", "planarise", "metrics", "total"]
+    assert e.info["relax_converged"]
     assert list(e.geometry) == ["dense", "relaxed", "form_found", "planarised"]
     assert e.dense is e.geometry["planarised"]
     assert e.info["fdm_residual"] < 1e-9
@@ -101,7 +103,9 @@ def test_pillow_runs_on_grid_and_pole_designs():
         assert len(e.info["supports"]) == 4
         lifted = e.geometry["lifted"]
         assert np.allclose(lifted.vertices[e.info["supports"], 2], 0.0)
-        assert np.linalg.norm(lifted.vertices[e.info["load_node"], :2]) < 1.0
+        nodes, shares = e.info["load_nodes"], np.array(e.info["load_shares"])
+        assert shares.sum() == pytest.approx(1.0) and np.all(shares > 0)
+        assert np.allclose(shares @ lifted.vertices[nodes, :2], 0.0, atol=1e-9)
 
 
 def test_pillow_symmetric_design_gives_symmetric_energies():

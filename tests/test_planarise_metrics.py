@@ -18,7 +18,7 @@ from grammar_evo.geometry.metrics import (
     face_skewnesses,
     panel_metrics,
 )
-from grammar_evo.geometry.planarise import PlanariseConfig, planarise, quad_planes
+from grammar_evo.geometry.planarise import PlanariseConfig, planarise, quad_planes, quad_warps
 from grammar_evo.geometry.surface import pillow_patch
 from grammar_evo.mesh.primitives import grid
 
@@ -118,33 +118,124 @@ def test_planarising_a_single_twisted_quad():
     t = 0.2
     tw = DenseMesh.from_polygons([[0, 0, 0], [1, 0, t], [1, 1, 0], [0, 1, t]], [[0, 1, 2, 3]])
     result = planarise(tw, PlanariseConfig(fix_boundary=False))
-    # its best-fit plane is z = t/2: every vertex moves t/2 onto it, in one iteration
-    assert result.iterations == 1 and result.converged
-    assert np.allclose(result.mesh.vertices[:, 2], t / 2)
-    assert result.deviation == pytest.approx(t / 2)
-    # with the boundary fixed (all four vertices) nothing moves
+    # the nearest planar quad is the projection onto its best-fit plane z = t/2: every
+    # vertex moves t/2
+    assert result.converged and result.planarity < 1e-9
+    assert np.allclose(result.mesh.vertices[:, 2], t / 2, atol=1e-9)
+    assert np.allclose(result.mesh.vertices[:, :2], tw.vertices[:, :2], atol=1e-9)
+    assert result.deviation == pytest.approx(t / 2, rel=1e-8)
+    # with the boundary fixed (all four vertices) nothing moves: the warp left is reported
     held = planarise(tw)
     assert held.deviation == 0.0 and not held.converged and held.planarity == pytest.approx(t / 2)
 
 
-def test_planarisation_flattens_the_panels_of_a_dome():
-    # a spherical cap over a square grid (a paraboloid would give planar quads)
-    mesh = densify(grid(3, 3, (10.0, 10.0)), 4)
+def spherical_dome(nx: int, d: int) -> DenseMesh:
+    """A spherical cap (radius 10) over a square grid (a paraboloid would give planar quads)."""
+    mesh = densify(grid(nx, nx, (10.0, 10.0)), d)
     xy = mesh.vertices[:, :2] - 5.0
-    dome = mesh.with_vertices(np.column_stack([mesh.vertices[:, :2],
+    return mesh.with_vertices(np.column_stack([mesh.vertices[:, :2],
                                                np.sqrt(100.0 - (xy ** 2).sum(axis=1))]))
+
+
+def svd_warps(xyz: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Largest distance of a quad's vertices to its least-squares plane, by SVD."""
+    out = []
+    for f in faces:
+        p = xyz[f] - xyz[f].mean(axis=0)
+        normal = np.linalg.svd(p)[2][-1]
+        out.append(np.abs(p @ normal).max())
+    return np.array(out)
+
+
+def test_planarisation_flattens_the_panels_of_a_dome():
+    dome = spherical_dome(3, 4)
     before = face_curvatures(dome.vertices, dome.faces)
-    free = planarise(dome, PlanariseConfig(iterations=300, tolerance=0.0, fix_boundary=False))
-    assert face_curvatures(free.mesh.vertices, free.mesh.faces).max() < 0.2 * before.max()
-    # with the boundary held, its corner panels (three held vertices) stay warped, but the
-    # panels still flatten and the boundary does not move
-    result = planarise(dome, PlanariseConfig(iterations=200, tolerance=0.0))
-    after = face_curvatures(result.mesh.vertices, result.mesh.faces)
-    assert after.mean() < before.mean() and after.max() < 0.8 * before.max()
-    assert np.allclose(result.mesh.vertices[dome.boundary_mask],
-                       dome.vertices[dome.boundary_mask])
+    assert before.max() > 1e-3
+    free = planarise(dome, PlanariseConfig(fix_boundary=False))
+    assert free.converged and svd_warps(free.mesh.vertices, dome.faces).max() <= 1e-4
+    # with the boundary held the corner panels (three held vertices) fix the planes of the
+    # first ring: within its budget the solver gets part of the way, reports the warp left
+    # as it is, and leaves the boundary where it was
+    result = planarise(dome)
+    warp = svd_warps(result.mesh.vertices, dome.faces).max()
+    assert result.planarity == pytest.approx(warp, abs=1e-12)
+    assert result.converged == (warp <= 1e-4)
+    assert warp < 0.2 * svd_warps(dome.vertices, dome.faces).max()
+    assert np.array_equal(result.mesh.vertices[dome.boundary_mask],
+                          dome.vertices[dome.boundary_mask])
     moved = np.linalg.norm(result.mesh.vertices - dome.vertices, axis=1)
     assert result.deviation == pytest.approx(moved.mean())
-    # a budget of zero iterations reports the planarity and moves nothing
+    # a budget of zero iterations reports the warp and moves nothing
     idle = planarise(dome, PlanariseConfig(iterations=0))
-    assert idle.deviation == 0.0 and idle.planarity > 0.0
+    assert idle.deviation == 0.0 and idle.planarity == pytest.approx(
+        svd_warps(dome.vertices, dome.faces).max())
+
+
+def test_planarisation_is_the_nearest_planar_mesh():
+    # against SciPy's SLSQP on min Σ m_v |y_v - x_v|² (m_v quads at v) subject to the
+    # planarity of every quad (tetrahedron volume 0), the four corners held: the limit of the
+    # paper's project-and-merge iteration (see the module docstring)
+    from scipy.optimize import minimize
+
+    dome = spherical_dome(2, 2)
+    held = np.zeros(dome.n_vertices, dtype=bool)
+    held[[0, 2, 6, 8]] = True  # the coarse grid's corners
+    free = np.flatnonzero(~held)
+    count = np.bincount(dome.faces.reshape(-1), minlength=dome.n_vertices)[free]
+    x0 = dome.vertices
+
+    def full(z):
+        xyz = x0.copy()
+        xyz[free] = z.reshape(-1, 3)
+        return xyz
+
+    def volumes(z):
+        p = full(z)[dome.faces]
+        return np.einsum("ki,ki->k", p[:, 1] - p[:, 0],
+                         np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 0]))
+
+    def objective(z):
+        return float((count[:, None] * (z.reshape(-1, 3) - x0[free]) ** 2).sum())
+
+    best = minimize(objective, x0[free].reshape(-1), method="SLSQP",
+                    constraints=[{"type": "eq", "fun": volumes}],
+                    options={"ftol": 1e-13, "maxiter": 500})
+    assert best.success
+    result = planarise(dome, fixed=held)
+    assert result.converged
+    assert np.abs(result.mesh.vertices - full(best.x)).max() < 1e-6
+
+
+def alternating_projections(mesh: DenseMesh, iterations: int) -> np.ndarray:
+    """The paper's procedure, plainly: every quad onto its least-squares plane (by SVD), the
+    copies of each vertex merged at their mean, the boundary held."""
+    xyz = mesh.vertices.copy()
+    moving = ~mesh.boundary_mask
+    for _ in range(iterations):
+        total = np.zeros_like(xyz)
+        count = np.zeros(len(xyz))
+        for f in mesh.faces:
+            p = xyz[f]
+            c = p.mean(axis=0)
+            normal = np.linalg.svd(p - c)[2][-1]
+            np.add.at(total, f, p - np.outer((p - c) @ normal, normal))
+            np.add.at(count, f, 1.0)
+        xyz[moving] = total[moving] / count[moving, None]
+    return xyz
+
+
+def test_gridshell_supermesh_reaches_the_tolerance_that_projections_did_not():
+    from grammar_evo.evaluators import GridshellEvaluator
+    from problems.gridshell import gridshell_supermesh
+
+    evaluation = GridshellEvaluator().evaluate(gridshell_supermesh()[0])
+    assert evaluation.valid, evaluation.reason
+    found = evaluation.geometry["form_found"]
+    quads = found.faces[~found.is_triangle]
+    # 100 rounds of projections (the old budget) leave more than a millimetre of warp
+    projected = alternating_projections(found, 100)
+    assert svd_warps(projected, quads).max() > 1e-3
+    flat = evaluation.geometry["planarised"]
+    warp = svd_warps(flat.vertices, quads).max()
+    assert warp <= 1e-4 and evaluation.metrics["W"] == pytest.approx(warp, abs=1e-9)
+    assert quad_warps(flat.vertices, quads).max() == pytest.approx(warp, abs=1e-12)

@@ -1,20 +1,27 @@
 """The gridshell of section 3.1: a compression form on an elliptic boundary, planarised.
 
 Workflow: densify to about 500 faces, relax in plan with the boundary sliding on the 15 m ×
-10 m ellipse, form-find with the Force Density Method (boundary fixed at z = 0, uniform force
-density, a uniform vertical load lumped to the vertices by projected tributary area), then
-planarise the quads. Metrics, all to minimise:
+10 m ellipse, form-find with the Force Density Method (boundary fixed at z = 0, one uniform
+force density, a uniform vertical load per plan area lumped to the vertices by their
+projected tributary areas), then planarise the quads. Metrics, all to minimise:
 
 * ``LP`` — load path ``Σ f_e l_e`` of the form-found mesh (force × length);
 * ``C`` — area-weighted panel curvature of the planarised mesh (-);
 * ``D`` — mean vertex movement of the planarisation (m);
-* ``S`` — area-weighted panel skewness of the planarised mesh (-).
+* ``S`` — area-weighted panel skewness of the planarised mesh (-);
+* ``W`` — the warp left by the planarisation (m): the largest distance of a quad vertex to
+  its least-squares plane, at most the planarisation tolerance (0.1 mm) when the panels can
+  all be made planar with the boundary held, more where they cannot. Reported, not one of
+  the paper's objectives.
 
-Units: lengths in m; the force density and the load share one force unit (the defaults,
-``q = 1`` per m and 0.3 per m², read as kN/m and kN/m², give ``LP`` in kN·m). The FDM is
-solved as a hanging net under the load pointing up, which is the compression shell standing on
-the ellipse: with ``q = 1`` the load 0.3 raises a regular grid about 2.7 m (for a uniform net
-the rise is close to that of ``Δz = -w/q`` on the ellipse, ``w/q / (2/a² + 2/b²) ≈ 8.7 w/q``).
+The structural case (see README, "Structural cases"): a load ``load`` per m² of plan (kN/m²)
+and a target ``rise`` (m). The loads are lumped on the plan of the form-found mesh: with
+vertical loads and one force density the FDM's horizontal equilibrium does not depend on the
+loads, so that plan is known before the heights, and the lumping is exact for the final
+geometry. The heights scale as ``w / q``, so the force density is set to the one that gives
+the rise: the form then depends on the pattern only, and the load scales ``LP``.
+``rise=None`` takes ``force_density`` as given instead. The FDM is solved as a hanging net
+under the load pointing up, which is the compression shell standing on the ellipse.
 """
 
 from __future__ import annotations
@@ -24,11 +31,13 @@ from typing import ClassVar
 
 import numpy as np
 
+from grammar_evo.errors import GeometryError
 from grammar_evo.evaluators.core import Evaluator, Stages
 from grammar_evo.evaluators.plan import check_pin, relaxed_plan
 from grammar_evo.geometry.areas import tributary_areas
 from grammar_evo.geometry.curves import BoundaryCurve, Ellipse
-from grammar_evo.geometry.fdm import force_density
+from grammar_evo.geometry.dense import DenseMesh
+from grammar_evo.geometry.fdm import FDMResult, force_density
 from grammar_evo.geometry.metrics import panel_metrics
 from grammar_evo.geometry.planarise import PlanariseConfig, planarise
 from grammar_evo.geometry.relax import RelaxConfig
@@ -51,10 +60,14 @@ class GridshellConfig:
         (see :data:`grammar_evo.evaluators.plan.PIN_MODES`).
     reject_concave : bool
         Whether a relaxed plan with a concave quad is invalid (an inverted one always is).
-    force_density : float
-        Uniform force density ``q`` of the edges (force per length).
     load : float
-        Vertical load per projected area, lumped by projected tributary area (force per m²).
+        Vertical load per m² of plan (kN/m²: ``LP`` in kN·m), lumped by the projected
+        tributary areas of the form-found mesh.
+    rise : float or None
+        Target height of the form-found mesh above its supports (m): the uniform force
+        density is the one that gives it. None: use ``force_density``.
+    force_density : float
+        Uniform force density ``q`` of the edges (force per length) when ``rise`` is None.
     planarise : PlanariseConfig
         Iteration budget and tolerance of the planarisation, the same for every design.
     """
@@ -64,16 +77,19 @@ class GridshellConfig:
     relax: RelaxConfig = field(default_factory=RelaxConfig)
     pin: str = "none"
     reject_concave: bool = True
+    load: float = 1.0
+    rise: float | None = 2.5
     force_density: float = 1.0
-    load: float = 0.3
     planarise: PlanariseConfig = field(default_factory=PlanariseConfig)
 
     def __post_init__(self) -> None:
         check_pin(self.pin)
         if not self.force_density > 0:
             raise ValueError(f"force_density must be positive, got {self.force_density}")
-        if not np.isfinite(self.load):
-            raise ValueError(f"load must be finite, got {self.load}")
+        if not (np.isfinite(self.load) and self.load > 0):
+            raise ValueError(f"load must be positive and finite, got {self.load}")
+        if self.rise is not None and not (np.isfinite(self.rise) and self.rise > 0):
+            raise ValueError(f"rise must be positive and finite (or None), got {self.rise}")
 
 
 class GridshellEvaluator(Evaluator):
@@ -85,11 +101,12 @@ class GridshellEvaluator(Evaluator):
     >>> evaluator = ge.GridshellEvaluator(GridshellConfig(target_faces=16))  # coarse, fast
     >>> evaluation = evaluator.evaluate(ge.pole_disc(4, radius=5.0))
     >>> evaluation.valid, sorted(evaluation.metrics)
-    (True, ['C', 'D', 'LP', 'S'])
+    (True, ['C', 'D', 'LP', 'S', 'W'])
     """
 
-    metric_names: ClassVar[tuple[str, ...]] = ("LP", "C", "D", "S")
-    units: ClassVar[dict[str, str]] = {"LP": "force·m", "C": "-", "D": "m", "S": "-"}
+    metric_names: ClassVar[tuple[str, ...]] = ("LP", "C", "D", "S", "W")
+    units: ClassVar[dict[str, str]] = {"LP": "force·m", "C": "-", "D": "m", "S": "-",
+                                       "W": "m"}
 
     def __init__(self, config: GridshellConfig | None = None):
         super().__init__(config or GridshellConfig())
@@ -100,17 +117,45 @@ class GridshellEvaluator(Evaluator):
                             relax_config=cfg.relax, pin=cfg.pin,
                             reject_concave=cfg.reject_concave).mesh
         with stages.stage("fdm"):
-            loads = np.zeros((plan.n_vertices, 3))
-            loads[:, 2] = cfg.load * tributary_areas(plan.vertices, plan.faces, projected=True)
-            found = force_density(plan, plan.boundary_mask, cfg.force_density, loads)
+            found, q = form_find(plan, cfg.load, cfg.rise, cfg.force_density)
         stages.keep("form_found", found.mesh)
         with stages.stage("planarise"):
             flat = planarise(found.mesh, cfg.planarise)
         stages.keep("planarised", flat.mesh)
-        stages.info.update(planarise_iterations=flat.iterations, planarity=flat.planarity,
+        stages.info.update(force_density=q, planarise_iterations=flat.iterations,
+                           planarity=flat.planarity,
                            planarise_converged=flat.converged,
                            fdm_residual=float(np.abs(found.residuals[~plan.boundary_mask])
                                               .max(initial=0.0)))
         with stages.stage("metrics"):
             panels = panel_metrics(flat.mesh.vertices, flat.mesh.faces)
-        return {"LP": found.load_path, "C": panels["C"], "D": flat.deviation, "S": panels["S"]}
+        return {"LP": found.load_path, "C": panels["C"], "D": flat.deviation, "S": panels["S"],
+                "W": flat.planarity}
+
+
+def form_find(plan: DenseMesh, load: float, rise: float | None, force_density_: float
+              ) -> tuple[FDMResult, float]:
+    """Return the FDM equilibrium of ``plan`` (boundary fixed) under ``load`` per m² of plan,
+    and its uniform force density: the one that gives ``rise``, or ``force_density_``.
+
+    The plan of the equilibrium comes first (no load: vertical loads do not move it), then
+    the loads lumped on it; the heights under a uniform ``q`` are those under ``q = 1``
+    divided by ``q``.
+
+    Raises
+    ------
+    GeometryError
+        From :func:`~grammar_evo.geometry.fdm.force_density`, or if the load raises no
+        vertex (no rise to scale).
+    """
+    fixed = plan.boundary_mask
+    loads = np.zeros((plan.n_vertices, 3))
+    flat = force_density(plan, fixed, 1.0, loads).mesh
+    loads[:, 2] = load * tributary_areas(flat.vertices, flat.faces, projected=True)
+    q = force_density_
+    if rise is not None:
+        height = float(force_density(plan, fixed, 1.0, loads).mesh.vertices[:, 2].max())
+        if not height > 0:
+            raise GeometryError("the load raises no vertex: the mesh has no free vertex")
+        q = height / rise
+    return force_density(plan, fixed, q, loads), q

@@ -1,14 +1,19 @@
 """The pillow-shaped gridshell of section 3.2: a steel frame on a Bézier surface.
 
-Workflow: densify to about 500 faces, relax in plan with the boundary sliding on the 10 m
-square (a coarse boundary vertex pinned on each corner), lift onto the pillow surface
-(:func:`~grammar_evo.geometry.surface.pillow_patch`, 2 m high), and analyse the frame whose
+Workflow: densify to about 500 faces, map onto the pillow surface
+(:func:`~grammar_evo.geometry.surface.pillow_patch`, 2 m high) and relax on it, weighted by
+the 3D face areas, with the boundary sliding on the 10 m square (a coarse boundary vertex
+pinned on each corner), and analyse the frame whose
 nodes are the dense vertices and whose bars are the dense edges: CHS 114.3 × 4 inside, CHS
 457.2 × 6.3 on the boundary, steel S235, the four corner nodes pinned (translations fixed),
 second order. Load cases, solved together on one factorisation:
 
-* mesh load — 2 kN/m² downwards, lumped to the nodes by their 3D tributary areas;
-* point load — 100 kN downwards at the node nearest (in plan) to the centre of the square.
+* mesh load — 2 kN/m² of surface downwards, lumped to the nodes by their 3D tributary areas
+  on the final (relaxed) surface;
+* point load — 100 kN downwards at the centre of the square, shared among the nodes of the
+  face it falls on by the face's shape functions (bilinear on a quad, inverse-mapped in plan:
+  the load is vertical and the surface a height field), all of it on a node that lies there
+  (:func:`~grammar_evo.geometry.loads.point_load_shares`).
 
 Metrics, all to minimise: ``L`` — edge-length disparity ``(l_max - l_min) / l_tot`` of the
 lifted mesh (-); ``E_M`` and ``E_P`` — strain energies ``½ fᵀu`` under the mesh and the point
@@ -26,6 +31,7 @@ from grammar_evo.evaluators.core import Evaluator, InvalidDesign, Stages
 from grammar_evo.evaluators.plan import check_pin, relaxed_plan
 from grammar_evo.geometry.areas import tributary_areas
 from grammar_evo.geometry.curves import BoundaryCurve, square
+from grammar_evo.geometry.loads import point_load_shares
 from grammar_evo.geometry.metrics import edge_length_disparity
 from grammar_evo.geometry.relax import RelaxConfig
 from grammar_evo.geometry.surface import BezierPatch, pillow_patch
@@ -52,7 +58,7 @@ class PillowConfig:
     boundary : BoundaryCurve
         Plan boundary; its corners are the supports (default the square [0, 10]²).
     surface : BezierPatch
-        The surface the relaxed plan is lifted onto (default the 2 m pillow over the square).
+        The surface the mesh is relaxed on (default the 2 m pillow over the square).
     relax : RelaxConfig
         Its ``corner_vertices`` names the coarse vertices on the corners (default: nearest).
     pin : str
@@ -66,7 +72,7 @@ class PillowConfig:
     point_load : float
         Point load in N, downwards.
     load_point : tuple of float
-        Plan point whose nearest node takes the point load.
+        Plan point of the point load.
     second_order : bool
     analysis_tol : float
         Relative convergence tolerance of the second-order iteration (see
@@ -128,21 +134,21 @@ class PillowEvaluator(Evaluator):
 
     def _do(self, mesh: QuadMesh, stages: Stages) -> dict[str, float]:
         cfg = self.config
+        if cfg.boundary.corners.size == 0:
+            raise InvalidDesign("the boundary curve has no corners to support the frame")
         relaxed = relaxed_plan(mesh, stages, target_faces=cfg.target_faces,
                                boundary=cfg.boundary, relax_config=cfg.relax, pin=cfg.pin,
-                               reject_concave=cfg.reject_concave)
-        if relaxed.corners.size == 0:
-            raise InvalidDesign("the boundary curve has no corners to support the frame")
-        with stages.stage("surface"):
-            lifted = cfg.surface.lift(relaxed.mesh)
+                               reject_concave=cfg.reject_concave, surface=cfg.surface)
+        lifted = relaxed.mesh
         stages.keep("lifted", lifted)
         with stages.stage("metrics"):
             disparity = edge_length_disparity(lifted.vertices, lifted.edges)
         with stages.stage("frame"):
-            model, loads, centre = self._frame(lifted, relaxed.corners)
+            model, loads, (nodes, shares) = self._frame(lifted, relaxed.corners)
             result = analyse(model, loads, second_order=cfg.second_order,
                              tol=cfg.analysis_tol, max_iter=cfg.analysis_max_iter)
-        stages.info.update(supports=relaxed.corners.tolist(), load_node=centre,
+        stages.info.update(supports=relaxed.corners.tolist(), load_nodes=nodes.tolist(),
+                           load_shares=shares.tolist(),
                            analysis_iterations=result.iterations.tolist())
         if not np.all(result.converged):
             case = ("mesh load", "point load")[int(np.flatnonzero(~result.converged)[0])]
@@ -151,8 +157,10 @@ class PillowEvaluator(Evaluator):
         e_m, e_p = (float(e) for e in result.strain_energy)
         return {"L": disparity, "E_M": e_m, "E_P": e_p}
 
-    def _frame(self, lifted, supports: np.ndarray) -> tuple[FrameModel, np.ndarray, int]:
-        """The frame model, its two load cases (2, n, 6) and the point-load node."""
+    def _frame(self, lifted, supports: np.ndarray
+               ) -> tuple[FrameModel, np.ndarray, tuple[np.ndarray, np.ndarray]]:
+        """The frame model, its two load cases (2, n, 6) and the point load's nodes and
+        shares."""
         cfg = self.config
         n = lifted.n_vertices
         section = np.zeros(lifted.n_edges, dtype=np.int64)
@@ -162,7 +170,6 @@ class PillowEvaluator(Evaluator):
             (cfg.inner_section, cfg.boundary_section), section, cfg.material)
         loads = np.zeros((2, n, 6))
         loads[0, :, 2] = -cfg.surface_load * tributary_areas(lifted.vertices, lifted.faces)
-        plan = lifted.vertices[:, :2] - np.asarray(cfg.load_point, dtype=float)
-        centre = int(np.argmin(np.einsum("ij,ij->i", plan, plan)))
-        loads[1, centre, 2] = -cfg.point_load
-        return model, loads, centre
+        nodes, shares = point_load_shares(lifted, cfg.load_point)
+        loads[1, nodes, 2] = -cfg.point_load * shares
+        return model, loads, (nodes, shares)

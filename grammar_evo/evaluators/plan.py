@@ -1,5 +1,5 @@
-"""The stages both evaluators share: densify the coarse mesh, relax it in plan on its boundary
-curve, and reject folded patterns."""
+"""The stages both evaluators share: densify the coarse mesh, relax it on its boundary curve
+(in plan, or on a surface patch), and reject folded patterns and unfinished relaxations."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from grammar_evo.geometry.boundary import coarse_corners
 from grammar_evo.geometry.curves import BoundaryCurve
 from grammar_evo.geometry.densify import densify, strip_density
 from grammar_evo.geometry.relax import RelaxConfig, RelaxResult, relax
+from grammar_evo.geometry.surface import BezierPatch
 from grammar_evo.mesh.quadmesh import QuadMesh
 
 PIN_MODES = ("none", "corners", "boundary")
@@ -25,14 +26,16 @@ def check_pin(pin: str) -> None:
 
 
 def relaxed_plan(mesh: QuadMesh, stages: Stages, *, target_faces: int, boundary: BoundaryCurve,
-                 relax_config: RelaxConfig, pin: str, reject_concave: bool) -> RelaxResult:
-    """Densify ``mesh`` and relax it on ``boundary``, recording the stages "densify" and
-    "relax".
+                 relax_config: RelaxConfig, pin: str, reject_concave: bool,
+                 surface: BezierPatch | None = None) -> RelaxResult:
+    """Densify ``mesh`` and relax it on ``boundary`` (on ``surface`` if given), recording the
+    stages "densify" and "relax".
 
     Raises
     ------
     InvalidDesign
-        If the relaxed plan has inverted (or, with ``reject_concave``, concave) faces.
+        If the relaxation did not reach its tolerance within its budget, or the relaxed plan
+        has inverted (or, with ``reject_concave``, concave) faces.
     GeometryError
         If the boundary cannot be placed on the curve.
     """
@@ -46,10 +49,14 @@ def relaxed_plan(mesh: QuadMesh, stages: Stages, *, target_faces: int, boundary:
             pinned = dense.coarse_vertices[sorted(mesh.boundary_vertices)]
         else:
             pinned = np.zeros(0, dtype=np.int64)
-        result = relax(dense, boundary, relax_config, pinned=pinned)
+        result = relax(dense, boundary, relax_config, pinned=pinned, surface=surface)
     stages.keep("relaxed", result.mesh)
     stages.info.update(density=dense.density, relax_iterations=result.iterations,
                        relax_converged=result.converged, relax_residual=result.residual)
+    if not result.converged:
+        # no residual in the reason: it must read the same for every design it stops
+        raise InvalidDesign(f"relaxation did not reach its tolerance in "
+                            f"{relax_config.iterations} iterations")
     if result.inverted.size:
         raise InvalidDesign(f"relaxation folded {result.inverted.size} faces (first: dense "
                             f"face {int(result.inverted[0])} of coarse face "

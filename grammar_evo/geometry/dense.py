@@ -1,8 +1,8 @@
 """The dense mesh: an immutable array-based polygon mesh of quads and triangles.
 
-A dense mesh is what a coarse :class:`~grammar_evo.mesh.quadmesh.QuadMesh` becomes once densified: the
-pattern that is relaxed, form-found, planarised and analysed. It is a plain value of numpy
-arrays, built for vectorised geometry, not a ``QuadMesh``.
+A dense mesh is what a coarse :class:`~grammar_evo.mesh.quadmesh.QuadMesh` becomes once
+densified: the pattern that is relaxed, form-found, planarised and analysed. It is a plain
+value of numpy arrays, built for vectorised geometry, not a ``QuadMesh``.
 
 Faces are rows of an ``(F, 4)`` integer array in counter-clockwise order; a triangle is stored
 as ``(a, b, c, c)``, its last corner repeated, like the core's pseudo-quads. With that padding

@@ -1,15 +1,30 @@
-"""Planarisation of the quads of a dense mesh by alternating projections.
+"""Planarisation of the quads of a dense mesh: the nearest mesh with planar quads.
 
-Each iteration projects every quad, independently, onto its least-squares plane (through its
-vertex centroid, normal to the direction of least variance of its four vertices), then merges
-the copies of each vertex at their mean. Triangles are planar and take no part; fixed vertices
-stay put. The iteration stops when no quad vertex lies farther than the tolerance from its
-face's plane, or when the budget is spent.
+The paper's procedure (section 3.1.2) projects each quad onto its least-squares plane and
+merges the copies of each vertex at their mean, again and again. That is alternating
+projection between the product of the planar-quad sets and the subspace where the copies of a
+vertex agree; near its limit it converges to the point of the intersection nearest the start
+in the norm ``Σ_v m_v |y_v - x_v|²`` (von Neumann's theorem for subspaces), ``m_v`` the number
+of quads at vertex ``v``. But it converges linearly and slowly: with the boundary held, 100
+iterations leave millimetres of warp and 10⁴ still do not reach 0.1 mm on every design, so the
+deviation and the curvature it leaves measure the iteration budget.
 
-The plane fits are batched: the smallest eigenpair of every quad's 3 × 3 scatter matrix is
-computed in closed form (the trigonometric solution of the characteristic cubic, then the
-eigenvector as the largest cross product of two rows of ``M - λI``), as LAPACK's batched
-``eigh`` is an order of magnitude slower on hundreds of tiny matrices.
+:func:`planarise` solves for that limit directly: ``min Σ_v m_v |y_v - x_v|²`` subject to one
+planarity constraint per quad, by Gauss–Newton steps on the constraints (each step the
+least-norm correction of the linearised constraints, one banded Cholesky solve of the quads'
+``J W⁻¹ Jᵀ``), from the start ``x``. The constraint of quad ``p0 p1 p2 p3`` is the signed
+distance between the lines of its diagonals, ``det(p1 - p0, p2 - p0, p3 - p0) / |d1 × d2|``
+(the ``dL`` of the curvature metric). Fixed vertices stay put; triangles are planar and take
+no part. Where the constraints cannot all be met (a quad of four fixed vertices off a plane,
+or contradictory constraints) the regularised steps settle on a least-squares compromise and
+the warp left is reported.
+
+The warp of a quad is the largest distance of its vertices to its least-squares plane (through
+its vertex centroid, normal to the direction of least variance). The plane fits are batched:
+the smallest eigenpair of every quad's 3 × 3 scatter matrix is computed in closed form (the
+trigonometric solution of the characteristic cubic, then the eigenvector as the largest cross
+product of two rows of ``M - λI``), as LAPACK's batched ``eigh`` is an order of magnitude
+slower on hundreds of tiny matrices.
 """
 
 from __future__ import annotations
@@ -18,7 +33,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from grammar_evo.geometry.anderson import AndersonMixer
 from grammar_evo.geometry.dense import DenseMesh
+from grammar_evo.linalg.cholesky import BandedPattern
+
+_HISTORY = 6
+"""Iterates mixed by the Anderson acceleration of the Gauss–Newton steps."""
 
 
 @dataclass(frozen=True)
@@ -28,16 +48,20 @@ class PlanariseConfig:
     Attributes
     ----------
     iterations : int
-        Budget of projection-merge iterations.
+        Budget of Gauss–Newton steps (a feasible design needs 3 to 6).
     tolerance : float
-        Stop when every quad vertex is within ``tolerance`` (length units) of its face's
-        least-squares plane.
+        Accepted warp (length units): the result is ``converged`` when every quad vertex is
+        within ``tolerance`` of its face's least-squares plane.
+    step_tolerance : float
+        The steps stop once one moves no vertex more than ``step_tolerance`` × the diagonal
+        of the mesh's bounding box (the default, 1e-10, is 2 nm on the gridshell).
     fix_boundary : bool
         Keep the boundary vertices (the supports) where they are.
     """
 
-    iterations: int = 100
+    iterations: int = 30
     tolerance: float = 1e-4
+    step_tolerance: float = 1e-10
     fix_boundary: bool = True
 
     def __post_init__(self) -> None:
@@ -45,6 +69,8 @@ class PlanariseConfig:
             raise ValueError(f"iterations must be a non-negative integer, got {self.iterations}")
         if not self.tolerance >= 0:
             raise ValueError(f"tolerance must be non-negative, got {self.tolerance}")
+        if not self.step_tolerance >= 0:
+            raise ValueError(f"step_tolerance must be non-negative, got {self.step_tolerance}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,9 +82,10 @@ class PlanariseResult:
     mesh : DenseMesh
         The planarised mesh.
     iterations : int
-        Projection-merge iterations run.
+        Gauss–Newton steps taken.
     planarity : float
-        Largest distance of a quad vertex to its face's least-squares plane at the end.
+        Largest distance of a quad vertex to its face's least-squares plane at the end: the
+        warp left.
     converged : bool
         Whether ``planarity <= tolerance``.
     deviation : float
@@ -129,34 +156,107 @@ def quad_planes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p.mean(axis=1), np.column_stack([nx, ny, nz])
 
 
-# the cofactors of a symmetric 3 × 3 matrix, flattened row-major: C_ij = M_a M_b - M_c M_d,
-# for (i, j) in (00, 01, 02, 11, 12, 22), then the full adjugate from those six
-_COFACTOR = np.array([(4, 8, 5, 5), (2, 5, 1, 8), (1, 5, 2, 4), (0, 8, 2, 2), (1, 2, 0, 5),
-                      (0, 4, 1, 1)]).T
-_ADJUGATE = np.array([0, 1, 2, 1, 3, 4, 2, 4, 5])
+def quad_warps(xyz: np.ndarray, quads: np.ndarray) -> np.ndarray:
+    """Warp (k,) of each quad ``quads`` (k, 4): the largest distance of its vertices to its
+    least-squares plane."""
+    xyz = np.asarray(xyz, dtype=float)
+    q = np.ascontiguousarray(np.asarray(quads).T)
+    dx, dy, dz, nx, ny, nz = _fit(xyz[q, 0], xyz[q, 1], xyz[q, 2])
+    return np.abs(dx * nx + dy * ny + dz * nz).max(axis=0, initial=0.0)
 
 
-def _power_step(m: np.ndarray, normal: np.ndarray) -> np.ndarray:
-    """One power-iteration step with the adjugates of symmetric matrices ``m`` (3, 3, k) from
-    unit vectors ``normal`` (3, k): the smallest eigenvalue's eigenvector is the adjugate's
-    dominant one, so a good guess improves by the ratio of the two smallest eigenvalues."""
-    a, b, c, d = np.take(m.reshape(9, -1), _COFACTOR, axis=0)  # each (6, k)
-    adjugate = np.take(a * b - c * d, _ADJUGATE, axis=0).reshape(3, 3, -1)
-    v = np.einsum("ijk,jk->ik", adjugate, normal)
-    size = np.sqrt(np.einsum("ik,ik->k", v, v))
-    # collinear or coincident points (a rank-1 or zero scatter) keep their previous normal
-    keep = size <= 1e-300
-    return np.where(keep, normal, v / np.where(keep, 1.0, size))
+class _Constraints:
+    """The planarity constraints of ``quads`` over the ``moving`` vertices (weights
+    ``weight``), with the pattern of ``J W⁻¹ Jᵀ`` (quads coupled through a shared moving
+    vertex)."""
+
+    def __init__(self, quads: np.ndarray, moving: np.ndarray, weight: np.ndarray):
+        self.quads_t = np.ascontiguousarray(quads.T)  # (4, k)
+        k = len(quads)
+        corner_moves = moving[quads]
+        active = np.flatnonzero(corner_moves.any(axis=1))
+        self.active = active
+        index = np.full(k, -1, dtype=np.int64)
+        index[active] = np.arange(active.size)
+        # the incidences (quad, corner) of moving vertices, grouped by vertex
+        face, corner = np.nonzero(corner_moves)
+        vertex = quads[face, corner]
+        by_vertex = np.argsort(vertex, kind="stable")
+        face, corner, vertex = face[by_vertex], corner[by_vertex], vertex[by_vertex]
+        self.face, self.vertex = face, vertex
+        self.slot = corner * k + face  # into a (4, k) array flattened
+        first = np.flatnonzero(np.r_[True, vertex[1:] != vertex[:-1]])
+        size = np.diff(np.r_[first, vertex.size])
+        group_size = np.repeat(size, size)
+        # every ordered pair of incidences at one vertex: incidence i with each of its group
+        left = np.repeat(np.arange(vertex.size), group_size)
+        offset = np.arange(left.size) - np.repeat(np.cumsum(group_size) - group_size,
+                                                  group_size)
+        right = np.repeat(first, size)[left] + offset
+        self.left, self.right = left, right
+        self.inv_weight = 1.0 / weight[vertex[left]]
+        self.diagonal = np.flatnonzero(left == right)
+        self.diagonal_row = index[face[left[self.diagonal]]]
+        self.row = index[face]
+        m = active.size
+        self.pattern = BandedPattern(m, np.r_[index[face[left]], np.arange(m)],
+                                     np.r_[index[face[right]], np.arange(m)])
+        self.moved = vertex[first]
+        self.inv_moved_weight = 1.0 / weight[self.moved]
+
+    def gradients(self, xyz_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Constraint values (k,) and gradients (3, 4 k) at ``xyz_t`` (3, n): the gradient
+        of corner ``j`` of quad ``f`` in column ``j k + f`` (row-scaled by the diagonals'
+        cross product, frozen)."""
+        x, y, z = (np.take(c, self.quads_t, axis=0) for c in xyz_t)  # each (4, k)
+        ax, ay, az = x[1] - x[0], y[1] - y[0], z[1] - z[0]
+        bx, by, bz = x[2] - x[0], y[2] - y[0], z[2] - z[0]
+        cx, cy, cz = x[3] - x[0], y[3] - y[0], z[3] - z[0]
+        g1 = (by * cz - bz * cy, bz * cx - bx * cz, bx * cy - by * cx)
+        g2 = (cy * az - cz * ay, cz * ax - cx * az, cx * ay - cy * ax)
+        g3 = (ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
+        volume = ax * g1[0] + ay * g1[1] + az * g1[2]
+        # |b × (c - a)| = |g1 + g3|: the cross product of the diagonals
+        sx, sy, sz = g1[0] + g3[0], g1[1] + g3[1], g1[2] + g3[2]
+        span = np.sqrt(sx * sx + sy * sy + sz * sz)
+        scale = 1.0 / np.where(span > 0, span, 1.0)
+        grads = np.empty((3, 4, len(scale)))
+        for i in range(3):
+            grads[i, 1], grads[i, 2], grads[i, 3] = g1[i] * scale, g2[i] * scale, g3[i] * scale
+            grads[i, 0] = -(grads[i, 1] + grads[i, 2] + grads[i, 3])
+        return volume * scale, grads.reshape(3, -1)
+
+    def step(self, y_t: np.ndarray, start_t: np.ndarray) -> np.ndarray:
+        """The Gauss–Newton iterate after ``y_t`` (3, n): ``start - W⁻¹ Jᵀ λ`` with
+        ``J W⁻¹ Jᵀ λ = c(y) + J (start - y)``, on the moving vertices."""
+        c, grads = self.gradients(y_t)
+        g = np.take(grads, self.slot, axis=1)  # (3, i): the gradient at each incidence
+        gap = np.take(start_t - y_t, self.vertex, axis=1)
+        rhs = c[self.active] + np.bincount(self.row, np.einsum("ij,ij->j", g, gap),
+                                           self.active.size)
+        coupling = np.einsum("ij,ij->j", np.take(g, self.left, axis=1),
+                             np.take(g, self.right, axis=1)) * self.inv_weight
+        diagonal = np.bincount(self.diagonal_row, coupling[self.diagonal], self.active.size)
+        # a small ridge keeps dependent or unmeetable constraints from blowing the step up
+        ridge = np.full(self.active.size,
+                        1e-12 * (diagonal.mean() if diagonal.size else 1.0) + 1e-300)
+        lam = self.pattern.factorise(np.r_[coupling, ridge]).solve(rhs)
+        push = g * lam[self.row]
+        out = start_t.copy()
+        n = start_t.shape[1]
+        for k in range(3):
+            out[k, self.moved] -= np.bincount(self.vertex, push[k], n)[self.moved] \
+                * self.inv_moved_weight
+        return out
 
 
 def planarise(mesh: DenseMesh, config: PlanariseConfig = PlanariseConfig(),
               fixed: np.ndarray | None = None) -> PlanariseResult:
-    """Return ``mesh`` with its quads made planar by alternating projections.
+    """Return the nearest mesh to ``mesh`` whose quads are planar (see the module docstring).
 
-    The planes of the first iteration are fitted exactly (closed form); each later iteration
-    refines the previous normals by one adjugate power step, which converges to the exact
-    least-squares normal by the ratio of the two smallest eigenvalues of the quad's scatter
-    matrix (below 1e-4 for the nearly flat panels of a dense mesh).
+    The Gauss–Newton iterates are Anderson-mixed (the plain iteration contracts by about
+    0.6 per step near the solution on the gridshell designs; mixed, it reaches 1e-10 of the
+    mesh size in about 15 steps).
 
     Parameters
     ----------
@@ -164,39 +264,42 @@ def planarise(mesh: DenseMesh, config: PlanariseConfig = PlanariseConfig(),
     config : PlanariseConfig
     fixed : ndarray of bool, shape (n,), optional
         Vertices that must not move; by default the boundary if ``config.fix_boundary``.
+
+    Returns
+    -------
+    PlanariseResult
+        Its ``planarity`` is the warp left; ``converged`` tells whether it is within the
+        tolerance.
     """
     n = mesh.n_vertices
     if fixed is None:
         fixed = mesh.boundary_mask if config.fix_boundary else np.zeros(n, dtype=bool)
-    quads = np.ascontiguousarray(mesh.faces[~mesh.is_triangle].T)  # (4, k)
+    quads = np.ascontiguousarray(mesh.faces[~mesh.is_triangle])
     count = np.bincount(quads.reshape(-1), minlength=n).astype(float)
     moving = (count > 0) & ~np.asarray(fixed, dtype=bool)
-    inv_count = 1.0 / np.where(moving, count, 1.0)
-    # one bincount merges all three coordinates: coordinate c of vertex v goes to c n + v
-    slots = (quads[None] + n * np.arange(3)[:, None, None]).reshape(-1)
     start = mesh.vertices
-    xyz = np.ascontiguousarray(start.T)  # (3, n)
-    done, planarity, normal = 0, 0.0, None
-    while True:
-        p = np.take(xyz, quads, axis=1)  # (3, 4, k)
-        d = p - 0.25 * (p[:, 0] + p[:, 1] + p[:, 2] + p[:, 3])[:, None]
-        scatter = np.einsum("ipk,jpk->ijk", d, d)
-        if normal is None:
-            normal = np.stack(smallest_eigenvectors(scatter[0, 0], scatter[0, 1],
-                                                    scatter[0, 2], scatter[1, 1],
-                                                    scatter[1, 2], scatter[2, 2]))
-        else:
-            normal = _power_step(scatter, normal)
-        offset = np.einsum("ipk,ik->pk", d, normal)
-        planarity = float(np.abs(offset).max(initial=0.0))
-        if planarity <= config.tolerance or done >= config.iterations:
-            break
-        done += 1
-        projected = p - offset[None] * normal[:, None]
-        merged = np.bincount(slots, projected.reshape(-1), 3 * n).reshape(3, n) * inv_count
-        xyz = np.where(moving, merged, xyz)
-    xyz = np.ascontiguousarray(xyz.T)
-    move = np.linalg.norm(xyz - start, axis=1)
-    return PlanariseResult(mesh=mesh.with_vertices(xyz), iterations=done, planarity=planarity,
-                           converged=planarity <= config.tolerance,
+    y = start
+    done = 0
+    if quads.size and moving.any() and config.iterations:
+        system = _Constraints(quads, moving, count)
+        start_t = np.ascontiguousarray(start.T)
+        stop = config.step_tolerance * float(np.linalg.norm(np.ptp(start, axis=0)))
+        mixer = AndersonMixer(_HISTORY)
+        y_t, best = start_t, np.inf
+        while done < config.iterations:
+            done += 1
+            after = system.step(y_t, start_t)
+            moved = float(np.abs(after - y_t).max())
+            if moved <= stop:
+                y_t = after
+                break
+            if moved > 10.0 * best:
+                mixer.reset()  # the mixing went astray: restart it from the plain step
+            best = min(best, moved)
+            y_t = mixer.mix(y_t.reshape(-1), after.reshape(-1)).reshape(3, n)
+        y = np.ascontiguousarray(y_t.T)
+    warp = float(quad_warps(y, quads).max(initial=0.0))
+    move = np.linalg.norm(y - start, axis=1)
+    return PlanariseResult(mesh=mesh.with_vertices(y), iterations=done, planarity=warp,
+                           converged=warp <= config.tolerance,
                            deviation=float(move.mean()) if n else 0.0)

@@ -1,4 +1,5 @@
-"""Plan relaxation: area-weighted Laplacian smoothing with the boundary sliding on a curve.
+"""Relaxation: area-weighted Laplacian smoothing with the boundary sliding on a curve, in
+plan or on a surface patch.
 
 The outer boundary loop is placed on the curve (:func:`~grammar_evo.geometry.boundary.
 place_boundary`), then the mesh is smoothed to the fixed point of area-weighted Laplacian
@@ -12,6 +13,17 @@ Plain Jacobi smoothing needs over a thousand sweeps at 500 faces to settle withi
 one exact solve of the frozen-area equations over the interior, then one over the sliding
 boundary (:mod:`grammar_evo.geometry.smoothing`), damped (undamped, area weighting makes the
 step overshoot and oscillate) and accelerated by Anderson mixing of the last few iterates.
+
+Given a surface (a height field over the plan, like the pillow's Bézier patch), the mesh is
+relaxed on it (Oval et al., section 3.2.2: surface mapping and relaxation): the weights are
+the 3D face areas of the mapped mesh and a vertex is at rest where the move to the 3D
+area-weighted mean of its face centroids is normal to the surface (see
+:mod:`grammar_evo.geometry.smoothing`). The unknowns are the plan positions, so every
+iterate lies on the surface: lifting a plan point is its (exact) projection onto the patch.
+
+The fixed point is unique: the default tolerance (1e-9 × the curve length, 40 nm on the
+ellipse) puts the result of any two starts within about 1e-9 × the size of each other, so the
+metrics do not depend on where the relaxation starts from.
 """
 
 from __future__ import annotations
@@ -22,11 +34,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from grammar_evo.errors import GeometryError
+from grammar_evo.geometry.anderson import AndersonMixer
 from grammar_evo.geometry.areas import signed_plan_areas
 from grammar_evo.geometry.boundary import place_boundary, slide_bounds
 from grammar_evo.geometry.curves import BoundaryCurve
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.smoothing import SmoothingSystem
+from grammar_evo.geometry.surface import BezierPatch
 
 
 @dataclass(frozen=True)
@@ -36,10 +50,13 @@ class RelaxConfig:
     Attributes
     ----------
     iterations : int
-        Budget of iterations (each one interior solve and one boundary solve).
+        Budget of iterations (each one interior solve and one boundary solve); a design that
+        needs more is reported as not converged (the paper problems' designs need 15 to 30).
     tolerance : float
         Converged when the undamped step moves no vertex more than ``tolerance`` × the curve
-        length (1e-4: 4 mm on the 15 m × 10 m ellipse and on the 10 m square).
+        length (1e-9: 40 nm on the 15 m × 10 m ellipse and on the 10 m square). A loose
+        tolerance (1e-4, 4 mm) stops after a few iterations at a point that depends on the
+        start: one design's metrics then differ by up to 0.3 % between the genomes giving it.
     damping : float
         Fraction of the step taken, in (0, 1].
     history : int
@@ -49,8 +66,8 @@ class RelaxConfig:
         the coarse boundary vertex closest to each corner.
     """
 
-    iterations: int = 40
-    tolerance: float = 1e-4
+    iterations: int = 100
+    tolerance: float = 1e-9
     damping: float = 0.6
     history: int = 5
     corner_vertices: tuple[int, ...] | None = None
@@ -73,7 +90,7 @@ class RelaxResult:
     Attributes
     ----------
     mesh : DenseMesh
-        The relaxed mesh, in plan (z = 0).
+        The relaxed mesh, in plan (z = 0), or on the surface it was relaxed on.
     iterations : int
         Iterations run.
     converged : bool
@@ -132,8 +149,9 @@ def orientation_defects(xy: np.ndarray, mesh: DenseMesh, tol: float = 1e-6
 
 
 def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConfig(),
-          pinned: Sequence[int] = ()) -> RelaxResult:
-    """Return the plan relaxation of ``mesh`` with its outer boundary sliding on ``curve``.
+          pinned: Sequence[int] = (), surface: BezierPatch | None = None) -> RelaxResult:
+    """Return the relaxation of ``mesh`` with its outer boundary sliding on ``curve``, in plan
+    or, given ``surface``, on that surface.
 
     Parameters
     ----------
@@ -144,13 +162,16 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
     pinned : sequence of int
         Dense vertices of the outer loop that stay where they are placed on the curve (in
         addition to the corner vertices).
+    surface : BezierPatch, optional
+        Relax on this height field (3D areas; the result lies on it) instead of in plan.
 
     Raises
     ------
     GeometryError
         From :func:`~grammar_evo.geometry.boundary.place_boundary`, for a pinned vertex off
-        the outer loop, or when the smoothing equations are singular. Inverted faces are
-        reported in the result, not raised.
+        the outer loop, when the smoothing equations are singular, or (on a surface) when
+        an iterate leaves the patch. Inverted faces and a spent budget are reported in the
+        result, not raised.
     """
     loop, params, corner_ids = place_boundary(mesh, curve, config.corner_vertices)
     pinned = np.asarray(pinned, dtype=np.int64).reshape(-1)
@@ -173,20 +194,27 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
         out[system.sliding] = curve.point(z[2 * nf:])
         return out
 
+    def lift(at: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """The points the energy is measured on and their surface slopes (None in plan)."""
+        if surface is None:
+            return at, None
+        return np.column_stack([at, surface.height(at)]), surface.slopes(at)
+
     def step(z: np.ndarray) -> np.ndarray:
         """One interior solve then one boundary solve from the state ``z``."""
         at = unpack(z)
-        w = system.weights(at)
-        at[system.free] = system.interior_step(at, w)
+        points, slopes = lift(at)
+        w = system.weights(points)
+        at[system.free] = system.interior_step(points, w, slopes)
         s = z[2 * nf:]
-        shift = system.boundary_step(at, w, curve.tangent(s))
+        points, slopes = lift(at)
+        shift = system.boundary_step(points, w, curve.tangent(s), slopes)
         free = np.take(at, system.free, 0).reshape(-1)
         return np.concatenate([free, np.clip(s + shift, lo, hi)])
 
     z = np.concatenate([np.take(xy, system.free, 0).reshape(-1), params[slide]])
     stop = config.tolerance * curve.length
-    history_z: list[np.ndarray] = []
-    history_g: list[np.ndarray] = []
+    mixer = AndersonMixer(config.history)
     done, residual, best = 0, np.inf, np.inf
     try:
         while done < config.iterations:
@@ -198,48 +226,21 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
                 break
             if residual > 10.0 * best:
                 # the mixing went astray: restart it from the plain damped step
-                history_z.clear()
-                history_g.clear()
+                mixer.reset()
             best = min(best, residual)
             g = z + config.damping * (g - z)
-            z = _anderson(z, g, history_z, history_g, config.history)
+            z = mixer.mix(z, g)
             z[2 * nf:] = np.clip(z[2 * nf:], lo, hi)
     except np.linalg.LinAlgError as err:
         raise GeometryError(f"the smoothing equations are singular: {err}") from err
     xy = unpack(z)
     params = params.copy()
     params[slide] = z[2 * nf:]
-    relaxed = mesh.with_vertices(np.column_stack([xy, np.zeros(len(xy))]))
+    height = np.zeros(len(xy)) if surface is None else surface.height(xy)
+    relaxed = mesh.with_vertices(np.column_stack([xy, height]))
     inverted, concave = orientation_defects(xy, relaxed)
     return RelaxResult(mesh=relaxed, iterations=done, converged=residual <= stop,
                        residual=residual, loop=loop, params=params, corners=corner_ids,
                        pinned=loop[anchors],
                        inverted=inverted, concave=concave)
 
-
-def _anderson(z: np.ndarray, g: np.ndarray, zs: list[np.ndarray], gs: list[np.ndarray],
-              depth: int) -> np.ndarray:
-    """Anderson-mixed next iterate from the map value ``g = G(z)`` and the stored history
-    (updated in place; the history is the caller's scratch state, not an input)."""
-    if depth == 0:
-        return g
-    zs.append(z)
-    gs.append(g)
-    if len(zs) > depth + 1:
-        zs.pop(0)
-        gs.pop(0)
-    if len(zs) < 2:
-        return g
-    f = np.array(gs) - np.array(zs)
-    df = np.diff(f, axis=0)
-    dg = np.diff(np.array(gs), axis=0)
-    # least squares min |f_k - df.T gamma| by its (tiny, regularised) normal equations
-    gram = df @ df.T
-    gram.flat[::gram.shape[0] + 1] += 1e-12 * np.trace(gram) + 1e-300
-    gamma = np.linalg.solve(gram, df @ f[-1])
-    mixed = g - gamma @ dg
-    if not np.all(np.isfinite(mixed)):
-        zs.clear()
-        gs.clear()
-        return g
-    return mixed

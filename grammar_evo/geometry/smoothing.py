@@ -10,13 +10,20 @@ for a free vertex ``∂E/∂x_v = 0``, for a vertex sliding on a curve with tang
 ``t · ∂E/∂x_v = 0``. :class:`SmoothingSystem` gives the exact minimiser over the free vertices
 with the boundary held (one banded Cholesky solve, x and y sharing the factor) and over the
 sliding vertices' arc-length shifts with the interior held (a banded solve along the loop).
+
+On a height field ``z(x, y)`` (a surface patch) the points are ``X = (x, y, z(x, y))``, the
+areas are 3D and ``E`` sums 3D distances; its gradient in the plan coordinates is, by the
+chain rule, ``∂E/∂x_v + ∂z/∂x (v) ∂E/∂z_v``: zero exactly where the move to the 3D
+area-weighted mean of the face centroids is normal to the surface, the fixed point of
+smoothing on the surface with each vertex projected back to its closest surface point. The
+steps then solve with the plan matrix (the height term is a quasi-Newton right-hand side).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from grammar_evo.geometry.areas import signed_plan_areas
+from grammar_evo.geometry.areas import face_areas, signed_plan_areas
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.linalg.cholesky import BandedPattern
 from grammar_evo.linalg.ordering import zigzag_order
@@ -78,32 +85,47 @@ class SmoothingSystem:
                                        np.concatenate([self._ss_b, np.arange(ns)]),
                                        order=zigzag_order(ns)) if ns else None
 
-    def weights(self, xy: np.ndarray) -> np.ndarray:
-        """Pair weights ``A_f / k_f`` (floored to keep zero-area faces from decoupling)."""
-        area = np.abs(signed_plan_areas(xy, self.faces))
+    def weights(self, points: np.ndarray) -> np.ndarray:
+        """Pair weights ``A_f / k_f`` (floored to keep zero-area faces from decoupling): plan
+        areas of points (n, 2), 3D areas of points (n, 3)."""
+        if points.shape[1] == 3:
+            area = face_areas(points, self.faces)
+        else:
+            area = np.abs(signed_plan_areas(points, self.faces))
         area = np.maximum(area, 1e-12 * area.mean())
         return (area * self.inv_corners)[self.pair_face]
 
-    def gradient(self, xy: np.ndarray, weights: np.ndarray) -> np.ndarray:
-        """``∂E/∂x`` (n, 2) with the weights frozen."""
+    def gradient(self, points: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """``∂E/∂x`` (n, d) of points (n, d) with the weights frozen."""
         a, b, n = self.pair_a, self.pair_b, self.n
-        out = np.empty((n, 2))
-        for k in (0, 1):
-            x = xy[:, k]
+        out = np.empty((n, points.shape[1]))
+        for k in range(points.shape[1]):
+            x = points[:, k]
             d = weights * (x[a] - x[b])
             out[:, k] = np.bincount(a, d, n) - np.bincount(b, d, n)
         return out
 
-    def interior_step(self, xy: np.ndarray, weights: np.ndarray) -> np.ndarray:
-        """Positions (nf, 2) of the free vertices minimising ``E`` with the boundary held."""
+    def plan_gradient(self, points: np.ndarray, weights: np.ndarray,
+                      slopes: np.ndarray | None) -> np.ndarray:
+        """``∂E/∂(x, y)`` (n, 2): of plan points, or of points (n, 3) on a height field with
+        ``slopes`` (n, 2) ``(∂z/∂x, ∂z/∂y)``."""
+        g = self.gradient(points, weights)
+        if slopes is None:
+            return g[:, :2]
+        return g[:, :2] + slopes * g[:, 2:3]
+
+    def interior_step(self, points: np.ndarray, weights: np.ndarray,
+                      slopes: np.ndarray | None = None) -> np.ndarray:
+        """Plan positions (nf, 2) of the free vertices minimising ``E`` with the boundary held
+        (on a height field, one quasi-Newton step towards that minimum)."""
         if self.free.size == 0:
             return np.zeros((0, 2))
         factor = self.pattern.factorise((self._sign * weights[self._pair])[self._ff])
-        step = factor.solve(-np.take(self.gradient(xy, weights), self.free, 0))
-        return np.take(xy, self.free, 0) + step
+        step = factor.solve(-np.take(self.plan_gradient(points, weights, slopes), self.free, 0))
+        return np.take(points[:, :2], self.free, 0) + step
 
-    def boundary_step(self, xy: np.ndarray, weights: np.ndarray, tangents: np.ndarray
-                      ) -> np.ndarray:
+    def boundary_step(self, points: np.ndarray, weights: np.ndarray, tangents: np.ndarray,
+                      slopes: np.ndarray | None = None) -> np.ndarray:
         """Arc-length shifts (ns,) of the sliding vertices minimising ``E`` with the interior
         held and the curve replaced by its tangents."""
         ns = self.sliding.size
@@ -115,5 +137,6 @@ class SmoothingSystem:
         # a loop that nothing pins may turn as a whole: keep that mode determined
         ridge = np.full(ns, 1e-10 * np.abs(value).max(initial=0.0))
         factor = self._boundary.factorise(np.concatenate([value, ridge]))
-        rhs = -np.sum(np.take(self.gradient(xy, weights), self.sliding, 0) * t, axis=1)
+        gradient = self.plan_gradient(points, weights, slopes)
+        rhs = -np.sum(np.take(gradient, self.sliding, 0) * t, axis=1)
         return factor.solve(rhs)

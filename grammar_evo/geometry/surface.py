@@ -77,6 +77,23 @@ class BezierPatch:
         return np.einsum("ki,ij,kj->k", _bernstein(self._net.shape[0] - 1, u), self._net,
                          _bernstein(self._net.shape[1] - 1, v))
 
+    def slopes(self, xy: np.ndarray) -> np.ndarray:
+        """Slopes ``(∂z/∂x, ∂z/∂y)`` (n, 2) at plan points (n, 2) (clamped to the patch).
+
+        Examples
+        --------
+        >>> from grammar_evo.geometry.surface import pillow_patch
+        >>> pillow_patch(10.0, 2.0).slopes(np.array([[5.0, 5.0]])).round(12).tolist()
+        [[0.0, 0.0]]
+        """
+        u, v = self.parameters(xy)
+        u, v = np.clip(u, 0.0, 1.0), np.clip(v, 0.0, 1.0)
+        m, n = self._net.shape[0] - 1, self._net.shape[1] - 1
+        bu, bv = _bernstein(m, u), _bernstein(n, v)
+        du, dv = _bernstein_derivative(m, u), _bernstein_derivative(n, v)
+        return np.column_stack([np.einsum("ki,ij,kj->k", du, self._net, bv) / self.size[0],
+                                np.einsum("ki,ij,kj->k", bu, self._net, dv) / self.size[1]])
+
     def lift(self, mesh: DenseMesh) -> DenseMesh:
         """Return ``mesh`` with each vertex raised to the surface above its plan position."""
         xy = mesh.vertices[:, :2]
@@ -88,6 +105,14 @@ def _bernstein(degree: int, t: np.ndarray) -> np.ndarray:
     k = np.arange(degree + 1)
     coeff = np.array([comb(degree, i) for i in k], dtype=float)
     return coeff * t[:, None] ** k * (1.0 - t[:, None]) ** (degree - k)
+
+
+def _bernstein_derivative(degree: int, t: np.ndarray) -> np.ndarray:
+    """Derivatives (n, degree + 1) of the Bernstein basis: ``d B_i^m / dt = m (B_{i-1}^{m-1}
+    - B_i^{m-1})``."""
+    lower = _bernstein(degree - 1, t)
+    zero = np.zeros((len(t), 1))
+    return degree * (np.hstack([zero, lower]) - np.hstack([lower, zero]))
 
 
 def pillow_patch(span: float = 10.0, height: float = 2.0,
