@@ -151,7 +151,7 @@ def test_timeouts_from_the_config():
 
 
 def test_a_cluster_without_workers_fails_after_the_worker_timeout():
-    with distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=None) as c, \
+    with distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=":0") as c, \
             distributed.Client(c) as client:
         executor = DaskExecutor(client=client, worker_timeout=0.5)
         start = time.monotonic()
@@ -163,7 +163,7 @@ def test_a_cluster_without_workers_fails_after_the_worker_timeout():
 
 def test_losing_every_worker_fails_after_the_worker_timeout():
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as c, distributed.Client(c) as client:
+                                  dashboard_address=":0") as c, distributed.Client(c) as client:
         executor = DaskExecutor(client=client, worker_timeout=0.5)
         results = executor.imap(time.sleep, [0.05] + [0.3] * 20)
         next(results)
@@ -176,7 +176,7 @@ def test_losing_every_worker_fails_after_the_worker_timeout():
 
 def test_slow_tasks_on_live_workers_are_not_a_lost_cluster():
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as c, distributed.Client(c) as client:
+                                  dashboard_address=":0") as c, distributed.Client(c) as client:
         # each task takes longer than worker_timeout, but a worker is there all along
         executor = DaskExecutor(client=client, worker_timeout=0.3)
         assert executor.map(time.sleep, [0.8, 0.8]) == [None, None]
