@@ -45,6 +45,13 @@ def test_a_path_held_at_one_end_and_a_loose_pair():
     assert unheld_part(5, edges, held).size == 0
 
 
+def test_repeated_edges_and_loops_are_one_edge():
+    # a bar given twice, a loop: neither holds anything nor splits a part
+    edges = np.array([[0, 1], [1, 0], [0, 1], [1, 1], [2, 2]])
+    assert unheld_part(3, edges, np.array([False, False, True])).tolist() == [0, 1]
+    assert unheld_part(3, edges, np.array([False, True, True])).size == 0
+
+
 def test_an_isolated_vertex_is_a_part_of_its_own():
     assert unheld_part(3, np.array([[0, 1]]), np.array([True, False, False])).tolist() == [2]
 

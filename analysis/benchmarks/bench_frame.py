@@ -22,6 +22,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from analysis.benchmarks.common import tune_process
+from grammar_evo.linalg import unheld_part
 from grammar_evo.mechanics import (
     CHS_114_3X4,
     CHS_457_2X6_3,
@@ -102,6 +103,8 @@ def main(argv: list[str] | None = None) -> None:
         "  COO -> CSC reduced matrix (not on the solver path)":
             lambda: dataclasses.replace(asm).stiffness,
         "factorisation (node RCM + banded Cholesky)": lambda: factorise(asm),
+        "  of which: unsupported-part check (node graph)": lambda: unheld_part(
+            model.n_nodes, model.elements, model.supports.any(axis=1)),
         "  alternative: splu MMD_AT_PLUS_A on the CSC": lambda: spla.splu(
             k_csc, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
             options={"SymmetricMode": True}),
