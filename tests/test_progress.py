@@ -53,6 +53,9 @@ def test_rate_and_time_left_on_a_fake_clock(capsys):
     # 4 evaluations in 20 s; one generation took 20 s and 8 are left: 160 s
     assert capsys.readouterr().err == ("[run] generation 2/10: 4 unique, 3 valid, 1 front "
                                        "designs; 0.2 evaluations/s; time left 0:02:40\n")
+    clock.now = 40.0  # two generations in 40 s, 7 left: 140 s
+    log.generation(3, 4, 3, 1)
+    assert capsys.readouterr().err.endswith("0.1 evaluations/s; time left 0:02:20\n")
     log.start("run", evaluations=100)
     for _ in range(20):
         log.evaluated()
