@@ -113,7 +113,7 @@ def test_minimize_with_key_duplicates_proposes_only_unseen_designs():
 def test_key_duplicates():
     toy = get_problem("toy")
     by_key, by_reason = toy_genomes(toy)
-    (k1, same), (k2, other) = list(by_key.items())[:2]
+    (_, same), (_, other) = list(by_key.items())[:2]
     reason_genomes = next(g for g in by_reason.values() if len(g) >= 2)
     genomes = [same[0], same[1], reason_genomes[0], reason_genomes[1], other[0]]
     evaluations = Evaluations(toy)
@@ -129,23 +129,52 @@ def test_key_duplicates():
     pop = Population.new(X=np.array([same[3], reason_genomes[3], other[1]]))
     assert KeyDuplicateElimination(evaluations).do(pop).get("X").tolist() == [list(other[1])]
     assert len(KeyDuplicateElimination(evaluations, reject_evaluated=False).do(pop)) == 3
-    assert k1 != k2
+
+
+def two_point(a, b, child):
+    """Whether ``child`` is ``a`` with one contiguous segment of ``b``'s genes."""
+    n = len(a)
+    return any(np.array_equal(child, np.r_[a[:i], b[i:j], a[j:]])
+               for i in range(n) for j in range(i, n + 1))
+
+
+def half_uniform(a, b, child):
+    """Whether ``child`` is ``a`` with exactly half (rounded up) of the genes where ``a`` and
+    ``b`` differ taken from ``b``."""
+    return np.sum(child != a) == -(-np.sum(a != b) // 2)
 
 
 @pytest.mark.parametrize("crossover", ["uniform", "two_point", "hux"])
-def test_operators_keep_genomes_binary(crossover):
-    toy = get_problem("toy")
-    p = DesignSearchProblem(toy)
+def test_each_crossover_exchanges_parent_genes_its_own_way(crossover):
+    p = DesignSearchProblem(get_problem("toy"))
     ops = make_operators(OperatorsConfig(crossover=crossover, crossover_prob=1.0), 10)
     rng = np.random.default_rng(0)
-    pop = ops.sampling(p, 8, random_state=rng)
+    pop = ops.sampling(p, 200, random_state=rng)
     assert pop.get("X").dtype == bool
-    parents = np.arange(8).reshape(4, 2)
-    off = ops.crossover(p, pop, parents, random_state=rng)
-    off = ops.mutation(p, off, random_state=rng)
-    X = off.get("X")
-    assert X.dtype == bool and X.shape == (8, 10)
-    assert ops.mutation.prob_var.value == pytest.approx(0.1)  # 1 / genes by default
+    parents = np.arange(200).reshape(100, 2)
+    X = ops.crossover(p, pop, parents, random_state=rng).get("X")
+    assert X.dtype == bool and X.shape == (200, 10)
+    P = pop.get("X")
+    a, b = P[parents[:, 0]], P[parents[:, 1]]
+    first, second = X[:100], X[100:]  # pymoo: the first children of all matings, then the second
+    # the two children of a mating share out their parents' genes: nothing is invented
+    assert np.all(((first == a) & (second == b)) | ((first == b) & (second == a)))
+    assert np.any(first != a)  # with probability 1 the parents do cross
+    # the rule of each operator, checked on every mating, and missed by the other rules
+    rules = {"two_point": two_point, "hux": half_uniform}
+    for name, rule in rules.items():
+        holds = [rule(a[i], b[i], first[i]) for i in range(100)]
+        assert all(holds) if name == crossover else not all(holds), name
+
+
+def test_mutation_flips_one_gene_in_ten_by_default():
+    p = DesignSearchProblem(get_problem("toy"))
+    ops = make_operators(OperatorsConfig(), 10)
+    X = np.zeros((400, 10), dtype=bool)
+    flipped = ops.mutation(p, Population.new(X=X), random_state=np.random.default_rng(4)).get("X")
+    assert flipped.dtype == bool
+    # 4000 genes at 1/10: 400 flips expected, sd 19; a genome-wide or per-genome rule is far off
+    assert 320 < flipped.sum() < 480
 
 
 def test_mutation_probability_is_per_gene():
