@@ -59,11 +59,11 @@ def test_rate_and_time_left_on_a_fake_clock(capsys):
     log.start("run", evaluations=100)
     for _ in range(20):
         log.evaluated()
-    clock.now = 30.0  # 20 evaluations in 10 s: 80 more take 40 s
+    clock.now = 50.0  # 20 evaluations in 10 s: 80 more take 40 s
     log.generation(1, 20, 20, 2)
     assert capsys.readouterr().err.endswith("2 evaluations/s; time left 0:00:40\n")
     log.start("run")
-    clock.now = 31.0
+    clock.now = 51.0
     log.generation(1, 1, 1, 1)
     assert capsys.readouterr().err.endswith("time left unknown\n")
 
