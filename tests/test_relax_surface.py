@@ -241,3 +241,97 @@ def test_patch_rejects_points_outside_and_bad_nets():
         BezierPatch(((1.0,),))
     lifted = pillow_patch().lift(densify(grid(2, 2, (10.0, 10.0)), 2))
     assert lifted.vertices[:, 2].max() == pytest.approx(2.0)
+
+
+# ---------------------------------------------------------------- unique fixed point
+def jittered(dense: DenseMesh, seed: int, size: float) -> DenseMesh:
+    """``dense`` with its interior vertices moved at random (a different start)."""
+    rng = np.random.default_rng(seed)
+    xyz = dense.vertices.copy()
+    inner = ~dense.boundary_mask
+    xyz[inner, :2] += rng.uniform(-size, size, (int(inner.sum()), 2))
+    return dense.with_vertices(xyz)
+
+
+def test_relaxation_fixed_point_does_not_depend_on_the_start():
+    # on the square its corners hold the loop: one fixed point, reached from either start
+    dense = densify(grid(3, 2, (10.0, 10.0)), 6)
+    start = jittered(dense, 0, 0.3)
+    tight = RelaxConfig(tolerance=1e-11)
+    a, b = relax(dense, square(10.0), tight), relax(start, square(10.0), tight)
+    assert a.converged and b.converged
+    assert np.abs(a.mesh.vertices - b.mesh.vertices).max() < 1e-9
+    # the default tolerance (1e-9 × the curve length) leaves them within a few 1e-9 of it;
+    # the old one (1e-4) left millimetres
+    a, b = relax(dense, square(10.0)), relax(start, square(10.0))
+    assert np.abs(a.mesh.vertices - b.mesh.vertices).max() < 1e-8 * 40.0
+    loose = RelaxConfig(tolerance=1e-4)
+    a, b = relax(dense, square(10.0), loose), relax(start, square(10.0), loose)
+    assert np.abs(a.mesh.vertices - b.mesh.vertices).max() > 1e-5
+    # on the ellipse nothing holds the loop from sliding round: a soft mode, which leaves
+    # the result within about 1e-7 of the curve length at the default tolerance
+    dense = densify(centred_grid(3, 2), 6)
+    a, b = relax(dense, ELLIPSE), relax(jittered(dense, 0, 0.3), ELLIPSE)
+    assert np.abs(a.mesh.vertices - b.mesh.vertices).max() < 1e-7 * ELLIPSE.length
+
+
+def test_relaxation_budget_spent_is_reported():
+    dense = densify(centred_grid(3, 2), 6)
+    result = relax(dense, ELLIPSE, RelaxConfig(iterations=3))
+    assert not result.converged and result.iterations == 3
+    assert result.residual > 1e-9 * ELLIPSE.length
+
+
+# ---------------------------------------------------------------- on the surface
+def test_patch_slopes_match_finite_differences():
+    patch = pillow_patch(10.0, 2.0)
+    xy = np.random.default_rng(3).uniform(0.5, 9.5, (20, 2))
+    h = 1e-6
+    dx = (patch.height(xy + [h, 0]) - patch.height(xy - [h, 0])) / (2 * h)
+    dy = (patch.height(xy + [0, h]) - patch.height(xy - [0, h])) / (2 * h)
+    assert np.allclose(patch.slopes(xy), np.column_stack([dx, dy]), atol=1e-7)
+    # the free edge y = 0 is the arch 3 h u (1 - u), h = 32/15: slope 3 h (1 - 2u) / 10
+    u = 0.3
+    assert patch.slopes(np.array([[10 * u, 0.0]]))[0, 0] == pytest.approx(
+        3 * 32 / 15 * (1 - 2 * u) / 10)
+
+
+def surface_fixed_point_gap(mesh: DenseMesh, patch: BezierPatch) -> float:
+    """Largest tangential part, over the interior vertices, of the move to the 3D
+    area-weighted mean of the face centroids (zero at the fixed point of smoothing on the
+    surface with projection back to the closest point), computed face by face."""
+    xyz = mesh.vertices
+    gaps = []
+    for v in np.flatnonzero(~mesh.boundary_mask):
+        num, den = np.zeros(3), 0.0
+        for f in mesh.polygons():
+            if v in f:
+                p = xyz[list(f)]
+                area = 0.5 * np.linalg.norm(np.cross(p[2] - p[0], p[-1] - p[1])) \
+                    if len(f) == 4 else 0.5 * np.linalg.norm(np.cross(p[1] - p[0], p[2] - p[0]))
+                num += area * p.mean(axis=0)
+                den += area
+        move = num / den - xyz[v]
+        h = 1e-6
+        zx = (patch.height(xyz[v:v + 1, :2] + [h, 0]) - patch.height(xyz[v:v + 1, :2] - [h, 0]))
+        zy = (patch.height(xyz[v:v + 1, :2] + [0, h]) - patch.height(xyz[v:v + 1, :2] - [0, h]))
+        tangents = np.array([[1.0, 0.0, zx[0] / (2 * h)], [0.0, 1.0, zy[0] / (2 * h)]])
+        tangents /= np.linalg.norm(tangents, axis=1)[:, None]
+        gaps.append(np.abs(tangents @ move).max())
+    return max(gaps)
+
+
+def test_relaxation_on_the_surface_is_at_its_fixed_point():
+    patch = pillow_patch(10.0, 2.0)
+    dense = densify(grid(3, 3, (10.0, 10.0)), 3)
+    on_surface = relax(dense, square(10.0), surface=patch)
+    assert on_surface.converged
+    xyz = on_surface.mesh.vertices
+    assert np.allclose(xyz[:, 2], patch.height(xyz[:, :2]), atol=1e-12)
+    assert surface_fixed_point_gap(on_surface.mesh, patch) < 1e-7
+    # the plan relaxation lifted is not at that fixed point: the 3D areas matter
+    in_plan = patch.lift(relax(dense, square(10.0)).mesh)
+    assert surface_fixed_point_gap(in_plan, patch) > 1e-3
+    # and the fixed point does not depend on the start
+    again = relax(jittered(dense, 1, 0.4), square(10.0), surface=patch)
+    assert np.abs(again.mesh.vertices - xyz).max() < 1e-7

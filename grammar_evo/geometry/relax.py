@@ -169,9 +169,8 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
     ------
     GeometryError
         From :func:`~grammar_evo.geometry.boundary.place_boundary`, for a pinned vertex off
-        the outer loop, when the smoothing equations are singular, or (on a surface) when
-        an iterate leaves the patch. Inverted faces and a spent budget are reported in the
-        result, not raised.
+        the outer loop, or when the smoothing equations are singular. Inverted faces and a
+        spent budget are reported in the result, not raised.
     """
     loop, params, corner_ids = place_boundary(mesh, curve, config.corner_vertices)
     pinned = np.asarray(pinned, dtype=np.int64).reshape(-1)
@@ -198,7 +197,10 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
         """The points the energy is measured on and their surface slopes (None in plan)."""
         if surface is None:
             return at, None
-        return np.column_stack([at, surface.height(at)]), surface.slopes(at)
+        # a vertex the mixing pushes past the boundary is measured at the patch's edge (were
+        # it left there, its faces would be found inverted)
+        inside = surface.clamp(at)
+        return np.column_stack([at, surface.height(inside)]), surface.slopes(inside)
 
     def step(z: np.ndarray) -> np.ndarray:
         """One interior solve then one boundary solve from the state ``z``."""
@@ -236,7 +238,7 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
     xy = unpack(z)
     params = params.copy()
     params[slide] = z[2 * nf:]
-    height = np.zeros(len(xy)) if surface is None else surface.height(xy)
+    height = np.zeros(len(xy)) if surface is None else surface.height(surface.clamp(xy))
     relaxed = mesh.with_vertices(np.column_stack([xy, height]))
     inverted, concave = orientation_defects(xy, relaxed)
     return RelaxResult(mesh=relaxed, iterations=done, converged=residual <= stop,

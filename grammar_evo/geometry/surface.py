@@ -59,6 +59,11 @@ class BezierPatch:
         return ((xy[:, 0] - self.origin[0]) / self.size[0],
                 (xy[:, 1] - self.origin[1]) / self.size[1])
 
+    def clamp(self, xy: np.ndarray) -> np.ndarray:
+        """Plan points (n, 2) moved to the nearest point of the patch rectangle."""
+        lo = np.asarray(self.origin)
+        return np.clip(np.asarray(xy, dtype=float), lo, lo + np.asarray(self.size))
+
     def height(self, xy: np.ndarray, tol: float = 1e-9) -> np.ndarray:
         """Heights (n,) over plan points (n, 2).
 
