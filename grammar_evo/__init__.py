@@ -53,6 +53,7 @@ except _PackageNotFoundError:  # running from a source tree that was never insta
 
 # Loaded on first access: the search needs pymoo and pandas (about half a second more).
 _LAZY = {
+    "load_run": "grammar_evo.search.results",
     "run_enumeration": "grammar_evo.search.enumeration",
     "run_experiment": "grammar_evo.search.runner",
     "run_search": "grammar_evo.search.runner",
@@ -103,6 +104,7 @@ __all__ = [
     "intersection",
     "is_isomorphic",
     "load_config",
+    "load_run",
     "non_dominated_mask",
     "parse_config",
     "pole_disc",
