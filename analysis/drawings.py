@@ -158,7 +158,7 @@ def draw_axonometric(ax, item: RebuiltDesign) -> None:
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], lo[2] + flat)
-    ax.set_box_aspect((span[0], span[1], max(span[2], 0.02 * span[:2].max())), zoom=1.2)
+    ax.set_box_aspect((span[0], span[1], max(span[2], 0.02 * span[:2].max())))
     ax.view_init(elev=32, azim=-55)
     ax.set_axis_off()
     # a 3D axes' title floats far above its box: the caption goes below it instead
@@ -195,8 +195,10 @@ def design_figure_png(item: RebuiltDesign, path: str | Path, title: str = "",
                       dpi: int = 90) -> Path:
     """Draw the three panels of one design and write them as a PNG beside ``path`` (no SVG:
     the shaded surface has thousands of polygons); return its path."""
-    fig = plt.figure(figsize=(11.5, 4.3))
-    grid = fig.add_gridspec(1, 3, width_ratios=[1.0, 1.15, 1.1], wspace=0.12)
+    fig = plt.figure(figsize=(12.0, 4.6))
+    # a fixed layout: a tight bounding box would draw the figure twice
+    grid = fig.add_gridspec(1, 3, width_ratios=[1.0, 1.15, 1.1], wspace=0.12, left=0.02,
+                            right=0.96, bottom=0.2, top=0.8)
     draw_topology(fig.add_subplot(grid[0, 0]), item)
     draw_axonometric(fig.add_subplot(grid[0, 1], projection="3d"), item)
     draw_height_plan(fig, fig.add_subplot(grid[0, 2]), item)
@@ -204,6 +206,6 @@ def design_figure_png(item: RebuiltDesign, path: str | Path, title: str = "",
     fig.suptitle(heading + (f"\n{item.note}" if item.note else ""), fontsize=9)
     out = Path(path).with_suffix(".png")
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi, bbox_inches="tight")
+    fig.savefig(out, dpi=dpi)
     plt.close(fig)
     return out
