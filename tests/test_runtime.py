@@ -22,15 +22,12 @@ linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"),
                                 reason="reads /proc and glibc's heap")
 
 # a 32 MB array is above glibc's largest default mmap threshold (32 MB on 64-bit systems), so
-# by default it gets a memory map of its own and leaves the heap small; kept in the heap, it
-# leaves the heap at least that large after it is freed
+# by default it gets a memory map of its own and leaves the heap as it was; kept in the heap,
+# it leaves the heap about that much larger after it is freed
 PROBES = textwrap.dedent("""
     import ctypes, json, os, threading
 
-    def heap_after_free():
-        import numpy as np
-        a = np.ones(4 << 20)
-        del a
+    def heap_size():
         size = 0
         with open("/proc/self/maps") as maps:
             # the heap may be listed as several consecutive mappings
@@ -39,6 +36,13 @@ PROBES = textwrap.dedent("""
                     lo, hi = line.split()[0].split("-")
                     size += int(hi, 16) - int(lo, 16)
         return size
+
+    def heap_after_free():
+        import numpy as np
+        before = heap_size()
+        a = np.ones(4 << 20)
+        del a
+        return heap_size() - before
 
     def blas_threads():
         import numpy, scipy.linalg
@@ -51,11 +55,12 @@ PROBES = textwrap.dedent("""
         return value.value
 
     def state(_=None):
-        return {"heap": heap_after_free(), "blas_threads": blas_threads(),
+        return {"heap_growth": heap_after_free(), "blas_threads": blas_threads(),
                 "pdeathsig": pdeathsig(),
                 "threads": sorted(t.name for t in threading.enumerate())}
 """)
-HEAP_MIN = 32 << 20
+# half the array: what free space the heap had before can take a little off its growth
+HEAP_MIN = 16 << 20
 
 
 def probe(script: str) -> dict:
@@ -73,8 +78,8 @@ def test_freed_memory_stays_in_the_heap():
         assert keep_freed_memory() and keep_freed_memory()
         print(json.dumps(state()))
     """)
-    assert default["heap"] < HEAP_MIN  # the probe can tell the settings apart
-    assert tuned["heap"] >= HEAP_MIN
+    assert default["heap_growth"] < HEAP_MIN  # the probe can tell the settings apart
+    assert tuned["heap_growth"] >= HEAP_MIN
 
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="one core: one BLAS thread anyway")
@@ -99,7 +104,7 @@ def test_tuned_call_tunes_the_process_it_runs_in():
         from grammar_evo.runtime import tuned_call
         print(json.dumps(tuned_call(state, None)))
     """)
-    assert out["heap"] >= HEAP_MIN and out["blas_threads"] == 1
+    assert out["heap_growth"] >= HEAP_MIN and out["blas_threads"] == 1
 
 
 @linux_only
@@ -112,8 +117,8 @@ def test_process_workers_are_tuned_and_watch_their_parent():
     """)
     parent, worker = out["parent"], out["worker"]
     # the parent is untuned, so the worker's settings are its own initializer's
-    assert parent["heap"] < HEAP_MIN and parent["pdeathsig"] == 0
-    assert worker["heap"] >= HEAP_MIN
+    assert parent["heap_growth"] < HEAP_MIN and parent["pdeathsig"] == 0
+    assert worker["heap_growth"] >= HEAP_MIN
     assert worker["pdeathsig"] == signal.SIGKILL
     assert "end-with-parent" in worker["threads"]
     if (os.cpu_count() or 1) > 1:
