@@ -31,10 +31,12 @@ from grammar_evo.spec.meshes import (
     boundary_curve,
     bounding_box,
     check_fit,
+    check_holes,
     check_quads,
     fit_tolerance,
+    hole_curves,
     read_mesh,
-    redraw_on_curve,
+    redraw_on_curves,
 )
 from grammar_evo.spec.schema import ProblemSpec, StructureSpec
 from grammar_evo.spec.unions import choose, unite, why_no_union
@@ -59,6 +61,8 @@ def problem_of(problem_config) -> DesignProblem:
 
 def supermesh_of(spec: ProblemSpec) -> tuple[QuadMesh, dict]:
     """The supermesh of ``spec`` and how it was obtained (recorded in the problem's info).
+    Its plan reference (whose boundaries ``kind = "mesh"`` and the holes take) is the first
+    input, or the supermesh file: see :func:`reference_mesh`.
 
     Raises
     ------
@@ -89,6 +93,20 @@ def supermesh_of(spec: ProblemSpec) -> tuple[QuadMesh, dict]:
             "provenance": list(sm.provenance),
             "supermesh_key": hashlib.sha256(canonical_key(sm.mesh)).hexdigest()[:16]}
     return sm.mesh, info
+
+
+def reference_mesh(spec: ProblemSpec) -> QuadMesh:
+    """The mesh whose own plan geometry (outer and inner boundaries) the problem keeps: the
+    first input, or the supermesh file."""
+    if spec.supermesh is not None:
+        return read_mesh(spec.supermesh.path, "[problem] supermesh")
+    return read_mesh(spec.inputs[0].path, f"[problem] inputs[0] ({spec.inputs[0].path})")
+
+
+def plan_of(spec: ProblemSpec) -> tuple[BoundaryCurve, tuple]:
+    """The outer plan curve and the hole curves (the reference mesh's inner boundaries)."""
+    reference = reference_mesh(spec)
+    return boundary_curve(spec.boundary, reference), hole_curves(reference)
 
 
 def _transforms(spec: ProblemSpec) -> list[np.ndarray]:
@@ -179,13 +197,15 @@ def evaluator_of(spec: ProblemSpec, mesh: QuadMesh):
     Raises
     ------
     ConfigError
-        If the supermesh does not fit the stated plan, or a plug-in evaluator cannot be loaded
-        or fails on the supermesh.
+        If a boundary of the supermesh does not fit the stated plan, or a plug-in evaluator
+        cannot be loaded or fails on the supermesh.
     """
     if spec.evaluator not in EVALUATOR_METRICS:
         return probe(spec.evaluator, spec.evaluator_params, mesh, spec.target_faces)
-    curve = boundary_curve(spec.boundary, mesh)
-    check_fit(mesh, curve, fit_tolerance(spec.boundary, curve), "[problem.boundary]")
+    curve, holes = plan_of(spec)
+    tolerance = fit_tolerance(spec.boundary, curve)
+    check_fit(mesh, curve, tolerance, "[problem.boundary]")
+    check_holes(mesh, holes, tolerance, "[problem.boundary]")
     if spec.evaluator == "gridshell":
         return GridshellEvaluator(_gridshell_config(spec, curve))
     return PillowEvaluator(_pillow_config(spec, curve))
@@ -206,7 +226,7 @@ def build_problem(spec: ProblemSpec, mesh: QuadMesh | None = None,
         mesh, info = supermesh_of(spec)
     info = dict(info or {})
     if spec.redraw:
-        mesh = redraw_on_curve(mesh, boundary_curve(spec.boundary, mesh))
+        mesh = redraw_on_curves(mesh, *plan_of(spec))
     space = space_of(spec, mesh)
     evaluator = evaluator_of(spec, mesh)
     metrics = tuple(evaluator.metric_names)

@@ -6,10 +6,12 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from grammar_evo.errors import ConfigError, MeshError
 from grammar_evo.geometry.curves import BoundaryCurve, Ellipse, Polygon, rectangle
-from grammar_evo.mesh.embedding import embed_on_curve, largest_loop
+from grammar_evo.mesh.embedding import boundary_parameters, largest_loop
 from grammar_evo.mesh.io import read_compas_json, read_obj
 from grammar_evo.mesh.quadmesh import QuadMesh
 from grammar_evo.spec.schema import BoundarySpec
@@ -64,8 +66,9 @@ def outer_and_holes(mesh: QuadMesh) -> tuple[tuple[int, ...], tuple[tuple[int, .
 
 
 def boundary_curve(spec: BoundarySpec, mesh: QuadMesh) -> BoundaryCurve:
-    """The plan boundary ``spec`` states; ``kind = "mesh"`` takes the supermesh's outer
-    boundary as a polygon through its coarse vertices.
+    """The plan boundary ``spec`` states; ``kind = "mesh"`` takes the outer boundary of
+    ``mesh`` (the problem's first input, or its supermesh file) as a polygon through its
+    coarse vertices.
 
     Raises
     ------
@@ -94,28 +97,114 @@ def boundary_curve(spec: BoundarySpec, mesh: QuadMesh) -> BoundaryCurve:
         raise ConfigError(f"{w} kind = {spec.kind!r}: {err}") from err
 
 
-def redraw_on_curve(mesh: QuadMesh, curve: BoundaryCurve) -> QuadMesh:
-    """``mesh`` redrawn in plan: the outer boundary vertices nearest the curve's corners on
-    them, the others evenly spaced in arc length between (or, on a curve without corners,
-    evenly all round), interior vertices by Tutte's embedding (see
-    :func:`grammar_evo.mesh.embedding.embed_on_curve`).
+def hole_curves(reference: QuadMesh) -> tuple[Polygon, ...]:
+    """The inner boundaries of ``reference`` as counter-clockwise polygons."""
+    _, holes = outer_and_holes(reference)
+    out = []
+    for loop in holes:
+        xy = reference.vertices[list(loop), :2]
+        area = np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1])
+        out.append(Polygon(tuple(map(tuple, (xy[::-1] if area < 0 else xy).tolist()))))
+    return tuple(out)
+
+
+def match_holes(mesh: QuadMesh, holes: Sequence[BoundaryCurve]) -> list[tuple]:
+    """Pair each inner loop of ``mesh`` with the hole curve nearest its centroid.
 
     Raises
     ------
     ConfigError
-        If two corners have the same nearest boundary vertex.
+        If the numbers differ or two loops take the same curve.
     """
-    outer, _ = outer_and_holes(mesh)
-    xy = mesh.vertices[list(outer), :2]
+    _, loops = outer_and_holes(mesh)
+    if len(loops) != len(holes):
+        raise ConfigError(f"the supermesh has {len(loops)} inner boundaries, the plan "
+                          f"{len(holes)}")
+    centres = [np.mean(h.point(np.linspace(0, h.length, 64, endpoint=False)), axis=0)
+               for h in holes]
+    pairs, taken = [], set()
+    for loop in loops:
+        c = mesh.vertices[list(loop), :2].mean(axis=0)
+        k = int(np.argmin([np.linalg.norm(c - x) for x in centres]))
+        if k in taken:
+            raise ConfigError(f"two inner boundaries of the supermesh are nearest the same hole "
+                              f"of the plan (hole {k})")
+        taken.add(k)
+        pairs.append((loop, holes[k]))
+    return pairs
+
+
+def _loop_on_curve(mesh: QuadMesh, loop: tuple[int, ...], curve: BoundaryCurve) -> np.ndarray:
+    """Positions of ``loop``'s vertices spread on ``curve``: the vertex nearest each corner on
+    it, the others evenly spaced in arc length between (evenly all round without corners)."""
+    xy = mesh.vertices[list(loop), :2]
+    area = np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1])
+    order = list(loop) if area > 0 else list(reversed(loop))
+    xy = mesh.vertices[order, :2]
     anchors: dict[int, float] = {}
     for s in curve.corners:
-        v = outer[int(np.argmin(np.linalg.norm(xy - curve.point(np.array([s]))[0], axis=1)))]
+        v = order[int(np.argmin(np.linalg.norm(xy - curve.point(np.array([s]))[0], axis=1)))]
         if v in anchors:
-            raise ConfigError(f"[problem] redraw: two corners of the plan curve have the same "
+            raise ConfigError(f"[problem] redraw: two corners of a plan curve have the same "
                               f"nearest boundary vertex {v}")
         anchors[v] = float(s) / curve.length
-    return embed_on_curve(mesh, lambda t: curve.point(np.asarray(t) * curve.length),
-                          anchors or None)
+    if not anchors:
+        anchors[order[0]] = float(curve.project(xy[:1])[0]) / curve.length
+    params = boundary_parameters(mesh, tuple(order), anchors)
+    out = np.zeros((mesh.n_vertices, 2))
+    out[order] = curve.point(params * curve.length)
+    return out[list(loop)]
+
+
+def redraw_on_curves(mesh: QuadMesh, outer: BoundaryCurve,
+                     holes: Sequence[BoundaryCurve] = ()) -> QuadMesh:
+    """``mesh`` redrawn in plan: each boundary loop on its own curve (the outer one on
+    ``outer``, each inner one on the hole curve nearest it; on each, the vertices nearest
+    the corners on them and the others evenly spaced between), the interior by Tutte's
+    embedding with every loop fixed.
+
+    Raises
+    ------
+    ConfigError
+        If the holes do not match the inner loops, or two corners share a nearest vertex.
+    """
+    loop, _ = outer_and_holes(mesh)
+    n = mesh.n_vertices
+    xy = mesh.vertices[:, :2].copy()
+    fixed = np.zeros(n, dtype=bool)
+    for ring, curve in [(loop, outer), *match_holes(mesh, holes)]:
+        xy[list(ring)] = _loop_on_curve(mesh, ring, curve)
+        fixed[list(ring)] = True
+    e = np.asarray(mesh.edges)
+    rows, cols = np.concatenate([e[:, 0], e[:, 1]]), np.concatenate([e[:, 1], e[:, 0]])
+    adj = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    lap = (sp.diags(np.asarray(adj.sum(axis=1)).ravel()) - adj).tocsr()
+    free = ~fixed
+    if free.any():
+        solve = spla.factorized(lap[free][:, free].tocsc())
+        rhs = -lap[free][:, fixed] @ xy[fixed]
+        xy[free] = np.column_stack([solve(rhs[:, 0]), solve(rhs[:, 1])])
+    return mesh.with_vertices(np.column_stack([xy, np.zeros(n)]))
+
+
+def check_holes(mesh: QuadMesh, holes: Sequence[BoundaryCurve], tolerance: float,
+                where: str) -> None:
+    """Check that each inner loop of ``mesh`` lies on its hole curve within ``tolerance``.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``where`` and the farthest vertex, if one does not.
+    """
+    for loop, curve in match_holes(mesh, holes):
+        xy = mesh.vertices[list(loop), :2]
+        off = np.linalg.norm(curve.point(curve.project(xy)) - xy, axis=1)
+        worst = int(np.argmax(off))
+        if off[worst] > tolerance:
+            raise ConfigError(f"{where}: an inner boundary of the supermesh does not fit the "
+                              f"plan's hole: vertex {loop[worst]} at ({xy[worst, 0]:.3g}, "
+                              f"{xy[worst, 1]:.3g}) lies {off[worst]:.3g} off it (fit_tolerance "
+                              f"{tolerance:.3g})")
 
 
 def fit_tolerance(spec: BoundarySpec, curve: BoundaryCurve) -> float:
