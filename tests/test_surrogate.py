@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field, replace
 from itertools import combinations
 
 import numpy as np
 import pytest
 
 from grammar_evo.config import parse_config
+from grammar_evo.design.registry import get_problem
 from grammar_evo.errors import ConfigError
 from grammar_evo.evaluators import PillowEvaluator, pillow_config
 from grammar_evo.evaluators.descriptors import FEATURE_NAMES, mesh_features
+from grammar_evo.mesh.isomorphism import canonical_key
 from grammar_evo.mesh.primitives import grid, pole_disc
 from grammar_evo.search import run_search
 from grammar_evo.search.store import read_table
@@ -60,11 +63,25 @@ class TestFeatures:
         assert mesh_features(grid(3, 2), 500) == (12, 6, 5, 4, 0, 10, 9, 486)
 
     def test_pole_disc_and_the_evaluator_descriptors(self):
+        # four pseudo-quads around the pole 0: 5 vertices, 4 radial strips and the ring, the
+        # pole its one singularity (a rim vertex of valence 3 is regular), 4 on the boundary
         disc = pole_disc(4, 3.0)
-        counts = mesh_features(disc)
-        assert counts[4] == 1  # one pole
+        assert mesh_features(disc) == (5, 4, 5, 1, 1, 4, 0, 0)
+        # the evaluator densifies towards its own target: 200 faces over 4 give d = 7
         evaluator = PillowEvaluator(pillow_config(target_faces=200))
-        assert evaluator.descriptors(disc) == mesh_features(disc, 200)
+        assert evaluator.descriptors(disc) == (5, 4, 5, 1, 1, 4, 7, 4 * 7 * 7)
+
+
+@dataclass(frozen=True)
+class CountingEvaluator:
+    """Wraps an evaluator and keeps the key of every mesh it evaluates (serial runs only)."""
+
+    inner: object
+    keys: list = field(default_factory=list)
+
+    def evaluate(self, mesh):
+        self.keys.append(canonical_key(mesh))
+        return self.inner.evaluate(mesh)
 
 
 def toy_config(tmp_path, algorithm, termination, name="s"):
@@ -80,10 +97,15 @@ class TestRuns:
     def test_evaluates_unseen_designs_only_and_is_deterministic(self, tmp_path):
         algorithm = {"name": "surrogate", "pop_size": 4, "pool": 6, "n_initial": 6}
         config = toy_config(tmp_path, algorithm, {"unique_evaluations": 20})
-        first = run_search(config)
-        assert first.evaluator_calls == first.unique_designs
+        toy = get_problem("toy", teeth=5)
+        counted = CountingEvaluator(toy.evaluator)
+        first = run_search(config, problem=replace(toy, evaluator=counted))
+        # counted outside the search: each mesh the evaluator saw is a new design, and the
+        # search stops at the end of the generation (4 designs) that reaches 20
+        assert len(counted.keys) == len(set(counted.keys)) == first.unique_designs
+        assert 20 <= first.unique_designs < 20 + 4
         designs = read_table(first.run_dir, "designs")
-        assert designs["key"].is_unique
+        assert designs["key"].is_unique and set(designs["key"]) == set(counted.keys)
         again = run_search(toy_config(tmp_path, algorithm, {"unique_evaluations": 20}, "s2"))
         assert list(read_table(again.run_dir, "designs")["key"]) == list(designs["key"])
 
