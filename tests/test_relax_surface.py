@@ -268,11 +268,16 @@ def test_relaxation_fixed_point_does_not_depend_on_the_start():
     loose = RelaxConfig(tolerance=1e-4)
     a, b = relax(dense, square(10.0), loose), relax(start, square(10.0), loose)
     assert np.abs(a.mesh.vertices - b.mesh.vertices).max() > 1e-5
-    # on the ellipse nothing holds the loop from sliding round: a soft mode, which leaves
-    # the result within about 1e-7 of the curve length at the default tolerance
+    # on the ellipse nothing holds the loop from sliding round: a soft mode, which the
+    # iteration resolves slowly; the default tolerance leaves the two starts within about
+    # 1e-7 of the curve length of each other (a tighter one within 1e-9)
     dense = densify(centred_grid(3, 2), 6)
-    a, b = relax(dense, ELLIPSE), relax(jittered(dense, 0, 0.3), ELLIPSE)
+    start = jittered(dense, 0, 0.3)
+    a, b = relax(dense, ELLIPSE), relax(start, ELLIPSE)
     assert np.abs(a.mesh.vertices - b.mesh.vertices).max() < 1e-7 * ELLIPSE.length
+    tight = RelaxConfig(tolerance=1e-12, iterations=300)
+    a, b = relax(dense, ELLIPSE, tight), relax(start, ELLIPSE, tight)
+    assert np.abs(a.mesh.vertices - b.mesh.vertices).max() < 1e-9 * ELLIPSE.length
 
 
 def test_relaxation_budget_spent_is_reported():

@@ -42,6 +42,9 @@ from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.smoothing import SmoothingSystem
 from grammar_evo.geometry.surface import BezierPatch
 
+_REFRESH = frozenset({1, 2, 3, 5, 8, 13, 21, 34, 55, 89})
+"""Iterations that refactorise the interior equations with the current weights."""
+
 
 @dataclass(frozen=True)
 class RelaxConfig:
@@ -199,15 +202,20 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
             return at, None
         # a vertex the mixing pushes past the boundary is measured at the patch's edge (were
         # it left there, its faces would be found inverted)
-        inside = surface.clamp(at)
-        return np.column_stack([at, surface.height(inside)]), surface.slopes(inside)
+        height, slopes = surface.height_and_slopes(surface.clamp(at))
+        return np.column_stack([at, height]), slopes
 
-    def step(z: np.ndarray) -> np.ndarray:
-        """One interior solve then one boundary solve from the state ``z``."""
+    factor = [None]
+
+    def step(z: np.ndarray, refresh: bool) -> np.ndarray:
+        """One interior solve (with the factor of the current weights if ``refresh``, else
+        the last one) then one boundary solve from the state ``z``."""
         at = unpack(z)
         points, slopes = lift(at)
         w = system.weights(points)
-        at[system.free] = system.interior_step(points, w, slopes)
+        if refresh:
+            factor[0] = system.interior_factor(w)
+        at[system.free] = system.interior_step(points, w, slopes, factor[0])
         s = z[2 * nf:]
         points, slopes = lift(at)
         shift = system.boundary_step(points, w, curve.tangent(s), slopes)
@@ -221,7 +229,10 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
     try:
         while done < config.iterations:
             done += 1
-            g = step(z)
+            # the weights settle after the first few steps: refactorising after that only
+            # costs time (the fixed point does not depend on the factor used), except on a
+            # loop that nothing holds, whose slow sliding mode a stale factor slows further
+            g = step(z, done in _REFRESH or not anchors.any())
             residual = float(np.abs(g - z).max(initial=0.0))
             if residual <= stop:
                 z = g

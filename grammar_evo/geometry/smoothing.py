@@ -114,13 +114,25 @@ class SmoothingSystem:
             return g[:, :2]
         return g[:, :2] + slopes * g[:, 2:3]
 
+    def interior_factor(self, weights: np.ndarray):
+        """The Cholesky factor of the interior equations with ``weights`` (None if there is
+        no free vertex)."""
+        if self.free.size == 0:
+            return None
+        return self.pattern.factorise((self._sign * weights[self._pair])[self._ff])
+
     def interior_step(self, points: np.ndarray, weights: np.ndarray,
-                      slopes: np.ndarray | None = None) -> np.ndarray:
+                      slopes: np.ndarray | None = None, factor=None) -> np.ndarray:
         """Plan positions (nf, 2) of the free vertices minimising ``E`` with the boundary held
-        (on a height field, one quasi-Newton step towards that minimum)."""
+        (on a height field, one quasi-Newton step towards that minimum).
+
+        ``factor`` from :meth:`interior_factor` of earlier weights makes it a quasi-Newton
+        step too: its fixed point, where the gradient vanishes, is the same.
+        """
         if self.free.size == 0:
             return np.zeros((0, 2))
-        factor = self.pattern.factorise((self._sign * weights[self._pair])[self._ff])
+        if factor is None:
+            factor = self.interior_factor(weights)
         step = factor.solve(-np.take(self.plan_gradient(points, weights, slopes), self.free, 0))
         return np.take(points[:, :2], self.free, 0) + step
 

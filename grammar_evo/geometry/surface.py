@@ -91,13 +91,20 @@ class BezierPatch:
         >>> pillow_patch(10.0, 2.0).slopes(np.array([[5.0, 5.0]])).round(12).tolist()
         [[0.0, 0.0]]
         """
+        return self.height_and_slopes(xy)[1]
+
+    def height_and_slopes(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Heights (n,) and slopes (n, 2) at plan points (n, 2) clamped to the patch, from
+        one evaluation of the basis (the relaxation needs both at every step)."""
         u, v = self.parameters(xy)
         u, v = np.clip(u, 0.0, 1.0), np.clip(v, 0.0, 1.0)
         m, n = self._net.shape[0] - 1, self._net.shape[1] - 1
-        bu, bv = _bernstein(m, u), _bernstein(n, v)
-        du, dv = _bernstein_derivative(m, u), _bernstein_derivative(n, v)
-        return np.column_stack([np.einsum("ki,ij,kj->k", du, self._net, bv) / self.size[0],
-                                np.einsum("ki,ij,kj->k", bu, self._net, dv) / self.size[1]])
+        (bu, du), (bv, dv) = _basis_and_derivative(m, u), _basis_and_derivative(n, v)
+        row = bu @ self._net  # (k, n + 1): the heights along v at each u
+        height = np.einsum("kj,kj->k", row, bv)
+        dz_du = np.einsum("kj,kj->k", du @ self._net, bv)
+        dz_dv = np.einsum("kj,kj->k", row, dv)
+        return height, np.column_stack([dz_du / self.size[0], dz_dv / self.size[1]])
 
     def lift(self, mesh: DenseMesh) -> DenseMesh:
         """Return ``mesh`` with each vertex raised to the surface above its plan position."""
@@ -107,17 +114,31 @@ class BezierPatch:
 
 def _bernstein(degree: int, t: np.ndarray) -> np.ndarray:
     """Bernstein basis values (n, degree + 1) at parameters ``t`` (n,)."""
-    k = np.arange(degree + 1)
-    coeff = np.array([comb(degree, i) for i in k], dtype=float)
-    return coeff * t[:, None] ** k * (1.0 - t[:, None]) ** (degree - k)
+    coeff = np.array([comb(degree, i) for i in range(degree + 1)], dtype=float)
+    # powers by running products: float ** int array costs a pow call per entry
+    ones = np.ones((len(t), 1))
+    up = np.cumprod(np.hstack([ones, np.repeat(t[:, None], degree, axis=1)]), axis=1)
+    down = np.cumprod(np.hstack([ones, np.repeat(1.0 - t[:, None], degree, axis=1)]), axis=1)
+    return coeff * up * down[:, ::-1]
 
 
-def _bernstein_derivative(degree: int, t: np.ndarray) -> np.ndarray:
-    """Derivatives (n, degree + 1) of the Bernstein basis: ``d B_i^m / dt = m (B_{i-1}^{m-1}
-    - B_i^{m-1})``."""
-    lower = _bernstein(degree - 1, t)
-    zero = np.zeros((len(t), 1))
-    return degree * (np.hstack([zero, lower]) - np.hstack([lower, zero]))
+def _basis_and_derivative(degree: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bernstein basis values and their derivatives (n, degree + 1) at ``t`` (n,), from one
+    table of powers: ``d B_i^m / dt = m (B_{i-1}^{m-1} - B_i^{m-1})``."""
+    # powers by running products, column by column: float ** int costs a pow per entry
+    up, down = np.empty((degree + 1, len(t))), np.empty((degree + 1, len(t)))
+    up[0] = down[0] = 1.0
+    s = 1.0 - t
+    for k in range(1, degree + 1):
+        up[k] = up[k - 1] * t
+        down[k] = down[k - 1] * s
+    basis = np.empty((degree + 1, len(t)))
+    lower = np.zeros((degree + 2, len(t)))  # B^{m-1}, padded with a zero at either end
+    for i in range(degree + 1):
+        basis[i] = comb(degree, i) * up[i] * down[degree - i]
+        if i < degree:
+            lower[i + 1] = comb(degree - 1, i) * up[i] * down[degree - 1 - i]
+    return basis.T, degree * (lower[:-1] - lower[1:]).T
 
 
 def pillow_patch(span: float = 10.0, height: float = 2.0,
