@@ -78,6 +78,27 @@ def single_blas_thread() -> None:
         _single_thread = True
 
 
+_controller = None
+
+
+def one_blas_thread():
+    """A context in which this thread's BLAS calls run on one thread, restored on exit.
+
+    Evaluations use it so that a library user gets the evaluators' speed without calling
+    :func:`single_blas_thread` and without a process-wide change. The controller is made on
+    first use (it sees only the BLAS libraries loaded by then: numpy's and scipy's are loaded
+    first); entering the context costs about 0.1 ms, against 15 to 40 ms per evaluation.
+    """
+    global _controller
+    if _controller is None:
+        import numpy  # noqa: F401 - loads numpy's BLAS
+        import scipy.linalg  # noqa: F401 - loads scipy's BLAS
+        from threadpoolctl import ThreadpoolController
+
+        _controller = ThreadpoolController()
+    return _controller.limit(limits=1, user_api="blas")
+
+
 def tuned_call(fn, item):
     """``fn(item)`` in a process tuned by :func:`keep_freed_memory` and
     :func:`single_blas_thread` (for remote workers, which may join a cluster at any time)."""

@@ -22,6 +22,7 @@ from grammar_evo.evaluators.descriptors import mesh_features
 from grammar_evo.evaluators.result import Evaluation
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.mesh.quadmesh import QuadMesh
+from grammar_evo.runtime import one_blas_thread
 
 
 class InvalidDesign(GrammarEvoError):
@@ -86,7 +87,7 @@ class Evaluator(ABC):
         reason = None
         metrics: dict[str, float] = {}
         try:
-            with np.errstate(all="ignore"):
+            with np.errstate(all="ignore"), one_blas_thread():
                 metrics = self._do(mesh, stages)
             missing = [n for n in self.metric_names if n not in metrics]
             if missing:
