@@ -125,28 +125,34 @@ def export_design(run_dir: str | Path, design: str, fmt: str = "compas",
             raise ConfigError(f"design {design!r}: {k} evaluates to {metrics[k]:.6g} now, "
                               f"{float(v):.6g} in the store: the evaluator has changed")
     dense = evaluation.dense
-    stage = next(reversed(evaluation.geometry))
-    coarse = decoded.mesh.with_vertices(np.asarray(dense.vertices)[dense.coarse_vertices])
+    stage = next(reversed(evaluation.geometry)) if evaluation.geometry else "plan"
+    coarse = decoded.mesh
+    if dense is not None:
+        coarse = coarse.with_vertices(np.asarray(dense.vertices)[dense.coarse_vertices])
     ident = str(row.get("design"))
     attributes = {"design": ident, "genome": row["genome"], "problem": problem.name,
                   "metrics": metrics, "objectives": list(problem.objectives), "stage": stage}
     out = Path(out) if out is not None else Path(run_dir) / "export"
     out.mkdir(parents=True, exist_ok=True)
     written = []
+    name = f"{problem.name} design {ident}"
+    header = [f"grammar_evo {name}, genome {row['genome']}",
+              *(f"metric {k} = {v!r}" for k, v in metrics.items())]
     if fmt == "compas":
-        data = mesh_to_compas_data(coarse, f"{problem.name} design {ident} (coarse)")
+        data = mesh_to_compas_data(coarse, f"{name} (coarse)")
         data["data"]["attributes"].update(attributes)
         written.append(_write(out / f"{ident}_coarse.json", json.dumps(data, indent=1)))
-        data = _polygon_data(dense.vertices, dense.polygons,
-                             f"{problem.name} design {ident} (dense, {stage})", attributes)
-        written.append(_write(out / f"{ident}_dense.json", json.dumps(data, indent=1)))
     else:
-        header = [f"grammar_evo {problem.name} design {ident}, genome {row['genome']}",
-                  *(f"metric {k} = {v!r}" for k, v in metrics.items())]
         written.append(_write(out / f"{ident}_coarse.obj",
                               _obj_text(coarse.vertices, coarse.cycles, [*header, "coarse"])))
+    # an evaluator of one's own may keep no dense geometry: then there is only the coarse mesh
+    if dense is not None and fmt == "compas":
+        data = _polygon_data(dense.vertices, dense.polygons(), f"{name} (dense, {stage})",
+                             attributes)
+        written.append(_write(out / f"{ident}_dense.json", json.dumps(data, indent=1)))
+    elif dense is not None:
         written.append(_write(out / f"{ident}_dense.obj", _obj_text(
-            dense.vertices, dense.polygons, [*header, f"dense, after the {stage} stage"])))
+            dense.vertices, dense.polygons(), [*header, f"dense, after the {stage} stage"])))
     return written
 
 
