@@ -140,7 +140,7 @@ def form_find(plan: DenseMesh, load: float, rise: float | None, force_density_: 
 
     The plan of the equilibrium comes first (no load: vertical loads do not move it), then
     the loads lumped on it; the heights under a uniform ``q`` are those under ``q = 1``
-    divided by ``q``.
+    divided by ``q``, so the equilibrium for the rise is the one under ``q = 1`` scaled.
 
     Raises
     ------
@@ -152,10 +152,20 @@ def form_find(plan: DenseMesh, load: float, rise: float | None, force_density_: 
     loads = np.zeros((plan.n_vertices, 3))
     flat = force_density(plan, fixed, 1.0, loads).mesh
     loads[:, 2] = load * tributary_areas(flat.vertices, flat.faces, projected=True)
-    q = force_density_
-    if rise is not None:
-        height = float(force_density(plan, fixed, 1.0, loads).mesh.vertices[:, 2].max())
-        if not height > 0:
-            raise GeometryError("the load raises no vertex: the mesh has no free vertex")
-        q = height / rise
-    return force_density(plan, fixed, q, loads), q
+    if rise is None:
+        return force_density(plan, fixed, force_density_, loads), force_density_
+    unit = force_density(plan, fixed, 1.0, loads)
+    xyz = unit.mesh.vertices
+    height = float(xyz[:, 2].max())
+    if not height > 0:
+        raise GeometryError("the load raises no vertex: the mesh has no free vertex")
+    # q = height / rise divides the heights by q and multiplies the horizontal forces by q:
+    # the residuals of the plan scale by q, the vertical ones stay (the same equilibrium)
+    q = height / rise
+    mesh = unit.mesh.with_vertices(np.column_stack([xyz[:, :2], xyz[:, 2] / q]))
+    u, v = mesh.edges.T
+    lengths = np.linalg.norm(mesh.vertices[v] - mesh.vertices[u], axis=1)
+    forces = q * lengths
+    return FDMResult(mesh=mesh, forces=forces, lengths=lengths,
+                     residuals=unit.residuals * [q, q, 1.0],
+                     load_path=float(np.sum(forces * lengths))), q
