@@ -1,5 +1,9 @@
 """Topological distance (Algorithm 1): the paper's Table 1, Figs. 7-9, records and polyedges."""
 
+import itertools
+import time
+from types import SimpleNamespace
+
 import pytest
 
 from grammar_evo.algebra import distance
@@ -206,14 +210,22 @@ def test_work_limit_stops_with_the_bounds_found_so_far(fast):
     assert isinstance(err, GrammarEvoError)
 
 
-def test_large_grids_stop_at_a_time_limit():
+def test_large_grids_stop_at_a_time_limit(monkeypatch):
     # the measured case of issue #13: 10 × 10 against 3 × 7 grids, 20 and 10 strips; at
-    # level 0 the distance is known to be at least 20 - 10 and at most 20 + 10 - 2
+    # level 0 the distance is known to be at least 20 - 10 and at most 20 + 10 - 2. The search's
+    # clock advances 1 ms per reading (one per node), so the limit falls after at least 200
+    # nodes whatever the machine's speed, long before level 0's thousands of nodes are done
+    import grammar_evo.algebra._budget as budget
+
+    start = time.monotonic()
+    readings = itertools.count()
+    monkeypatch.setattr(budget, "time", SimpleNamespace(
+        monotonic=lambda: start + 1e-3 * next(readings)))
     with pytest.raises(SearchLimitError, match="max_seconds") as caught:
         _cold_distance(grid(10, 10), grid(3, 7), max_seconds=0.2)
     err = caught.value
     assert (err.level, err.lower_bound, err.upper_bound) == (0, 10, 28)
-    assert err.seconds >= 0.2 and err.nodes > 0
+    assert 0.2 <= err.seconds < 0.21 and err.nodes >= 199
 
 
 def test_progress_reports_levels_and_counts():
