@@ -230,3 +230,22 @@ def test_pillow_point_load_on_a_node_and_in_a_face():
     nodes, shares = e.info["load_nodes"], np.array(e.info["load_shares"])
     assert len(nodes) == 4 and shares.sum() == pytest.approx(1.0)
     assert np.allclose(shares @ e.geometry["lifted"].vertices[nodes, :2], [2.1, 1.3])
+
+
+def test_pillow_point_load_energy_is_continuous_in_the_load_point():
+    # either side of the midpoint of an edge from the centre pole: shared by shape functions
+    # the energy barely changes (a nearest-node load would jump from one node to the other)
+    pole = disc(4, 4.0, np.pi / 4)
+    lifted = PILLOW.evaluate(pole).geometry["lifted"]
+    a = int(np.argmin(np.linalg.norm(lifted.vertices[:, :2], axis=1)))
+    edge = lifted.edges[(lifted.edges == a).any(axis=1)][0]
+    b = int(edge[0] if edge[1] == a else edge[1])
+    middle = lifted.vertices[[a, b], :2].mean(axis=0)
+    side = 1e-6 * (lifted.vertices[b, :2] - lifted.vertices[a, :2])
+    energies = [PillowEvaluator(dataclasses.replace(PILLOW.config, load_point=tuple(middle + s)))
+                .evaluate(pole).metrics["E_P"] for s in (-side, side)]
+    at_nodes = [PillowEvaluator(dataclasses.replace(
+        PILLOW.config, load_point=tuple(lifted.vertices[v, :2]))).evaluate(pole).metrics["E_P"]
+        for v in (a, b)]
+    assert abs(at_nodes[0] - at_nodes[1]) > 1e-2 * at_nodes[0]
+    assert energies[0] == pytest.approx(energies[1], rel=1e-4)
