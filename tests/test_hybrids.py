@@ -1,5 +1,7 @@
 """Intermediary meshes and the hybrid family (Fig. 11, eqs. 10 and 14)."""
 
+from itertools import combinations
+
 import pytest
 
 from grammar_evo.algebra import COMMON, distance, hybrids, intermediary, union
@@ -24,14 +26,22 @@ def test_intermediary_of_a_grid_by_hand():
 def test_intermediary_enumerates_all_two_to_the_delta_n_combinations():
     inputs = cases.fig11()
     for sm in union(inputs).supermeshes:
-        dn = len(sm.dissimilar)
+        # Δn = 3 added strips (one from input 0, two from input 1), each a rule of its own:
+        # every proper non-empty subset deletes cleanly, 2^3 - 2 = 6 of them, each once
+        assert len(sm.dissimilar) == 3
         out = intermediary(sm)
-        tried = sum(len(it.deletions) for it in out)
-        assert tried <= 2**dn - 2
+        subsets = [d.strips for it in out for d in it.deletions]
+        expected = {frozenset(c) for k in (1, 2) for c in combinations(sm.dissimilar, k)}
+        assert len(subsets) == 6 and set(subsets) == expected
         for it in out:
-            assert sm.submesh.mesh.n_strips < it.mesh.n_strips < sm.mesh.n_strips
+            assert all(it.mesh.n_strips == 5 - len(d.strips) for d in it.deletions)
             assert it.provenance is not None
             assert sorted(it.provenance, key=str).count(COMMON) == sm.submesh.mesh.n_strips
+        # deleting one input's added strips gives the other input
+        for i, m in enumerate(inputs):
+            theirs = frozenset(s for s in sm.dissimilar if sm.provenance[s] == 1 - i)
+            (it,) = [it for it in out if any(d.strips == theirs for d in it.deletions)]
+            assert is_isomorphic(it.mesh, m)
 
 
 def test_intermediary_refuses_bad_strips():
