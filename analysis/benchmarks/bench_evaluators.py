@@ -8,6 +8,9 @@ evaluation, and the ratio of the total to its target on one core (gridshell 30 m
 and the allocator keeps freed memory (:func:`grammar_evo.runtime.keep_freed_memory`;
 ``--default-allocator`` to compare). The designs of an evaluator take turns, round by round.
 
+The converged solvers (relaxation to 1e-9 × the curve length, planarisation to the nearest
+planar mesh) print their iteration counts per design.
+
 Run with ``python -m analysis.benchmarks.bench_evaluators [--repeats 20]``.
 """
 
@@ -133,13 +136,19 @@ def main(argv: list[str] | None = None) -> None:
               f"machine: this run's machine was {slowdown:.2f}x as slow)")
         for name, medians in results.items():
             mesh = meshes[name]
-            faces = evaluator.evaluate(mesh).dense.n_faces
+            evaluation = evaluator.evaluate(mesh)
+            faces = evaluation.dense.n_faces
             print(report(f"  {name} ({mesh.n_faces} coarse, {faces} dense faces)",
                          medians["total"], TARGETS[kind])
                   + f"   (quiet-machine ratio {medians['total'] / slowdown / TARGETS[kind]:.2f})")
             stages = "  ".join(f"{s} {t * 1e3:.2f}" for s, t in medians.items()
                                if s not in ("total", "cpu"))
             print(f"      stages (ms): {stages}   | cpu time {medians['cpu'] * 1e3:.2f}")
+            solvers = {k: evaluation.info[k] for k in ("relax_iterations",
+                                                       "planarise_iterations",
+                                                       "analysis_iterations")
+                       if k in evaluation.info}
+            print(f"      solver iterations: {solvers}")
 
 
 if __name__ == "__main__":

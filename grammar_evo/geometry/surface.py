@@ -88,8 +88,9 @@ class BezierPatch:
         Examples
         --------
         >>> from grammar_evo.geometry.surface import pillow_patch
-        >>> pillow_patch(10.0, 2.0).slopes(np.array([[5.0, 5.0]])).round(12).tolist()
-        [[0.0, 0.0]]
+        >>> slopes = pillow_patch(10.0, 2.0).slopes(np.array([[5.0, 5.0], [0.0, 5.0]]))
+        >>> np.abs(slopes).round(6).tolist()  # flat at the crown; 3 h (1/8 + 1/8) / 10 across
+        [[0.0, 0.0], [0.16, 0.0]]
         """
         return self.height_and_slopes(xy)[1]
 
