@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from grammar_evo.design.space import DesignSpace
+from grammar_evo.design.space import DesignSpace, with_anchors
 from grammar_evo.mesh.quadmesh import QuadMesh
 
 
@@ -47,3 +47,7 @@ class DesignProblem:
     evaluator: Any
     objectives: tuple[str, ...]
     info: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        # designs are told apart as the evaluator sees them (see design.space: design keys)
+        object.__setattr__(self, "space", with_anchors(self.space, self.evaluator))

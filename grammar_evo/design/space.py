@@ -1,23 +1,33 @@
 """Designs and genomes: a genome is a bitmask over the strip groups of a union supermesh.
 
 Bit i = 1 keeps group i. Decoding deletes the strips of the cleared groups from the supermesh
-and reduces the density of the result; a design's key is the canonical key of that reduced
-mesh, so isomorphic designs and redundant denser versions are one design.
+and reduces the density of the result. Two keys describe the reduced mesh:
+
+* its *topology* key, the canonical key of its isomorphism class (the paper's mesh equality:
+  isomorphic designs and redundant denser versions are one);
+* its *design* key, what a search deduplicates and caches by: the topology key refined by the
+  space's ``anchors`` (the evaluator's, see :meth:`grammar_evo.evaluators.Evaluator.anchors`),
+  vertex labels tying the mesh to the problem's features (the coarse vertices put on the
+  supports), least over the problem's symmetries. Two genomes share a design key exactly when
+  the evaluator analyses the same structure; without anchors it is the topology key.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
 
 from grammar_evo.design.groups import StripGroups
 from grammar_evo.errors import ConfigError
 from grammar_evo.grammar.deletion import delete_strips
 from grammar_evo.grammar.density import reduce_density
-from grammar_evo.mesh.isomorphism import canonical_key
+from grammar_evo.mesh.isomorphism import anchored_key, canonical_key
 from grammar_evo.mesh.quadmesh import QuadMesh
 
 Genome = tuple[bool, ...]
+Anchors = Callable[[QuadMesh], Any]
+"""Vertex labellings of a design mesh, one row per symmetry of the problem (or None)."""
 
 
 @dataclass(frozen=True)
@@ -38,6 +48,8 @@ class DesignSpace:
 
     supermesh: QuadMesh
     groups: StripGroups
+    anchors: Anchors | None = field(default=None, compare=False)
+    """Labels the design key adds to the topology (see the module); None: topology only."""
 
     def __post_init__(self) -> None:
         flat = sorted(s for g in self.groups for s in g)
@@ -67,11 +79,14 @@ class Design:
     mesh : QuadMesh or None
         The density-reduced design mesh; None when invalid.
     key : bytes or None
-        Canonical key of ``mesh``.
+        Design key of ``mesh``: its canonical key with the space's anchors (the topology key
+        when the space has none).
     reason : str or None
         Why the design is invalid (None when valid).
     n_strips : int
         Strips of the decoded mesh before density reduction (0 when invalid).
+    topology : bytes or None
+        Canonical key of ``mesh`` alone (the paper's isomorphism class).
     """
 
     genome: Genome
@@ -79,6 +94,7 @@ class Design:
     key: bytes | None
     reason: str | None
     n_strips: int = 0
+    topology: bytes | None = None
 
     @property
     def valid(self) -> bool:
@@ -133,7 +149,18 @@ def decode(space: DesignSpace, genome: Genome) -> Design:
             return Design(genome, None, None, "the Euler characteristic changes")
         mesh = deletion.mesh
     reduced = reduce_density(mesh)
-    return Design(genome, reduced, canonical_key(reduced), None, mesh.n_strips)
+    topology = canonical_key(reduced)
+    key = topology if space.anchors is None else anchored_key(reduced, space.anchors(reduced))
+    return Design(genome, reduced, key, None, mesh.n_strips, topology)
+
+
+def with_anchors(space: DesignSpace, evaluator) -> DesignSpace:
+    """Return ``space`` with the anchors of ``evaluator`` (its ``anchors`` method, if any),
+    unless it already has its own."""
+    own = getattr(evaluator, "anchors", None)
+    if space.anchors is not None or own is None:
+        return space
+    return DesignSpace(space.supermesh, space.groups, own)
 
 
 def genome_string(genome: Genome) -> str:

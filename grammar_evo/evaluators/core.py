@@ -18,6 +18,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from grammar_evo.errors import GrammarEvoError
+from grammar_evo.evaluators.anchoring import PlanAnchors
 from grammar_evo.evaluators.descriptors import mesh_features
 from grammar_evo.evaluators.result import Evaluation
 from grammar_evo.geometry.dense import DenseMesh
@@ -110,6 +111,21 @@ class Evaluator(ABC):
         """Cheap counts of the design ``mesh``, known before its evaluation (see
         :func:`grammar_evo.evaluators.descriptors.mesh_features`), for surrogate-assisted search."""
         return mesh_features(mesh, getattr(self.config, "target_faces", None))
+
+    def anchors(self, mesh: QuadMesh) -> np.ndarray | None:
+        """Return the vertex labellings of ``mesh`` that tie it to the problem's features, one
+        row per symmetry of the problem, or None (the mesh's topology is all that matters).
+
+        The design key is the mesh's canonical key with these labels as extra vertex colours
+        (:func:`grammar_evo.mesh.isomorphism.anchored_key`), so two designs share a key
+        exactly when this evaluator sees the same structure. The default labels the coarse
+        vertices put on the corners of ``config.boundary`` (see
+        :mod:`grammar_evo.evaluators.anchoring`); an evaluator placing designs otherwise
+        overrides it.
+        """
+        if "_plan_anchors" not in self.__dict__:
+            self._plan_anchors = PlanAnchors.of(self.config)
+        return None if self._plan_anchors is None else self._plan_anchors.labellings(mesh)
 
     @abstractmethod
     def _do(self, mesh: QuadMesh, stages: Stages) -> dict[str, float]:

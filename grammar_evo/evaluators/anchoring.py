@@ -1,0 +1,168 @@
+"""How a plan evaluator anchors a coarse mesh to its problem: the design key's extra colours.
+
+A coarse mesh's isomorphism class (the paper's mesh equality) does not fix the structure a
+plan evaluator analyses: the evaluator puts one coarse boundary vertex on each corner of its
+boundary curve (the supports), chosen from the coarse vertex positions, and where the
+relaxation then takes the rest (a unique fixed point), and so where the point load falls,
+follows from the mesh together with that choice. Two meshes are the same structure when an
+isomorphism maps the vertices on the corners of one onto those of the other, corner for
+corner, up to a symmetry of the problem (a plan isometry mapping the boundary curve, its
+corners, the surface and the load point onto themselves).
+
+:class:`PlanAnchors` labels the coarse vertices by the corners they are put on, once per
+symmetry of the problem (the corners permuted by it); the design key is the least canonical key
+over those labellings (:func:`grammar_evo.mesh.isomorphism.anchored_key`).
+
+The placement depends on the coarse positions in no other way with the evaluators' default
+``pin="none"``; with ``pin="corners"`` or ``"boundary"`` pinned vertices keep their drawn
+positions, which no discrete key captures.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from grammar_evo.geometry.curves import BoundaryCurve
+from grammar_evo.mesh.embedding import outer_boundary
+from grammar_evo.mesh.quadmesh import QuadMesh
+
+_CURVE_SAMPLES = 97
+_SURFACE_SAMPLES = 9
+_REL_TOL = 1e-7
+"""Tolerance of the symmetry checks, relative to the curve length (heights to the surface's
+own range): problem data given to a few digits still count as symmetric."""
+
+
+def _candidates(points: np.ndarray, centre: np.ndarray) -> list[np.ndarray]:
+    """Orthogonal 2×2 maps about ``centre`` that may map the corner ``points`` onto
+    themselves: rotations taking the first corner to each corner, mirrors through each corner
+    and each midpoint of two consecutive corners."""
+    rel = points - centre
+    angles = np.arctan2(rel[:, 1], rel[:, 0])
+    mids = (rel + np.roll(rel, -1, axis=0)) / 2
+    mid_angles = np.arctan2(mids[:, 1], mids[:, 0])
+    out = []
+    for a in angles - angles[0]:
+        c, s = np.cos(a), np.sin(a)
+        out.append(np.array([[c, -s], [s, c]]))
+    for a in np.concatenate([angles, mid_angles]):
+        c, s = np.cos(2 * a), np.sin(2 * a)
+        out.append(np.array([[c, s], [s, -c]]))
+    return out
+
+
+def problem_symmetries(boundary: BoundaryCurve, load_point: Sequence[float] | None = None,
+                       surface=None) -> tuple[tuple[int, ...], ...]:
+    """Return the permutations of the curve's corners by the problem's plan symmetries.
+
+    A candidate isometry (see :func:`_candidates`) is a symmetry when it maps the corners onto
+    the corners, sampled curve points onto the curve, the load point onto itself and the
+    surface's heights (sampled over the corners' bounding box) onto the same heights. Entry
+    ``perm[i]`` is the corner that corner ``i`` goes to; the identity is always first.
+    """
+    corners = boundary.corners
+    points = boundary.point(corners)
+    k = points.shape[0]
+    identity = tuple(range(k))
+    if k < 2:
+        return (identity,)
+    centre = points.mean(axis=0)
+    tol = _REL_TOL * boundary.length
+    samples = boundary.point(np.linspace(0.0, boundary.length, _CURVE_SAMPLES, endpoint=False))
+    grid = None
+    if surface is not None:
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        t = np.linspace(0.05, 0.95, _SURFACE_SAMPLES)
+        gx, gy = np.meshgrid(lo[0] + t * (hi[0] - lo[0]), lo[1] + t * (hi[1] - lo[1]))
+        grid = np.column_stack([gx.ravel(), gy.ravel()])
+        heights = surface.height(grid)
+        h_tol = _REL_TOL * max(float(np.ptp(heights)), 1.0)
+    found = {identity}
+    ordered = [identity]
+    for rot in _candidates(points, centre):
+        mapped = (points - centre) @ rot.T + centre
+        dist = np.linalg.norm(mapped[:, None, :] - points[None, :, :], axis=2)
+        perm = tuple(int(j) for j in dist.argmin(axis=1))
+        if dist.min(axis=1).max() > tol or len(set(perm)) != k or perm in found:
+            continue
+        on_curve = (samples - centre) @ rot.T + centre
+        if np.abs(boundary.point(boundary.project(on_curve)) - on_curve).max() > tol:
+            continue
+        if load_point is not None:
+            lp = np.asarray(load_point, dtype=float)
+            if np.linalg.norm((lp - centre) @ rot.T + centre - lp) > tol:
+                continue
+        if grid is not None and np.abs(
+                surface.height((grid - centre) @ rot.T + centre) - heights).max() > h_tol:
+            continue
+        found.add(perm)
+        ordered.append(perm)
+    return tuple(ordered)
+
+
+def corner_assignment(mesh: QuadMesh, boundary: BoundaryCurve,
+                      corner_vertices: Sequence[int] | None = None) -> tuple[int, ...]:
+    """Return the coarse vertex the evaluator puts on each curve corner: the given
+    ``corner_vertices``, or the outer-boundary vertex closest to each corner (as
+    :func:`grammar_evo.geometry.boundary.place_boundary` chooses them)."""
+    if corner_vertices is not None:
+        return tuple(int(v) for v in corner_vertices)
+    loop = np.asarray(outer_boundary(mesh), dtype=np.int64)
+    xy = mesh.vertices[loop, :2]
+    targets = boundary.point(boundary.corners)
+    dist = np.linalg.norm(xy[None, :, :] - targets[:, None, :], axis=2)
+    return tuple(int(loop[j]) for j in dist.argmin(axis=1))
+
+
+@dataclass(frozen=True)
+class PlanAnchors:
+    """The anchoring of coarse meshes to a plan problem: corners and their symmetries.
+
+    Attributes
+    ----------
+    boundary : BoundaryCurve
+    corner_vertices : tuple of int or None
+        The corner vertices fixed by the configuration (None: the closest ones).
+    symmetries : tuple of tuple of int
+        Corner permutations of the problem's symmetries (:func:`problem_symmetries`).
+    """
+
+    boundary: BoundaryCurve
+    corner_vertices: tuple[int, ...] | None
+    symmetries: tuple[tuple[int, ...], ...]
+
+    @classmethod
+    def of(cls, config) -> PlanAnchors | None:
+        """The anchoring of an evaluator configured by ``config`` (its ``boundary``,
+        ``relax.corner_vertices``, ``load_point`` and ``surface`` where it has them), or
+        None when its boundary has no corners (nothing to anchor to)."""
+        boundary = getattr(config, "boundary", None)
+        if not isinstance(boundary, BoundaryCurve) or boundary.corners.size == 0:
+            return None
+        relax = getattr(config, "relax", None)
+        fixed = getattr(relax, "corner_vertices", None)
+        symmetries = problem_symmetries(boundary, getattr(config, "load_point", None),
+                                        getattr(config, "surface", None))
+        return cls(boundary, None if fixed is None else tuple(fixed), symmetries)
+
+    def labellings(self, mesh: QuadMesh) -> np.ndarray:
+        """Return the equivalent vertex labellings of ``mesh`` (one row per symmetry).
+
+        A vertex's label is the bit set of the corners (permuted by the row's symmetry) it
+        is put on, 0 for none: a vertex closest to two corners (a design the evaluator
+        rejects) keeps both. With more than five corners the label is one plus the corner's
+        index instead (labels stay within the key's 62).
+        """
+        assigned = corner_assignment(mesh, self.boundary, self.corner_vertices)
+        rows = np.zeros((len(self.symmetries), mesh.n_vertices), dtype=np.int64)
+        bitmask = len(assigned) <= 5
+        for r, perm in enumerate(self.symmetries):
+            for corner, v in enumerate(assigned):
+                if bitmask:
+                    rows[r, v] |= 1 << perm[corner]
+                else:
+                    rows[r, v] = 1 + perm[corner]
+        return np.unique(rows, axis=0)
