@@ -71,6 +71,7 @@ def enumerate_problem(problem: DesignProblem, executor: Executor | None = None,
         row = {
             "design": design_id(design.key),
             "key": design.key.hex(),
+            "topology": design_id(found.topology[design.key]),
             "genomes": " ".join(map(str, genomes)),
             "n_genomes": len(genomes),
             "first_genome": genomes[0],
@@ -100,6 +101,7 @@ def counts(result: Baseline) -> dict[str, float]:
         "genomes": result.n_genomes,
         "invalid_genomes": sum(result.invalid_genomes.values()),
         "unique_designs": len(table),
+        "unique_topologies": int(table["topology"].nunique()),
         "evaluation_invalid": int((~table["valid"]).sum()),
     }
     out.update(front_shares(table))

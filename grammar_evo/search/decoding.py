@@ -2,7 +2,9 @@
 
 All 2^g genomes are decoded (in chunks, on the executor), invalid ones are counted by reason,
 the valid ones are deduplicated by design key, and each unique design is evaluated once, its
-representative being the smallest genome that decodes to it.
+representative being the smallest genome that decodes to it. Each design's topology key (its
+isomorphism class alone, the paper's equality) is kept beside it, so the paper's counts stay
+available (:attr:`UniqueDesigns.n_topologies`).
 """
 
 from __future__ import annotations
@@ -19,9 +21,10 @@ from grammar_evo.search.executors import Executor, SerialExecutor, chunks
 
 @dataclass(frozen=True)
 class DecodedChunk:
-    """Decoding results of consecutive genomes: (genome index, key or None, reason, strips)."""
+    """Decoding results of consecutive genomes: (genome index, design key or None, reason,
+    strips, topology key or None)."""
 
-    rows: tuple[tuple[int, bytes | None, str | None, int], ...]
+    rows: tuple[tuple[int, bytes | None, str | None, int, bytes | None], ...]
 
 
 @dataclass(frozen=True)
@@ -34,7 +37,7 @@ class DecodeTask:
         rows = []
         for i in indices:
             design = decode(self.space, as_genome(i, self.space.n_genes))
-            rows.append((i, design.key, design.reason, design.n_strips))
+            rows.append((i, design.key, design.reason, design.n_strips, design.topology))
         return DecodedChunk(tuple(rows))
 
 
@@ -56,19 +59,27 @@ class EvaluateTask:
 
 @dataclass
 class UniqueDesigns:
-    """Designs found while decoding: key → genome indices, plus invalid counts by reason."""
+    """Designs found while decoding: design key → genome indices, → strips, → topology key,
+    plus invalid counts by reason."""
 
     genomes: dict[bytes, list[int]] = field(default_factory=dict)
     strips: dict[bytes, int] = field(default_factory=dict)
     invalid: Counter = field(default_factory=Counter)
+    topology: dict[bytes, bytes] = field(default_factory=dict)
 
     def add(self, chunk: DecodedChunk) -> None:
-        for i, key, reason, n_strips in chunk.rows:
+        for i, key, reason, n_strips, topology in chunk.rows:
             if key is None:
                 self.invalid[reason] += 1
             else:
                 self.genomes.setdefault(key, []).append(i)
                 self.strips[key] = n_strips
+                self.topology[key] = topology
+
+    @property
+    def n_topologies(self) -> int:
+        """Distinct isomorphism classes among the designs (the paper's count of designs)."""
+        return len(set(self.topology.values()))
 
     def representatives(self) -> list[tuple[bytes, int]]:
         """``(key, smallest genome index)`` of each design, by that index."""

@@ -97,6 +97,9 @@ def geometry_summary(design: Design, evaluation: Any) -> dict[str, Any]:
         "coarse_strips": mesh.n_strips, "singularities": len(mesh.singularities),
         "poles": len(mesh.poles), "coarse_bbox": _bbox(mesh.vertices),
     }
+    if design.topology is not None:
+        # the isomorphism class alone (the paper's equality), beside the design key
+        out["topology"] = design_id(design.topology)
     own = getattr(evaluation, "geometry_summary", None)
     if own is not None:
         out.update(_plain(own() if callable(own) else own))

@@ -1,0 +1,122 @@
+"""Design keys tell designs apart as the evaluator sees them (#16.1): one 2 x 2 grid placed on
+the pillow's square in different ways, checked against the evaluator's own metrics (an
+independent judge), and the problem's symmetries derived by hand for squares and rectangles."""
+
+import numpy as np
+import pytest
+
+from grammar_evo.design.problem import DesignProblem
+from grammar_evo.design.space import DesignSpace, decode
+from grammar_evo.evaluators import PillowEvaluator, pillow_config
+from grammar_evo.evaluators.anchoring import problem_symmetries
+from grammar_evo.geometry.curves import rectangle, square
+from grammar_evo.mesh.isomorphism import anchored_key, canonical_key
+from grammar_evo.mesh.primitives import grid
+from grammar_evo.mesh.quadmesh import QuadMesh
+
+# grid(2, 2) on [-5, 5]^2: vertex 3 i + j at (-5 + 5 i, -5 + 5 j); boundary loop
+# 0 3 6 7 8 5 2 1 (corners 0, 6, 8, 2)
+NATURAL = {0: (-5, -5), 1: (-5, 0), 2: (-5, 5), 3: (0, -5), 4: (0, 0), 5: (0, 5), 6: (5, -5),
+           7: (5, 0), 8: (5, 5)}
+# the side middles 3, 7, 5, 1 on the square's corners (a diamond)
+DIAMOND = {0: (-5, 0), 1: (-5, 5), 2: (0, 5), 3: (-5, -5), 4: (0, 0), 5: (5, 5), 6: (0, -5),
+           7: (5, -5), 8: (5, 0)}
+# mesh corners 0, 6, 8 and side middle 1 on the square's corners: corner 2 on the top side
+SHIFTED = {0: (-5, -5), 1: (-5, 5), 2: (-1.5, 5), 3: (0, -5), 4: (0, 0), 5: (2.5, 5), 6: (5, -5),
+           7: (5, 0), 8: (5, 5)}
+
+
+def placed(positions, rotation=0, relabel=None):
+    """grid(2, 2) with ``positions`` turned by ``rotation`` quarter turns, its vertices
+    renumbered by ``relabel`` (old -> new)."""
+    g = grid(2, 2)
+    c, s = np.cos(rotation * np.pi / 2), np.sin(rotation * np.pi / 2)
+    xy = np.array([positions[v] for v in range(9)], dtype=float) @ np.array([[c, -s], [s, c]]).T
+    perm = list(range(9)) if relabel is None else relabel
+    xyz = np.zeros((9, 3))
+    xyz[perm, :2] = xy
+    return QuadMesh(xyz, [tuple(perm[v] for v in f) for f in g.faces])
+
+
+def evaluator(load_point=(0.0, 0.0)):
+    config = pillow_config(span=10.0, centre=(0.0, 0.0), target_faces=64, second_order=False,
+                           reject_concave=False)
+    return PillowEvaluator(type(config)(**{**config.__dict__, "load_point": load_point}))
+
+
+def key(ev, mesh):
+    return anchored_key(mesh, ev.anchors(mesh))
+
+
+def spread(a, b):
+    x, y = (np.array(list(e.metrics.values())) for e in (a, b))
+    return float(np.max(np.abs(x - y) / np.abs(x).max(initial=1e-300)))
+
+
+RELABEL = [4, 7, 1, 8, 0, 2, 5, 3, 6]
+
+
+def test_placements_of_one_topology_are_separate_designs_as_the_evaluator_sees_them():
+    ev = evaluator()
+    meshes = {name: placed(p) for name, p in
+              (("natural", NATURAL), ("diamond", DIAMOND), ("shifted", SHIFTED))}
+    # the same structure drawn turned and numbered otherwise
+    meshes["shifted, turned"] = placed(SHIFTED, rotation=1, relabel=RELABEL)
+    evaluations = {n: ev.evaluate(m) for n, m in meshes.items()}
+    assert all(e.valid for e in evaluations.values())
+    keys = {n: key(ev, m) for n, m in meshes.items()}
+    assert len({canonical_key(m) for m in meshes.values()}) == 1     # one isomorphism class
+    assert len({keys["natural"], keys["diamond"], keys["shifted"]}) == 3
+    assert keys["shifted, turned"] == keys["shifted"]
+    assert spread(evaluations["shifted"], evaluations["shifted, turned"]) < 1e-6
+    for a, b in (("natural", "diamond"), ("natural", "shifted"), ("diamond", "shifted")):
+        assert spread(evaluations[a], evaluations[b]) > 1e-2
+
+
+def test_a_load_off_centre_leaves_fewer_symmetries_and_splits_turned_placements():
+    ev = evaluator(load_point=(2.0, 1.0))          # no plan symmetry of the square keeps it
+    a, b = placed(SHIFTED), placed(SHIFTED, rotation=1, relabel=RELABEL)
+    assert key(ev, a) != key(ev, b)
+    assert spread(ev.evaluate(a), ev.evaluate(b)) > 1e-2
+
+
+@pytest.mark.parametrize("load_point, expected", [
+    ((5.0, 5.0), 8),                # the square's dihedral group D4
+    ((7.0, 5.0), 2),                # on the mirror y = 5: identity and that mirror
+    ((7.0, 7.0), 2),                # on the diagonal mirror
+    ((6.0, 8.0), 1),
+    (None, 8),
+])
+def test_symmetries_of_a_square_keep_the_load_point(load_point, expected):
+    perms = problem_symmetries(square(10.0), load_point)
+    assert len(perms) == expected
+    assert perms[0] == (0, 1, 2, 3)
+    assert all(sorted(p) == [0, 1, 2, 3] for p in perms)
+
+
+def test_symmetries_of_a_rectangle_are_its_two_mirrors_and_half_turn():
+    perms = set(problem_symmetries(rectangle(15.0, 10.0)))
+    # corners counter-clockwise from (0, 0): a half turn swaps opposite corners, the mirrors
+    # swap the corners of each short side or of each long side
+    assert perms == {(0, 1, 2, 3), (2, 3, 0, 1), (1, 0, 3, 2), (3, 2, 1, 0)}
+
+
+def test_anchored_keys_refine_the_topology_and_zero_labels_change_nothing():
+    g = grid(2, 1)                                 # vertices 0 2 4 bottom, 1 3 5 top
+    assert anchored_key(g, np.zeros((1, 6), dtype=int)) == canonical_key(g)
+    assert anchored_key(g, None) == canonical_key(g)
+    corner, middle = np.eye(6, dtype=int)[[5]], np.eye(6, dtype=int)[[2]]
+    assert anchored_key(g, corner) != anchored_key(g, middle)
+    with pytest.raises(ValueError, match="vertex 3 has label 99"):
+        canonical_key(g, np.array([0, 0, 0, 99, 0, 0]))
+
+
+def test_a_problem_decodes_to_design_keys_and_keeps_the_topology():
+    ev = evaluator()
+    mesh = placed(DIAMOND)
+    problem = DesignProblem("p", DesignSpace(mesh, tuple((s,) for s in range(4))), ev, ("L",))
+    design = decode(problem.space, (True,) * 4)       # density reduced to one quad
+    assert design.topology == canonical_key(design.mesh) == canonical_key(grid(1, 1))
+    assert design.key == key(ev, design.mesh) != design.topology
+    plain = decode(DesignSpace(mesh, tuple((s,) for s in range(4))), (True,) * 4)
+    assert plain.key == plain.topology == design.topology
