@@ -5,8 +5,8 @@ Both designs start from the ten quads around the opening (a 4 × 3 grid without 
 middle cells) and first get a closed strip along the outer boundary (the common strip, as the
 pillow's ring; a ring along the opening would wrap its corners in single, reflex faces):
 
-* design A, load paths across the long spans: two strips from the middle of the long sides to
-  the opening;
+* design A, load paths gathered at mid-span: two strips from the middle of the long sides,
+  each ending in a pole at the first interior vertex;
 * design B, load paths along the opening: four strips from the short sides to the corners of
   the opening, along its long edges.
 
@@ -30,9 +30,9 @@ COMMON = AddStrip(OUTER, along_boundary=True, closed=True, label="ring along the
 
 
 ACROSS = AddStrips(tuple(
-    AddStrip(((0.0, 4.0 * sy), (0.0, 1.5 * sy)), label=f"across the long side at y = {4 * sy:g}")
-    for sy in (1.0, -1.0)), label="design A: strips across the long spans, from the middle "
-    "of the long sides to the opening")
+    AddStrip(((0.0, 4.0 * sy), (0.0, 2.7 * sy)), label=f"from the long side at y = {4 * sy:g}")
+    for sy in (1.0, -1.0)), label="design A: strips from the middle of the long sides, each "
+    "ending in a pole at the first interior vertex")
 ALONG = AddStrips(tuple(
     AddStrip(((6.0 * sx, 1.5 * sy), (2.0 * sx, 1.5 * sy)),
              label=f"along y = {1.5 * sy:g} from the side x = {6 * sx:g}")
@@ -72,5 +72,5 @@ def build(rules) -> QuadMesh:
 
 
 def courtyard_inputs() -> tuple[QuadMesh, QuadMesh]:
-    """Designs A (strips across the long spans) and B (strips along the opening)."""
+    """Designs A (poles at mid-span) and B (strips along the opening)."""
     return build((COMMON, ACROSS)), build((COMMON, ALONG))

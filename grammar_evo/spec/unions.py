@@ -66,24 +66,23 @@ def why_no_union(meshes: Sequence[QuadMesh], result: UnionResult) -> list[str]:
         return ["the inputs have no common submesh: no strip deletions of each lead to "
                 "isomorphic meshes"]
     for k, sub in enumerate(result.submeshes):
-        for i, records in enumerate(sub.records):
-            for rec in records[:1]:
-                base = sub.records[0][0]
-                phi = next(iter(isomorphisms(rec.mesh, base.mesh)), None)
-                if phi is None:
-                    continue
-                for s, pe in sorted(rec.polyedges.items()):
-                    mapped = tuple(phi[v] for v in pe)
-                    try:
-                        added = add_strips(base.mesh, [mapped], longest_first=False)
-                    except PolyedgeError as err:
-                        reasons.append(f"submesh {k}: strip {s} of input {i} cannot be added "
-                                       f"back ({err})")
-                        continue
-                    if added.skipped:
-                        why = next(iter(added.skipped.values()))
-                        reasons.append(f"submesh {k}: strip {s} of input {i} cannot be added "
-                                       f"back: its polyedge {why}")
+        base = sub.records[0][0]
+        items = [(0, t, pe) for t, pe in sorted(base.polyedges.items())]
+        for i, records in enumerate(sub.records[1:], start=1):
+            phi = next(iter(isomorphisms(records[0].mesh, base.mesh)), None)
+            if phi is not None:
+                items += [(i, t, tuple(phi[v] for v in pe))
+                          for t, pe in sorted(records[0].polyedges.items())]
+        try:
+            # as the paper adds them: every input's polyedges, the longest first
+            added = add_strips(base.mesh, [pe for _, _, pe in items])
+        except PolyedgeError as err:
+            reasons.append(f"submesh {k}: a polyedge is not a path of the submesh ({err})")
+            continue
+        for index, why in sorted(added.skipped.items()):
+            i, t, _ = items[index]
+            reasons.append(f"submesh {k}: strip {t} of input {i} cannot be added back "
+                           f"after the others: {why}")
     if not reasons:
         reasons.append(f"{result.n_failed} of {result.n_combinations} combinations of the "
                        "inputs' strips gave no mesh containing every input: adding one "
