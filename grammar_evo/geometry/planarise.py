@@ -17,7 +17,10 @@ distance between the lines of its diagonals, ``det(p1 - p0, p2 - p0, p3 - p0) / 
 (the ``dL`` of the curvature metric). Fixed vertices stay put; triangles are planar and take
 no part. Where the constraints cannot all be met (a quad of four fixed vertices off a plane,
 or contradictory constraints) the regularised steps settle on a least-squares compromise and
-the warp left is reported.
+the warp left is reported. The constraints are not convex: where a quad has three held
+vertices on a planar boundary, its plane is that of the boundary, and so, one after another,
+are those of its neighbours along it; such designs converge slowly and may have several
+nearby planar meshes, of which the steps find the one their path leads to.
 
 The warp of a quad is the largest distance of its vertices to its least-squares plane (through
 its vertex centroid, normal to the direction of least variance). The plane fits are batched:
@@ -48,7 +51,10 @@ class PlanariseConfig:
     Attributes
     ----------
     iterations : int
-        Budget of Gauss–Newton steps (a feasible design needs 3 to 6).
+        Budget of Gauss–Newton steps (the gridshell designs reach the warp tolerance in 5 to
+        40 and the step tolerance in 30 to 150 when their corner panels, with three vertices
+        held, tie the first ring of panels to the ground plane; a design still moving when
+        the budget is spent reports its warp).
     tolerance : float
         Accepted warp (length units): the result is ``converged`` when every quad vertex is
         within ``tolerance`` of its face's least-squares plane.
@@ -59,7 +65,7 @@ class PlanariseConfig:
         Keep the boundary vertices (the supports) where they are.
     """
 
-    iterations: int = 30
+    iterations: int = 40
     tolerance: float = 1e-4
     step_tolerance: float = 1e-10
     fix_boundary: bool = True
@@ -256,7 +262,7 @@ def planarise(mesh: DenseMesh, config: PlanariseConfig = PlanariseConfig(),
 
     The Gauss–Newton iterates are Anderson-mixed (the plain iteration contracts by about
     0.6 per step near the solution on the gridshell designs; mixed, it reaches 1e-10 of the
-    mesh size in about 15 steps).
+    mesh size in about 20 steps), the mixing restarted whenever a step grows.
 
     Parameters
     ----------
@@ -293,8 +299,11 @@ def planarise(mesh: DenseMesh, config: PlanariseConfig = PlanariseConfig(),
             if moved <= stop:
                 y_t = after
                 break
-            if moved > 10.0 * best:
-                mixer.reset()  # the mixing went astray: restart it from the plain step
+            if moved > best:
+                # the mixing went astray: restart it from the plain step (the constraints
+                # are not convex: mixing through a growing step can leap to another, farther
+                # planar mesh)
+                mixer.reset()
             best = min(best, moved)
             y_t = mixer.mix(y_t.reshape(-1), after.reshape(-1)).reshape(3, n)
         y = np.ascontiguousarray(y_t.T)
