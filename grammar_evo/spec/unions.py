@@ -45,6 +45,13 @@ def choose(result: UnionResult, rule: str, index: int | None) -> Choice:
     return Choice(strips.index(best), n, rule)
 
 
+def isomorphic_pairs(meshes: Sequence[QuadMesh]) -> list[str]:
+    """A sentence for each pair of isomorphic inputs (their union adds nothing)."""
+    keys = [canonical_key(m) for m in meshes]
+    return [f"inputs {i} and {j} are isomorphic: their union is the input itself"
+            for i in range(len(meshes)) for j in range(i + 1, len(meshes)) if keys[i] == keys[j]]
+
+
 def why_no_union(meshes: Sequence[QuadMesh], result: UnionResult) -> list[str]:
     """Plain reasons why ``result`` (the union of ``meshes``) holds no supermesh.
 
@@ -53,13 +60,7 @@ def why_no_union(meshes: Sequence[QuadMesh], result: UnionResult) -> list[str]:
     >>> why_no_union([ge.grid(2, 2), ge.grid(2, 2)], union([ge.grid(2, 2), ge.grid(2, 2)]))[0]
     'inputs 0 and 1 are isomorphic: their union is the input itself'
     """
-    reasons = []
-    keys = [canonical_key(m) for m in meshes]
-    for i in range(len(meshes)):
-        for j in range(i + 1, len(meshes)):
-            if keys[i] == keys[j]:
-                reasons.append(f"inputs {i} and {j} are isomorphic: their union is the input "
-                               "itself")
+    reasons = isomorphic_pairs(meshes)
     if reasons:
         return reasons
     if not result.submeshes:
