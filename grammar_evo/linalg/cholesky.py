@@ -163,7 +163,8 @@ class BandedPattern:
         a, b = slot[:, i], slot[:, j]
         keep = (a >= 0) & (b >= 0)
         # an off-diagonal pair on one unknown stands for both (i, j) and (j, i)
-        weight = np.where((a == b) & (i != j), 2.0, 1.0)[keep]
+        twice = ((a == b) & (i != j))[keep]
+        weight = np.where(twice, 2.0, 1.0) if twice.any() else None
         a, b = a[keep], b[keep]
         pattern = cls.__new__(cls)
         pattern._lay_out(order, n_border, np.flatnonzero(keep), np.minimum(a, b),
@@ -182,12 +183,17 @@ class BandedPattern:
         on_diagonal = rows == cols
         self._diagonal = np.flatnonzero(on_diagonal)
         self._diagonal_row = rows[on_diagonal]
-        in_band = cols < nb
-        self.bandwidth = int(np.max(cols[in_band] - rows[in_band], initial=0))
-        w = self.bandwidth
         # LAPACK upper band storage ab[w + i - j, j] = a[i, j], built as its Fortran-ordered
         # transpose so dpbtrf can factorise in place without a copy
-        self._band = None if in_band.all() else np.flatnonzero(in_band)
+        if n_border == 0:
+            # (the common case: no pass over the entries for the border's empty blocks)
+            self.bandwidth = w = int(np.max(cols - rows, initial=0))
+            self._band = None
+            self._band_slot = cols * (w + 1) + (w + rows - cols)
+            return
+        in_band = cols < nb
+        self.bandwidth = w = int(np.max(cols[in_band] - rows[in_band], initial=0))
+        self._band = np.flatnonzero(in_band)
         self._band_slot = (cols * (w + 1) + (w + rows - cols))[in_band]
         to_border = ~in_band & (rows < nb)
         self._coupling = np.flatnonzero(to_border)
