@@ -24,10 +24,22 @@ from analysis.indicators import exact_front, indicator_row, key_strings
 from analysis.publish import staged
 from analysis.tables import flag_fronts, front_shares, paper_table
 from grammar_evo.design.pareto import non_dominated_mask
+from grammar_evo.evaluators.reasons import REASON_CLASSES, reason_class
 from grammar_evo.search.rundir import lock_holder
 from grammar_evo.search.store import STORE_NAME, read_table, store_path
 
 REPORT_NAME = "report.md"
+
+
+def invalid_by_class(invalid: dict[str, int]) -> pd.DataFrame:
+    """Invalid genomes counted by the class of their reason, most first, with its meaning."""
+    totals: dict[str, int] = {}
+    for reason, n in invalid.items():
+        code = reason_class(reason)
+        totals[code] = totals.get(code, 0) + int(n)
+    rows = sorted(totals.items(), key=lambda kv: (-kv[1], kv[0]))
+    return pd.DataFrame([(c, n, REASON_CLASSES.get(c, "")) for c, n in rows],
+                        columns=["class", "genomes", "meaning"])
 # how many directories above a run an enumeration may be: a single seed's run directory is
 # the output (enumeration in output/enumeration), several seeds' are output/seed-N, and a
 # comparison's output/comparison/<method>/seed-N
@@ -222,6 +234,9 @@ def _write_report(run_dir: Path, tmp: Path) -> Path:
         "the order the run evaluated its designs (1 = first).",
         front_table(designs, objectives))))
     if run["invalid"]:
+        sections.append(Section("Invalid genomes by class", (
+            "Each reason's stable class (`grammar_evo.evaluators.reasons`) and why a design "
+            "of that class is invalid.", invalid_by_class(run["invalid"]))))
         sections.append(Section("Invalid genomes by reason", (pd.DataFrame(
             sorted(run["invalid"].items()), columns=["reason", "genomes"]),)))
     generations = read_table(run_dir, "generations")

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from grammar_evo.evaluators.reasons import reason_class
 from grammar_evo.geometry.dense import DenseMesh
 
 
@@ -26,7 +27,8 @@ class Evaluation:
         Every metric of the evaluator, NaN when the design is invalid.
     valid : bool
     reason : str or None
-        Why the design is invalid (``"stage: cause"``), None when valid.
+        Why the design is invalid (``"stage: cause"``, with details such as face indices),
+        None when valid; :attr:`reason_class` is its stable class.
     timings : Mapping[str, float]
         Seconds spent in each stage, in order, and ``"total"``.
     geometry : Mapping[str, DenseMesh]
@@ -51,6 +53,11 @@ class Evaluation:
         # from worker processes)
         return (Evaluation, (dict(self.metrics), self.valid, self.reason, dict(self.timings),
                              dict(self.geometry), dict(self.info)))
+
+    @property
+    def reason_class(self) -> str | None:
+        """The stable class of :attr:`reason` (see :mod:`grammar_evo.evaluators.reasons`)."""
+        return reason_class(self.reason)
 
     @property
     def dense(self) -> DenseMesh | None:

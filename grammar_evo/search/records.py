@@ -19,6 +19,7 @@ import numpy as np
 
 from grammar_evo.design.identity import design_id
 from grammar_evo.design.space import Design, DesignSpace, Genome, as_genome, decode, genome_string
+from grammar_evo.evaluators.reasons import reason_class
 from grammar_evo.search.decoding import EvaluateTask
 
 # attribute names under which evaluators may expose their dense geometry
@@ -55,6 +56,11 @@ class Record:
     geometry: dict[str, Any] = field(default_factory=dict)
     seconds: float = 0.0
     timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def reason_class(self) -> str | None:
+        """The stable class of :attr:`reason` (see :mod:`grammar_evo.evaluators.reasons`)."""
+        return reason_class(self.reason)
 
     @property
     def design(self) -> str:
