@@ -5,9 +5,11 @@ session that ends by an error is recorded as failed."""
 
 import hashlib
 import os
+import signal
 import socket
 import subprocess
 import sys
+import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -271,3 +273,18 @@ def test_an_enumeration_that_fails_is_recorded_as_failed(tmp_path):
     run = read_table(tmp_path / "out" / "enumeration", "run").iloc[0]
     assert run["status"] == "failed" and run["stop_reason"].startswith("TypeError")
     assert len(read_table(tmp_path / "out" / "enumeration", "designs")) == 4
+
+
+def test_a_forked_worker_does_not_keep_the_lock(tmp_path):
+    lock = RunLock(tmp_path).acquire()
+    child = os.fork()
+    if child == 0:  # a worker process, forked while the lock is held
+        time.sleep(30)
+        os._exit(0)
+    try:
+        assert lock_holder(tmp_path) == {"pid": os.getpid(), "host": socket.gethostname()}
+        lock.release()
+        assert lock_holder(tmp_path) is None  # the worker holds no copy of it
+    finally:
+        os.kill(child, signal.SIGKILL)
+        os.waitpid(child, 0)

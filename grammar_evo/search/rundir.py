@@ -4,7 +4,8 @@ directory at a time (:class:`RunLock`).
 The lock is an ``fcntl.flock`` on ``run.lock`` inside the run directory, which holds the pid
 and host of its holder. The kernel releases a flock when its process dies, however it dies, so
 a lock file left by a killed run is simply taken over by the next one; a live holder is named
-in the error.
+in the error. Forked worker processes drop their inherited copy of the lock at once, so that
+a killed driver's lock is free even while its workers linger.
 """
 
 from __future__ import annotations
@@ -18,6 +19,18 @@ from pathlib import Path
 from grammar_evo.errors import ConfigError
 
 LOCK_NAME = "run.lock"
+# the lock fds this process holds; a forked child (a worker) closes its copies at once, or the
+# lock would outlive a killed run for as long as its workers do
+_HELD: set[int] = set()
+
+
+def _close_held_in_child() -> None:
+    for fd in _HELD:
+        os.close(fd)
+    _HELD.clear()
+
+
+os.register_at_fork(after_in_child=_close_held_in_child)
 
 
 def check_output(run_dir: Path, config_file: Path | None = None) -> Path:
@@ -93,11 +106,13 @@ class RunLock:
             os.close(fd)  # closing releases the flock
             raise
         self._fd = fd
+        _HELD.add(fd)
         return self
 
     def release(self) -> None:
         """Release the lock (the file stays: removing it could race with a new holder)."""
         if self._fd is not None:
+            _HELD.discard(self._fd)
             os.close(self._fd)
             self._fd = None
 
