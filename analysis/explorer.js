@@ -29,7 +29,8 @@
     return unit ? name + " [" + unit + "]" : name;
   }
   function fmt(v) {
-    return (v === null || v === undefined) ? "" : Number(v).toPrecision(4).replace(/\.?0+$/, "");
+    // 4 significant digits, trailing zeros dropped (as Python's "{:.4g}" mostly does)
+    return (v === null || v === undefined) ? "" : String(parseFloat(Number(v).toPrecision(4)));
   }
   function extent(name) {
     var values = designs.map(function (d) { return d.metrics[name]; });
@@ -151,7 +152,10 @@
                          + (pinned === d ? " picked" : ""), "data-design": d.design}, scatter);
       var cx = px(d.metrics[xn]), cy = py(d.metrics[yn]);
       el("circle", {cx: cx, cy: cy, r: d.pareto ? 6 : 4}, g);
-      var t = el("text", {x: cx + 7, y: cy - 5}, g);
+      // ids of points near the right edge go to their left, so that they stay inside
+      var right = cx > L + 0.75 * (W - L - R);
+      var t = el("text", {x: right ? cx - 7 : cx + 7, y: cy - 5,
+                          "text-anchor": right ? "end" : "start"}, g);
       t.textContent = d.design;
       el("title", {}, g).textContent = "design " + d.design;
       listen(g, d);
