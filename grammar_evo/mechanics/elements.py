@@ -1,4 +1,4 @@
-"""Vectorised 3D Euler–Bernoulli beam element matrices.
+"""Vectorised 3D beam element matrices: Euler–Bernoulli, or Timoshenko with shear areas.
 
 Every function works on all ``m`` elements at once and returns stacked arrays. Element DOFs
 are ordered ``[ux, uy, uz, rx, ry, rz]`` at the start node, then the same at the end node.
@@ -54,15 +54,30 @@ def _fill_symmetric(values: dict[tuple[int, int], np.ndarray], m: int) -> np.nda
     return k
 
 
+def _bending(EI: np.ndarray, L: np.ndarray, phi: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The four bending stiffness terms of one plane, with shear parameter ``phi`` (0: none)."""
+    c = EI / (1.0 + phi)
+    return 12 * c / L**3, 6 * c / L**2, (4 + phi) * c / L, (2 - phi) * c / L
+
+
 def local_stiffness(
     E: np.ndarray, G: np.ndarray, A: np.ndarray, Iy: np.ndarray, Iz: np.ndarray, J: np.ndarray,
-    length: np.ndarray,
+    length: np.ndarray, Asy: np.ndarray | None = None, Asz: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Local elastic stiffness matrices, shape (m, 12, 12), of prismatic Euler–Bernoulli beams."""
+    """Local elastic stiffness matrices, shape (m, 12, 12), of prismatic beams.
+
+    Euler–Bernoulli without shear areas. With the shear areas ``Asy`` (shear along local y,
+    bending in the x-y plane) and ``Asz`` (along z, the x-z plane) the beams are Timoshenko's:
+    the exact stiffness of a prismatic beam with shear deformation, through the shear
+    parameters ``Φy = 12 E Iz / (G Asy L²)`` and ``Φz = 12 E Iy / (G Asz L²)``.
+    """
     L = length
     ea, gj = E * A / L, G * J / L
-    z12, z6, z4, z2 = 12 * E * Iz / L**3, 6 * E * Iz / L**2, 4 * E * Iz / L, 2 * E * Iz / L
-    y12, y6, y4, y2 = 12 * E * Iy / L**3, 6 * E * Iy / L**2, 4 * E * Iy / L, 2 * E * Iy / L
+    phi_y = 0.0 if Asy is None else 12 * E * Iz / (G * Asy * L**2)
+    phi_z = 0.0 if Asz is None else 12 * E * Iy / (G * Asz * L**2)
+    z12, z6, z4, z2 = _bending(E * Iz, L, phi_y)
+    y12, y6, y4, y2 = _bending(E * Iy, L, phi_z)
     values = {
         (0, 0): ea, (6, 6): ea, (0, 6): -ea,
         (3, 3): gj, (9, 9): gj, (3, 9): -gj,

@@ -91,7 +91,8 @@ def assemble(model: FrameModel) -> Assembly:
     m = model.n_elements
     start, end = model.nodes[model.elements[:, 0]], model.nodes[model.elements[:, 1]]
     lengths, rotations = local_axes(start, end)
-    k_local = local_stiffness(model.E, model.G, model.A, model.Iy, model.Iz, model.J, lengths)
+    k_local = local_stiffness(model.E, model.G, model.A, model.Iy, model.Iz, model.J, lengths,
+                              model.Asy, model.Asz)
     dofs = (6 * model.elements[:, :, None] + np.arange(6)).reshape(m, 12)
     free = ~model.supports.reshape(-1)
     reduced = np.full(free.size, -1)

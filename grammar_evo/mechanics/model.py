@@ -35,6 +35,9 @@ class FrameModel:
         Young's and shear moduli in Pa (scalars are broadcast).
     A, Iy, Iz, J : ndarray, shape (m,)
         Area (m²), second moments about local y and z, torsion constant (m⁴).
+    Asy, Asz : ndarray, shape (m,), or None
+        Shear areas (m²) for shear along local y and z: given, the bars are Timoshenko beams
+        (shear deformation); None (the default), Euler–Bernoulli beams.
     """
 
     nodes: np.ndarray
@@ -46,6 +49,8 @@ class FrameModel:
     Iy: np.ndarray
     Iz: np.ndarray
     J: np.ndarray
+    Asy: np.ndarray | None = None
+    Asz: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         nodes = np.array(self.nodes, dtype=float)
@@ -76,7 +81,10 @@ class FrameModel:
             raise FrameModelError(f"element {bad[0]} (nodes {i}-{j}) has zero length")
         m = elements.shape[0]
 
-        for name in _PROPERTIES:
+        if (self.Asy is None) != (self.Asz is None):
+            raise FrameModelError("shear areas Asy and Asz must be given together (or neither)")
+        shear = () if self.Asy is None else ("Asy", "Asz")
+        for name in (*_PROPERTIES, *shear):
             raw = np.asarray(getattr(self, name), dtype=float)
             if raw.ndim > 1 or (raw.ndim == 1 and raw.shape[0] != m):
                 raise FrameModelError(f"{name} must be a scalar or have shape ({m},), "
@@ -105,8 +113,17 @@ class FrameModel:
         sections: Sequence[Section],
         section_index: np.ndarray,
         material: Material = STEEL_S235,
+        shear: bool = False,
     ) -> FrameModel:
-        """Build a model whose element ``e`` has section ``sections[section_index[e]]``."""
+        """Build a model whose element ``e`` has section ``sections[section_index[e]]``; with
+        ``shear``, Timoshenko beams with the sections' shear areas.
+
+        Raises
+        ------
+        FrameModelError
+            If the section index is out of range, or ``shear`` is asked of a section without
+            shear areas.
+        """
         index = np.asarray(section_index)
         m = len(np.asarray(elements).reshape(-1, 2))
         if index.shape != (m,) or not np.issubdtype(index.dtype, np.integer):
@@ -117,8 +134,17 @@ class FrameModel:
             raise FrameModelError(f"element {bad[0]} uses section {index[bad[0]]}, but only "
                                   f"{len(sections)} sections are given")
         table = np.array([[s.A, s.Iy, s.Iz, s.J] for s in sections]).reshape(-1, 4)[index]
+        areas = {}
+        if shear:
+            lacking = [i for i, s in enumerate(sections) if s.Asy is None or s.Asz is None]
+            if lacking:
+                raise FrameModelError(f"section {lacking[0]} has no shear areas (Asy, Asz) "
+                                      "for an analysis with shear deformation")
+            both = np.array([[s.Asy, s.Asz] for s in sections]).reshape(-1, 2)[index]
+            areas = {"Asy": both[:, 0], "Asz": both[:, 1]}
         return cls(nodes=nodes, elements=elements, supports=supports, E=material.E,
-                   G=material.G, A=table[:, 0], Iy=table[:, 1], Iz=table[:, 2], J=table[:, 3])
+                   G=material.G, A=table[:, 0], Iy=table[:, 1], Iz=table[:, 2], J=table[:, 3],
+                   **areas)
 
     @property
     def n_nodes(self) -> int:

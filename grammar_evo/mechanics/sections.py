@@ -40,18 +40,30 @@ class Section:
         the local x-z plane, ``Iz`` in the local x-y plane).
     J : float
         Saint-Venant torsion constant in m⁴.
+    Asy, Asz : float or None
+        Effective shear areas in m² for shear along the local y and z axes (``κ A``), used
+        when a frame is analysed with shear deformation (Timoshenko beams); None: unknown.
     """
 
     A: float
     Iy: float
     Iz: float
     J: float
+    Asy: float | None = None
+    Asz: float | None = None
 
     def __post_init__(self) -> None:
         values = {"A": self.A, "Iy": self.Iy, "Iz": self.Iz, "J": self.J}
+        values.update({k: v for k, v in (("Asy", self.Asy), ("Asz", self.Asz)) if v is not None})
         bad = [f"{k}={v}" for k, v in values.items() if not (v > 0 and math.isfinite(v))]
         if bad:
             raise ValueError(f"Section constants must be finite and positive: {', '.join(bad)}")
+
+
+TUBE_SHEAR_COEFFICIENT = 0.5
+"""Shear coefficient κ of a thin-walled circular tube: the shear flow ``V sin θ / (π r)``
+around the wall stores the energy of a uniform shear on half the area. Cowper's value
+``2(1 + ν)/(4 + 3ν)`` is 0.53 for steel; the CHS of the evaluators have D/t ≥ 28."""
 
 
 def circular_hollow_section(D: float, t: float) -> Section:
@@ -69,13 +81,15 @@ def circular_hollow_section(D: float, t: float) -> Section:
     Section
         ``A = π(D² − d²)/4``, ``Iy = Iz = π(D⁴ − d⁴)/64``, ``J = π(D⁴ − d⁴)/32`` with
         ``d = D − 2t``; for a circular section the polar moment is the exact torsion constant.
+        Shear areas ``Asy = Asz = κ A`` with :data:`TUBE_SHEAR_COEFFICIENT` (thin-walled).
     """
     if not (D > 0 and 0 < t <= D / 2 and math.isfinite(D)):
         raise ValueError(f"Circular hollow section needs D > 0 and 0 < t <= D/2, got D={D}, t={t}")
     d = D - 2.0 * t
     area = math.pi * (D**2 - d**2) / 4.0
     inertia = math.pi * (D**4 - d**4) / 64.0
-    return Section(A=area, Iy=inertia, Iz=inertia, J=2.0 * inertia)
+    shear = TUBE_SHEAR_COEFFICIENT * area
+    return Section(A=area, Iy=inertia, Iz=inertia, J=2.0 * inertia, Asy=shear, Asz=shear)
 
 
 STEEL_S235 = Material(E=210e9, G=81e9)
