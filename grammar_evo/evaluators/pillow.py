@@ -73,6 +73,9 @@ class PillowConfig:
         Point load in N, downwards.
     load_point : tuple of float
         Plan point of the point load.
+    shear : bool
+        Whether the bars deform in shear too (Timoshenko beams with the tubes' shear areas);
+        off by default, as in the paper (see README, "Structural cases").
     second_order : bool
     analysis_tol : float
         Relative convergence tolerance of the second-order iteration (see
@@ -96,6 +99,7 @@ class PillowConfig:
     surface_load: float = 2e3
     point_load: float = 100e3
     load_point: tuple[float, float] = (5.0, 5.0)
+    shear: bool = False
     second_order: bool = True
     analysis_tol: float = 1e-6
     analysis_max_iter: int = 50
@@ -167,7 +171,7 @@ class PillowEvaluator(Evaluator):
         section[lifted.boundary_edges] = 1
         model = FrameModel.from_sections(
             lifted.vertices, lifted.edges, support_mask(n, pinned=supports),
-            (cfg.inner_section, cfg.boundary_section), section, cfg.material)
+            (cfg.inner_section, cfg.boundary_section), section, cfg.material, shear=cfg.shear)
         loads = np.zeros((2, n, 6))
         loads[0, :, 2] = -cfg.surface_load * tributary_areas(lifted.vertices, lifted.faces)
         nodes, shares = point_load_shares(lifted, cfg.load_point)
