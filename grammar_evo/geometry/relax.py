@@ -205,20 +205,21 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
         height, slopes = surface.height_and_slopes(surface.clamp(at))
         return np.column_stack([at, height]), slopes
 
-    factor = [None]
+    factors = [None, None]
 
     def step(z: np.ndarray, refresh: bool) -> np.ndarray:
-        """One interior solve (with the factor of the current weights if ``refresh``, else
-        the last one) then one boundary solve from the state ``z``."""
+        """One interior solve then one boundary solve from the state ``z``, with the factors
+        of the current weights if ``refresh``, else the last ones."""
         at = unpack(z)
         points, slopes = lift(at)
         w = system.weights(points)
-        if refresh:
-            factor[0] = system.interior_factor(w)
-        at[system.free] = system.interior_step(points, w, slopes, factor[0])
         s = z[2 * nf:]
+        tangents = curve.tangent(s)
+        if refresh:
+            factors[:] = system.interior_factor(w), system.boundary_factor(w, tangents)
+        at[system.free] = system.interior_step(points, w, slopes, factors[0])
         points, slopes = lift(at)
-        shift = system.boundary_step(points, w, curve.tangent(s), slopes)
+        shift = system.boundary_step(points, w, tangents, slopes, factors[1])
         free = np.take(at, system.free, 0).reshape(-1)
         return np.concatenate([free, np.clip(s + shift, lo, hi)])
 

@@ -136,19 +136,28 @@ class SmoothingSystem:
         step = factor.solve(-np.take(self.plan_gradient(points, weights, slopes), self.free, 0))
         return np.take(points[:, :2], self.free, 0) + step
 
-    def boundary_step(self, points: np.ndarray, weights: np.ndarray, tangents: np.ndarray,
-                      slopes: np.ndarray | None = None) -> np.ndarray:
-        """Arc-length shifts (ns,) of the sliding vertices minimising ``E`` with the interior
-        held and the curve replaced by its tangents."""
+    def boundary_factor(self, weights: np.ndarray, tangents: np.ndarray):
+        """The Cholesky factor of the boundary equations with ``weights`` and the curve's
+        ``tangents`` (ns, 2) at the sliding vertices (None if none slides)."""
         ns = self.sliding.size
         if ns == 0:
-            return np.zeros(0)
+            return None
         t = tangents
         value = (self._sign * weights[self._pair])[self._ss]
         value = value * np.sum(np.take(t, self._ss_a, 0) * np.take(t, self._ss_b, 0), axis=1)
         # a loop that nothing pins may turn as a whole: keep that mode determined
         ridge = np.full(ns, 1e-10 * np.abs(value).max(initial=0.0))
-        factor = self._boundary.factorise(np.concatenate([value, ridge]))
+        return self._boundary.factorise(np.concatenate([value, ridge]))
+
+    def boundary_step(self, points: np.ndarray, weights: np.ndarray, tangents: np.ndarray,
+                      slopes: np.ndarray | None = None, factor=None) -> np.ndarray:
+        """Arc-length shifts (ns,) of the sliding vertices minimising ``E`` with the interior
+        held and the curve replaced by its tangents (``factor``, from
+        :meth:`boundary_factor` of earlier weights, makes it a quasi-Newton step)."""
+        if self.sliding.size == 0:
+            return np.zeros(0)
+        if factor is None:
+            factor = self.boundary_factor(weights, tangents)
         gradient = self.plan_gradient(points, weights, slopes)
-        rhs = -np.sum(np.take(gradient, self.sliding, 0) * t, axis=1)
+        rhs = -np.sum(np.take(gradient, self.sliding, 0) * tangents, axis=1)
         return factor.solve(rhs)
