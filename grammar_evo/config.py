@@ -52,6 +52,7 @@ Schema (every key but ``[problem] name`` and one termination criterion is option
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import tomllib
@@ -151,10 +152,15 @@ class ExperimentConfig:
     seed_dirs: bool | None = None
 
     def search_dict(self) -> dict[str, Any]:
-        """The parts that decide a run's results (not where or on what it runs), as plain data."""
-        return {"name": self.name, "problem": asdict(self.problem),
-                "algorithm": asdict(self.algorithm), "operators": asdict(self.operators),
-                "termination": asdict(self.termination)}
+        """The parts that decide a run's results (not where or on what it runs), as plain data
+        (JSON types: a stored run's config compares equal to it)."""
+        problem = asdict(self.problem)
+        if problem["spec"] is None:
+            del problem["spec"]  # a registered problem is stored as it was before specs
+        return json.loads(json.dumps({
+            "name": self.name, "problem": problem,
+            "algorithm": asdict(self.algorithm), "operators": asdict(self.operators),
+            "termination": asdict(self.termination)}))
 
     def run_dir(self, seed: int) -> Path:
         """The run directory of ``seed``: ``output`` for a single seed, else ``output/seed-N``."""

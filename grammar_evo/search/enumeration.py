@@ -117,7 +117,7 @@ def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
 
 
 def _open_store(config: ExperimentConfig, problem, path: Path, resume: bool) -> Store:
-    info = {"name": config.name, "problem": asdict(config.problem)}
+    info = {"name": config.name, "problem": config.search_dict()["problem"]}
     discard_partial(path)
     if not (resume and path.exists()):
         return Store.create(path, kind="enumeration", problem=config.problem.name,
