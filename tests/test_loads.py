@@ -28,8 +28,8 @@ def test_rectangle_shares_are_the_bilinear_weights(s, t):
     p = (1 + 3 * s, 2 + 2 * t)
     nodes, weights = point_load_shares(RECTANGLE, p)
     expected = np.array([(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t])
-    expected[expected < 1e-9] = 0.0
-    assert np.allclose(by_node(nodes, weights, 4), expected / expected.sum(), atol=1e-9)
+    # shares below 1e-9 are dropped and the rest renormalised: equal within a few 1e-9
+    assert np.allclose(by_node(nodes, weights, 4), expected, atol=5e-9)
 
 
 @settings(max_examples=30, deadline=None)
