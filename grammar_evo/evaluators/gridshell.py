@@ -6,7 +6,9 @@ force density, a uniform vertical load per plan area lumped to the vertices by t
 projected tributary areas), then planarise the quads. Metrics, all to minimise:
 
 * ``LP`` — load path ``Σ f_e l_e`` of the form-found mesh (force × length);
-* ``C`` — area-weighted panel curvature of the planarised mesh (-);
+* ``C`` — area-weighted panel curvature of the planarised mesh (-): what the planarisation
+  leaves, so of the order of ``W`` divided by a panel size (1e-12 to 1e-5 on the paper's
+  designs) once it is solved to its tolerance, the paper's objective kept as it is;
 * ``D`` — mean vertex movement of the planarisation (m);
 * ``S`` — area-weighted panel skewness of the planarised mesh (-);
 * ``W`` — the warp left by the planarisation (m): the largest distance of a quad vertex to
