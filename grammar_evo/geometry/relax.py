@@ -21,9 +21,12 @@ area-weighted mean of its face centroids is normal to the surface (see
 :mod:`grammar_evo.geometry.smoothing`). The unknowns are the plan positions, so every
 iterate lies on the surface: lifting a plan point is its (exact) projection onto the patch.
 
-The fixed point is unique: the default tolerance (1e-9 × the curve length, 40 nm on the
-ellipse) puts the result of any two starts within about 1e-9 × the size of each other, so the
-metrics do not depend on where the relaxation starts from.
+The fixed point does not depend on the start. With the loop held at corners or pinned
+vertices, the default tolerance (1e-9 × the curve length, 40 nm on the ellipse) puts the
+results of two starts within a few 1e-9 × the curve length of each other; a loop that nothing
+holds (the gridshell's) has a soft mode, the pattern sliding round the curve as a whole,
+which the iteration resolves slowly: there the two stay within about 1e-7 × the curve length
+(measured on the test designs), which moves the metrics by less than 1e-7.
 """
 
 from __future__ import annotations
