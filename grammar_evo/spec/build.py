@@ -35,6 +35,7 @@ from grammar_evo.spec.meshes import (
     check_quads,
     fit_tolerance,
     hole_curves,
+    inside,
     read_mesh,
     redraw_on_curves,
 )
@@ -142,7 +143,7 @@ def space_of(spec: ProblemSpec, mesh: QuadMesh) -> DesignSpace:
     return DesignSpace(mesh, groups)
 
 
-def _pillow_config(spec: ProblemSpec, curve: BoundaryCurve) -> PillowConfig:
+def _pillow_config(spec: ProblemSpec, curve: BoundaryCurve, holes=()) -> PillowConfig:
     st: StructureSpec = spec.structure
     if st.supports not in (None, "corners"):
         raise ConfigError(f"[problem.structure] supports = {st.supports!r}: the pillow "
@@ -162,6 +163,11 @@ def _pillow_config(spec: ProblemSpec, curve: BoundaryCurve) -> PillowConfig:
         raise ConfigError(f"[problem.surface]: {err}") from err
     centre = (origin[0] + size[0] / 2, origin[1] + size[1] / 2)
     x, y, force = st.point_loads[0] if st.point_loads else (*centre, 100.0)
+    if not inside(curve, (x, y)) or any(inside(h, (x, y)) for h in holes):
+        where = "point_loads[0]" if st.point_loads else "point_loads (default: the centre)"
+        raise ConfigError(f"[problem.structure] {where}: the point ({x:g}, {y:g}) is not on "
+                          "the roof (outside its boundary or in a hole): give point_loads = "
+                          "[[x, y, kN]] on it")
     return PillowConfig(
         target_faces=spec.target_faces, boundary=curve, surface=patch,
         material=Material(*st.material),
@@ -208,7 +214,7 @@ def evaluator_of(spec: ProblemSpec, mesh: QuadMesh):
     check_holes(mesh, holes, tolerance, "[problem.boundary]")
     if spec.evaluator == "gridshell":
         return GridshellEvaluator(_gridshell_config(spec, curve))
-    return PillowEvaluator(_pillow_config(spec, curve))
+    return PillowEvaluator(_pillow_config(spec, curve, holes))
 
 
 def build_problem(spec: ProblemSpec, mesh: QuadMesh | None = None,

@@ -244,6 +244,21 @@ def bounding_box(curve: BoundaryCurve) -> tuple[tuple[float, float], tuple[float
     return (float(lo[0]), float(lo[1])), (float(hi[0] - lo[0]), float(hi[1] - lo[1]))
 
 
+def inside(curve: BoundaryCurve, point: Sequence[float]) -> bool:
+    """Whether the plan ``point`` lies inside the closed ``curve`` (even-odd rule on 720
+    points of it, or its own vertices for a polygon)."""
+    if isinstance(curve, Polygon):
+        xy = np.array(curve.points)
+    else:
+        xy = curve.point(np.linspace(0.0, curve.length, 720, endpoint=False))
+    x, y = float(point[0]), float(point[1])
+    a, b = xy, np.roll(xy, -1, axis=0)
+    crosses = (a[:, 1] > y) != (b[:, 1] > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        at = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+    return bool(np.count_nonzero(crosses & (x < at)) % 2)
+
+
 def check_quads(meshes: Sequence[QuadMesh], where: Sequence[str]) -> None:
     """Check that the meshes have the same number of boundaries (the algebra's premise).
 
