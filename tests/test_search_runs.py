@@ -14,7 +14,7 @@ from grammar_evo.design.space import decode, parse_genome
 from grammar_evo.errors import ConfigError
 from grammar_evo.search import run_search
 from grammar_evo.search.decoding import decode_all
-from grammar_evo.search.executors import ProcessExecutor
+from grammar_evo.search.executors import ProcessExecutor, SerialExecutor
 from grammar_evo.search.store import read_table, store_contents
 
 
@@ -162,3 +162,33 @@ def test_an_existing_run_is_not_overwritten(tmp_path):
     run_search(config)
     with pytest.raises(ConfigError, match="--resume"):
         run_search(config)
+
+
+class LostScheduler(SerialExecutor):
+    """Serial, until its fifth task: then the connection to the cluster is lost."""
+
+    def __init__(self):
+        super().__init__()
+        self.done = 0
+
+    def _do(self, fn, items):
+        for i, item in enumerate(items):
+            self.done += 1
+            if self.done == 5:
+                raise ConnectionError("scheduler tcp://10.0.0.1:8786 is gone")
+            yield i, fn(item)
+
+
+def test_a_run_ended_by_an_error_is_recorded_as_failed(tmp_path):
+    config = toy_config(tmp_path, termination={"generations": 5})
+    with pytest.raises(ConnectionError, match="is gone"):
+        run_search(config, executor=LostScheduler())
+    run = read_table(config.output, "run").iloc[0]
+    assert run["status"] == "failed"
+    assert run["stop_reason"] == "ConnectionError: scheduler tcp://10.0.0.1:8786 is gone"
+    assert run["unique_designs"] == len(read_table(config.output, "designs")) == 4
+    # a failed run resumes like a killed one, to the uninterrupted result
+    r = run_search(config, resume=True)
+    assert r.status == "completed" and r.reused == 4
+    assert store_contents(config.output) == store_contents(
+        run_search(replace(config, output=tmp_path / "straight")).run_dir)
