@@ -112,10 +112,11 @@ class BandedCholesky:
 
 
 def _check_pivots(pivots: np.ndarray, order: np.ndarray) -> None:
-    small = np.flatnonzero(~(pivots >= PIVOT_TOL))
-    if small.size:
-        raise SingularMatrixError(f"scaled pivot {pivots[small[0]]:.3g} below {PIVOT_TOL:g}",
-                                  int(order[small[0]]))
+    # NaN fails the test too
+    if not (pivots >= PIVOT_TOL).all():
+        small = np.flatnonzero(~(pivots >= PIVOT_TOL))[0]
+        raise SingularMatrixError(f"scaled pivot {pivots[small]:.3g} below {PIVOT_TOL:g}",
+                                  int(order[small]))
 
 
 class BandedPattern:
@@ -217,10 +218,10 @@ class BandedPattern:
         if self._weight is not None:
             values = values * self._weight
         diag = np.bincount(self._diagonal_row, values[self._diagonal], minlength=n)
-        bad = np.flatnonzero(~(diag > 0))
-        if bad.size:
-            raise SingularMatrixError(f"diagonal entry {diag[bad[0]]:.3g} is not positive",
-                                      int(order[bad[0]]))
+        if not (diag > 0).all():
+            bad = np.flatnonzero(~(diag > 0))[0]
+            raise SingularMatrixError(f"diagonal entry {diag[bad]:.3g} is not positive",
+                                      int(order[bad]))
         scale = 1.0 / np.sqrt(diag)
         values = values * scale[self._rows] * scale[self._cols]
         band = values if self._band is None else values[self._band]
