@@ -249,3 +249,29 @@ def test_pillow_point_load_energy_is_continuous_in_the_load_point():
         for v in (a, b)]
     assert abs(at_nodes[0] - at_nodes[1]) > 1e-2 * at_nodes[0]
     assert energies[0] == pytest.approx(energies[1], rel=1e-4)
+
+
+def _paper_curvature(xyz: np.ndarray, faces) -> float:
+    """C = Σ A_f C_f / Σ A_f with C_f = 2 dL / (L1 + L2), dL the shortest distance between
+    the diagonals (section 3.1), written out here independently of geometry.metrics."""
+    total = weighted = 0.0
+    for a, b, c, d in np.asarray(faces):
+        p, q, r, s = xyz[a], xyz[b], xyz[c], xyz[d]
+        u, v = r - p, s - q  # the two diagonals
+        n = np.cross(u, v)
+        gap = abs(np.dot(q - p, n)) / np.linalg.norm(n)
+        area = 0.5 * np.linalg.norm(n)
+        total += area
+        weighted += area * 2 * gap / (np.linalg.norm(u) + np.linalg.norm(v))
+    return weighted / total
+
+
+def test_gridshell_curvature_is_the_form_found_panels_curvature():
+    # planarised to 0.1 mm, the panels keep no curvature worth ranking; C is the curvature
+    # the planarisation removes: the paper's formula on the form-found mesh
+    e = GRIDSHELL.evaluate(GRID)
+    found = e.geometry["form_found"]
+    assert e.metrics["C"] == pytest.approx(_paper_curvature(found.vertices, found.faces),
+                                           rel=1e-9)
+    flat = e.geometry["planarised"]
+    assert _paper_curvature(flat.vertices, flat.faces) < 1e-3 * e.metrics["C"]

@@ -6,9 +6,11 @@ force density, a uniform vertical load per plan area lumped to the vertices by t
 projected tributary areas), then planarise the quads. Metrics, all to minimise:
 
 * ``LP`` — load path ``Σ f_e l_e`` of the form-found mesh (force × length);
-* ``C`` — area-weighted panel curvature of the planarised mesh (-): what the planarisation
-  leaves, so of the order of ``W`` divided by a panel size (1e-12 to 1e-5 on the paper's
-  designs) once it is solved to its tolerance, the paper's objective kept as it is;
+* ``C`` — area-weighted panel curvature of the form-found mesh (-), the curvature the
+  planarisation has to remove. The paper measures what its (unconverged) planarisation
+  leaves; solved to its 0.1 mm tolerance that is of the order of ``W`` over a panel size
+  (1e-12 to 1e-5 on the paper's designs), rounding noise that cannot rank designs, so the
+  same formula is applied before planarisation;
 * ``D`` — mean vertex movement of the planarisation (m);
 * ``S`` — area-weighted panel skewness of the planarised mesh (-);
 * ``W`` — the warp left by the planarisation (m): the largest distance of a quad vertex to
@@ -130,8 +132,9 @@ class GridshellEvaluator(Evaluator):
                            fdm_residual=float(np.abs(found.residuals[~plan.boundary_mask])
                                               .max(initial=0.0)))
         with stages.stage("metrics"):
+            curved = panel_metrics(found.mesh.vertices, found.mesh.faces)
             panels = panel_metrics(flat.mesh.vertices, flat.mesh.faces)
-        return {"LP": found.load_path, "C": panels["C"], "D": flat.deviation, "S": panels["S"],
+        return {"LP": found.load_path, "C": curved["C"], "D": flat.deviation, "S": panels["S"],
                 "W": flat.planarity}
 
 
