@@ -2,13 +2,17 @@
 the pillow's square in different ways, checked against the evaluator's own metrics (an
 independent judge), and the problem's symmetries derived by hand for squares and rectangles."""
 
+import itertools
+
 import numpy as np
 import pytest
 
 from grammar_evo.design.problem import DesignProblem
 from grammar_evo.design.space import DesignSpace, decode
+from grammar_evo.errors import GeometryError
 from grammar_evo.evaluators import PillowEvaluator, pillow_config
 from grammar_evo.evaluators.anchoring import problem_symmetries
+from grammar_evo.geometry.corners import assign_corners
 from grammar_evo.geometry.curves import rectangle, square
 from grammar_evo.mesh.isomorphism import anchored_key, canonical_key
 from grammar_evo.mesh.primitives import grid
@@ -120,3 +124,44 @@ def test_a_problem_decodes_to_design_keys_and_keeps_the_topology():
     assert design.key == key(ev, design.mesh) != design.topology
     plain = decode(DesignSpace(mesh, tuple((s,) for s in range(4))), (True,) * 4)
     assert plain.key == plain.topology == design.topology
+
+
+def test_corners_sharing_a_closest_vertex_take_distinct_ones_in_order():
+    # the diamond of one quad with its right vertex further out is closest to both right
+    # corners: the top-right corner takes the top vertex instead, the order kept
+    corners = np.array([(-5.0, -5.0), (5.0, -5.0), (5.0, 5.0), (-5.0, 5.0)])
+    loop = np.array([(0.0, -1.0), (1.2, 0.0), (0.0, 1.0), (-1.0, 0.0)])
+    assert assign_corners(loop, corners).tolist() == [0, 1, 2, 3]
+    # where the closest ones are distinct they are kept, even if another choice is cheaper
+    near = np.array([(-4.0, -5.0), (0.0, -5.0), (4.0, -5.0), (5.0, 4.0), (-5.0, 4.0)])
+    assert assign_corners(near, corners).tolist() == [0, 2, 3, 4]
+    # on a 12-vertex loop crowded to the left, the cheapest ordered choice (by hand: the
+    # rightmost three spread over the right corners)
+    angles = np.linspace(0.0, 2 * np.pi, 12, endpoint=False)
+    crowd = np.column_stack([-3.0 + np.cos(angles), np.sin(angles)])
+    chosen = assign_corners(crowd, corners)
+    assert len(set(chosen.tolist())) == 4
+    steps = (np.roll(chosen, -1) - chosen) % 12
+    assert steps.sum() == 12                        # once round the loop: in order
+
+    def cost(c):
+        return np.sum((crowd[list(c)] - corners) ** 2)
+
+    # every choice in order: 4 of the 12 (sorted), the first corner on any of them
+    best = min(cost(np.roll(c, -r)) for c in itertools.combinations(range(12), 4)
+               for r in range(4))
+    assert cost(chosen) == pytest.approx(best)
+    with pytest.raises(GeometryError, match="3 coarse vertices for the 4 corners"):
+        assign_corners(loop[:3], corners)
+
+
+def test_a_design_whose_closest_vertices_collide_is_evaluated():
+    ev = evaluator()
+    mesh = QuadMesh(np.column_stack([[0.0, 1.2, 0.0, -1.0], [-1.0, 0.0, 1.0, 0.0], np.zeros(4)]),
+                    [(0, 1, 2, 3)])
+    evaluation = ev.evaluate(mesh)
+    assert evaluation.valid
+    # every vertex of the quad takes one corner: the natural quad, the same structure
+    square_quad = QuadMesh([(-5, -5, 0), (5, -5, 0), (5, 5, 0), (-5, 5, 0)], [(0, 1, 2, 3)])
+    assert key(ev, mesh) == key(ev, square_quad)
+    assert spread(evaluation, ev.evaluate(square_quad)) < 1e-6

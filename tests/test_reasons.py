@@ -20,6 +20,8 @@ CASES = [
     ("relax: relaxation did not reach its tolerance in 100 iterations", "relax-budget"),
     ("relax: two curve corners have the same closest coarse boundary vertex 3: the boundary "
      "has too few coarse vertices near the corners", "place-corners"),
+    ("relax: the outer boundary has 3 coarse vertices for the 4 corners of the boundary "
+     "curve: fewer vertices than supports", "place-corners"),
     ("relax: coarse boundary vertices 4 and 9 land on the same point of the boundary curve",
      "place-coincident"),
     ("fdm: force density equations are singular: free vertex 12 is in a connected part of 3 "
@@ -49,9 +51,8 @@ def test_unknown_reasons_get_a_class_of_their_stage_not_another_cause():
 
 
 def test_an_evaluation_and_a_record_carry_the_class_of_their_reason():
-    # one quad drawn as a diamond, its right vertex further out: it is the closest vertex to
-    # both right corners of the square, which cannot both be supported by it
-    mesh = QuadMesh([(0.0, -1.0), (1.2, 0.0), (0.0, 1.0), (-1.0, 0.0)], [(0, 1, 2, 3)])
+    # one pseudo-quad: three boundary vertices cannot carry the square's four supports
+    mesh = QuadMesh([(0.0, -1.0), (1.2, 0.0), (0.0, 1.0)], [(0, 1, 2, 2)])
     evaluator = PillowEvaluator(pillow_config(span=10.0, centre=(0.0, 0.0), target_faces=16,
                                               second_order=False))
     evaluation = evaluator.evaluate(mesh)

@@ -183,9 +183,9 @@ def test_boundary_out_of_order_is_an_error():
 
 def test_ambiguous_corner_is_an_error():
     # a small triangle near the top-right corner: one coarse vertex is the closest to
-    # several corners of the square
+    # several corners of the square, and three vertices cannot take the four corners
     mesh = shifted_disc(3, 1.0, centre=(8.0, 8.0))
-    with pytest.raises(GeometryError, match="same closest coarse boundary vertex"):
+    with pytest.raises(GeometryError, match="3 coarse vertices for the 4 corners"):
         relax(densify(mesh, 2), square(10.0))
 
 

@@ -25,8 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from grammar_evo.errors import GeometryError
+from grammar_evo.geometry.corners import assign_corners
 from grammar_evo.geometry.curves import BoundaryCurve
-from grammar_evo.mesh.embedding import outer_boundary
+from grammar_evo.mesh.embedding import largest_loop
 from grammar_evo.mesh.quadmesh import QuadMesh
 
 _CURVE_SAMPLES = 97
@@ -106,15 +108,21 @@ def problem_symmetries(boundary: BoundaryCurve, load_point: Sequence[float] | No
 def corner_assignment(mesh: QuadMesh, boundary: BoundaryCurve,
                       corner_vertices: Sequence[int] | None = None) -> tuple[int, ...]:
     """Return the coarse vertex the evaluator puts on each curve corner: the given
-    ``corner_vertices``, or the outer-boundary vertex closest to each corner (as
-    :func:`grammar_evo.geometry.boundary.place_boundary` chooses them)."""
+    ``corner_vertices``, or those :func:`grammar_evo.geometry.corners.assign_corners` picks
+    on the outer loop (as :func:`grammar_evo.geometry.boundary.place_boundary` does); empty
+    when the loop has fewer vertices than the curve has corners."""
     if corner_vertices is not None:
         return tuple(int(v) for v in corner_vertices)
-    loop = np.asarray(outer_boundary(mesh), dtype=np.int64)
-    xy = mesh.vertices[loop, :2]
-    targets = boundary.point(boundary.corners)
-    dist = np.linalg.norm(xy[None, :, :] - targets[:, None, :], axis=2)
-    return tuple(int(loop[j]) for j in dist.argmin(axis=1))
+    best, area = largest_loop(mesh.vertices, mesh.boundaries)
+    loop = np.asarray(mesh.boundaries[best], dtype=np.int64)
+    if area < 0:
+        loop = loop[::-1]
+    try:
+        chosen = assign_corners(mesh.vertices[loop, :2], boundary.point(boundary.corners))
+    except GeometryError:
+        # fewer boundary vertices than corners: a design the evaluator rejects, one class
+        return ()
+    return tuple(int(loop[j]) for j in chosen)
 
 
 @dataclass(frozen=True)
@@ -152,8 +160,7 @@ class PlanAnchors:
         """Return the equivalent vertex labellings of ``mesh`` (one row per symmetry).
 
         A vertex's label is the bit set of the corners (permuted by the row's symmetry) it
-        is put on, 0 for none: a vertex closest to two corners (a design the evaluator
-        rejects) keeps both. With more than five corners the label is one plus the corner's
+        is put on, 0 for none. With more than five corners the label is one plus the corner's
         index instead (labels stay within the key's 62).
         """
         assigned = corner_assignment(mesh, self.boundary, self.corner_vertices)

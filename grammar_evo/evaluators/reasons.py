@@ -16,8 +16,7 @@ REASON_CLASSES: dict[str, str] = {
     "mesh-invalid": "the strip deletions leave a non-manifold, disconnected or empty mesh",
     "mesh-boundaries": "the strip deletions change the number of boundaries",
     "mesh-euler": "the strip deletions change the Euler characteristic",
-    "place-corners": "too few coarse boundary vertices near the supports: two corners of the "
-                     "boundary would share one vertex",
+    "place-corners": "fewer coarse boundary vertices than supports (the boundary's corners)",
     "place-coincident": "two coarse boundary vertices land on the same boundary point",
     "place-order": "the coarse boundary vertices are not in order along the boundary",
     "place-other": "the boundary cannot be put on the curve",
@@ -42,7 +41,7 @@ _PATTERNS: tuple[tuple[str, str], ...] = (
     (r"^invalid mesh:", "mesh-invalid"),
     (r"^the number of boundaries changes", "mesh-boundaries"),
     (r"^the Euler characteristic changes", "mesh-euler"),
-    (r"two curve corners have the same closest", "place-corners"),
+    (r"two curve corners have the same closest|fewer vertices than supports", "place-corners"),
     (r"land on the same point of the boundary curve", "place-coincident"),
     (r"not in order along it", "place-order"),
     (r"relaxation folded|folded faces", "relax-folded"),

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from grammar_evo.errors import GeometryError
+from grammar_evo.geometry.corners import assign_corners
 from grammar_evo.geometry.curves import BoundaryCurve
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.mesh.embedding import largest_loop
@@ -56,15 +57,8 @@ def _assign_corners(mesh: DenseMesh, curve: BoundaryCurve, loop: np.ndarray, coa
                                     "boundary")
             chosen.append(where[dv])
         return np.array(chosen, dtype=np.int64)
-    xy = mesh.vertices[dense_ids, :2]
-    dist = np.linalg.norm(xy[None, :, :] - curve.point(corners)[:, None, :], axis=2)
-    chosen = np.argmin(dist, axis=1)
-    values, counts = np.unique(chosen, return_counts=True)
-    if np.any(counts > 1):
-        v = int(dense_ids[values[counts > 1][0]])
-        raise GeometryError(f"two curve corners have the same closest coarse boundary vertex "
-                            f"{v}: the boundary has too few coarse vertices near the corners")
-    return chosen
+    # the closest coarse vertices, or distinct ones in order where two corners share one
+    return assign_corners(mesh.vertices[dense_ids, :2], curve.point(corners))
 
 
 def place_boundary(mesh: DenseMesh, curve: BoundaryCurve,
