@@ -61,3 +61,15 @@ def test_pillow_with_a_hole_needs_its_point_load_on_the_roof(ring, tmp_path):
     lifted = evaluation.geometry["lifted"]
     assert len(lifted.boundary_loops) == 2
     assert all(np.isfinite(v) and v > 0 for v in evaluation.metrics.values())
+
+
+def test_an_opening_off_its_stated_place_is_refused(ring):
+    from grammar_evo.geometry.curves import Polygon
+    from grammar_evo.spec.meshes import check_holes
+
+    opening = ((-2.0, -1.5), (2.0, -1.5), (2.0, 1.5), (-2.0, 1.5))
+    check_holes(ring, [Polygon(opening)], 1e-9, "[problem.boundary]")
+    shifted = Polygon(tuple((x + 0.5, y) for x, y in opening))  # half a metre to the right
+    with pytest.raises(ConfigError, match=r"an inner boundary of the supermesh does not fit "
+                                          r"the plan's hole: .* lies 0.5 off"):
+        check_holes(ring, [shifted], 0.1, "[problem.boundary]")
