@@ -96,7 +96,7 @@ def problem_of_run(config: Mapping) -> tuple[DesignProblem | None, str]:
 def design_sections(designs: pd.DataFrame, objectives: Sequence[str],
                     problem: DesignProblem | None, out_dir: str | Path,
                     all_designs: bool = False, why: str = "") -> list[Section]:
-    """Return the sections "Design explorer" and "Designs" of a report: the explorer over
+    """Return the sections "Design explorer" and "Design pictures" of a report: the explorer over
     ``designs`` (a store's design table), and the pictures of the designs
     :func:`pictured_designs` chooses, written into ``out_dir/designs``; without a
     ``problem`` (``why`` says why there is none) the explorer only.
@@ -139,4 +139,4 @@ def design_sections(designs: pd.DataFrame, objectives: Sequence[str],
     pictured = list(chosen["design"]) if problem is not None else []
     return [Section("Design explorer", (explorer_text, explorer(
                 flagged, objectives, units, pictured))),
-            Section("Designs", (text, *figures))]
+            Section("Design pictures", (text, *figures))]
