@@ -3,6 +3,7 @@ and unique designs by sampling genomes, and a drawing of the supermesh with its 
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from html import escape
 
@@ -35,7 +36,7 @@ class SpaceSummary:
         Distinct designs (canonical keys) among the valid ones.
     exhaustive : bool
     reasons : dict
-        Invalid genomes by reason.
+        Invalid genomes by reason, numbers (faces, edges, vertices) replaced by N.
     """
 
     n_genes: int
@@ -81,7 +82,9 @@ def summarise(problem: DesignProblem, samples: int = 200, seed: int = 1) -> Spac
             valid += 1
             keys.add(design.key)
         else:
-            reasons[design.reason] = reasons.get(design.reason, 0) + 1
+            # "edge (3, 4) is shared by faces (0, 2, 4)" and the like, counted as one kind
+            kind = re.sub(r"\([\d, ]+\)|\d+", "N", design.reason)
+            reasons[kind] = reasons.get(kind, 0) + 1
     return SpaceSummary(n, space.supermesh.n_strips, total, len(genomes), valid, len(keys),
                         total <= samples, reasons)
 
