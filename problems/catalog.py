@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from grammar_evo.design.density_options import with_density
 from grammar_evo.design.groups import mirror, strip_groups
 from grammar_evo.design.problem import DesignProblem
 from grammar_evo.design.space import DesignSpace
@@ -20,6 +21,7 @@ from grammar_evo.evaluators import (
 )
 from grammar_evo.mesh.io import read_compas_json
 from grammar_evo.mesh.quadmesh import QuadMesh
+from problems.gridshell_variants import DEFAULT_CONSTRUCTION, construction_supermesh
 
 DATA = Path(__file__).resolve().parent / "data"
 SYMMETRY = (mirror("x"), mirror("y"))
@@ -30,12 +32,23 @@ def saved_mesh(name: str) -> QuadMesh:
     return read_compas_json(DATA / f"{name}.json")
 
 
-def gridshell_mesh(rebuild: bool = False) -> QuadMesh:
-    if rebuild:
-        from problems.gridshell import gridshell_supermesh
+# constructions whose supermesh is saved (the others are rebuilt from their rules)
+SAVED_GRIDSHELLS = {DEFAULT_CONSTRUCTION: "gridshell_supermesh",
+                    "boundary_bands": "gridshell_boundary_bands"}
 
-        return gridshell_supermesh()[0]
-    return saved_mesh("gridshell_supermesh")
+
+def gridshell_mesh(rebuild: bool = False, construction: str = DEFAULT_CONSTRUCTION) -> QuadMesh:
+    """The supermesh of a gridshell construction (:mod:`problems.gridshell_variants`), read
+    from ``problems/data`` when saved unless ``rebuild``.
+
+    Raises
+    ------
+    ConfigError
+        If the construction is unknown.
+    """
+    if rebuild or construction not in SAVED_GRIDSHELLS:
+        return construction_supermesh(construction)
+    return saved_mesh(SAVED_GRIDSHELLS[construction])
 
 
 def pillow_mesh(rebuild: bool = False) -> QuadMesh:
@@ -51,19 +64,25 @@ def _space(mesh: QuadMesh) -> DesignSpace:
 
 
 def build_gridshell(target_faces: int = 500, load: float = 1.0, rise: float | None = 2.5,
-                    force_density: float = 1.0, rebuild: bool = False) -> DesignProblem:
+                    force_density: float = 1.0, rebuild: bool = False,
+                    construction: str = DEFAULT_CONSTRUCTION,
+                    density: str = "full") -> DesignProblem:
     """The gridshell on the 15 m × 10 m ellipse: objectives LP, C, D, S (W, the warp left by
     the planarisation, is reported too).
 
     ``load`` is the vertical load in kN/m² of plan and ``rise`` the height of the form found
     (m); ``force_density`` is used instead of the rise when ``rise`` is None (see README,
-    "Structural cases").
+    "Structural cases"). ``construction`` names the supermesh (see
+    :data:`problems.gridshell_variants.CONSTRUCTIONS`) and ``density`` the density rule,
+    ``"full"`` or ``"enumerated"`` (:mod:`grammar_evo.design.density_options`).
     """
     config = GridshellConfig(target_faces=target_faces, load=load, rise=rise,
                              force_density=force_density)
-    return DesignProblem("gridshell", _space(gridshell_mesh(rebuild)),
+    space = with_density(_space(gridshell_mesh(rebuild, construction)), density)
+    return DesignProblem("gridshell", space,
                          GridshellEvaluator(config), ("LP", "C", "D", "S"),
                          {"boundary": "ellipse 15 m x 10 m", "symmetry": "mirrors x, y",
+                          "construction": construction, "density": density,
                           "load": f"{load:g} kN/m2 of plan",
                           "rise": "from force density" if rise is None else f"{rise:g} m"})
 

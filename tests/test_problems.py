@@ -20,8 +20,9 @@ def test_gridshell_supermesh_rebuilds_to_the_saved_mesh():
 def test_gridshell_groups():
     problem = get_problem("gridshell")
     groups = problem.space.groups
-    # the two initial strips are their own mirror images; the eight added come in pairs
-    assert sorted(len(g) for g in groups) == [1, 1, 2, 2, 2, 2]
+    # two_rings_half_columns: the two initial strips and the two rings are their own mirror
+    # images, the columns a pair, the half columns one per quadrant
+    assert sorted(len(g) for g in groups) == [1, 1, 1, 1, 2, 4]
     assert problem.objectives == ("LP", "C", "D", "S")
 
 

@@ -50,6 +50,9 @@ class DesignSpace:
     groups: StripGroups
     anchors: Anchors | None = field(default=None, compare=False)
     """Labels the design key adds to the topology (see the module); None: topology only."""
+    reduce: Callable[[QuadMesh], QuadMesh] | None = field(default=None, compare=False)
+    """The density rule: a decoded mesh to its design mesh; None: :func:`reduce_density` (see
+    :mod:`grammar_evo.design.density_options` for the narrower rule)."""
 
     def __post_init__(self) -> None:
         flat = sorted(s for g in self.groups for s in g)
@@ -137,21 +140,30 @@ def decode(space: DesignSpace, genome: Genome) -> Design:
     'invalid mesh: empty mesh: every face was deleted'
     """
     genome = as_genome(genome, space.n_genes)
-    cleared = space.cleared_strips(genome)
-    mesh = space.supermesh
-    if cleared:
-        deletion = delete_strips(mesh, cleared)
-        if not deletion.valid:
-            return Design(genome, None, None, f"invalid mesh: {deletion.reason}")
-        if deletion.boundaries_changed:
-            return Design(genome, None, None, "the number of boundaries changes")
-        if deletion.euler_changed:
-            return Design(genome, None, None, "the Euler characteristic changes")
-        mesh = deletion.mesh
-    reduced = reduce_density(mesh)
+    mesh, reason = delete_cleared(space, genome)
+    if mesh is None:
+        return Design(genome, None, None, reason)
+    reduced = (space.reduce or reduce_density)(mesh)
     topology = canonical_key(reduced)
     key = topology if space.anchors is None else anchored_key(reduced, space.anchors(reduced))
     return Design(genome, reduced, key, None, mesh.n_strips, topology)
+
+
+def delete_cleared(space: DesignSpace, genome: Genome) -> tuple[QuadMesh | None, str | None]:
+    """Return the supermesh without the strips of the genome's cleared groups, before any
+    density reduction, and None; or None and the reason the result is no design (an invalid
+    mesh, or one with other boundaries or another Euler characteristic than the supermesh)."""
+    cleared = space.cleared_strips(as_genome(genome, space.n_genes))
+    if not cleared:
+        return space.supermesh, None
+    deletion = delete_strips(space.supermesh, cleared)
+    if not deletion.valid:
+        return None, f"invalid mesh: {deletion.reason}"
+    if deletion.boundaries_changed:
+        return None, "the number of boundaries changes"
+    if deletion.euler_changed:
+        return None, "the Euler characteristic changes"
+    return deletion.mesh, None
 
 
 def with_anchors(space: DesignSpace, evaluator) -> DesignSpace:
@@ -160,7 +172,7 @@ def with_anchors(space: DesignSpace, evaluator) -> DesignSpace:
     own = getattr(evaluator, "anchors", None)
     if space.anchors is not None or own is None:
         return space
-    return DesignSpace(space.supermesh, space.groups, own)
+    return DesignSpace(space.supermesh, space.groups, own, space.reduce)
 
 
 def genome_string(genome: Genome) -> str:
