@@ -266,3 +266,30 @@ def test_build_problem_from_inputs_records_the_choice(folder):
     assert built.info["supermeshes"] == 1 and built.info["supermesh_index"] == 0
     with pytest.raises(ConfigError, match="supermesh_index 3 is out of range: the union has 1"):
         build_problem(parse_problem_spec({**section, "supermesh_index": 3}, folder))
+
+
+def test_union_is_kept_and_damaged_entries_are_ignored(folder, monkeypatch):
+    from grammar_evo.spec.union_cache import entry_path
+
+    monkeypatch.setenv("GRAMMAR_EVO_CACHE", str(folder / "cache"))
+    for name, mesh in (("a.json", grid(3, 1, size=(6.0, 4.0))),
+                       ("b.json", grid(2, 2, size=(6.0, 4.0)))):
+        write_compas_json(mesh, folder / name)
+    spec = parse_problem_spec({"name": "u", "inputs": ["a.json", "b.json"],
+                               "evaluator": "spec_plugin_mod:counts"}, folder)
+    first = build_problem(spec)
+    path = entry_path(spec)
+    assert path.is_file()
+    again = build_problem(spec)
+    assert again.space.supermesh.faces == first.space.supermesh.faces
+    assert np.array_equal(again.space.supermesh.vertices, first.space.supermesh.vertices)
+    assert again.info == first.info
+    path.write_text("{ damaged")
+    assert build_problem(spec).space.supermesh.faces == first.space.supermesh.faces
+    assert path.read_text().startswith("{\"mesh\"")  # replaced by a good entry
+    # another choice is another entry
+    other = parse_problem_spec({"name": "u", "inputs": ["a.json", "b.json"], "choose": "first",
+                                "evaluator": "spec_plugin_mod:counts"}, folder)
+    assert entry_path(other) != path
+    monkeypatch.setenv("GRAMMAR_EVO_CACHE", "off")
+    assert entry_path(spec) is None

@@ -40,6 +40,7 @@ from grammar_evo.spec.meshes import (
     redraw_on_curves,
 )
 from grammar_evo.spec.schema import ProblemSpec, StructureSpec
+from grammar_evo.spec.union_cache import read_cached_union, write_cached_union
 from grammar_evo.spec.unions import choose, unite, why_no_union
 
 EVALUATOR_METRICS = {"gridshell": GridshellEvaluator.metric_names,
@@ -79,6 +80,9 @@ def supermesh_of(spec: ProblemSpec) -> tuple[QuadMesh, dict]:
     if len(meshes) == 1:
         return meshes[0], {"inputs": [spec.inputs[0].path], "union": "a single input"}
     check_quads(meshes, where)
+    cached = read_cached_union(spec)
+    if cached is not None:
+        return cached
     result = unite(meshes)
     if not result.supermeshes:
         reasons = "; ".join(why_no_union(meshes, result))
@@ -93,6 +97,7 @@ def supermesh_of(spec: ProblemSpec) -> tuple[QuadMesh, dict]:
             "supermesh_strips": [s.mesh.n_strips for s in result.supermeshes],
             "provenance": list(sm.provenance),
             "supermesh_key": hashlib.sha256(canonical_key(sm.mesh)).hexdigest()[:16]}
+    write_cached_union(spec, sm.mesh, info)
     return sm.mesh, info
 
 
