@@ -20,6 +20,7 @@ def centred(nx: int, ny: int, size=(10.0, 10.0)):
     return g.with_vertices(g.vertices - [size[0] / 2, size[1] / 2, 0.0])
 
 
+@pytest.mark.slow
 def test_union_writes_supermeshes_with_provenance(tmp_path, capsys):
     write_compas_json(centred(3, 1), tmp_path / "a.json")
     write_obj(centred(2, 2), tmp_path / "b.obj")
@@ -93,6 +94,7 @@ def test_problem_describes_the_space(config, tmp_path, capsys):
     assert svg.startswith("<svg") and svg.count("<polyline") == 6 and svg.count("<polygon") == 9
 
 
+@pytest.mark.slow
 def test_run_then_export_loads_in_compas(config, tmp_path, capsys):
     compas = pytest.importorskip("compas.datastructures")
     assert main(["run", str(config), "--quiet"]) == 0
@@ -116,6 +118,7 @@ def test_run_then_export_loads_in_compas(config, tmp_path, capsys):
     assert f"# metric E_M = {float(row.E_M)!r}" in text
 
 
+@pytest.mark.slow
 def test_export_of_an_unknown_design_is_an_error(config, tmp_path, capsys):
     assert main(["run", str(config), "--quiet"]) == 0
     capsys.readouterr()

@@ -26,6 +26,7 @@ BM_POLES = SHARED / "coarse_quad_mesh_british_museum_poles.json"
 needs_shared = pytest.mark.skipif(not BM.is_file(), reason=f"shared data absent: {BM}")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["gridshell", "pillow"])
 def test_paper_problem_as_data_is_the_registered_problem(name):
     spec = problem_of(load_config(RUNS / f"{name}_spec.toml").problem)
@@ -40,6 +41,7 @@ def test_paper_problem_as_data_is_the_registered_problem(name):
     assert spec.evaluator.config == registered.evaluator.config
 
 
+@pytest.mark.slow
 def test_pillow_as_data_records_its_union():
     info = problem_of(load_config(RUNS / "pillow_spec.toml").problem).info
     assert info["supermeshes"] == 1 and info["choice"] == "first"
@@ -63,6 +65,7 @@ def courtyard():
     return problem_of(load_config(RUNS / "courtyard.toml").problem)
 
 
+@pytest.mark.slow
 def test_courtyard_problem_has_a_hole_and_keeps_it(courtyard):
     problem = courtyard
     mesh = problem.space.supermesh
@@ -86,6 +89,7 @@ def test_courtyard_problem_has_a_hole_and_keeps_it(courtyard):
     assert decode(problem.space, one).valid
 
 
+@pytest.mark.slow
 @needs_shared
 def test_british_museum_meshes_through_a_config(tmp_path):
     """The real meshes end to end: read (one of them clockwise), its design space searched
