@@ -10,7 +10,8 @@ and — the other direction — pairs of distinct design keys whose metrics agre
 split although the evaluator sees one structure). A topology key's spread comes from placement
 when it holds several design keys; a design key's spread is the solvers' (their tolerances).
 Run ``python -m analysis.benchmarks.bench_identity [--problems pillow,gridshell,scale8]
-[--sample 400]`` (``scaleG`` is the scalable member with g = G).
+[--sample 400]`` (``scaleG`` is the scalable member with g = G, ``ellipse10`` the grown ellipse of
+:mod:`analysis.benchmarks.bench_rejections`).
 """
 
 from __future__ import annotations
@@ -21,17 +22,11 @@ from collections import defaultdict
 
 import numpy as np
 
+from analysis.benchmarks.bench_rejections import problem as problem_named
 from analysis.benchmarks.common import tune_process
-from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import as_genome, decode
 
 TOL = 1e-6
-
-
-def _problem(name: str):
-    if name.startswith("scale"):
-        return get_problem("scale", g=int(name[5:]))
-    return get_problem(name)
 
 
 def evaluate_genomes(problem, sample: int | None, seed: int = 0) -> list[tuple]:
@@ -92,7 +87,7 @@ def over_split(rows: list[tuple]) -> int:
 
 
 def bench(name: str, sample: int | None) -> list[str]:
-    problem = _problem(name)
+    problem = problem_named(name)
     t0 = time.perf_counter()
     rows = evaluate_genomes(problem, sample)
     seconds = time.perf_counter() - t0
