@@ -108,6 +108,7 @@ def valid_walk(data, mesh, kind=None):
     return pe
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(meshes(), st.data())
 def test_an_addition_keeps_the_invariants(mesh, data):
@@ -134,6 +135,7 @@ def test_an_addition_keeps_the_invariants(mesh, data):
     assert mesh.faces == faces and (mesh.vertices == xyz).all()
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(base_meshes(), st.data())
 def test_a_single_addition_keeps_planar_faces_counter_clockwise(mesh, data):
@@ -141,6 +143,7 @@ def test_a_single_addition_keeps_planar_faces_counter_clockwise(mesh, data):
     assert (signed_areas(add_strip(mesh, pe).mesh) > 0).all()
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(meshes(), st.data())
 def test_adding_then_deleting_the_new_strip_gives_the_mesh_back(mesh, data):
@@ -193,6 +196,7 @@ def check_round_trip(mesh, s):
         assert not is_isomorphic(again, mesh), s
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(st.one_of(meshes(), deleted_meshes()))
 def test_deleting_any_strip_then_adding_it_back_gives_the_mesh_or_a_polyedge_error(mesh):
@@ -233,6 +237,7 @@ def test_a_strip_running_along_itself_is_refused():
     check_round_trip(disc, 4)
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(meshes(max_additions=1), st.data())
 def test_sequences_of_additions_never_crash_and_keep_the_invariants(mesh, data):
@@ -254,6 +259,7 @@ def test_sequences_of_additions_never_crash_and_keep_the_invariants(mesh, data):
     assert copies == list(range(new.n_vertices))
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(meshes(), st.data())
 def test_an_updated_polyedge_follows_the_old_one(mesh, data):
@@ -276,6 +282,7 @@ def test_an_updated_polyedge_follows_the_old_one(mesh, data):
         assert condition != "boundary" or end in bnd
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(meshes(max_additions=1), st.data())
 def test_additions_along_disjoint_polyedges_commute(mesh, data):
@@ -295,6 +302,7 @@ def grids_and_annuli(draw):
     return annulus(draw(st.integers(4, 6)), draw(st.integers(2, 3)))
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(grids_and_annuli(), st.data())
 def test_strips_deleted_one_by_one_come_back_in_reverse_order(mesh, data):

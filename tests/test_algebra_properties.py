@@ -3,6 +3,7 @@
 from itertools import combinations
 
 import networkx as nx
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -67,6 +68,7 @@ def ruled(draw, max_strips: int = 6):
     return mesh
 
 
+@pytest.mark.slow
 @settings(**SETTINGS)
 @given(ruled(), st.integers(0, 10**6))
 def test_distance_to_itself_is_zero(mesh, seed):
@@ -74,6 +76,7 @@ def test_distance_to_itself_is_zero(mesh, seed):
     assert (r.distance, r.n0) == (0, mesh.n_strips)
 
 
+@pytest.mark.slow
 @settings(**SETTINGS)
 @given(ruled(), ruled())
 def test_zero_iff_isomorphic_and_symmetric(a, b):
@@ -84,6 +87,7 @@ def test_zero_iff_isomorphic_and_symmetric(a, b):
     assert ab.n_matches == ba.n_matches
 
 
+@pytest.mark.slow
 @settings(**SETTINGS)
 @given(ruled(), ruled())
 def test_distance_from_the_submesh_size(a, b):
@@ -96,6 +100,7 @@ def test_distance_from_the_submesh_size(a, b):
     assert (r.distance - abs(a.n_strips - b.n_strips)) % 2 == 0
 
 
+@pytest.mark.slow
 @settings(**SETTINGS)
 @given(ruled(6), st.data())
 def test_triangle_inequality_through_submeshes(mesh, data):
@@ -123,6 +128,7 @@ def test_triangle_inequality_fails_on_a_counterexample():
     assert bc.distance > ab.distance + ac.distance
 
 
+@pytest.mark.slow
 @settings(**SETTINGS)
 @given(ruled(), ruled())
 def test_fast_and_plain_give_the_same_answer(a, b):
@@ -154,12 +160,14 @@ def _brute_force_distance(a, b):
     return a.n_strips + b.n_strips - 2 * n0
 
 
+@pytest.mark.slow
 @settings(**{**SETTINGS, "max_examples": 20})
 @given(ruled(5), ruled(5))
 def test_against_a_brute_force_search(a, b):
     assert distance(a, b).distance == _brute_force_distance(a, b)
 
 
+@pytest.mark.slow
 @settings(**SETTINGS)
 @given(ruled(), st.data())
 def test_j_clean_deletions_give_distance_j(mesh, data):
@@ -170,6 +178,7 @@ def test_j_clean_deletions_give_distance_j(mesh, data):
     assert distance(mesh, d.mesh).distance == j
 
 
+@pytest.mark.slow
 @settings(**SETTINGS)
 @given(arrangements(5), st.data())
 def test_j_additions_give_distance_j(mesh, data):
@@ -188,6 +197,7 @@ def test_j_additions_give_distance_j(mesh, data):
     assert distance(mesh, current).distance == current.n_strips - mesh.n_strips
 
 
+@pytest.mark.slow
 @settings(**{**SETTINGS, "max_examples": 15})
 @given(ruled(5), ruled(5), ruled(5))
 def test_intersection_records_reach_the_submesh_from_every_input(a, b, c):
@@ -198,6 +208,7 @@ def test_intersection_records_reach_the_submesh_from_every_input(a, b, c):
                 assert is_clean(m, rec.deletion) and is_isomorphic(rec.mesh, sub.mesh)
 
 
+@pytest.mark.slow
 @settings(**{**SETTINGS, "max_examples": 15})
 @given(ruled(5), ruled(5))
 def test_every_supermesh_contains_each_input(a, b):

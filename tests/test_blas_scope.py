@@ -27,6 +27,7 @@ PROBE = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_an_evaluation_runs_blas_on_one_thread_and_restores_the_process():
     import json
 

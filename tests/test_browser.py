@@ -82,6 +82,7 @@ BROKEN = "return Array.from(document.images).filter(i => !i.complete || i.natura
          ".map(i => i.alt)"
 
 
+@pytest.mark.slow
 def test_the_report_opens_clean_and_a_click_shows_the_design(report, browser):
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
@@ -120,6 +121,7 @@ def test_the_report_opens_clean_and_a_click_shows_the_design(report, browser):
     assert errors(browser) == []
 
 
+@pytest.mark.slow
 def test_the_metric_filter_hides_designs_outside_its_range(report, browser):
     from selenium.webdriver.common.by import By
 

@@ -49,6 +49,7 @@ def spd_systems(draw):
 
 
 class TestSolves:
+    @pytest.mark.slow
     @settings(max_examples=80, deadline=None)
     @given(spd_systems(), st.integers(1, 3), st.booleans())
     def test_random_spd_pattern_against_spsolve(self, system, k, default_order):

@@ -44,6 +44,7 @@ def test_help(command, capsys):
         assert "--seeds N" in out
 
 
+@pytest.mark.slow
 def test_run_prints_a_summary_and_writes_the_store_and_report(tmp_path, capsys):
     assert main(["run", str(write(tmp_path)), "--quiet"]) == 0
     out = capsys.readouterr().out
@@ -58,6 +59,7 @@ def test_run_prints_a_summary_and_writes_the_store_and_report(tmp_path, capsys):
     assert main(["run", str(write(tmp_path)), "--quiet", "--resume"]) == 0
 
 
+@pytest.mark.slow
 def test_seeds_and_overrides(tmp_path, capsys):
     path = write(tmp_path, seeds="seeds = [1, 2]")
     assert main(["run", str(path), "--quiet", "--seed", "2", "--output",
@@ -97,6 +99,7 @@ def test_missing_inputs_exit_2(tmp_path, capsys):
     assert "no results store" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_enumerate_writes_the_store_and_the_tables(tmp_path, capsys):
     assert main(["enumerate", str(write(tmp_path, params="{}")), "--quiet"]) == 0
     out = capsys.readouterr().out
@@ -113,6 +116,7 @@ def test_enumerate_writes_the_store_and_the_tables(tmp_path, capsys):
     assert len(read_table(run_dir, "genomes")) == 1024 - 288
 
 
+@pytest.mark.slow
 def test_report(tmp_path, capsys):
     assert main(["run", str(write(tmp_path)), "--quiet"]) == 0
     run_dir = tmp_path / "out" / "cli"
@@ -128,6 +132,7 @@ def test_report(tmp_path, capsys):
         assert not pd.read_csv(run_dir / f"{name}.csv").empty
 
 
+@pytest.mark.slow
 def test_compare(tmp_path, capsys):
     path = write(tmp_path, params="{}")
     assert main(["compare", str(path), "--quiet", "--seeds", "2"]) == 0
@@ -154,6 +159,7 @@ def test_demo_still_works(capsys):
     assert "strips" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("unbuffered", [False, True])
 def test_output_into_a_closed_pipe_ends_quietly(unbuffered):
     # `grammar-evo demo | head -1`, with the reader gone before anything is written; buffered,

@@ -85,6 +85,7 @@ def test_runs_are_measured_on_the_enumeration_values():
                       ["f"])
 
 
+@pytest.mark.slow
 def test_runs_share_the_budget(comparison):
     runs = {key: read_table(r.run_dir, "designs") for key, r in comparison.runs.items()}
     assert sorted(runs) == [(m, s) for m in ("nsga2", "random") for s in SEEDS]
@@ -100,6 +101,7 @@ def test_runs_share_the_budget(comparison):
             range(1, len(runs[("random", seed)]) + 1))
 
 
+@pytest.mark.slow
 def test_the_comparison_table(comparison):
     table = comparison.table.set_index("method")
     assert list(table.index) == ["nsga2", "random", "enumeration"]
@@ -128,6 +130,7 @@ def test_the_comparison_table(comparison):
     assert full == pytest.approx([1.0] * len(full))
 
 
+@pytest.mark.slow
 def test_the_report_is_self_contained_and_parses_back(comparison):
     files = comparison.report
     out = comparison.out_dir
@@ -157,6 +160,7 @@ def test_the_report_is_self_contained_and_parses_back(comparison):
         assert f"## {heading}" in md
 
 
+@pytest.mark.slow
 def test_the_similarity_map(comparison):
     out = comparison.out_dir
     labels = pd.read_csv(out / "similarity_map.csv", keep_default_na=False)
@@ -188,6 +192,7 @@ def test_the_similarity_map(comparison):
         marked["design"])
 
 
+@pytest.mark.slow
 def test_pillow_inputs_are_marked():
     problem = get_problem("pillow")
     genomes = decode_all(problem.space).genomes
@@ -209,6 +214,7 @@ def test_pillow_inputs_are_marked():
     assert is_isomorphic(marked("supermesh")[0], reduce_density(problem.space.supermesh))
 
 
+@pytest.mark.slow
 def test_stored_runs_are_refused_without_resume(comparison):
     config = toy_config(comparison.out_dir.parent)
     with pytest.raises(ConfigError, match="--resume"):

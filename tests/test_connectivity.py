@@ -20,6 +20,7 @@ def held_graphs(draw):
     return n, np.array(pairs, dtype=np.int64).reshape(-1, 2), held
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(held_graphs())
 def test_unheld_part_against_networkx(case):

@@ -31,6 +31,7 @@ def config(tmp_path, name):
                          "executor": {"kind": "serial"}})
 
 
+@pytest.mark.slow
 def test_dask_matches_serial(tmp_path, cluster):
     serial = run_search(config(tmp_path, "serial"))
     with distributed.Client(cluster) as client:
@@ -39,6 +40,7 @@ def test_dask_matches_serial(tmp_path, cluster):
     assert store_contents(tmp_path / "dask") == store_contents(tmp_path / "serial")
 
 
+@pytest.mark.slow
 def test_dask_from_the_scheduler_address(tmp_path, cluster):
     serial = run_search(config(tmp_path, "serial"))
     dask_config = replace(config(tmp_path, "dask"),
@@ -48,6 +50,7 @@ def test_dask_from_the_scheduler_address(tmp_path, cluster):
     assert store_contents(tmp_path / "dask") == store_contents(tmp_path / "serial")
 
 
+@pytest.mark.slow
 def test_cli_scheduler_option(tmp_path, cluster, capsys):
     from grammar_evo.cli import main
 
@@ -96,6 +99,7 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_an_unreachable_scheduler_fails_within_the_config_timeout(tmp_path):
     address = f"tcp://127.0.0.1:{free_port()}"  # nothing listens there
     dask_config = replace(config(tmp_path, "dask"),
@@ -117,6 +121,7 @@ def test_cli_reports_a_bad_scheduler_without_a_traceback(tmp_path, capsys):
     assert "grammar-evo: error:" in err and "http://" in err and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_the_scheduler_option_keeps_the_config_timeout(tmp_path, capsys):
     from grammar_evo.cli import main
 
@@ -161,6 +166,7 @@ def test_a_cluster_without_workers_fails_after_the_worker_timeout():
         assert "3 of 3 tasks were unfinished" in str(err.value)
 
 
+@pytest.mark.slow
 def test_losing_every_worker_fails_after_the_worker_timeout():
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                                   dashboard_address=":0") as c, distributed.Client(c) as client:
@@ -174,6 +180,7 @@ def test_losing_every_worker_fails_after_the_worker_timeout():
         assert time.monotonic() - start < 5
 
 
+@pytest.mark.slow
 def test_slow_tasks_on_live_workers_are_not_a_lost_cluster():
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                                   dashboard_address=":0") as c, distributed.Client(c) as client:

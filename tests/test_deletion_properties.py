@@ -3,6 +3,7 @@
 from collections import Counter
 
 import networkx as nx
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -46,6 +47,7 @@ def test_valid_single_deletions_keep_topology_and_count_strips(mesh, data):
     assert sorted(survivors.values()) == list(range(d.mesh.n_strips))
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(meshes(), st.data())
 def test_deleting_s_then_t_equals_deleting_both(mesh, data):
@@ -68,6 +70,7 @@ def test_deleting_s_then_t_equals_deleting_both(mesh, data):
     )
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(meshes(), st.data())
 def test_multi_deletion_strip_count(mesh, data):

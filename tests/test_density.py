@@ -136,6 +136,7 @@ def dense_version(mesh, density):
     return QuadMesh.from_triangles(dense.vertices, polygons, poles)
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(meshes(max_deletions=3), st.integers(1, 3), st.integers(0, 10**6))
 def test_reduction_is_the_reference_reduction(mesh, density, seed):
@@ -149,6 +150,7 @@ def problem_meshes():
     return sorted(Path(__file__).resolve().parents[1].glob("problems/data/*.json"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", problem_meshes(), ids=lambda p: p.stem)
 def test_problem_meshes_reduce_as_the_reference(path):
     mesh = read_compas_json(path)
@@ -165,6 +167,7 @@ def test_grids_reduce_to_the_same_mesh_as_before():
         assert_same_mesh(reduce_density(grid(n, m)), previous_reduction(grid(n, m)))
 
 
+@pytest.mark.slow
 def test_large_grid_is_reduced_in_place(monkeypatch):
     # simple strips are deleted on the working mesh: no full deletion, no canonical
     # labelling after the first
@@ -212,6 +215,7 @@ def test_fan_of_a_vertex_by_hand():
     assert _fan(0, [(1, 3, 0, 0), (3, 5, 0, 0)]) == (3, True)
 
 
+@pytest.mark.slow
 @settings(max_examples=80, deadline=None)
 @given(meshes(max_deletions=3), st.integers(1, 2))
 def test_working_mesh_judges_each_strip_as_a_full_deletion(mesh, density):

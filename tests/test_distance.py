@@ -37,6 +37,7 @@ def _same_answer(fast, plain):
             assert [r.polyedges for r in rf] == [r.polyedges for r in rp]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(cases.PAPER_TABLE1))
 def test_table1_configuration_with_the_plain_algorithm(name):
     m1, m2 = getattr(cases, f"table1_{name}")()
@@ -194,6 +195,7 @@ def _cold_distance(a, b, **kw):
     return distance(a, b, **kw)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fast", [True, False])
 def test_work_limit_stops_with_the_bounds_found_so_far(fast):
     # 10(e): n1 = 8, n2 = 6, no submesh below k = 3, so a search stopped during level 2 knows

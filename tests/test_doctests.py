@@ -60,7 +60,12 @@ def run_doctests(module) -> tuple[int, int, str]:
     return result.failed, result.attempted, out.getvalue()
 
 
-@pytest.mark.parametrize("module", MODULES)
+# modules whose examples run a search or an enumeration: seconds each, left to the full suite
+SLOW = {"grammar_evo.search.enumeration", "grammar_evo.search.runner", "grammar_evo.spec.summary"}
+
+
+@pytest.mark.parametrize("module", [pytest.param(m, marks=pytest.mark.slow) if m in SLOW else m
+                                    for m in MODULES])
 def test_examples_run(module):
     failed, attempted, report = run_doctests(importlib.import_module(module))
     assert attempted > 0

@@ -186,6 +186,7 @@ def d_matrix(mesh: DenseMesh, q: np.ndarray) -> sp.csr_matrix:
     return (c.T @ sp.diags(q) @ c).tocsr()
 
 
+@pytest.mark.slow
 @settings(max_examples=80, deadline=None)
 @given(grid_patches(), st.floats(0.5, 5.0))
 def test_free_parts_joined_to_no_fixed_vertex_are_named(case, scale):

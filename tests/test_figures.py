@@ -32,6 +32,7 @@ TABLE = pd.DataFrame({
 })
 
 
+@pytest.mark.slow
 def test_scatter_matrix(tmp_path):
     assert_figure(scatter_matrix(TABLE, ["f", "g", "h"], ["01", "02", "03"], [b"\x01", b"\x04"],
                                  tmp_path / "m"), "m")
@@ -47,6 +48,7 @@ def svg_text(paths):
     return paths[1].read_text()
 
 
+@pytest.mark.slow
 def test_scatter_matrix_names_designs_gives_units_and_no_absent_front(tmp_path):
     with matplotlib.rc_context({"svg.fonttype": "none"}):  # text as text, to be read back
         alone = svg_text(scatter_matrix(TABLE, ["f", "g"], None, [b"\x01"], tmp_path / "n",
@@ -65,12 +67,14 @@ def test_parallel_coordinates_axes_have_units_and_ranges(tmp_path):
     assert "f [m]" in text and "g [J]" in text and "1 to 3" in text
 
 
+@pytest.mark.slow
 def test_parallel_coordinates(tmp_path):
     assert_figure(parallel_coordinates(TABLE, ["f", "g", "h"], tmp_path / "p"), "p")
     flagged = TABLE.assign(pareto=[True, False, False, False, False])
     assert_figure(parallel_coordinates(flagged, ["f", "g"], tmp_path / "q"), "q")
 
 
+@pytest.mark.slow
 def test_anytime_curves(tmp_path):
     rows = [{"method": m, "seed": s, "budget": b, "hv_ratio": min(1, b / (5 + s)),
              "igd_plus": np.inf if b == 1 else 1 / b, "epsilon": 1 / b, "recall": b / 10}
@@ -125,6 +129,7 @@ def pairwise(X):
     return np.linalg.norm(X[:, None, :] - X[None, :, :], axis=2)
 
 
+@pytest.mark.slow
 @settings(max_examples=40, deadline=None)
 @given(st.lists(st.tuples(st.integers(-20, 20), st.integers(-20, 20)), min_size=2, max_size=9,
                 unique=True))

@@ -326,6 +326,7 @@ class TestUnsupportedParts:
                                                 r"has no support"):
             analyse(model, point_load(5, 4, (0, 0, -1e3)))
 
+    @pytest.mark.slow
     @settings(max_examples=60, deadline=None)
     @given(chain_frames())
     def test_every_unsupported_part_is_found_and_named(self, model):

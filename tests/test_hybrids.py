@@ -23,6 +23,7 @@ def test_intermediary_of_a_grid_by_hand():
     assert all(it.provenance is None for it in out)
 
 
+@pytest.mark.slow
 def test_intermediary_enumerates_all_two_to_the_delta_n_combinations():
     inputs = cases.fig11()
     for sm in union(inputs).supermeshes:
@@ -51,6 +52,7 @@ def test_intermediary_refuses_bad_strips():
         intermediary(grid(2, 2))
 
 
+@pytest.mark.slow
 def test_fig11_family_like_the_paper():
     inputs = cases.fig11()
     h = hybrids(inputs)
@@ -67,6 +69,7 @@ def test_fig11_family_like_the_paper():
             assert not is_isomorphic(h.meshes[a], h.meshes[b])
 
 
+@pytest.mark.slow
 def test_every_hybrid_distance_checked_independently():
     inputs = cases.fig11()
     h = hybrids(inputs)
@@ -83,6 +86,7 @@ def test_every_hybrid_distance_checked_independently():
             assert [row.d_0, row.d_1] == [3 - 2, 4 - 2]
 
 
+@pytest.mark.slow
 def test_provenance_of_supermesh_rows():
     inputs = cases.fig11()
     h = hybrids(inputs)

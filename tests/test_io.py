@@ -227,6 +227,7 @@ def placed_meshes(draw):
     return mesh.with_vertices(np.array(xyz, dtype=float).reshape(-1, 3))
 
 
+@pytest.mark.slow
 @settings(max_examples=40, deadline=None)
 @given(placed_meshes())
 def test_meshes_round_trip_exactly_through_compas_json_and_obj(mesh):

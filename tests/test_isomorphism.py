@@ -80,6 +80,7 @@ def _deletion_family(mesh):
     return out
 
 
+@pytest.mark.slow
 def test_canonical_key_agrees_with_vf2_on_thousands_of_pairs(examples_dir):
     from tests.meshes import compas_example
 

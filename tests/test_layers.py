@@ -150,6 +150,7 @@ def find_cycle(edges: dict[str, dict[str, int]]) -> list[str] | None:
     return None
 
 
+@pytest.mark.slow
 def test_every_module_has_a_layer():
     edges, _ = import_graph()
     assert {layer(module) for module in edges} <= set(RANK), "add the new layer to LAYERS"
@@ -167,6 +168,7 @@ def test_the_library_never_imports_the_application():
     assert not upward, "\n".join(upward)
 
 
+@pytest.mark.slow
 def test_no_import_cycle():
     edges, _ = import_graph()
     cycle = find_cycle(edges)
@@ -211,6 +213,7 @@ def test_the_checks_see_function_level_imports_and_skip_type_checking():
 NOT_LOADED = ("matplotlib", "tqdm", "pandas", "pymoo", "analysis", "problems")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("statement", ["import grammar_evo", "import grammar_evo.mesh"])
 def test_importing_the_library_loads_no_heavy_dependency(statement):
     code = (
@@ -224,6 +227,7 @@ def test_importing_the_library_loads_no_heavy_dependency(statement):
     assert not loaded & set(NOT_LOADED), f"{statement} loads {sorted(loaded & set(NOT_LOADED))}"
 
 
+@pytest.mark.slow
 def test_importing_the_library_leaves_the_environment_alone():
     # thread limits and allocator settings are the application's to choose (cli, workers)
     code = (

@@ -171,6 +171,7 @@ def test_planarisation_flattens_the_panels_of_a_dome():
         svd_warps(dome.vertices, dome.faces).max())
 
 
+@pytest.mark.slow
 def test_planarisation_is_the_nearest_planar_mesh():
     # against SciPy's SLSQP on min Σ m_v |y_v - x_v|² (m_v quads at v) subject to the
     # planarity of every quad (tetrahedron volume 0), the four corners held: the limit of the
@@ -224,6 +225,7 @@ def alternating_projections(mesh: DenseMesh, iterations: int) -> np.ndarray:
     return xyz
 
 
+@pytest.mark.slow
 def test_gridshell_supermesh_reaches_the_tolerance_that_projections_did_not():
     from grammar_evo.evaluators import GridshellEvaluator
     from problems.gridshell import gridshell_supermesh

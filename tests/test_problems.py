@@ -26,6 +26,7 @@ def test_gridshell_groups():
     assert problem.objectives == ("LP", "C", "D", "S")
 
 
+@pytest.mark.slow
 def test_pillow_inputs_and_union():
     from problems.pillow import pillow_inputs, pillow_union
 
@@ -48,6 +49,7 @@ def test_pillow_inputs_and_union():
     assert provenance == {None: 5, 0: 4, 1: 8}
 
 
+@pytest.mark.slow
 def test_pillow_groups():
     problem = get_problem("pillow")
     # under the two mirrors: the grid's columns and rows (2 + 2), the ring, the radial

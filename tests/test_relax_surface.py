@@ -109,6 +109,7 @@ def reference_smoothing(dense: DenseMesh, pinned, sweeps: int) -> np.ndarray:
     return xy
 
 
+@pytest.mark.slow
 def test_relaxation_reaches_the_smoothing_fixed_point():
     # one coarse vertex pinned: with the whole loop free to slide, a symmetric placement can
     # sit on an unstable equilibrium that Jacobi sweeps drift away from

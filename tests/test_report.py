@@ -155,6 +155,7 @@ def toy_runs(tmp_path_factory):
     return enum, runs
 
 
+@pytest.mark.slow
 def test_a_comparison_report_end_to_end(toy_runs, tmp_path):
     enum, runs = toy_runs
     objectives = list(enum.problem.objectives)
@@ -203,6 +204,7 @@ def dominated(f, F):
     return any(np.all(g <= f) and np.any(g < f) for g in F)
 
 
+@pytest.mark.slow
 def test_a_run_directory_report(tmp_path):
     config = parse_config({
         "name": "runs", "seeds": [1, 2], "output": str(tmp_path / "out"),

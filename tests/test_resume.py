@@ -63,6 +63,7 @@ def stored_designs(db: Path) -> int:
 GATE = 6  # evaluations let through before the killed run's evaluator blocks
 
 
+@pytest.mark.slow
 def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
     killed = write_config(tmp_path, "killed", "killed", delay=0, executor="process")
     db = tmp_path / "killed" / STORE_NAME
@@ -102,6 +103,7 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
     assert read_table(tmp_path / "killed", "run").iloc[0]["sessions"] == 2
 
 
+@pytest.mark.slow
 def test_resume_extends_a_finished_run(tmp_path):
     short = load_config(write_config(tmp_path, "short", "short", delay=0, generations=2))
     run_search(short)
@@ -115,6 +117,7 @@ def test_resume_extends_a_finished_run(tmp_path):
     assert store_contents(tmp_path / "short") == store_contents(tmp_path / "straight")
 
 
+@pytest.mark.slow
 def test_resume_refuses_another_search(tmp_path):
     path = write_config(tmp_path, "a", "a", delay=0, generations=2)
     assert cli("run", path, "--quiet").returncode == 0

@@ -48,6 +48,7 @@ def cli(*args):
 # --- a report never replaces a file it did not write
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["report.md", "designs.csv"])
 def test_a_users_file_in_the_run_directory_survives(tmp_path, name):
     out = tmp_path / "run"
@@ -64,6 +65,7 @@ def test_a_users_file_in_the_run_directory_survives(tmp_path, name):
         [name, STORE_NAME, LOCK_NAME])
 
 
+@pytest.mark.slow
 def test_the_cli_run_refuses_to_write_over_a_users_report(tmp_path):
     config = tmp_path / "c.toml"
     config.write_text('name = "t"\nseed = 1\noutput = "run"\n[problem]\nname = "toy"\n'
@@ -80,6 +82,7 @@ def test_the_cli_run_refuses_to_write_over_a_users_report(tmp_path):
     assert (tmp_path / "run" / STORE_NAME).is_file()  # the run itself is stored
 
 
+@pytest.mark.slow
 def test_a_report_rewrites_its_own_files_but_not_edited_ones(tmp_path):
     out = tmp_path / "run"
     run_search(toy_config(out))
@@ -131,6 +134,7 @@ def test_an_output_that_cannot_be_created(tmp_path, monkeypatch):
         run_search(toy_config(tmp_path / "nowhere"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("output", ['output = "."', 'output = ""', "--output"])
 def test_the_cli_refuses_the_config_folder_as_output(tmp_path, output):
     config = tmp_path / "c.toml"
@@ -146,6 +150,7 @@ def test_the_cli_refuses_the_config_folder_as_output(tmp_path, output):
 # --- one process per run directory
 
 
+@pytest.mark.slow
 def test_a_second_run_on_a_locked_directory_fails_fast_naming_the_holder(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
@@ -165,6 +170,7 @@ def test_a_second_run_on_a_locked_directory_fails_fast_naming_the_holder(tmp_pat
         run_enumeration(config)
 
 
+@pytest.mark.slow
 def test_another_process_holding_the_lock_is_named(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
@@ -198,6 +204,7 @@ def test_a_foreign_lock_file_is_not_overwritten(tmp_path):
 # --- a store killed while being created
 
 
+@pytest.mark.slow
 def test_a_store_killed_during_creation_can_be_created_again(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
@@ -211,6 +218,7 @@ def test_a_store_killed_during_creation_can_be_created_again(tmp_path):
     assert not list(out.glob(f"*{PARTIAL_SUFFIX}*"))
 
 
+@pytest.mark.slow
 def test_creation_failing_midway_leaves_no_store(tmp_path, monkeypatch):
     import grammar_evo.search.store as store_module
 
@@ -263,6 +271,7 @@ def test_a_run_that_fails_midway_is_recorded_as_failed(tmp_path):
     assert lock_holder(out) is None  # and the lock is released
 
 
+@pytest.mark.slow
 def test_an_enumeration_that_fails_is_recorded_as_failed(tmp_path):
     toy = get_problem("toy", teeth=3)
     problem = DesignProblem("toy", toy.space, BadValue(toy.evaluator, tmp_path / "n"),

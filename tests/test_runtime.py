@@ -70,6 +70,7 @@ def probe(script: str) -> dict:
     return json.loads(out.stdout)
 
 
+@pytest.mark.slow
 @linux_only
 def test_freed_memory_stays_in_the_heap():
     default = probe("print(json.dumps(state()))")
@@ -82,6 +83,7 @@ def test_freed_memory_stays_in_the_heap():
     assert tuned["heap_growth"] >= HEAP_MIN
 
 
+@pytest.mark.slow
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="one core: one BLAS thread anyway")
 def test_blas_is_held_to_one_thread_only_when_asked():
     plain = probe("""
@@ -98,6 +100,7 @@ def test_blas_is_held_to_one_thread_only_when_asked():
     assert limited["blas_threads"] == 1
 
 
+@pytest.mark.slow
 @linux_only
 def test_tuned_call_tunes_the_process_it_runs_in():
     out = probe("""
@@ -107,6 +110,7 @@ def test_tuned_call_tunes_the_process_it_runs_in():
     assert out["heap_growth"] >= HEAP_MIN and out["blas_threads"] == 1
 
 
+@pytest.mark.slow
 @linux_only
 def test_process_workers_are_tuned_and_watch_their_parent():
     out = probe("""
@@ -177,6 +181,7 @@ workers = 2
 """
 
 
+@pytest.mark.slow
 @linux_only
 def test_killing_a_run_ends_its_workers(tmp_path):
     config = tmp_path / "orphans.toml"
@@ -212,6 +217,7 @@ time.sleep(60)
 """
 
 
+@pytest.mark.slow
 @linux_only
 def test_the_watchdog_alone_ends_an_orphan():
     # without the kernel's signal (as off Linux), the watchdog thread must end the child

@@ -10,6 +10,7 @@ from problems.catalog import pillow_mesh
 from problems.scale import MEMBERS, scale_space
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("g", sorted(MEMBERS))
 def test_member_has_g_genes_and_contains_the_pillow_supermesh(g):
     space = scale_space(g)

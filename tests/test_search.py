@@ -53,6 +53,7 @@ def test_problem_is_binary_with_one_constraint():
     assert DesignSearchProblem(get_problem("toy"), constrained=False).n_ieq_constr == 0
 
 
+@pytest.mark.slow
 def test_invalid_designs_get_the_constraint_and_the_penalty():
     toy = get_problem("toy", reject_faces=1)
     by_key, by_reason = toy_genomes(toy)
@@ -110,6 +111,7 @@ def test_minimize_with_key_duplicates_proposes_only_unseen_designs():
     assert res.algorithm.evaluator.n_eval == ev.n_unique + len(ev.run_reasons)
 
 
+@pytest.mark.slow
 def test_key_duplicates():
     toy = get_problem("toy")
     by_key, by_reason = toy_genomes(toy)

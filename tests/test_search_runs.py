@@ -36,6 +36,7 @@ def non_dominated(F):
             if not any(np.all(g <= f) and np.any(g < f) for g in F)]
 
 
+@pytest.mark.slow
 def test_a_small_space_runs_out_cleanly(tmp_path):
     config = toy_config(tmp_path, params={}, termination={"generations": 50})
     r = run_search(config)
@@ -48,6 +49,7 @@ def test_a_small_space_runs_out_cleanly(tmp_path):
     assert len(read_table(r.run_dir, "generations")) == r.generations
 
 
+@pytest.mark.slow
 def test_an_exhausted_search_has_seen_every_design(tmp_path):
     r = run_search(toy_config(tmp_path, params={"teeth": 3}, termination={"generations": 99}))
     assert r.status == "exhausted"
@@ -92,6 +94,7 @@ def test_generations_and_their_record(tmp_path):
     assert gens["ideal"].iloc[-1] == pytest.approx(F[non_dominated(F)].min(axis=0).tolist())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algorithm", [
     {"name": "nsga2"}, {"name": "nsga3"}, {"name": "smsemoa"}, {"name": "random"},
     {"name": "surrogate", "pool": 5, "n_initial": 6}, {"name": "moead", "ref_partitions": 3},
@@ -128,6 +131,7 @@ class Fragile:
         return self.inner.evaluate(mesh)
 
 
+@pytest.mark.slow
 def test_invalid_designs_never_end_a_run(tmp_path):
     toy = get_problem("toy", teeth=3, reject_faces=1)
     problem = DesignProblem("toy", toy.space, Fragile(toy.evaluator), toy.objectives)
@@ -147,6 +151,7 @@ def test_invalid_designs_never_end_a_run(tmp_path):
     assert counts["rejected: 1 faces"] >= 1 and sum(counts.values()) >= len(invalid)
 
 
+@pytest.mark.slow
 def test_same_seed_same_store_and_processes_match_serial(tmp_path):
     config = toy_config(tmp_path, name="a", seed=4)
     a = run_search(config)
@@ -157,6 +162,7 @@ def test_same_seed_same_store_and_processes_match_serial(tmp_path):
     assert store_contents(a.run_dir)["generations"] != store_contents(c.run_dir)["generations"]
 
 
+@pytest.mark.slow
 def test_an_existing_run_is_not_overwritten(tmp_path):
     config = toy_config(tmp_path)
     run_search(config)

@@ -253,6 +253,7 @@ DAMAGES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("damage", DAMAGES)
 def test_a_damaged_store_gives_one_clear_error(tmp_path, damage):
     run_dir, config = stored_run(tmp_path)
@@ -301,6 +302,7 @@ def read_only():
         undo()
 
 
+@pytest.mark.slow
 def test_a_read_only_store_is_read_but_not_resumed(tmp_path, read_only):
     run_dir, config = stored_run(tmp_path)
     db = run_dir / STORE_NAME

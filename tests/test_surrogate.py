@@ -94,6 +94,7 @@ def toy_config(tmp_path, algorithm, termination, name="s"):
 
 
 class TestRuns:
+    @pytest.mark.slow
     def test_evaluates_unseen_designs_only_and_is_deterministic(self, tmp_path):
         algorithm = {"name": "surrogate", "pop_size": 4, "pool": 6, "n_initial": 6}
         config = toy_config(tmp_path, algorithm, {"unique_evaluations": 20})

@@ -48,6 +48,7 @@ def test_union_with_the_mesh_plus_one_strip_is_the_mesh_plus_one_strip(mesh, pol
         _assert_contains_inputs(sm, [mesh, bigger])
 
 
+@pytest.mark.slow
 def test_fig11_one_submesh_and_five_strip_supermeshes():
     inputs = cases.fig11()
     u = union(inputs)
