@@ -293,3 +293,25 @@ def test_union_is_kept_and_damaged_entries_are_ignored(folder, monkeypatch):
     assert entry_path(other) != path
     monkeypatch.setenv("GRAMMAR_EVO_CACHE", "off")
     assert entry_path(spec) is None
+
+
+def test_a_run_stores_how_its_problem_was_built(folder, monkeypatch):
+    from grammar_evo.search.runner import run_search
+    from grammar_evo.search.store import Store, store_path
+
+    monkeypatch.setenv("GRAMMAR_EVO_CACHE", "off")
+    for name, mesh in (("a.json", grid(3, 1)), ("b.json", grid(2, 2))):
+        write_compas_json(mesh, folder / name)
+    data = {"output": str(folder / "out"), "executor": {"kind": "serial"},
+            "algorithm": {"pop_size": 4}, "termination": {"generations": 2},
+            "problem": {"name": "u", "inputs": ["a.json", "b.json"],
+                        "evaluator": "spec_plugin_mod:counts"}}
+    result = run_search(parse_config(data, base=folder))
+    with Store.open(store_path(result.run_dir), readonly=True) as store:
+        stored = store.run_info()["config"]
+    assert stored["problem_info"]["supermesh_index"] == 0
+    assert stored["problem_info"]["supermeshes"] == 1
+    assert [Path(f["path"]).name for f in stored["problem"]["spec"]["inputs"]] == ["a.json",
+                                                                                    "b.json"]
+    # resuming the same config finds the same problem
+    assert run_search(parse_config(data, base=folder), resume=True).status == "completed"

@@ -25,7 +25,7 @@ from grammar_evo.search.rundir import RunLock, check_output
 from grammar_evo.search.runner import executor_of, record_failure
 from grammar_evo.search.store import Store, read_table, store_path
 from grammar_evo.search.store_files import discard_partial
-from grammar_evo.spec.build import problem_of
+from grammar_evo.spec.build import built_from, problem_of
 
 ENUMERATION_DIR = "enumeration"
 LARGE_ENUMERATION_GENES = 24
@@ -117,7 +117,8 @@ def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
 
 
 def _open_store(config: ExperimentConfig, problem, path: Path, resume: bool) -> Store:
-    info = {"name": config.name, "problem": config.search_dict()["problem"]}
+    info = {"name": config.name, "problem": config.search_dict()["problem"],
+            **built_from(config, problem)}
     discard_partial(path)
     if not (resume and path.exists()):
         return Store.create(path, kind="enumeration", problem=config.problem.name,

@@ -238,7 +238,7 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
     >>> result.status, result.generations, result.unique_designs <= 4  # the toy has 4 designs
     ('completed', 3, True)
     """
-    from grammar_evo.spec.build import problem_of
+    from grammar_evo.spec.build import built_from, problem_of
 
     seed = config.seeds[0] if seed is None else seed
     if problem is None:
@@ -248,7 +248,7 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
     run_dir = config.run_dir(seed)
     run_dir.mkdir(parents=True, exist_ok=True)
     with RunLock(run_dir), executor_of(config, executor) as ex:
-        search = {**config.search_dict(), "seed": seed}
+        search = {**config.search_dict(), "seed": seed, **built_from(config, problem)}
         store, resumed = _open_store(config, run_dir, search, tuple(problem.objectives),
                                      resume)
         progress = progress or Progress()

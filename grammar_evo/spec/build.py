@@ -5,6 +5,7 @@ check the plan, configure the evaluator."""
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 from dataclasses import asdict
 
@@ -59,6 +60,15 @@ def problem_of(problem_config) -> DesignProblem:
     if spec is not None:
         return build_problem(spec)
     return get_problem(problem_config.name, **problem_config.params)
+
+
+def built_from(config, problem: DesignProblem) -> dict:
+    """What a run stores of how a problem defined by data was built (inputs, the supermesh
+    chosen among how many, provenance, groups) as ``{"problem_info": ...}`` (plain JSON
+    data); nothing for a registered problem, whose stored config stays as it was."""
+    if getattr(config.problem, "spec", None) is None:
+        return {}
+    return {"problem_info": json.loads(json.dumps(problem.info))}
 
 
 def supermesh_of(spec: ProblemSpec) -> tuple[QuadMesh, dict]:
