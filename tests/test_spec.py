@@ -314,4 +314,5 @@ def test_a_run_stores_how_its_problem_was_built(folder, monkeypatch):
     assert [Path(f["path"]).name for f in stored["problem"]["spec"]["inputs"]] == ["a.json",
                                                                                     "b.json"]
     # resuming the same config finds the same problem
-    assert run_search(parse_config(data, base=folder), resume=True).status == "completed"
+    again = run_search(parse_config(data, base=folder), resume=True)
+    assert again.unique_designs >= result.unique_designs  # resumed, not refused
