@@ -10,9 +10,12 @@ boundary loops) stay where they are.
 
 Plain Jacobi smoothing needs over a thousand sweeps at 500 faces to settle within a millimetre
 (its slow modes are global), so :func:`relax` iterates a better map to the same fixed point:
-one exact solve of the frozen-area equations over the interior, then one over the sliding
-boundary (:mod:`grammar_evo.geometry.smoothing`), damped (undamped, area weighting makes the
-step overshoot and oscillate) and accelerated by Anderson mixing of the last few iterates.
+one exact solve of the frozen-area equations over the interior and the sliding boundary
+together (:mod:`grammar_evo.geometry.smoothing`; solving them in turn leaves the pattern
+sliding round the curve a slow mode), damped (undamped, area weighting makes the step
+overshoot and oscillate) and accelerated by Anderson mixing of the last few iterates. The
+factors are refreshed with the current areas on a schedule only: a stale factor makes a
+quasi-Newton step with the same fixed point.
 
 Given a surface (a height field over the plan, like the pillow's Bézier patch), the mesh is
 relaxed on it (Oval et al., section 3.2.2: surface mapping and relaxation): the weights are
@@ -56,8 +59,8 @@ class RelaxConfig:
     Attributes
     ----------
     iterations : int
-        Budget of iterations (each one interior solve and one boundary solve); a design that
-        needs more is reported as not converged (the paper problems' designs need 15 to 30).
+        Budget of iterations (each one joint solve of interior and boundary); a design that
+        needs more is reported as not converged (the paper problems' designs need 12 to 21).
     tolerance : float
         Converged when the undamped step moves no vertex more than ``tolerance`` × the curve
         length (1e-9: 40 nm on the 15 m × 10 m ellipse and on the 10 m square). A loose
@@ -211,19 +214,19 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
     factors = [None, None]
 
     def step(z: np.ndarray, refresh: bool) -> np.ndarray:
-        """One interior solve then one boundary solve from the state ``z``, with the factors
-        of the current weights if ``refresh``, else the last ones."""
+        """One joint solve of the interior and the sliding boundary from the state ``z``,
+        with the factors of the current weights if ``refresh``, else the last ones."""
         at = unpack(z)
         points, slopes = lift(at)
         w = system.weights(points)
         s = z[2 * nf:]
         tangents = curve.tangent(s)
+        gradient = system.plan_gradient(points, w, slopes)
         if refresh:
-            factors[:] = system.interior_factor(w), system.boundary_factor(w, tangents)
-        at[system.free] = system.interior_step(points, w, slopes, factors[0])
-        points, slopes = lift(at)
-        shift = system.boundary_step(points, w, tangents, slopes, factors[1])
-        free = np.take(at, system.free, 0).reshape(-1)
+            interior = system.interior_factor(w)
+            factors[:] = interior, system.coupled_factor(w, tangents, interior)
+        move, shift = system.coupled_step(gradient, tangents, *factors)
+        free = (np.take(at, system.free, 0) + move).reshape(-1)
         return np.concatenate([free, np.clip(s + shift, lo, hi)])
 
     z = np.concatenate([np.take(xy, system.free, 0).reshape(-1), params[slide]])
@@ -234,9 +237,8 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
         while done < config.iterations:
             done += 1
             # the weights settle after the first few steps: refactorising after that only
-            # costs time (the fixed point does not depend on the factor used), except on a
-            # loop that nothing holds, whose slow sliding mode a stale factor slows further
-            g = step(z, done in _REFRESH or not anchors.any())
+            # costs time (the fixed point does not depend on the factor used)
+            g = step(z, done in _REFRESH)
             residual = float(np.abs(g - z).max(initial=0.0))
             if residual <= stop:
                 z = g

@@ -1,4 +1,5 @@
-"""The area-weighted smoothing equations of a dense mesh, solved block by block.
+"""The area-weighted smoothing equations of a dense mesh, solved jointly over the interior and
+the sliding boundary.
 
 Area-weighted Laplacian smoothing moves a vertex to ``Σ_f A_f c_f / Σ_f A_f`` over its faces
 (areas ``A_f``, vertex centroids ``c_f``). Since ``Σ_f A_f (x_v - c_f) = ∂E/∂x_v`` for
@@ -7,9 +8,13 @@ Area-weighted Laplacian smoothing moves a vertex to ``Σ_f A_f c_f / Σ_f A_f`` 
 
 the smoothing's fixed point, with the areas frozen, is the minimiser of the quadratic ``E``:
 for a free vertex ``∂E/∂x_v = 0``, for a vertex sliding on a curve with tangent ``t``
-``t · ∂E/∂x_v = 0``. :class:`SmoothingSystem` gives the exact minimiser over the free vertices
-with the boundary held (one banded Cholesky solve, x and y sharing the factor) and over the
-sliding vertices' arc-length shifts with the interior held (a banded solve along the loop).
+``t · ∂E/∂x_v = 0``. :class:`SmoothingSystem` gives the minimiser over the free vertices and
+the sliding vertices' arc-length shifts at once, the curve replaced by its tangents: the
+free block by a banded Cholesky factor (x and y sharing it), the sliding block through its
+dense Schur complement (a few dozen unknowns). Solving the two blocks in turn instead (the
+interior with the boundary held, then the boundary with the interior held) leaves a slow mode,
+the pattern sliding round the curve as a whole, which the interior resists in each half-step
+though the energy barely changes along it.
 
 On a height field ``z(x, y)`` (a surface patch) the points are ``X = (x, y, z(x, y))``, the
 areas are 3D and ``E`` sums 3D distances; its gradient in the plan coordinates is, by the
@@ -22,11 +27,11 @@ steps then solve with the plan matrix (the height term is a quasi-Newton right-h
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import cho_factor, cho_solve
 
 from grammar_evo.geometry.areas import face_areas, signed_plan_areas
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.linalg.cholesky import BandedPattern
-from grammar_evo.linalg.ordering import zigzag_order
 
 PAIRS = np.array([(0, 1), (1, 2), (2, 3), (3, 0), (0, 2), (1, 3)])
 TRIANGLE_PAIRS = np.array([True, True, False, True, False, False])
@@ -48,8 +53,8 @@ class SmoothingSystem:
     Raises
     ------
     numpy.linalg.LinAlgError
-        From :meth:`interior_step` when the interior equations are singular (a free vertex
-        whose faces all have zero area).
+        From :meth:`interior_factor` or :meth:`coupled_factor` when the equations are
+        singular (a free vertex whose faces all have zero area).
     """
 
     def __init__(self, mesh: DenseMesh, sliding: np.ndarray):
@@ -79,11 +84,11 @@ class SmoothingSystem:
         self._ss = ss
         self._ss_a, self._ss_b = slide_index[va[ss]], slide_index[vb[ss]]
         ns = self.sliding.size
-        # the sliding vertices come in loop order, paths between the pinned ones (or one
-        # cycle): zig-zag numbering keeps their band to a few
-        self._boundary = BandedPattern(ns, np.concatenate([self._ss_a, np.arange(ns)]),
-                                       np.concatenate([self._ss_b, np.arange(ns)]),
-                                       order=zigzag_order(ns)) if ns else None
+        # the coupling of free and sliding vertices and the sliding block, as dense tables
+        fs = np.flatnonzero((free_index[va] >= 0) & (slide_index[vb] >= 0))
+        self._fs = fs
+        self._fs_slot = free_index[va[fs]] * ns + slide_index[vb[fs]]
+        self._ss_slot = self._ss_a * ns + self._ss_b
 
     def weights(self, points: np.ndarray) -> np.ndarray:
         """Pair weights ``A_f / k_f`` (floored to keep zero-area faces from decoupling): plan
@@ -121,43 +126,42 @@ class SmoothingSystem:
             return None
         return self.pattern.factorise((self._sign * weights[self._pair])[self._ff])
 
-    def interior_step(self, points: np.ndarray, weights: np.ndarray,
-                      slopes: np.ndarray | None = None, factor=None) -> np.ndarray:
-        """Plan positions (nf, 2) of the free vertices minimising ``E`` with the boundary held
-        (on a height field, one quasi-Newton step towards that minimum).
+    def coupled_factor(self, weights: np.ndarray, tangents: np.ndarray, interior):
+        """The factors of the joint equations of the free vertices and the sliding vertices'
+        arc-length shifts with ``weights`` and the curve's ``tangents`` (ns, 2) (the curve
+        replaced by its tangents); ``interior`` is :meth:`interior_factor` of the same
+        weights. None if no vertex slides.
 
-        ``factor`` from :meth:`interior_factor` of earlier weights makes it a quasi-Newton
-        step too: its fixed point, where the gradient vanishes, is the same.
+        The sliding block is eliminated through its dense Schur complement, so that a shift
+        of the boundary carries the interior with it in one step (solving the two blocks in
+        turn leaves the pattern sliding round the curve as a whole a slow mode).
         """
-        if self.free.size == 0:
-            return np.zeros((0, 2))
-        if factor is None:
-            factor = self.interior_factor(weights)
-        step = factor.solve(-np.take(self.plan_gradient(points, weights, slopes), self.free, 0))
-        return np.take(points[:, :2], self.free, 0) + step
-
-    def boundary_factor(self, weights: np.ndarray, tangents: np.ndarray):
-        """The Cholesky factor of the boundary equations with ``weights`` and the curve's
-        ``tangents`` (ns, 2) at the sliding vertices (None if none slides)."""
-        ns = self.sliding.size
+        nf, ns = self.free.size, self.sliding.size
         if ns == 0:
             return None
-        t = tangents
-        value = (self._sign * weights[self._pair])[self._ss]
-        value = value * np.sum(np.take(t, self._ss_a, 0) * np.take(t, self._ss_b, 0), axis=1)
+        value = self._sign * weights[self._pair]
+        coupling = np.bincount(self._fs_slot, value[self._fs], nf * ns).reshape(nf, ns)
+        schur = np.bincount(self._ss_slot, value[self._ss], ns * ns).reshape(ns, ns)
+        if nf:
+            half = interior.half_solve(coupling)
+            schur -= half.T @ half
+        schur *= tangents @ tangents.T
         # a loop that nothing pins may turn as a whole: keep that mode determined
-        ridge = np.full(ns, 1e-10 * np.abs(value).max(initial=0.0))
-        return self._boundary.factorise(np.concatenate([value, ridge]))
+        schur.flat[::ns + 1] += 1e-10 * np.abs(schur.diagonal()).max(initial=0.0)
+        return coupling, cho_factor(schur)
 
-    def boundary_step(self, points: np.ndarray, weights: np.ndarray, tangents: np.ndarray,
-                      slopes: np.ndarray | None = None, factor=None) -> np.ndarray:
-        """Arc-length shifts (ns,) of the sliding vertices minimising ``E`` with the interior
-        held and the curve replaced by its tangents (``factor``, from
-        :meth:`boundary_factor` of earlier weights, makes it a quasi-Newton step)."""
+    def coupled_step(self, gradient: np.ndarray, tangents: np.ndarray, interior, coupled
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """Moves (nf, 2) of the free vertices and shifts (ns,) of the sliding ones that zero
+        the plan ``gradient`` (n, 2) of the joint equations (see :meth:`coupled_factor`)."""
+        coupling, schur = coupled
+        rhs = -np.take(gradient, self.free, 0)
         if self.sliding.size == 0:
-            return np.zeros(0)
-        if factor is None:
-            factor = self.boundary_factor(weights, tangents)
-        gradient = self.plan_gradient(points, weights, slopes)
-        rhs = -np.sum(np.take(gradient, self.sliding, 0) * tangents, axis=1)
-        return factor.solve(rhs)
+            return (interior.solve(rhs) if self.free.size else rhs), np.zeros(0)
+        move = interior.solve(rhs) if self.free.size else rhs
+        pull = coupling.T @ move
+        shift = cho_solve(schur, -np.sum(np.take(gradient, self.sliding, 0) * tangents, axis=1)
+                          - np.sum(pull * tangents, axis=1))
+        if self.free.size:
+            move = interior.solve(rhs - coupling @ (shift[:, None] * tangents))
+        return move, shift

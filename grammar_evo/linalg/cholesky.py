@@ -86,6 +86,20 @@ class BandedCholesky:
     def n_border(self) -> int:
         return self.border.shape[0]
 
+    def half_solve(self, rhs: np.ndarray) -> np.ndarray:
+        """Return ``Z = R⁻ᵀ P S rhs`` for a block (n, k), so that ``ZᵀZ = rhsᵀ A⁻¹ rhs``: the
+        Schur complement of a coupling block at half the cost of :meth:`solve`."""
+        scaled = (self.scale[:, None] * np.asarray(rhs, dtype=float))[self.order]
+        nb = self.factor.shape[1]
+        z = scaled[:nb]
+        if nb:
+            z, _ = dtbtrs(self.factor, z, uplo="U", trans="T", overwrite_b=1)
+        if self.n_border == 0:
+            return z
+        tail, _ = dtrtrs(self.border, scaled[nb:] - self.coupling.T @ z, trans=1,
+                         overwrite_b=1)
+        return np.vstack([z, tail])
+
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """Return the solution of ``A x = rhs`` for a vector (n,) or a block (n, k)."""
         rhs = np.asarray(rhs, dtype=float)
