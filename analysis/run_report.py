@@ -159,8 +159,27 @@ def _summary(run: pd.Series, designs: pd.DataFrame, run_dir: Path,
                       "generations": run["generations"], "pymoo n_eval": run["n_eval"],
                       "exact front": "-" if enumeration is None
                       else os.path.relpath(enumeration, run_dir)})
+        items.update(_against_space(designs, enumeration, list(run["objectives"])))
     items["versions"] = ", ".join(f"{k} {v}" for k, v in (run["versions"] or {}).items())
     return items
+
+
+def _against_space(designs: pd.DataFrame, enumeration: Path | None,
+                   objectives: list[str]) -> dict:
+    """Summary rows putting a search beside its space: the genomes, the designs and the exact
+    front of the enumeration when there is one, and how much of them the search evaluated."""
+    if designs.empty:
+        return {}
+    genomes = 2 ** len(designs["genome"].iloc[0])
+    if enumeration is None:
+        return {"space": f"{genomes} genomes; designs not enumerated (grammar-evo enumerate "
+                         "<config> puts the exact front beside the run)"}
+    enumerated = read_table(enumeration, "designs")
+    keys, _ = exact_front(enumerated, objectives)
+    found = set(key_strings(designs["key"])) & set(keys)
+    return {"space": f"{genomes} genomes, {len(enumerated)} designs (enumerated)",
+            "designs evaluated of the space": f"{len(designs)} of {len(enumerated)}",
+            "exact front found": f"{len(found)} of {len(keys)} exact Pareto designs"}
 
 
 def _status(run: pd.Series, run_dir: Path) -> str:
