@@ -316,3 +316,17 @@ def test_a_run_stores_how_its_problem_was_built(folder, monkeypatch):
     # resuming the same config finds the same problem
     again = run_search(parse_config(data, base=folder), resume=True)
     assert again.unique_designs >= result.unique_designs  # resumed, not refused
+
+
+def test_rotation_symmetry_groups(tmp_path):
+    # a 2 x 2 grid about the origin: the quarter turn maps each of its four strips (two
+    # columns, two rows) onto the next, so all four are one gene
+    g = grid(2, 2, size=(4.0, 4.0))
+    write_compas_json(g.with_vertices(g.vertices - [2.0, 2.0, 0.0]), tmp_path / "g.json")
+    section = {"name": "r", "supermesh": "g.json", "evaluator": "gridshell",
+               "boundary": {"kind": "rectangle", "size": [4.0, 4.0]},
+               "symmetry": {"rotations": [4]}}
+    assert build_problem(parse_problem_spec(section, tmp_path)).space.groups == ((0, 1, 2, 3),)
+    # a half turn only swaps the two columns and the two rows
+    section["symmetry"] = {"rotations": [2]}
+    assert len(build_problem(parse_problem_spec(section, tmp_path)).space.groups) == 2
