@@ -37,6 +37,7 @@ def test_every_construction_is_pinned():
     assert set(COUNTS) == set(CONSTRUCTIONS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(COUNTS))
 def test_construction_follows_the_text(name):
     rules = CONSTRUCTIONS[name]().rules

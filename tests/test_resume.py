@@ -135,6 +135,7 @@ def test_resume_without_a_store_starts_a_run(tmp_path):
     assert not r.resumed and r.generations == 2
 
 
+@pytest.mark.slow
 def test_resume_refuses_to_shorten_a_run_and_leaves_it_as_it_was(tmp_path):
     config = load_config(write_config(tmp_path, "long", "long", delay=0, generations=5))
     run_search(config)
@@ -151,6 +152,7 @@ def test_resume_refuses_to_shorten_a_run_and_leaves_it_as_it_was(tmp_path):
     assert run["config"]["termination"]["generations"] == 5
 
 
+@pytest.mark.slow
 def test_a_longer_termination_updates_the_run_row_and_the_report(tmp_path):
     from analysis.run_report import write_run_report
 

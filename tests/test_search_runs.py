@@ -185,6 +185,7 @@ class LostScheduler(SerialExecutor):
             yield i, fn(item)
 
 
+@pytest.mark.slow
 def test_a_run_ended_by_an_error_is_recorded_as_failed(tmp_path):
     config = toy_config(tmp_path, termination={"generations": 5})
     with pytest.raises(ConnectionError, match="is gone"):
