@@ -69,6 +69,20 @@ class TestSolves:
         np.testing.assert_allclose(chol.solve(rhs[:, 0]), expected[:, 0], rtol=1e-8,
                                    atol=1e-10)
 
+    @settings(max_examples=40, deadline=None)
+    @given(spd_systems(), st.integers(1, 4))
+    def test_half_solve_gives_the_schur_term_of_a_dense_inverse(self, system, k):
+        edges, q, shift, order, n_border = system
+        n = shift.size
+        rows, cols, values = laplacian_entries(edges, q, shift)
+        coupling = np.random.default_rng(n + k).standard_normal((n, k))
+        dense = sp.coo_matrix((values, (rows, cols)), shape=(n, n)).toarray()
+        expected = coupling.T @ np.linalg.solve(dense, coupling)
+        half = BandedPattern(n, rows, cols, order=order, n_border=n_border) \
+            .factorise(values).half_solve(coupling)
+        assert half.shape == (n, k)
+        np.testing.assert_allclose(half.T @ half, expected, rtol=1e-8, atol=1e-9)
+
     def test_random_element_assembly_against_dense_solve(self):
         rng = np.random.default_rng(3)
         n, m, d = 40, 90, 4

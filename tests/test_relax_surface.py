@@ -12,6 +12,7 @@ from grammar_evo.geometry.curves import Ellipse, Polygon, square
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.densify import densify
 from grammar_evo.geometry.relax import RelaxConfig, orientation_defects, relax
+from grammar_evo.geometry.smoothing import SmoothingSystem
 from grammar_evo.geometry.surface import BezierPatch, pillow_patch
 from grammar_evo.mesh.primitives import grid, pole_disc
 
@@ -107,6 +108,43 @@ def reference_smoothing(dense: DenseMesh, pinned, sweeps: int) -> np.ndarray:
         xy[~held] += step[~held]
         xy[loop[sliding]] = ELLIPSE.point(params[sliding])
     return xy
+
+
+def test_joint_step_solves_the_dense_frozen_area_equations():
+    # the energy E = Σ_pairs w |x_a - x_b|² / 2 assembled densely from the corner pairs, its
+    # minimiser over the free vertices and the sliding vertices' tangential shifts solved by
+    # numpy: the joint step must be that minimiser
+    dense = densify(centred_grid(2, 2), 3)
+    rng = np.random.default_rng(3)
+    xy = dense.vertices[:, :2] + 0.2 * rng.standard_normal((dense.n_vertices, 2))
+    loop = dense.boundary_vertices
+    sliding = np.array([v for v in loop if v not in dense.coarse_vertices])
+    system = SmoothingSystem(dense, sliding)
+    w = system.weights(xy)
+    n, nf, ns = dense.n_vertices, system.free.size, sliding.size
+    lap = np.zeros((n, n))
+    a, b = system.pair_a, system.pair_b
+    np.add.at(lap, (a, a), w)
+    np.add.at(lap, (b, b), w)
+    np.add.at(lap, (a, b), -w)
+    np.add.at(lap, (b, a), -w)
+    angle = rng.uniform(0, 2 * np.pi, ns)
+    tangents = np.column_stack([np.cos(angle), np.sin(angle)])
+    # plan coordinates (x of all, then y of all) as a linear map of the unknowns
+    basis = np.zeros((2 * n, 2 * nf + ns))
+    basis[system.free, np.arange(nf)] = 1.0
+    basis[n + system.free, nf + np.arange(nf)] = 1.0
+    basis[sliding, 2 * nf + np.arange(ns)] = tangents[:, 0]
+    basis[n + sliding, 2 * nf + np.arange(ns)] = tangents[:, 1]
+    hessian = np.kron(np.eye(2), lap)
+    gradient = (lap @ xy).T.reshape(-1)
+    expected = np.linalg.solve(basis.T @ hessian @ basis, -basis.T @ gradient)
+    interior = system.interior_factor(w)
+    move, shift = system.coupled_step(lap @ xy, tangents, interior,
+                                      system.coupled_factor(w, tangents, interior))
+    np.testing.assert_allclose(move[:, 0], expected[:nf], atol=1e-8)
+    np.testing.assert_allclose(move[:, 1], expected[nf:2 * nf], atol=1e-8)
+    np.testing.assert_allclose(shift, expected[2 * nf:], atol=1e-8)
 
 
 @pytest.mark.slow
