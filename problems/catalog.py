@@ -66,7 +66,7 @@ def _space(mesh: QuadMesh) -> DesignSpace:
 def build_gridshell(target_faces: int = 500, load: float = 1.0, rise: float | None = 2.5,
                     force_density: float = 1.0, rebuild: bool = False,
                     construction: str = DEFAULT_CONSTRUCTION,
-                    density: str = "full") -> DesignProblem:
+                    density: str = "full", reject_concave: bool = False) -> DesignProblem:
     """The gridshell on the 15 m × 10 m ellipse: objectives LP, C, D, S (W, the warp left by
     the planarisation, is reported too).
 
@@ -74,10 +74,13 @@ def build_gridshell(target_faces: int = 500, load: float = 1.0, rise: float | No
     (m); ``force_density`` is used instead of the rise when ``rise`` is None (see README,
     "Structural cases"). ``construction`` names the supermesh (see
     :data:`problems.gridshell_variants.CONSTRUCTIONS`) and ``density`` the density rule,
-    ``"full"`` or ``"enumerated"`` (:mod:`grammar_evo.design.density_options`).
+    ``"full"`` or ``"enumerated"`` (:mod:`grammar_evo.design.density_options`). A concave quad
+    in the relaxed plan is kept unless ``reject_concave``, as in the pillow: form finding and
+    planarisation are defined for it and its skewness ``S`` grades it (see
+    analysis/baseline_results.md, "Rejections"); a folded one is always rejected.
     """
     config = GridshellConfig(target_faces=target_faces, load=load, rise=rise,
-                             force_density=force_density)
+                             force_density=force_density, reject_concave=reject_concave)
     space = with_density(_space(gridshell_mesh(rebuild, construction)), density)
     return DesignProblem("gridshell", space,
                          GridshellEvaluator(config), ("LP", "C", "D", "S"),
