@@ -78,3 +78,16 @@ def test_the_registered_gridshell_takes_a_construction_and_a_density_rule():
         get_problem("gridshell", construction="dome")
     with pytest.raises(ConfigError, match="density must be one of"):
         get_problem("gridshell", density="coarse")
+
+
+def test_every_other_construction_ships_as_a_config():
+    from pathlib import Path
+
+    from grammar_evo.config import load_config
+
+    runs = Path(__file__).resolve().parents[1] / "runs"
+    for name in set(CONSTRUCTIONS) - {DEFAULT_CONSTRUCTION}:
+        problem = load_config(runs / f"gridshell_{name}.toml").problem
+        assert (problem.name, problem.params["construction"]) == ("gridshell", name)
+    # the default is the main job's problem as registered
+    assert load_config(runs / "gridshell.toml").problem.params == {}
