@@ -14,7 +14,6 @@ from grammar_evo.mesh.io import (
     write_obj,
 )
 from grammar_evo.mesh.isomorphism import is_isomorphic
-from grammar_evo.mesh.quadmesh import QuadMesh
 
 
 def test_coarse_counts(examples_dir):
@@ -91,6 +90,18 @@ def test_bad_compas_input_names_the_culprit(tmp_path):
 
 
 def test_compas2_nested_format_is_read():
-    square = QuadMesh([(0, 0), (1, 0), (1, 1), (0, 1)], [(0, 1, 2, 3)])
-    m = mesh_from_compas_data(mesh_to_compas_data(square))
-    assert m.faces == square.faces
+    # written by hand as COMPAS 2 nests a mesh: its tables under "data", a square and beside it
+    # the triangle 1 4 2 whose pole is vertex 4
+    xyz = {"0": (0, 0, 0), "1": (1, 0, 0), "2": (1, 1, 0), "3": (0, 1, 0), "4": (2, 0.5, 0.25)}
+    data = {"dtype": "compas.datastructures/Mesh", "data": {
+        "attributes": {"face_pole": {"7": 4}},
+        "vertex": {k: dict(zip("xyz", v, strict=True)) for k, v in xyz.items()},
+        "face": {"3": [0, 1, 2, 3], "7": [1, 4, 2]}}}
+    m = mesh_from_compas_data(data)
+    # the triangle becomes the pseudo-quad that ends at its pole doubled
+    assert m.faces == ((0, 1, 2, 3), (2, 1, 4, 4)) and m.poles == {4}
+    assert m.vertices.tolist() == [list(map(float, v)) for v in xyz.values()]
+    # and the writer nests it the same way
+    written = mesh_to_compas_data(m)
+    assert written["dtype"] == "compas.datastructures/Mesh"
+    assert mesh_from_compas_data(written["data"]).faces == m.faces
