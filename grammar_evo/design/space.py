@@ -15,7 +15,7 @@ and reduces the density of the result. Two keys describe the reduced mesh:
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from grammar_evo.design.groups import StripGroups
@@ -172,7 +172,7 @@ def with_anchors(space: DesignSpace, evaluator) -> DesignSpace:
     own = getattr(evaluator, "anchors", None)
     if space.anchors is not None or own is None:
         return space
-    return DesignSpace(space.supermesh, space.groups, own, space.reduce)
+    return replace(space, anchors=own)
 
 
 def genome_string(genome: Genome) -> str:
