@@ -92,16 +92,19 @@ def test_decoding_every_genome_of_a_grid():
     assert valid == 9
 
 
-def test_decoding_flags_boundary_change():
+def test_decoding_that_deletes_every_face_is_invalid_with_the_reason():
     disc = pole_disc(3)
     ring = next(i for i, s in enumerate(disc.strips) if s.closed)
     others = tuple(i for i in range(disc.n_strips) if i != ring)
     space = DesignSpace(disc, ((ring,), others))
-    # keeping only the ring deletes the three radial strips: the disc closes into a sphere
-    # or worse; keeping only the radial strips empties the mesh
+    # each of the three pseudo-quads lies on the ring and on one radial strip: deleting the
+    # ring, or the radial strips, deletes every face
     for genome in [(True, False), (False, True), (False, False)]:
-        assert not decode(space, genome).valid
-    assert decode(space, (True, True)).valid
+        design = decode(space, genome)
+        assert not design.valid and design.mesh is None
+        assert design.reason == "invalid mesh: empty mesh: every face was deleted"
+    whole = decode(space, (True, True))
+    assert whole.valid and whole.key == canonical_key(disc)
 
 
 def test_genome_errors():
