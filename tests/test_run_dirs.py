@@ -286,14 +286,19 @@ def test_an_enumeration_that_fails_is_recorded_as_failed(tmp_path):
 
 def test_a_forked_worker_does_not_keep_the_lock(tmp_path):
     lock = RunLock(tmp_path).acquire()
+    ready, started = os.pipe()
     child = os.fork()
     if child == 0:  # a worker process, forked while the lock is held
+        os.write(started, b"x")  # fork's hooks have run by now
         time.sleep(30)
         os._exit(0)
+    os.close(started)
     try:
+        assert os.read(ready, 1) == b"x"
         assert lock_holder(tmp_path) == {"pid": os.getpid(), "host": socket.gethostname()}
         lock.release()
         assert lock_holder(tmp_path) is None  # the worker holds no copy of it
     finally:
         os.kill(child, signal.SIGKILL)
         os.waitpid(child, 0)
+        os.close(ready)
