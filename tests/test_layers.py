@@ -151,6 +151,18 @@ def find_cycle(edges: dict[str, dict[str, int]]) -> list[str] | None:
 
 
 @pytest.mark.slow
+def test_the_graph_holds_every_module_and_their_imports():
+    # the checks below pass on an empty graph: it must hold each file of the package and
+    # imports known by reading the sources (deletion uses QuadMesh and the union-find)
+    edges, raw = import_graph()
+    assert len(edges) == len(list(PACKAGE.rglob("*.py")))
+    assert {"grammar_evo.errors", "grammar_evo.mesh.quadmesh",
+            "grammar_evo.mesh.unionfind"} <= set(edges["grammar_evo.grammar.deletion"])
+    names = {name for name, _ in raw["grammar_evo.grammar.deletion"]}
+    assert "grammar_evo.mesh.quadmesh.QuadMesh" in names
+    assert "grammar_evo.demo" in edges["grammar_evo.cli"]  # imported inside a function
+
+
 def test_every_module_has_a_layer():
     edges, _ = import_graph()
     assert {layer(module) for module in edges} <= set(RANK), "add the new layer to LAYERS"
