@@ -25,6 +25,7 @@ import numpy as np
 from analysis.benchmarks.bench_rejections import problem as problem_named
 from analysis.benchmarks.common import tune_process
 from grammar_evo.design.space import as_genome, decode
+from grammar_evo.search.records import RecordTask
 
 TOL = 1e-6
 
@@ -36,14 +37,16 @@ def evaluate_genomes(problem, sample: int | None, seed: int = 0) -> list[tuple]:
     indices = range(2**n)
     if sample is not None and sample < 2**n:
         indices = sorted(np.random.default_rng(seed).choice(2**n, sample, replace=False))
+    # records, as a search makes them: an evaluator's exception makes the genome invalid
+    task = RecordTask(problem.space, problem.evaluator, problem.objectives)
     rows = []
     for i in indices:
         design = decode(problem.space, as_genome(int(i), n))
         if design.key is None:
             continue
-        evaluation = problem.evaluator.evaluate(design.mesh)
-        metrics = (np.array([evaluation.metrics[m] for m in sorted(evaluation.metrics)])
-                   if evaluation.valid else None)
+        record = task(int(i))
+        metrics = (np.array([record.metrics[m] for m in sorted(record.metrics)])
+                   if record.valid else None)
         rows.append((int(i), design.key, design.topology, metrics))
     return rows
 

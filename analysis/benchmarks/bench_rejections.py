@@ -25,11 +25,11 @@ from grammar_evo.design.problem import DesignProblem
 from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import DesignSpace
 from grammar_evo.evaluators import GridshellConfig, GridshellEvaluator
-from grammar_evo.evaluators.reasons import reason_class
 from grammar_evo.grammar.rules import AddStrip, AddStrips, apply_rules
 from grammar_evo.mesh.embedding import parametric_ellipse
-from grammar_evo.search.decoding import EvaluateTask, decode_all
+from grammar_evo.search.decoding import decode_all
 from grammar_evo.search.executors import ProcessExecutor
+from grammar_evo.search.records import RecordTask
 
 TARGET = 0.02
 
@@ -69,9 +69,11 @@ def bench(name: str, sample: int | None, executor) -> list[str]:
     if sample is not None and sample < len(reps):
         pick = np.random.default_rng(0).choice(len(reps), sample, replace=False)
         reps = [reps[i] for i in sorted(pick)]
-    results = executor.map(EvaluateTask(prob.space, prob.evaluator), [i for _, i in reps])
+    # records, as a search makes them: an evaluator's exception is the design's reason
+    task = RecordTask(prob.space, prob.evaluator, prob.objectives)
+    results = executor.map(task, [i for _, i in reps])
     seconds = time.perf_counter() - t0
-    classes = Counter(reason_class(e.reason) for _, e, _ in results if not e.valid)
+    classes = Counter(r.reason_class for r in results if not r.valid)
     rejected = sum(classes.values())
     rate = rejected / max(len(results), 1)
     verdict = "ok" if rate <= TARGET else "MISSED"
