@@ -20,13 +20,24 @@ def vector_areas(xyz: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Vector areas (F, 3): half the cross product of the diagonals (exact for planar faces
     and triangles; for a warped quad, the area of its projection on the best plane through
     the diagonals)."""
-    p = xyz[faces]
-    return 0.5 * np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])
+    return np.column_stack(_half_cross(xyz, faces))
 
 
 def face_areas(xyz: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Face areas (F,): the norms of the vector areas."""
-    return np.linalg.norm(vector_areas(xyz, faces), axis=1)
+    ax, ay, az = _half_cross(xyz, faces)
+    return np.sqrt(ax * ax + ay * ay + az * az)
+
+
+def _half_cross(xyz: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, ...]:
+    # by coordinate columns: gathering (F, 4, 3) corner blocks and numpy's cross product cost
+    # several times as much on the few hundred faces of a dense mesh
+    xyz = np.asarray(xyz, dtype=float)
+    f0, f1, f2, f3 = faces[:, 0], faces[:, 1], faces[:, 2], faces[:, 3]
+    d1 = [xyz[f2, k] - xyz[f0, k] for k in range(3)]
+    d2 = [xyz[f3, k] - xyz[f1, k] for k in range(3)]
+    return (0.5 * (d1[1] * d2[2] - d1[2] * d2[1]), 0.5 * (d1[2] * d2[0] - d1[0] * d2[2]),
+            0.5 * (d1[0] * d2[1] - d1[1] * d2[0]))
 
 
 def tributary_areas(xyz: np.ndarray, faces: np.ndarray, projected: bool = False) -> np.ndarray:

@@ -100,7 +100,13 @@ class BezierPatch:
         u, v = self.parameters(xy)
         u, v = np.clip(u, 0.0, 1.0), np.clip(v, 0.0, 1.0)
         m, n = self._net.shape[0] - 1, self._net.shape[1] - 1
-        (bu, du), (bv, dv) = _basis_and_derivative(m, u), _basis_and_derivative(n, v)
+        if m == n:
+            # one table of powers for both directions: the basis costs little per point
+            k = len(u)
+            basis, slope = _basis_and_derivative(m, np.concatenate([u, v]))
+            bu, bv, du, dv = basis[:k], basis[k:], slope[:k], slope[k:]
+        else:
+            (bu, du), (bv, dv) = _basis_and_derivative(m, u), _basis_and_derivative(n, v)
         row = bu @ self._net  # (k, n + 1): the heights along v at each u
         height = np.einsum("kj,kj->k", row, bv)
         dz_du = np.einsum("kj,kj->k", du @ self._net, bv)
