@@ -54,8 +54,9 @@ def ellipse_space() -> DesignSpace:
 
 def problem(name: str) -> DesignProblem:
     if name == "ellipse10":
-        return DesignProblem("ellipse10", ellipse_space(), GridshellEvaluator(GridshellConfig()),
-                             ("LP", "C", "D", "S"))
+        # concave quads kept, as in the gridshell problem (see build_gridshell)
+        evaluator = GridshellEvaluator(GridshellConfig(reject_concave=False))
+        return DesignProblem("ellipse10", ellipse_space(), evaluator, ("LP", "C", "D", "S"))
     if name.startswith("scale"):
         return get_problem("scale", g=int(name[5:]))
     return get_problem(name)
