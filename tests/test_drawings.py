@@ -38,6 +38,7 @@ def test_a_space_without_density_strips_maps_each_strip_to_its_own_gene():
 
 
 @pytest.mark.slow
+@pytest.mark.slow
 def test_strips_of_toy_designs_come_from_kept_genes_only():
     problem = get_problem("toy", teeth=3)
     space = problem.space
@@ -80,6 +81,7 @@ def test_the_topology_legend_names_genes_and_singularities():
     assert labels == ["gene 0", "gene 1", "gene 2", "pole (1)"]
 
 
+@pytest.mark.slow
 @pytest.mark.slow
 def test_a_gridshell_design_picture(tmp_path):
     problem = get_problem("gridshell", target_faces=60)

@@ -4,6 +4,8 @@ store keeps, the evaluation rate and the time left worked out by hand on a fake 
 import re
 import sys
 
+import pytest
+
 from grammar_evo.config import parse_config
 from grammar_evo.search import run_search
 from grammar_evo.search.progress import BarProgress, LogProgress, Progress, make_progress
@@ -22,6 +24,7 @@ class Clock:
         return self.now
 
 
+@pytest.mark.slow
 def test_a_search_logs_one_line_per_generation_when_stderr_is_no_terminal(tmp_path, capsys):
     progress = make_progress()  # capsys: stderr is not a terminal
     assert isinstance(progress, LogProgress)

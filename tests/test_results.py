@@ -28,6 +28,7 @@ def stored_genomes(run_dir):
         return dict(con.execute("SELECT design, genome FROM designs"))
 
 
+@pytest.mark.slow
 def test_load_run_gives_the_stored_genomes_as_strings(toy_run):
     run = ge.load_run(toy_run)
     stored = stored_genomes(toy_run)
@@ -41,6 +42,7 @@ def test_load_run_gives_the_stored_genomes_as_strings(toy_run):
     assert dict(zip(run.designs["design"], run.designs["key"], strict=True)) == keys
 
 
+@pytest.mark.slow
 def test_the_front_is_the_non_dominated_valid_designs(toy_run):
     run = ge.load_run(toy_run)
     valid = run.designs[run.designs["valid"]]
