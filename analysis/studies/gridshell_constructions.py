@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 from collections import Counter
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +31,6 @@ from analysis.tables import ALPHA
 from grammar_evo.design.density_options import decode_raw, enumerated_classes
 from grammar_evo.design.pareto import alpha_pareto_mask
 from grammar_evo.design.space import genome_index
-from grammar_evo.evaluators import GridshellEvaluator
 from grammar_evo.grammar.density import reduce_density
 from grammar_evo.mesh.isomorphism import canonical_key
 from problems.catalog import build_gridshell
@@ -85,12 +83,11 @@ def design_classes(space, genomes=None) -> dict:
             "enumerated": enumerated, "reduced_of": reduced_of}
 
 
-def study(name: str, reject_concave: bool = True) -> dict:
-    """Counts of one construction under the three rules."""
-    problem = build_gridshell(construction=name)
-    if not reject_concave:
-        config = replace(problem.evaluator.config, reject_concave=False)
-        problem = replace(problem, evaluator=GridshellEvaluator(config))
+def study(name: str, reject_concave: bool | None = None) -> dict:
+    """Counts of one construction under the three rules, with the registered gridshell's
+    evaluator (its ``reject_concave`` unless given)."""
+    params = {} if reject_concave is None else {"reject_concave": reject_concave}
+    problem = build_gridshell(construction=name, **params)
     row = {"construction": name}
     row.update(count_rules(problem))
     return row
@@ -225,13 +222,13 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--density", help="print the design-by-design table of a construction")
     parser.add_argument("--no-draw", action="store_true")
-    parser.add_argument("--keep-concave", action="store_true",
-                        help="evaluate with reject_concave=False (designs whose relaxed plan "
-                             "has a concave face are evaluated instead of rejected)")
+    parser.add_argument("--concave", choices=("keep", "reject"),
+                        help="evaluate designs whose relaxed plan has a concave face, or reject "
+                             "them (default: as the registered gridshell)")
     args = parser.parse_args(argv)
     rows = []
     for name in CONSTRUCTIONS:
-        row = study(name, reject_concave=not args.keep_concave)
+        row = study(name, None if args.concave is None else args.concave == "reject")
         if not args.no_draw:
             draw(name, row)
         rows.append(row)
