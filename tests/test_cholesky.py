@@ -71,17 +71,20 @@ class TestSolves:
 
     @settings(max_examples=40, deadline=None)
     @given(spd_systems(), st.integers(1, 4))
-    def test_half_solve_gives_the_schur_term_of_a_dense_inverse(self, system, k):
+    def test_half_solves_give_the_schur_term_and_the_solution(self, system, k):
         edges, q, shift, order, n_border = system
         n = shift.size
         rows, cols, values = laplacian_entries(edges, q, shift)
         coupling = np.random.default_rng(n + k).standard_normal((n, k))
         dense = sp.coo_matrix((values, (rows, cols)), shape=(n, n)).toarray()
         expected = coupling.T @ np.linalg.solve(dense, coupling)
-        half = BandedPattern(n, rows, cols, order=order, n_border=n_border) \
-            .factorise(values).half_solve(coupling)
+        chol = BandedPattern(n, rows, cols, order=order, n_border=n_border).factorise(values)
+        half = chol.half_solve(coupling)
         assert half.shape == (n, k)
         np.testing.assert_allclose(half.T @ half, expected, rtol=1e-8, atol=1e-9)
+        # and the back half completes the solve
+        np.testing.assert_allclose(chol.back_solve(half), np.linalg.solve(dense, coupling),
+                                   rtol=1e-8, atol=1e-9)
 
     def test_random_element_assembly_against_dense_solve(self):
         rng = np.random.default_rng(3)

@@ -142,26 +142,26 @@ class SmoothingSystem:
         value = self._sign * weights[self._pair]
         coupling = np.bincount(self._fs_slot, value[self._fs], nf * ns).reshape(nf, ns)
         schur = np.bincount(self._ss_slot, value[self._ss], ns * ns).reshape(ns, ns)
-        if nf:
-            half = interior.half_solve(coupling)
-            schur -= half.T @ half
+        half = interior.half_solve(coupling) if nf else coupling
+        schur -= half.T @ half
         schur *= tangents @ tangents.T
         # a loop that nothing pins may turn as a whole: keep that mode determined
         schur.flat[::ns + 1] += 1e-10 * np.abs(schur.diagonal()).max(initial=0.0)
-        return coupling, cho_factor(schur)
+        return half, cho_factor(schur, check_finite=False)
 
     def coupled_step(self, gradient: np.ndarray, tangents: np.ndarray, interior, coupled
                      ) -> tuple[np.ndarray, np.ndarray]:
         """Moves (nf, 2) of the free vertices and shifts (ns,) of the sliding ones that zero
         the plan ``gradient`` (n, 2) of the joint equations (see :meth:`coupled_factor`)."""
-        coupling, schur = coupled
         rhs = -np.take(gradient, self.free, 0)
-        if self.sliding.size == 0:
+        if coupled is None:
             return (interior.solve(rhs) if self.free.size else rhs), np.zeros(0)
-        move = interior.solve(rhs) if self.free.size else rhs
-        pull = coupling.T @ move
+        half, schur = coupled
+        # with A = RᵀR, the coupling enters as R⁻ᵀ L_fs (``half``): one solve split in two
+        forward = interior.half_solve(rhs) if self.free.size else rhs
+        pull = half.T @ forward
         shift = cho_solve(schur, -np.sum(np.take(gradient, self.sliding, 0) * tangents, axis=1)
-                          - np.sum(pull * tangents, axis=1))
-        if self.free.size:
-            move = interior.solve(rhs - coupling @ (shift[:, None] * tangents))
-        return move, shift
+                          - np.sum(pull * tangents, axis=1), check_finite=False)
+        if not self.free.size:
+            return rhs, shift
+        return interior.back_solve(forward - half @ (shift[:, None] * tangents)), shift

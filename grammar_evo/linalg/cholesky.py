@@ -100,6 +100,23 @@ class BandedCholesky:
                          overwrite_b=1)
         return np.vstack([z, tail])
 
+    def back_solve(self, half: np.ndarray) -> np.ndarray:
+        """Return ``x = S Pᵀ R⁻¹ half`` for a block (n, k): the solution of ``A x = rhs`` for
+        ``half = half_solve(rhs)``, so that one solve may be split around a change of the
+        right-hand side made in the half-solved space."""
+        half = np.asarray(half, dtype=float)
+        nb = self.factor.shape[1]
+        head, tail = half[:nb], half[nb:]
+        if self.n_border:
+            tail, _ = dtrtrs(self.border, tail, overwrite_b=0)
+            head = head - self.coupling @ tail
+        if nb:
+            head, _ = dtbtrs(self.factor, head, uplo="U", overwrite_b=0)
+        y = np.vstack([head, tail]) if self.n_border else head
+        x = np.empty_like(y)
+        x[self.order] = y
+        return self.scale[:, None] * x
+
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """Return the solution of ``A x = rhs`` for a vector (n,) or a block (n, k)."""
         rhs = np.asarray(rhs, dtype=float)
