@@ -91,3 +91,16 @@ def test_every_other_construction_ships_as_a_config():
         assert (problem.name, problem.params["construction"]) == ("gridshell", name)
     # the default is the main job's problem as registered
     assert load_config(runs / "gridshell.toml").problem.params == {}
+
+
+def test_the_main_job_cannot_exhaust_its_space():
+    # the README's main job must leave the search a front to find: its budget of unique
+    # evaluations is below the 26 designs of the default construction (pinned above)
+    from pathlib import Path
+
+    from grammar_evo.config import load_config
+
+    job = load_config(Path(__file__).resolve().parents[1] / "runs" / "gridshell.toml")
+    designs = decode_all(get_problem(job.problem.name, **job.problem.params).space).genomes
+    assert len(designs) == COUNTS[DEFAULT_CONSTRUCTION][2]
+    assert job.termination.unique_evaluations < len(designs)
