@@ -86,14 +86,28 @@ class BandedCholesky:
     def n_border(self) -> int:
         return self.border.shape[0]
 
-    def half_solve(self, rhs: np.ndarray) -> np.ndarray:
+    def half_solve(self, rhs: np.ndarray, groups: int = 8) -> np.ndarray:
         """Return ``Z = R⁻ᵀ P S rhs`` for a block (n, k), so that ``ZᵀZ = rhsᵀ A⁻¹ rhs``: the
-        Schur complement of a coupling block at half the cost of :meth:`solve`."""
+        Schur complement of a coupling block at half the cost of :meth:`solve`.
+
+        A column whose leading entries (in elimination order) are zero keeps them zero, so
+        the columns are solved in up to ``groups`` batches by where their first non-zero
+        falls, each batch over the trailing rows only: a sparse coupling block, whose columns
+        start all along the band, costs about half as much.
+        """
         scaled = (self.scale[:, None] * np.asarray(rhs, dtype=float))[self.order]
         nb = self.factor.shape[1]
         z = scaled[:nb]
-        if nb:
-            z, _ = dtbtrs(self.factor, z, uplo="U", trans="T", overwrite_b=1)
+        if nb and z.shape[1]:
+            nonzero = z != 0
+            first = np.where(nonzero.any(axis=0), nonzero.argmax(axis=0), nb)
+            by_start = np.argsort(first, kind="stable")
+            z = np.zeros_like(z)
+            for batch in np.array_split(by_start, min(groups, by_start.size)):
+                start = int(first[batch[0]])
+                if start < nb:
+                    z[start:, batch], _ = dtbtrs(self.factor[:, start:], scaled[start:nb, batch],
+                                                 uplo="U", trans="T", overwrite_b=1)
         if self.n_border == 0:
             return z
         tail, _ = dtrtrs(self.border, scaled[nb:] - self.coupling.T @ z, trans=1,
