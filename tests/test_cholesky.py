@@ -70,16 +70,18 @@ class TestSolves:
                                    atol=1e-10)
 
     @settings(max_examples=40, deadline=None)
-    @given(spd_systems(), st.integers(1, 4))
-    def test_half_solves_give_the_schur_term_and_the_solution(self, system, k):
+    @given(spd_systems(), st.integers(1, 12), st.integers(1, 5))
+    def test_half_solves_give_the_schur_term_and_the_solution(self, system, k, groups):
         edges, q, shift, order, n_border = system
         n = shift.size
         rows, cols, values = laplacian_entries(edges, q, shift)
-        coupling = np.random.default_rng(n + k).standard_normal((n, k))
+        rng = np.random.default_rng(n + k)
+        # sparse columns, as a coupling block's: their first non-zeros fall all along the band
+        coupling = rng.standard_normal((n, k)) * (rng.random((n, k)) < 0.3)
         dense = sp.coo_matrix((values, (rows, cols)), shape=(n, n)).toarray()
         expected = coupling.T @ np.linalg.solve(dense, coupling)
         chol = BandedPattern(n, rows, cols, order=order, n_border=n_border).factorise(values)
-        half = chol.half_solve(coupling)
+        half = chol.half_solve(coupling, groups=groups)
         assert half.shape == (n, k)
         np.testing.assert_allclose(half.T @ half, expected, rtol=1e-8, atol=1e-9)
         # and the back half completes the solve
