@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from grammar_evo.design.problem import DesignProblem
-from grammar_evo.design.space import DesignSpace, decode
+from grammar_evo.design.space import DesignSpace, as_genome, decode
 from grammar_evo.errors import GeometryError
 from grammar_evo.evaluators import PillowEvaluator, pillow_config
 from grammar_evo.evaluators.anchoring import problem_symmetries
 from grammar_evo.geometry.corners import assign_corners
-from grammar_evo.geometry.curves import rectangle, square
+from grammar_evo.geometry.curves import Ellipse, rectangle, square
 from grammar_evo.mesh.isomorphism import anchored_key, canonical_key
 from grammar_evo.mesh.primitives import grid
 from grammar_evo.mesh.quadmesh import QuadMesh
@@ -165,3 +165,32 @@ def test_a_design_whose_closest_vertices_collide_is_evaluated():
     square_quad = QuadMesh([(-5, -5, 0), (5, -5, 0), (5, 5, 0), (-5, 5, 0)], [(0, 1, 2, 3)])
     assert key(ev, mesh) == key(ev, square_quad)
     assert spread(evaluation, ev.evaluate(square_quad)) < 1e-6
+
+
+def test_on_the_gridshell_ellipse_design_keys_agree_with_the_evaluations():
+    # no corners hold the pattern: the relaxation keeps the turn against the ellipse's axes
+    # it starts with, which the axis ends' labels tell apart; the evaluator is the judge
+    from problems.catalog import build_gridshell
+
+    problem = build_gridshell()
+    by_topology = {}
+    for i in range(2 ** problem.space.n_genes):
+        design = decode(problem.space, as_genome(i, problem.space.n_genes))
+        if design.key is not None:
+            by_topology.setdefault(design.topology, {}).setdefault(design.key, []).append(design)
+    split = 0
+    for keys in by_topology.values():
+        lps = []
+        for designs in keys.values():
+            values = [problem.evaluator.evaluate(d.mesh).metrics["LP"] for d in designs]
+            assert np.ptp(values) <= 1e-6 * max(values)
+            lps.append(values[0])
+        if len(lps) > 1:
+            split += 1
+            assert np.ptp(lps) > 1e-2 * max(lps)
+    assert split >= 1
+
+
+def test_an_ellipse_has_the_symmetries_of_its_axes():
+    assert len(problem_symmetries(Ellipse(7.5, 5.0))) == 4      # two mirrors, half turn
+    assert len(problem_symmetries(Ellipse(5.0, 5.0))) == 8      # the axis ends of a circle

@@ -28,6 +28,9 @@ from grammar_evo.design.space import as_genome, decode
 from grammar_evo.search.records import RecordTask
 
 TOL = 1e-6
+FLOOR = 1e-9
+"""Magnitude below which a metric counts as zero (the warp W left by a converged
+planarisation is ~1e-13 m of rounding): spreads are relative to at least this."""
 
 
 def evaluate_genomes(problem, sample: int | None, seed: int = 0) -> list[tuple]:
@@ -52,11 +55,12 @@ def evaluate_genomes(problem, sample: int | None, seed: int = 0) -> list[tuple]:
 
 
 def spread(values: list[np.ndarray]) -> float:
-    """Largest relative spread of the metrics of one key (0 for fewer than two)."""
+    """Largest relative spread of the metrics of one key (0 for fewer than two), relative to
+    each metric's largest magnitude in the key (at least :data:`FLOOR`)."""
     if len(values) < 2:
         return 0.0
     a = np.array(values)
-    return float(((a.max(0) - a.min(0)) / np.maximum(np.abs(a).max(0), 1e-300)).max())
+    return float(((a.max(0) - a.min(0)) / np.maximum(np.abs(a).max(0), FLOOR)).max())
 
 
 def grouping(rows: list[tuple], column: int) -> dict[str, float]:
@@ -81,7 +85,7 @@ def over_split(rows: list[tuple]) -> int:
             first.setdefault(key, metrics)
     keys = list(first)
     values = np.array([first[k] for k in keys])
-    scale = np.maximum(np.abs(values).max(0), 1e-300)
+    scale = np.maximum(np.abs(values).max(0), FLOOR)
     pairs = 0
     for i in range(len(keys)):
         close = np.all(np.abs(values[i + 1:] - values[i]) <= TOL * scale, axis=1)

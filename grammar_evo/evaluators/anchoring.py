@@ -13,6 +13,12 @@ corners, the surface and the load point onto themselves).
 symmetry of the problem (the corners permuted by it); the design key is the least canonical key
 over those labellings (:func:`grammar_evo.mesh.isomorphism.anchored_key`).
 
+A smooth boundary has no corners, and its relaxation holds no vertex: the pattern slides round
+the curve to a fixed point, but which one depends on how the pattern starts — on an ellipse,
+turned one way or the other against its axes (one 6-face gridshell design: LP 12 % apart).
+There the anchors are the curve's *features*, the ends of an ellipse's axes: each labels the
+coarse boundary vertex closest to it, the start that decides the turn.
+
 The placement depends on the coarse positions in no other way with the evaluators' default
 ``pin="none"``; with ``pin="corners"`` or ``"boundary"`` pinned vertices keep their drawn
 positions, which no discrete key captures.
@@ -27,7 +33,7 @@ import numpy as np
 
 from grammar_evo.errors import GeometryError
 from grammar_evo.geometry.corners import assign_corners
-from grammar_evo.geometry.curves import BoundaryCurve
+from grammar_evo.geometry.curves import BoundaryCurve, Ellipse
 from grammar_evo.mesh.embedding import largest_loop
 from grammar_evo.mesh.quadmesh import QuadMesh
 
@@ -58,15 +64,15 @@ def _candidates(points: np.ndarray, centre: np.ndarray) -> list[np.ndarray]:
 
 def problem_symmetries(boundary: BoundaryCurve, load_point: Sequence[float] | None = None,
                        surface=None) -> tuple[tuple[int, ...], ...]:
-    """Return the permutations of the curve's corners by the problem's plan symmetries.
+    """Return the permutations of the curve's corners (its :func:`features`) by the
+    problem's plan symmetries.
 
     A candidate isometry (see :func:`_candidates`) is a symmetry when it maps the corners onto
     the corners, sampled curve points onto the curve, the load point onto itself and the
     surface's heights (sampled over the corners' bounding box) onto the same heights. Entry
     ``perm[i]`` is the corner that corner ``i`` goes to; the identity is always first.
     """
-    corners = boundary.corners
-    points = boundary.point(corners)
+    points = boundary.point(features(boundary))
     k = points.shape[0]
     identity = tuple(range(k))
     if k < 2:
@@ -105,6 +111,18 @@ def problem_symmetries(boundary: BoundaryCurve, load_point: Sequence[float] | No
     return tuple(ordered)
 
 
+def features(boundary: BoundaryCurve) -> np.ndarray:
+    """Arc-length parameters of the points anchors refer to: the corners, or (a smooth
+    ellipse) the ends of its axes counter-clockwise from ``centre + (a, 0)``; empty for
+    another smooth curve."""
+    if boundary.corners.size or not isinstance(boundary, Ellipse):
+        return boundary.corners
+    cx, cy = boundary.centre
+    ends = np.array([(cx + boundary.a, cy), (cx, cy + boundary.b), (cx - boundary.a, cy),
+                     (cx, cy - boundary.b)])
+    return boundary.project(ends)
+
+
 def corner_assignment(mesh: QuadMesh, boundary: BoundaryCurve,
                       corner_vertices: Sequence[int] | None = None) -> tuple[int, ...]:
     """Return the coarse vertex the evaluator puts on each curve corner: the given
@@ -118,7 +136,7 @@ def corner_assignment(mesh: QuadMesh, boundary: BoundaryCurve,
     if area < 0:
         loop = loop[::-1]
     try:
-        chosen = assign_corners(mesh.vertices[loop, :2], boundary.point(boundary.corners))
+        chosen = assign_corners(mesh.vertices[loop, :2], boundary.point(features(boundary)))
     except GeometryError:
         # fewer boundary vertices than corners: a design the evaluator rejects, one class
         return ()
@@ -146,9 +164,9 @@ class PlanAnchors:
     def of(cls, config) -> PlanAnchors | None:
         """The anchoring of an evaluator configured by ``config`` (its ``boundary``,
         ``relax.corner_vertices``, ``load_point`` and ``surface`` where it has them), or
-        None when its boundary has no corners (nothing to anchor to)."""
+        None when its boundary has no :func:`features` (nothing to anchor to)."""
         boundary = getattr(config, "boundary", None)
-        if not isinstance(boundary, BoundaryCurve) or boundary.corners.size == 0:
+        if not isinstance(boundary, BoundaryCurve) or features(boundary).size == 0:
             return None
         relax = getattr(config, "relax", None)
         fixed = getattr(relax, "corner_vertices", None)
