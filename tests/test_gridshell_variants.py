@@ -101,6 +101,8 @@ def test_the_main_job_cannot_exhaust_its_space():
     from grammar_evo.config import load_config
 
     job = load_config(Path(__file__).resolve().parents[1] / "runs" / "gridshell.toml")
-    designs = decode_all(get_problem(job.problem.name, **job.problem.params).space).genomes
-    assert len(designs) == COUNTS[DEFAULT_CONSTRUCTION][2]
-    assert job.termination.unique_evaluations < len(designs)
+    found = decode_all(get_problem(job.problem.name, **job.problem.params).space)
+    # the paper's designs are isomorphism classes; the search tells designs apart by design
+    # key, which the evaluator's anchors may split further, never merge
+    assert found.n_topologies == COUNTS[DEFAULT_CONSTRUCTION][2] <= len(found.genomes)
+    assert job.termination.unique_evaluations < found.n_topologies
