@@ -199,15 +199,22 @@ class _Constraints:
         offset = np.arange(left.size) - np.repeat(np.cumsum(group_size) - group_size,
                                                   group_size)
         right = np.repeat(first, size)[left] + offset
+        m = active.size
+        rows, cols = index[face[left]], index[face[right]]
+        order = BandedPattern(m, np.r_[rows, np.arange(m)], np.r_[cols, np.arange(m)]).order
+        # the factorisation reads one triangle only: of each pair of incidences and its mirror
+        # keep the one in the upper triangle of the elimination order (half the products)
+        position = np.empty(m, dtype=np.int64)
+        position[order] = np.arange(m)
+        upper = np.flatnonzero(position[rows] <= position[cols])
+        left, right, rows, cols = left[upper], right[upper], rows[upper], cols[upper]
         self.left, self.right = left, right
         self.inv_weight = 1.0 / weight[vertex[left]]
         self.diagonal = np.flatnonzero(left == right)
-        self.diagonal_row = index[face[left[self.diagonal]]]
         self.row = index[face]
-        m = active.size
-        self.pattern = BandedPattern(m, np.r_[index[face[left]], np.arange(m)],
-                                     np.r_[index[face[right]], np.arange(m)])
-        self.moved = vertex[first]
+        self.pattern = BandedPattern(m, np.r_[rows, np.arange(m)], np.r_[cols, np.arange(m)],
+                                     order=order)
+        self.moved, self.first = vertex[first], first
         self.inv_moved_weight = 1.0 / weight[self.moved]
 
     def gradients(self, xyz_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -242,17 +249,14 @@ class _Constraints:
                                            self.active.size)
         coupling = np.einsum("ij,ij->j", np.take(g, self.left, axis=1),
                              np.take(g, self.right, axis=1)) * self.inv_weight
-        diagonal = np.bincount(self.diagonal_row, coupling[self.diagonal], self.active.size)
+        m = self.active.size
         # a small ridge keeps dependent or unmeetable constraints from blowing the step up
-        ridge = np.full(self.active.size,
-                        1e-12 * (diagonal.mean() if diagonal.size else 1.0) + 1e-300)
+        ridge = np.full(m, 1e-12 * (coupling[self.diagonal].sum() / m if m else 1.0) + 1e-300)
         lam = self.pattern.factorise(np.r_[coupling, ridge]).solve(rhs)
-        push = g * lam[self.row]
+        # the incidences come grouped by vertex: their pushes add up group by group
+        push = np.add.reduceat(g * lam[self.row], self.first, axis=1)
         out = start_t.copy()
-        n = start_t.shape[1]
-        for k in range(3):
-            out[k, self.moved] -= np.bincount(self.vertex, push[k], n)[self.moved] \
-                * self.inv_moved_weight
+        out[:, self.moved] -= push * self.inv_moved_weight
         return out
 
 

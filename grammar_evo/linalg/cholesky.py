@@ -191,7 +191,9 @@ class BandedPattern:
         position[order] = np.arange(n)
         a, b = position[rows], position[cols]
         take = np.flatnonzero(a <= b)
-        self._lay_out(order, n_border, take, a[take], b[take], None)
+        # a pattern given in its upper triangle only (None) reads every value as it comes
+        self._lay_out(order, n_border, None if take.size == a.size else take, a[take],
+                      b[take], None)
 
     @classmethod
     def from_elements(cls, unknowns: np.ndarray, order: np.ndarray, n_border: int = 0
@@ -217,8 +219,8 @@ class BandedPattern:
                          np.maximum(a, b), weight)
         return pattern
 
-    def _lay_out(self, order: np.ndarray, n_border: int, take: np.ndarray, rows: np.ndarray,
-                 cols: np.ndarray, weight: np.ndarray | None) -> None:
+    def _lay_out(self, order: np.ndarray, n_border: int, take: np.ndarray | None,
+                 rows: np.ndarray, cols: np.ndarray, weight: np.ndarray | None) -> None:
         # rows <= cols are positions in elimination order, the upper triangle of P A Pᵀ
         n = order.size
         nb = n - n_border
@@ -259,7 +261,9 @@ class BandedPattern:
             ``index`` is the unknown (in the caller's numbering) where that happened.
         """
         n, nb, w, order = self.n, self.n - self.n_border, self.bandwidth, self.order
-        values = np.asarray(values, dtype=float).reshape(-1)[self._take]
+        values = np.asarray(values, dtype=float).reshape(-1)
+        if self._take is not None:
+            values = values[self._take]
         if self._weight is not None:
             values = values * self._weight
         diag = np.bincount(self._diagonal_row, values[self._diagonal], minlength=n)
