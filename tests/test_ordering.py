@@ -71,6 +71,10 @@ class TestOrders:
         edges = np.array([[0, 1], [1, 2], [4, 5], [5, 6], [6, 4]])
         order = reverse_cuthill_mckee(adjacency(8, edges))
         assert sorted(order.tolist()) == list(range(8))
+        # each component numbered in one block: the path 0-1-2 from an end (band 1), the
+        # triangle 4-5-6 in three consecutive places (band 2, its least); interleaving the
+        # components would widen the band
+        assert bandwidth(order, edges[:2]) == 1 and bandwidth(order, edges[2:]) == 2
 
     @settings(max_examples=60, deadline=None)
     @given(st.integers(1, 30).flatmap(lambda n: st.tuples(
