@@ -16,34 +16,33 @@ class AndersonMixer:
 
     def __init__(self, depth: int):
         self.depth = depth
-        self._z: list[np.ndarray] = []
+        self._f: list[np.ndarray] = []
         self._g: list[np.ndarray] = []
 
     def reset(self) -> None:
         """Forget the history (after a step that went astray)."""
-        self._z.clear()
+        self._f.clear()
         self._g.clear()
 
     def mix(self, z: np.ndarray, g: np.ndarray) -> np.ndarray:
         """Return the next iterate from the current one ``z`` and its map value ``g``."""
         if self.depth == 0:
             return g
-        self._z.append(z)
+        self._f.append(g - z)
         self._g.append(g)
-        if len(self._z) > self.depth + 1:
-            self._z.pop(0)
-            self._g.pop(0)
-        if len(self._z) < 2:
+        if len(self._f) > self.depth + 1:
+            del self._f[0], self._g[0]
+        if len(self._f) < 2:
             return g
-        gs = np.array(self._g)
-        f = gs - np.array(self._z)
-        df = np.diff(f, axis=0)
+        f = np.array(self._f)
+        df = f[1:] - f[:-1]
         # least squares min |f_k - dfᵀ γ| by its (tiny, regularised) normal equations
         gram = df @ df.T
         gram.flat[::gram.shape[0] + 1] += 1e-12 * np.trace(gram) + 1e-300
         gamma = np.linalg.solve(gram, df @ f[-1])
-        mixed = g - gamma @ np.diff(gs, axis=0)
-        if not np.all(np.isfinite(mixed)):
+        gs = np.array(self._g)
+        mixed = g - gamma @ (gs[1:] - gs[:-1])
+        if not np.isfinite(mixed).all():
             self.reset()
             return g
         return mixed
