@@ -89,7 +89,11 @@ def test_equilibrium_on_a_relaxed_gridshell():
     assert result.mesh.vertices[free, 2].min() > 0  # an upward load: the shell rises
     # total reaction = total load
     assert np.allclose(result.residuals[~free].sum(axis=0), loads.sum(axis=0))
-    assert result.load_path == pytest.approx(np.sum(result.forces * result.lengths))
+    # with q = 1 on every edge, each force is its length: the load path is the sum of the
+    # squared edge lengths, measured here on the form-found positions
+    xyz = result.mesh.vertices
+    squared = np.sum((xyz[plan.edges[:, 0]] - xyz[plan.edges[:, 1]]) ** 2, axis=1)
+    assert result.load_path == pytest.approx(squared.sum(), rel=1e-12)
 
 
 @settings(max_examples=20, deadline=None)
