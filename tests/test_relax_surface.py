@@ -307,13 +307,13 @@ def test_relaxation_fixed_point_does_not_depend_on_the_start():
     loose = RelaxConfig(tolerance=1e-4)
     a, b = relax(dense, square(10.0), loose), relax(start, square(10.0), loose)
     assert np.abs(a.mesh.vertices - b.mesh.vertices).max() > 1e-5
-    # on the ellipse nothing holds the loop from sliding round: a soft mode, which the
-    # iteration resolves slowly; the default tolerance leaves the two starts within about
-    # 1e-7 of the curve length of each other (a tighter one within 1e-9)
+    # on the ellipse nothing holds the loop from sliding round: a soft mode, which solving
+    # the interior and the boundary in turn resolved slowly (1e-7 of the curve length between
+    # the two starts); the joint step leaves about 1e-8 (a tighter tolerance within 1e-9)
     dense = densify(centred_grid(3, 2), 6)
     start = jittered(dense, 0, 0.3)
     a, b = relax(dense, ELLIPSE), relax(start, ELLIPSE)
-    assert np.abs(a.mesh.vertices - b.mesh.vertices).max() < 1e-7 * ELLIPSE.length
+    assert np.abs(a.mesh.vertices - b.mesh.vertices).max() < 3e-8 * ELLIPSE.length
     tight = RelaxConfig(tolerance=1e-12, iterations=300)
     a, b = relax(dense, ELLIPSE, tight), relax(start, ELLIPSE, tight)
     assert np.abs(a.mesh.vertices - b.mesh.vertices).max() < 1e-9 * ELLIPSE.length

@@ -27,9 +27,9 @@ iterate lies on the surface: lifting a plan point is its (exact) projection onto
 The fixed point does not depend on the start. With the loop held at corners or pinned
 vertices, the default tolerance (1e-9 × the curve length, 40 nm on the ellipse) puts the
 results of two starts within a few 1e-9 × the curve length of each other; a loop that nothing
-holds (the gridshell's) has a soft mode, the pattern sliding round the curve as a whole,
-which the iteration resolves slowly: there the two stay within about 1e-7 × the curve length
-(measured on the test designs), which moves the metrics by less than 1e-7.
+holds (the gridshell's) has a soft mode, the pattern sliding round the curve as a whole: there
+the two stay within about 1e-8 × the curve length (measured on the test designs; solving the
+interior and the boundary in turn left 1e-7), which moves the metrics by less than 1e-8.
 """
 
 from __future__ import annotations
