@@ -4,9 +4,11 @@ For a handful of coarse designs — the paper's gridshell supermesh and its one-
 the ellipse, a grid and a pole disc; the pillow's input designs A (centre pole) and B (corner
 poles), a grid and a pole disc — prints the median wall time of each stage and of the whole
 evaluation, and the ratio of the total to its target on one core (gridshell 30 ms, pillow
-40 ms, both load cases in second order). As in a search worker, BLAS is held to one thread
-and the allocator keeps freed memory (:func:`grammar_evo.runtime.keep_freed_memory`;
-``--default-allocator`` to compare). The designs of an evaluator take turns, round by round.
+40 ms, both load cases in second order), corrected by a reference kernel's slowdown against
+a quiet machine, for the wall time and for the CPU time (the steadier of the two on a loaded
+machine). As in a search worker, BLAS is held to one thread and the allocator keeps freed
+memory (:func:`grammar_evo.runtime.keep_freed_memory`; ``--default-allocator`` to compare).
+The designs of an evaluator take turns, round by round.
 
 The converged solvers (relaxation to 1e-9 × the curve length, planarisation to the nearest
 planar mesh) print their iteration counts per design.
@@ -93,15 +95,16 @@ def stage_medians(evaluator: Evaluator, meshes: dict[str, QuadMesh], repeats: in
     cpu: dict[str, list[float]] = {name: [] for name in meshes}
     for mesh in meshes.values():
         evaluator.evaluate(mesh)  # warm-up
-    reference = []
+    reference, reference_cpu = [], []
     for _ in range(repeats):
         for name, mesh in meshes.items():
             start = time.process_time()
             runs[name].append(evaluator.evaluate(mesh))
             cpu[name].append(time.process_time() - start)
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         _reference_kernel()
         reference.append(time.perf_counter() - start)
+        reference_cpu.append(time.process_time() - start_cpu)
     out = {}
     for name, evaluations in runs.items():
         invalid = [e.reason for e in evaluations if not e.valid]
@@ -111,7 +114,8 @@ def stage_medians(evaluator: Evaluator, meshes: dict[str, QuadMesh], repeats: in
                    for stage in evaluations[0].timings}
         medians["cpu"] = statistics.median(cpu[name])
         out[name] = medians
-    out["reference kernel"] = {"total": statistics.median(reference)}
+    out["reference kernel"] = {"total": statistics.median(reference),
+                               "cpu": statistics.median(reference_cpu)}
     return out
 
 
@@ -130,8 +134,12 @@ def main(argv: list[str] | None = None) -> None:
         results = stage_medians(evaluator, meshes, args.repeats)
         faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
         print(f"  page faults per evaluation: {faults / ((args.repeats + 1) * len(meshes)):.0f}")
-        kernel = results.pop("reference kernel")["total"]
+        reference = results.pop("reference kernel")
+        kernel = reference["total"]
         slowdown = kernel / QUIET_KERNEL
+        # CPU time shrugs off the other processes' turns but not their cache and memory
+        # traffic: the kernel's CPU time measures that slowdown
+        cpu_slowdown = reference["cpu"] / QUIET_KERNEL
         print(f"  reference kernel: {kernel * 1e3:.2f} ms ({QUIET_KERNEL * 1e3:.1f} ms on a quiet "
               f"machine: this run's machine was {slowdown:.2f}x as slow)")
         for name, medians in results.items():
@@ -143,7 +151,8 @@ def main(argv: list[str] | None = None) -> None:
                   + f"   (quiet-machine ratio {medians['total'] / slowdown / TARGETS[kind]:.2f})")
             stages = "  ".join(f"{s} {t * 1e3:.2f}" for s, t in medians.items()
                                if s not in ("total", "cpu"))
-            print(f"      stages (ms): {stages}   | cpu time {medians['cpu'] * 1e3:.2f}")
+            print(f"      stages (ms): {stages}   | cpu time {medians['cpu'] * 1e3:.2f} (quiet-"
+                  f"machine ratio {medians['cpu'] / cpu_slowdown / TARGETS[kind]:.2f})")
             solvers = {k: evaluation.info[k] for k in ("relax_iterations",
                                                        "planarise_iterations",
                                                        "analysis_iterations")
