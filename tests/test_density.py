@@ -153,11 +153,43 @@ def problem_meshes():
 @pytest.mark.slow
 @pytest.mark.parametrize("path", problem_meshes(), ids=lambda p: p.stem)
 def test_problem_meshes_reduce_as_the_reference(path):
+    # not compared with previous_reduction: on the courtyard other orders end elsewhere
+    # (test_courtyard_reductions_depend_on_the_order); what the rule promises is the
+    # reference's result, up to isomorphism whatever the input's numbering
     mesh = read_compas_json(path)
-    for m in (mesh, dense_version(mesh, 2)):
+    for seed, m in enumerate((mesh, dense_version(mesh, 2))):
         fast = reduce_density(m)
         assert_same_mesh(fast, reference_reduction(m))
-        assert is_isomorphic(fast, previous_reduction(m))
+        assert is_isomorphic(reduce_density(relabelled(m, seed)), fast)
+
+
+def delete_in_turn(mesh, strips):
+    """``mesh`` after deleting ``strips`` (numbers in ``mesh``) one at a time, each a density
+    deletion."""
+    strips = list(strips)
+    while strips:
+        deletion = delete_strips(mesh, [strips[0]])
+        assert is_density_deletion(mesh, deletion)
+        survivors = surviving_strips(mesh, deletion)
+        mesh, strips = deletion.mesh, [survivors[t] for t in strips[1:]]
+    return mesh
+
+
+def test_courtyard_reductions_depend_on_the_order():
+    # design A's six density-only strips block one another in a cycle 0-2-3-4-9-8-0
+    # (2, 3 pass either side of the south pole, 8, 9 of the north one, 0 and 4 run up the
+    # west and east sides): after deleting one, each of its two neighbours in the cycle
+    # would change a singular vertex. So the rule's end depends on the order: taking 0, 3, 9 deletes nine
+    # faces (5 + 2 + 2), taking 2, 9 only four, and both ends have no density strip left.
+    # The canonical order makes the choice a function of the isomorphism class.
+    mesh = read_compas_json(Path(__file__).resolve().parents[1]
+                            / "problems/data/courtyard_design_a.json")
+    assert density_strips(mesh) == (0, 2, 3, 4, 8, 9)
+    wide, narrow = delete_in_turn(mesh, [0, 3, 9]), delete_in_turn(mesh, [2, 9])
+    assert (mesh.n_faces, wide.n_faces, narrow.n_faces) == (26, 17, 22)
+    assert density_strips(wide) == density_strips(narrow) == ()
+    assert not is_isomorphic(wide, narrow)
+    assert is_isomorphic(reduce_density(mesh), reduce_density(relabelled(mesh, 3)))
 
 
 def test_grids_reduce_to_the_same_mesh_as_before():

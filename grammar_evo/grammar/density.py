@@ -9,9 +9,11 @@ has no other singular vertex.
 strip deleted is the first density-only one in an order given once by a canonical labelling of
 the input's vertices, each strip keeping its place through the deletions: isomorphic inputs are
 the same labelled graph under their canonical labels, so they delete corresponding strips and
-the result depends on the isomorphism class of the input alone. Tests also check that other
-orders of removal reach isomorphic results, among them the first version's, which labelled
-each intermediate mesh afresh.
+the result depends on the isomorphism class of the input alone. The order matters: other
+orders (the first version's, which labelled each intermediate mesh afresh, or random ones) can
+end on a non-isomorphic mesh when density-only strips block one another, as on the courtyard,
+where deleting one makes its neighbours change a singular vertex; on grids, discs and annuli
+tests find them isomorphic.
 
 A deletion changes the status of the strips near it only, so :func:`reduce_density` checks
 only those again, and it checks and deletes simple strips in place, on a working mesh
