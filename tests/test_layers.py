@@ -173,7 +173,7 @@ def test_the_library_never_imports_the_application():
     upward = [
         f"{module} (line {line}) imports {name}"
         for module, names in raw.items()
-        if module != "grammar_evo.cli"
+        if module != "grammar_evo.cli" and not module.startswith("grammar_evo.cli.")
         for name, line in names
         if name.split(".")[0] in APPLICATION
     ]

@@ -1,4 +1,5 @@
-"""The ``grammar-evo`` command line."""
+"""The ``grammar-evo`` command line (the commands of problems defined by data, ``union``,
+``problem`` and ``export``, each in a module of this package)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import statistics
 import sys
 from pathlib import Path
 
+from grammar_evo.cli import export, problem, union
 from grammar_evo.errors import ConfigError, GrammarEvoError
 from grammar_evo.runtime import keep_freed_memory, single_blas_thread
 
@@ -222,6 +224,8 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("run_dir", help="a run directory (holding results.sqlite), or an "
                         "output directory of several seeds' run directories")
     report.set_defaults(func=_report)
+    for command in (union, problem, export):
+        command.add_parser(sub)
     return parser
 
 
@@ -248,6 +252,3 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_BROKEN_PIPE
 
-
-if __name__ == "__main__":
-    raise SystemExit(main())
