@@ -1,6 +1,8 @@
 """The command line: run, enumerate, report, compare (and demo), their help, summaries and
 exit codes."""
 
+import re
+
 import pandas as pd
 import pytest
 
@@ -154,9 +156,18 @@ def test_compare(tmp_path, capsys):
     assert "--seeds must be at least 1" in capsys.readouterr().err
 
 
-def test_demo_still_works(capsys):
+def test_demo_describes_a_3_by_2_grid(capsys):
     assert main(["demo"]) == 0
-    assert "strips" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    # by hand: 12 vertices, 6 faces, 3 strips of 2 faces (columns) and 2 of 3 (rows), the 4
+    # corners of valence 2; deleting a column leaves 4 faces, a row 3, each density only
+    assert "(12 vertices, 6 faces, 0 poles, 1 boundaries): 5 strips, Euler characteristic 1" in out
+    strips = re.findall(r"^ +\d+: (\d+) faces, open, ends boundary.boundary$", out, re.M)
+    assert sorted(map(int, strips)) == [2, 2, 2, 3, 3]
+    assert len(re.findall(r"^ +\d+: valence 2, boundary$", out, re.M)) == 4
+    deletions = re.findall(r"^ +\d+: -> (\d+) faces, 4 strips, 4 singularities; density only$",
+                           out, re.M)
+    assert sorted(map(int, deletions)) == [3, 3, 4, 4, 4]
 
 
 @pytest.mark.slow

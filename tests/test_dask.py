@@ -85,12 +85,17 @@ def test_scheduler_address_forms(address, full):
     ("tcp://two words:8786", "'two words' is not a host name"),
     ("  ", "is empty"),
 ])
-def test_bad_addresses_are_refused_before_connecting(address, reason):
-    start = time.monotonic()
+def test_bad_addresses_are_refused_before_connecting(address, reason, monkeypatch):
+    def connect(address, **kwargs):
+        raise AssertionError(f"a connection to {address!r} was tried")
+
+    # a client that cannot connect stands in for distributed's: a bad address never reaches it
+    monkeypatch.setattr(distributed, "Client", connect)
+    with pytest.raises(AssertionError, match="tcp://10.0.0.7:8786"):
+        make_executor("dask", scheduler="10.0.0.7:8786", timeout=30)
     with pytest.raises(ConfigError, match="Dask scheduler address") as err:
         make_executor("dask", scheduler=address, timeout=30)
     assert reason in str(err.value) and repr(address) in str(err.value)
-    assert time.monotonic() - start < 1  # no connection was tried
 
 
 def free_port() -> int:
