@@ -7,8 +7,9 @@ algorithm used (:func:`comparison_budget`), and writes into the comparison direc
 ``<output>/comparison``) one run directory per method and seed (``<method>/seed-N``) and the
 report: the comparison table (median and quartiles of each indicator), every run's final
 indicators, the anytime curves against unique evaluations, the fronts, the enumeration's design
-table, the design gallery and, for at most :data:`MAX_MAP_DESIGNS` designs, the similarity map
-(the paper's Fig. 23).
+table, the design explorer and the pictures of the exact Pareto designs
+(:mod:`analysis.design_sections`), the design gallery and, for at most :data:`MAX_MAP_DESIGNS`
+designs, the similarity map (the paper's Fig. 23).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.comparison_tables import comparison_table, enumeration_reference, final_indicators
+from analysis.design_sections import design_sections, units_of
 from analysis.document import ReportFiles, Section, comparison_sections, write_document
 from analysis.figures import similarity_map
 from analysis.gallery import GalleryItem, design_gallery
@@ -202,7 +204,8 @@ def _write_report(config, problem, enumeration, runs, budget, out, executor):
     designs = read_table(enumeration.run_dir, "designs")
     stored = {key: read_table(r.run_dir, "designs") for key, r in runs.items()}
     tables = {key: as_enumerated(t, designs, objectives) for key, t in stored.items()}
-    sections = comparison_sections(designs, tables, objectives, out, budget=budget)
+    sections = comparison_sections(designs, tables, objectives, out, budget=budget,
+                                   units=units_of(problem))
     deviation = largest_deviation(stored.values(), designs, objectives)
     sections.append(Section("Runs", (
         "Every run's own end (the final indicators above are taken at the budget); "
@@ -215,6 +218,7 @@ def _write_report(config, problem, enumeration, runs, budget, out, executor):
     shown = flagged if len(flagged) <= MAX_MAP_DESIGNS else flagged[flagged["pareto"]]
     meshes = {i: decode(problem.space, parse_genome(g)).mesh
               for i, g in zip(shown.index, shown["genome"], strict=True)}
+    sections += design_sections(designs, objectives, problem, out)
     sections.append(_gallery(flagged, meshes, objectives, out))
     if len(flagged) <= MAX_MAP_DESIGNS:
         sections.append(_similarity(problem, flagged, [meshes[i] for i in flagged.index], out,

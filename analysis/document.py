@@ -29,8 +29,10 @@ from analysis.comparison_tables import (
 )
 from analysis.figures import anytime_curves, parallel_coordinates, scatter_matrix
 from analysis.indicators import exact_front, indicator_row
+from analysis.interactive import HtmlBlock
 from analysis.publish import staged
 from analysis.tables import ALPHA, flag_fronts, front_shares, paper_table
+from grammar_evo.search.results import csv_table
 
 IMAGE_TYPES = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg",
                ".jpeg": "image/jpeg"}
@@ -67,9 +69,9 @@ class Section:
             raise TypeError(f"a section must be a Section or a (heading, content) pair, got "
                             f"{type(section).__name__}")
         for item in items:
-            if not isinstance(item, pd.DataFrame | str | Path):
-                raise TypeError(f"section {heading!r}: an item must be a DataFrame, str or "
-                                f"Path, got {type(item).__name__}")
+            if not isinstance(item, pd.DataFrame | str | Path | HtmlBlock):
+                raise TypeError(f"section {heading!r}: an item must be a DataFrame, str, "
+                                f"Path or HtmlBlock, got {type(item).__name__}")
         return cls(str(heading), tuple(items))
 
 
@@ -88,7 +90,7 @@ class ReportFiles:
 
 def slug(text: str) -> str:
     """A file-name-safe form of a heading."""
-    return re.sub(r"[^a-z0-9]+", "_", text.lower())[:40].strip("_") or "table"
+    return re.sub(r"[^a-z0-9]+", "_", text.lower()).strip("_") or "table"
 
 
 def _has_index(df: pd.DataFrame) -> bool:
@@ -256,13 +258,17 @@ def _write_document(out: Path, tmp: Path, title: str, sections: Iterable, name: 
                     body.append(tag)
             elif isinstance(item, pd.DataFrame):
                 csv = _free_name(out, slug(section.heading), tables)
-                item.to_csv(tmp / csv.name, index=_has_index(item))
+                # genomes as text cells: a reader would take 001011 for the number 1011
+                csv_table(item).to_csv(tmp / csv.name, index=_has_index(item))
                 tables.append(csv)
                 shown = item.head(max_rows)
                 note = (f"{len(shown)} of {len(item)} rows shown; " if len(item) > max_rows
                         else "") + f"CSV: `{csv.name}`"
                 md += [markdown_table(shown), "", f"*{note}*", ""]
                 body += [html_table(shown), f'<p class="note">{_inline(note)}</p>']
+            elif isinstance(item, HtmlBlock):  # the page's own markup, e.g. the explorer
+                md += [item.markdown, ""]
+                body.append(item.html)
             else:
                 md += [item.strip(), ""]
                 body.append(text_html(item))
@@ -282,12 +288,12 @@ def _summary_frame(summary: dict) -> pd.DataFrame:
 
 def run_sections(designs: pd.DataFrame, objectives: Sequence[str], out_dir: str | Path,
                  summary: dict | None = None, exact: tuple | None = None,
-                 alpha: float = ALPHA) -> list[Section]:
+                 alpha: float = ALPHA, units: dict | None = None) -> list[Section]:
     """Sections of a one-run report: the summary (``summary`` items, then the front counts),
     the paper-style design table (metrics normalised by the maximum, min / max / avg /
     st. dev. rows, Pareto and α-Pareto flags), the scatter matrix and parallel coordinates
     (written into ``out_dir``) and, given ``exact = (keys, F)`` of the exact front, the
-    run's indicators against it.
+    run's indicators against it. The figures' axes carry ``units`` (objective → unit).
 
     ``designs`` needs ``key``, ``design``, ``valid`` and the objective columns.
     """
@@ -296,8 +302,9 @@ def run_sections(designs: pd.DataFrame, objectives: Sequence[str], out_dir: str 
     counts = {**(summary or {}), **front_shares(flagged)}
     valid = flagged[flagged["valid"]]
     exact_keys = None if exact is None else exact[0]
-    figures = [*scatter_matrix(flagged, objectives, exact_keys, valid["key"], out / "objectives"),
-               *parallel_coordinates(flagged, objectives, out / "pareto_designs")]
+    figures = [*scatter_matrix(flagged, objectives, exact_keys, valid["key"], out / "objectives",
+                               units=units),
+               *parallel_coordinates(flagged, objectives, out / "pareto_designs", units=units)]
     sections = [
         Section("Run summary", (_summary_frame(counts),)),
         Section(f"Designs: metrics normalised by the maximum, Pareto and {alpha}-Pareto flags",
@@ -315,7 +322,7 @@ def run_sections(designs: pd.DataFrame, objectives: Sequence[str], out_dir: str 
 
 def comparison_sections(enumeration: pd.DataFrame, runs: dict, objectives: Sequence[str],
                         out_dir: str | Path, budget: int | None = None,
-                        alpha: float = ALPHA) -> list[Section]:
+                        alpha: float = ALPHA, units: dict | None = None) -> list[Section]:
     """Sections of a comparison report: the comparison table over seeds (median and
     quartiles, the enumeration as reference), every run's final indicators, the anytime
     curves (figure and ``anytime.csv``), per method the scatter matrix of the exact front
@@ -359,7 +366,7 @@ def comparison_sections(enumeration: pd.DataFrame, runs: dict, objectives: Seque
     found = {method: pd.concat([t.loc[t["valid"].astype(bool), "key"]
                                 for (m, _), t in runs.items() if m == method])
              for method in methods}
-    fronts = scatter_matrix(enumeration, objectives, keys, found, out / "fronts")
+    fronts = scatter_matrix(enumeration, objectives, keys, found, out / "fronts", units=units)
     flagged = flag_fronts(enumeration, objectives, alpha)
     return [
         Section("Setup", (setup,)),
@@ -374,5 +381,6 @@ def comparison_sections(enumeration: pd.DataFrame, runs: dict, objectives: Seque
         Section(f"Exhaustive enumeration: metrics normalised by the maximum, Pareto and "
                 f"{alpha}-Pareto flags", (paper_table(flagged, objectives).rename_axis("design"),
                                           *parallel_coordinates(flagged, objectives,
-                                                                out / "exact_pareto"))),
+                                                                out / "exact_pareto",
+                                                                units=units))),
     ]

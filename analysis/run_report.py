@@ -5,7 +5,9 @@ Sections: the run summary; the design table like the paper's Tables 2 and 3 (met
 normalised by the maximum, min / max / avg. / st. dev. rows, Pareto and α-Pareto flags); the
 scatter matrix of the objectives and the parallel coordinates of the Pareto designs; the
 indicators against the exact front, when an enumeration of the same problem is stored beside
-the run (see :func:`find_enumeration` and :func:`as_enumerated`); the front (``front.csv``);
+the run (see :func:`find_enumeration` and :func:`as_enumerated`); the design explorer (HTML
+page) and the pictures of the Pareto designs, rebuilt from their genomes (``designs/``, see
+:mod:`analysis.design_sections`); the front (``front.csv``);
 the invalid genomes by reason; a search's generations (``generations.csv``); every design
 (``designs.csv``).
 """
@@ -19,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from analysis.design_sections import design_sections, problem_of_run, units_of
 from analysis.document import Section, markdown_table, run_sections, write_document
 from analysis.indicators import exact_front, indicator_row, key_strings
 from analysis.publish import staged
@@ -210,9 +213,10 @@ def _indicators(designs: pd.DataFrame, enumeration: pd.DataFrame, objectives: li
         "in every normalised objective.", pd.DataFrame([row])))
 
 
-def write_run_report(run_dir: str | Path) -> Path:
+def write_run_report(run_dir: str | Path, all_designs: bool = False) -> Path:
     """Write the report of a run directory into it (``report.md``, ``report.html``, a CSV
-    per table and the figures as PNG and SVG); return the Markdown file's path.
+    per table, the figures as PNG and SVG and the designs' pictures in ``designs/``: the
+    Pareto designs', or with ``all_designs`` every design's); return the Markdown file's path.
 
     The report is written whole first and then moved in, replacing only files a report wrote
     (:mod:`analysis.publish`): a user's ``report.md`` or ``designs.csv`` in the run directory
@@ -227,19 +231,21 @@ def write_run_report(run_dir: str | Path) -> Path:
     """
     run_dir = store_path(run_dir).parent
     with staged(run_dir) as tmp:
-        markdown = _write_report(run_dir, tmp)
+        markdown = _write_report(run_dir, tmp, all_designs)
     return run_dir / markdown.name
 
 
-def _write_report(run_dir: Path, tmp: Path) -> Path:
+def _write_report(run_dir: Path, tmp: Path, all_designs: bool = False) -> Path:
     """Write the report of ``run_dir`` into ``tmp`` (links and paths as from ``run_dir``)."""
     run = read_table(run_dir, "run").iloc[0]
     designs = read_table(run_dir, "designs")
     objectives = list(run["objectives"])
     enumeration = find_enumeration(run_dir)
     summary = _summary(run, designs, run_dir, enumeration)
+    problem, why = problem_of_run(run["config"])
+    units = {} if problem is None else units_of(problem)
     if _normalisable(designs, objectives):
-        sections = run_sections(designs, objectives, tmp, summary)
+        sections = run_sections(designs, objectives, tmp, summary, units=units)
         if enumeration is not None:
             sections.append(_indicators(designs, read_table(enumeration, "designs"),
                                         objectives, os.path.relpath(enumeration, run_dir)))
@@ -248,6 +254,7 @@ def _write_report(run_dir: Path, tmp: Path) -> Path:
             pd.DataFrame({"item": list(summary), "value": [str(v) for v in summary.values()]}),
             "No design table normalised by the maximum, nor figures: an objective's maximum "
             "over the valid designs is not positive."))]
+    sections += design_sections(designs, objectives, problem, tmp, all_designs, why)
     sections.append(Section("Front", (
         "The non-dominated valid designs (ties kept); `eval_order`: the design's place in "
         "the order the run evaluated its designs (1 = first).",

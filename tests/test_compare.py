@@ -23,6 +23,7 @@ from grammar_evo.errors import ConfigError
 from grammar_evo.grammar.density import reduce_density
 from grammar_evo.mesh.isomorphism import canonical_key, is_isomorphic
 from grammar_evo.search.decoding import decode_all
+from grammar_evo.search.results import load_run
 from grammar_evo.search.store import read_table
 from problems.catalog import saved_mesh
 from tests.test_report import Page
@@ -140,11 +141,14 @@ def test_the_report_is_self_contained_and_parses_back(comparison):
                                       "similarity_map"}
     for png in pngs:
         assert png.stat().st_size > 0 and png.with_suffix(".svg").stat().st_size > 0
-    # every image is embedded: one per figure, the PNG's own bytes
-    assert len(page.images) == len(pngs)
+    # every image is embedded: one per figure and per pictured design, the PNG's own bytes
+    pictures = sorted((out / "designs").glob("*.png"))
+    exact = load_run(comparison.enumeration.run_dir).front["design"]
+    assert {p.stem for p in pictures} == {f"design_{d}" for d in exact}
+    assert len(page.images) == len(pngs) + len(pictures)
     embedded = {base64.b64decode(src.split(",", 1)[1]) for src in page.images}
     assert all(src.startswith("data:image/png;base64,") for src in page.images)
-    assert embedded == {p.read_bytes() for p in pngs}
+    assert embedded == {p.read_bytes() for p in pngs + pictures}
     # every table is in the page and in a CSV that parses back with the page's rows
     assert len(page.tables) == len(files.tables)
     for path, rows in zip(files.tables, page.tables, strict=True):

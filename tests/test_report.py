@@ -4,6 +4,7 @@ directory's report is written from its store."""
 
 import base64
 import math
+import re
 from html.parser import HTMLParser
 
 import matplotlib.pyplot as plt
@@ -20,7 +21,11 @@ from grammar_evo.config import parse_config
 from grammar_evo.design.registry import get_problem
 from grammar_evo.search import run_enumeration, run_search
 from grammar_evo.search.records import Record
+from grammar_evo.search.results import genome_from_csv
 from grammar_evo.search.store import STORE_NAME, Store, read_table
+
+# the paper table's CSV: named after its whole section heading
+PAPER_CSV = "designs_metrics_normalised_by_the_maximum_pareto_and_0_95_pareto_flags.csv"
 
 
 class Page(HTMLParser):
@@ -129,7 +134,7 @@ def test_long_tables_are_cut_in_the_page_only(tmp_path):
 def test_bad_sections(tmp_path):
     with pytest.raises(FileNotFoundError, match="missing"):
         write_document(tmp_path, "t", [("F", tmp_path / "nope.png")])
-    with pytest.raises(TypeError, match="DataFrame, str or Path"):
+    with pytest.raises(TypeError, match="DataFrame, str, Path or HtmlBlock"):
         write_document(tmp_path, "t", [("F", 3)])
     with pytest.raises(TypeError, match="heading"):
         write_document(tmp_path, "t", ["just text"])
@@ -196,7 +201,7 @@ def test_a_comparison_report_end_to_end(toy_runs, tmp_path):
     # the run's own section: its indicators, and the paper table with summary rows
     one = tables["indicators_against_the_exact_front.csv"].iloc[0]
     assert one["found"] == int(runs[("nsga2", 1)]["valid"].sum())
-    paper = tables["designs_metrics_normalised_by_the_maximu.csv"]
+    paper = tables[PAPER_CSV]
     assert list(paper["design"].iloc[-4:]) == ["min.", "max.", "avg.", "st. dev."]
 
 
@@ -223,7 +228,7 @@ def test_a_run_directory_report(tmp_path):
 
     assert set(pd.read_csv(run_dir / "designs.csv")["design"]) == set(designs["design"])
     assert set(pd.read_csv(run_dir / "front.csv")["design"]) == front
-    paper = pd.read_csv(run_dir / "designs_metrics_normalised_by_the_maximu.csv")
+    paper = pd.read_csv(run_dir / PAPER_CSV)
     assert list(paper["design"].iloc[-4:]) == ["min.", "max.", "avg.", "st. dev."]
     body = paper.iloc[:-4].set_index("design")
     assert set(body.index) == set(valid["design"])
@@ -245,12 +250,28 @@ def test_a_run_directory_report(tmp_path):
     assert row["recall"] == pytest.approx(len(exact & set(valid["key"])) / len(exact))
     assert 0 < row["hv_ratio"] <= 1 + 1e-12  # on the enumeration's values
 
-    page = Page((run_dir / "report.html").read_text())
+    text = (run_dir / "report.html").read_text()
+    page = Page(text)
     pngs = sorted(run_dir.glob("*.png"))
     assert [p.stem for p in pngs] == ["objectives", "pareto_designs"]
+    # every Pareto design pictured, each picture embedded once
+    pictures = sorted((run_dir / "designs").glob("*.png"))
+    assert {p.stem for p in pictures} == {f"design_{d}" for d in front}
     assert sorted(base64.b64decode(src.split(",", 1)[1]) for src in page.images) == sorted(
-        p.read_bytes() for p in pngs)
+        p.read_bytes() for p in pngs + pictures)
     assert len(page.tables) == len(list(run_dir.glob("*.csv")))
+    # one file that opens offline: nothing is loaded from elsewhere
+    assert not re.search(r"""(src|href)=["']?(https?:)?//""", text)
+    assert "<script src" not in text and 'class="explorer-data"' in text
+
+    # the tables round-trip through a plain read_csv: genomes stay text
+    stored = dict(zip(designs["design"], designs["genome"], strict=True))
+    for name in ("front.csv", "designs.csv"):
+        table = pd.read_csv(run_dir / name)
+        assert table["genome"].map(type).eq(str).all()
+        assert {d: genome_from_csv(g) for d, g in zip(table["design"], table["genome"],
+                                                       strict=True)} == {
+            d: stored[d] for d in table["design"]}
 
 
 def test_a_report_without_the_normalised_table(tmp_path):
