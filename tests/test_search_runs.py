@@ -108,7 +108,11 @@ def test_every_algorithm_runs(tmp_path, algorithm):
     assert r.status in ("completed", "exhausted") and r.unique_designs >= 2
     # the cache: one evaluator call per unique design, whatever pymoo counts
     assert r.evaluator_calls == r.unique_designs <= r.n_eval
-    assert r.front and set(r.front) <= set(read_table(r.run_dir, "designs")["design"])
+    # the front: the valid designs no other stored design dominates, by brute force
+    designs = read_table(r.run_dir, "designs")
+    valid = designs[designs["valid"]]
+    F = valid[["faces", "singular", "inv_length"]].to_numpy()
+    assert r.front and sorted(r.front) == sorted(valid["design"].iloc[non_dominated(F)])
 
 
 def test_random_search_proposes_only_unseen_designs(tmp_path):
