@@ -135,7 +135,7 @@ def _report(args: argparse.Namespace) -> int:
     dirs = ([run_dir] if (run_dir / STORE_NAME).is_file() or not run_dir.is_dir()
             else sorted(p.parent for p in run_dir.glob(f"*/{STORE_NAME}")) or [run_dir])
     for d in dirs:
-        print(f"report: {_shown(write_run_report(d))}")
+        print(f"report: {_shown(write_run_report(d, all_designs=args.all_designs))}")
     return EXIT_OK
 
 
@@ -223,6 +223,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     report.add_argument("run_dir", help="a run directory (holding results.sqlite), or an "
                         "output directory of several seeds' run directories")
+    report.add_argument("--all-designs", action="store_true",
+                        help="picture every design, each evaluated again (default: the "
+                        "Pareto designs)")
     report.set_defaults(func=_report)
     for command in (union, problem, export):
         command.add_parser(sub)
