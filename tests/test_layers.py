@@ -150,7 +150,6 @@ def find_cycle(edges: dict[str, dict[str, int]]) -> list[str] | None:
     return None
 
 
-@pytest.mark.slow
 def test_the_graph_holds_every_module_and_their_imports():
     # the checks below pass on an empty graph: it must hold each file of the package and
     # imports known by reading the sources (deletion uses QuadMesh and the union-find)
@@ -163,6 +162,7 @@ def test_the_graph_holds_every_module_and_their_imports():
     assert "grammar_evo.demo" in edges["grammar_evo.cli"]  # imported inside a function
 
 
+@pytest.mark.slow
 def test_every_module_has_a_layer():
     edges, _ = import_graph()
     assert {layer(module) for module in edges} <= set(RANK), "add the new layer to LAYERS"
