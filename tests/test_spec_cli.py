@@ -124,3 +124,21 @@ def test_export_of_an_unknown_design_is_an_error(config, tmp_path, capsys):
     capsys.readouterr()
     assert main(["export", str(tmp_path / "out"), "nonesuch"]) == 2
     assert "no design 'nonesuch'" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_export_refuses_when_the_evaluation_no_longer_matches_the_store(config, tmp_path, capsys):
+    import sqlite3
+
+    assert main(["run", str(config), "--quiet"]) == 0
+    run_dir = tmp_path / "out"
+    row = read_table(run_dir, "designs").iloc[0]
+    with sqlite3.connect(run_dir / "results.sqlite") as con:
+        con.execute("UPDATE designs SET E_M = E_M * 2 WHERE design = ?", (row.design,))
+    capsys.readouterr()
+    assert main(["export", str(run_dir), row.design]) == 2
+    assert "E_M evaluates to" in capsys.readouterr().err
+    # the mesh file the run was built from changed: refused, naming it
+    (tmp_path / "grid.json").write_text((tmp_path / "grid.json").read_text() + " ")
+    assert main(["export", str(run_dir), row.design]) == 2
+    assert "grid.json changed since the run" in capsys.readouterr().err
