@@ -167,6 +167,7 @@ def test_a_design_whose_closest_vertices_collide_is_evaluated():
     assert spread(evaluation, ev.evaluate(square_quad)) < 1e-6
 
 
+@pytest.mark.slow
 def test_on_the_gridshell_ellipse_design_keys_agree_with_the_evaluations():
     # no corners hold the pattern: the relaxation keeps the turn against the ellipse's axes
     # it starts with, which the axis ends' labels tell apart; the evaluator is the judge
