@@ -142,3 +142,18 @@ def test_export_refuses_when_the_evaluation_no_longer_matches_the_store(config, 
     (tmp_path / "grid.json").write_text((tmp_path / "grid.json").read_text() + " ")
     assert main(["export", str(run_dir), row.design]) == 2
     assert "grid.json changed since the run" in capsys.readouterr().err
+
+
+def test_union_without_a_common_submesh_says_why(tmp_path, capsys):
+    from grammar_evo.mesh.primitives import pole_disc
+
+    # a single quad has no strip to delete, and no deletion of a three-face pole disc is a
+    # single quad: the two share no submesh
+    write_compas_json(grid(1, 1), tmp_path / "quad.json")
+    write_compas_json(pole_disc(3), tmp_path / "disc.json")
+    out = tmp_path / "u"
+    assert main(["union", str(tmp_path / "quad.json"), str(tmp_path / "disc.json"),
+                 "-o", str(out)]) == 0
+    assert "the inputs have no common submesh" in capsys.readouterr().out
+    listing = json.loads((out / "union.json").read_text())
+    assert listing["supermeshes"] == [] and listing["why_none"]
