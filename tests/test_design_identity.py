@@ -193,5 +193,8 @@ def test_on_the_gridshell_ellipse_design_keys_agree_with_the_evaluations():
 
 
 def test_an_ellipse_has_the_symmetries_of_its_axes():
-    assert len(problem_symmetries(Ellipse(7.5, 5.0))) == 4      # two mirrors, half turn
-    assert len(problem_symmetries(Ellipse(5.0, 5.0))) == 8      # the axis ends of a circle
+    # the long axis's two ends: kept or swapped (both mirrors and the half turn do one of them)
+    assert set(problem_symmetries(Ellipse(7.5, 5.0))) == {(0, 1), (1, 0)}
+    assert set(problem_symmetries(Ellipse(5.0, 7.5, centre=(1.0, 2.0)))) == {(0, 1), (1, 0)}
+    # a load off the long axis leaves only the mirror about it: the ends are kept
+    assert problem_symmetries(Ellipse(7.5, 5.0), load_point=(1.0, 0.0)) == ((0, 1),)

@@ -16,8 +16,11 @@ over those labellings (:func:`grammar_evo.mesh.isomorphism.anchored_key`).
 A smooth boundary has no corners, and its relaxation holds no vertex: the pattern slides round
 the curve to a fixed point, but which one depends on how the pattern starts — on an ellipse,
 turned one way or the other against its axes (one 6-face gridshell design: LP 12 % apart).
-There the anchors are the curve's *features*, the ends of an ellipse's axes: each labels the
-coarse boundary vertex closest to it, the start that decides the turn.
+There the anchors are the curve's *features*, the ends of an ellipse's long axis: each labels
+the coarse boundary vertex closest to it, the start that decides the turn. This is a proxy, not
+exact: on a grown ellipse space (analysis/benchmarks/bench_identity.py) no design key holds
+structures apart by more than the solvers' tolerance, but a few keys (16 pairs of 92) are one
+structure reached from starts labelled differently (evaluated twice, never merged wrongly).
 
 The placement depends on the coarse positions in no other way with the evaluators' default
 ``pin="none"``; with ``pin="corners"`` or ``"boundary"`` pinned vertices keep their drawn
@@ -112,15 +115,18 @@ def problem_symmetries(boundary: BoundaryCurve, load_point: Sequence[float] | No
 
 
 def features(boundary: BoundaryCurve) -> np.ndarray:
-    """Arc-length parameters of the points anchors refer to: the corners, or (a smooth
-    ellipse) the ends of its axes counter-clockwise from ``centre + (a, 0)``; empty for
-    another smooth curve."""
+    """Arc-length parameters of the points anchors refer to, in increasing order: the corners,
+    or (a smooth ellipse) the two ends of its long axis; empty for another smooth curve (the
+    ends of all four half-axes, or those of a coarse relaxation, split more designs that the
+    evaluator sees as one)."""
     if boundary.corners.size or not isinstance(boundary, Ellipse):
         return boundary.corners
     cx, cy = boundary.centre
-    ends = np.array([(cx + boundary.a, cy), (cx, cy + boundary.b), (cx - boundary.a, cy),
-                     (cx, cy - boundary.b)])
-    return boundary.project(ends)
+    if boundary.a >= boundary.b:
+        ends = np.array([(cx + boundary.a, cy), (cx - boundary.a, cy)])
+    else:
+        ends = np.array([(cx, cy + boundary.b), (cx, cy - boundary.b)])
+    return np.sort(boundary.project(ends))
 
 
 def corner_assignment(mesh: QuadMesh, boundary: BoundaryCurve,
