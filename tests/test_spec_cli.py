@@ -147,8 +147,8 @@ def test_export_refuses_when_the_evaluation_no_longer_matches_the_store(config, 
 def test_union_without_a_common_submesh_says_why(tmp_path, capsys):
     from grammar_evo.mesh.primitives import pole_disc
 
-    # a single quad has no strip to delete, and no deletion of a three-face pole disc is a
-    # single quad: the two share no submesh
+    # deleting either strip of a single quad empties it, and no clean deletion of a
+    # three-face pole disc is a single quad: the two share no submesh
     write_compas_json(grid(1, 1), tmp_path / "quad.json")
     write_compas_json(pole_disc(3), tmp_path / "disc.json")
     out = tmp_path / "u"
