@@ -73,3 +73,32 @@ def test_an_opening_off_its_stated_place_is_refused(ring):
     with pytest.raises(ConfigError, match=r"an inner boundary of the supermesh does not fit "
                                           r"the plan's hole: .* lies 0.5 off"):
         check_holes(ring, [shifted], 0.1, "[problem.boundary]")
+
+
+def test_pillow_supports_corners_loops_or_points(ring, tmp_path):
+    write_compas_json(ring, tmp_path / "ring.json")
+
+    def evaluate(**structure):
+        section = {"name": "ring", "supermesh": str(tmp_path / "ring.json"),
+                   "evaluator": "pillow", "target_faces": 120, "boundary": {"kind": "mesh"},
+                   "structure": {"second_order": False, "point_loads": [[0.0, 2.75, 100.0]],
+                                 **structure}}
+        evaluation = build_problem(parse_problem_spec(section)).evaluator.evaluate(ring)
+        assert evaluation.valid, evaluation.reason
+        return evaluation
+
+    corners = evaluate()
+    lifted = corners.geometry["lifted"]
+    assert len(corners.info["supports"]) == 4
+    # pins at the nodes nearest the rectangle's corners are the corners' supports
+    at_points = evaluate(supports="points",
+                         support_points=[[-6.0, -4.0], [6.0, -4.0], [6.0, 4.0], [-6.0, 4.0]])
+    assert at_points.info["supports"] == sorted(corners.info["supports"])
+    assert at_points.metrics["E_M"] == pytest.approx(corners.metrics["E_M"], rel=1e-12)
+    outer = evaluate(supports="boundary")
+    loops = evaluate(supports="loops")
+    n_outer, n_hole = sorted(len(loop) for loop in lifted.boundary_loops)[::-1]
+    assert len(outer.info["supports"]) == n_outer
+    assert len(loops.info["supports"]) == n_outer + n_hole
+    # more supports, a stiffer frame: less strain energy under the same loads
+    assert loops.metrics["E_M"] < outer.metrics["E_M"] < corners.metrics["E_M"]

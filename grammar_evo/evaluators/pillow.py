@@ -29,6 +29,7 @@ import numpy as np
 
 from grammar_evo.evaluators.core import Evaluator, InvalidDesign, Stages
 from grammar_evo.evaluators.plan import check_pin, relaxed_plan
+from grammar_evo.evaluators.supports import check_supports, support_nodes
 from grammar_evo.geometry.areas import tributary_areas
 from grammar_evo.geometry.curves import BoundaryCurve, square
 from grammar_evo.geometry.loads import point_load_shares
@@ -85,6 +86,10 @@ class PillowConfig:
         costs a third fewer back-substitutions than 1e-8.
     analysis_max_iter : int
         Back-substitution budget of the second-order iteration per load case.
+    supports : str
+        The pinned nodes (:data:`grammar_evo.evaluators.supports.SUPPORT_MODES`): the
+        boundary curve's corners (the paper's), the outer boundary, every boundary loop, or
+        the nodes nearest ``support_points`` (plan points).
     """
 
     target_faces: int = 500
@@ -103,9 +108,12 @@ class PillowConfig:
     second_order: bool = True
     analysis_tol: float = 1e-6
     analysis_max_iter: int = 50
+    supports: str = "corners"
+    support_points: tuple[tuple[float, float], ...] = ()
 
     def __post_init__(self) -> None:
         check_pin(self.pin)
+        check_supports(self.supports, self.support_points)
 
 
 def pillow_config(span: float = 10.0, height: float = 2.0,
@@ -138,7 +146,7 @@ class PillowEvaluator(Evaluator):
 
     def _do(self, mesh: QuadMesh, stages: Stages) -> dict[str, float]:
         cfg = self.config
-        if cfg.boundary.corners.size == 0:
+        if cfg.supports == "corners" and cfg.boundary.corners.size == 0:
             raise InvalidDesign("the boundary curve has no corners to support the frame")
         relaxed = relaxed_plan(mesh, stages, target_faces=cfg.target_faces,
                                boundary=cfg.boundary, relax_config=cfg.relax, pin=cfg.pin,
@@ -148,10 +156,12 @@ class PillowEvaluator(Evaluator):
         with stages.stage("metrics"):
             disparity = edge_length_disparity(lifted.vertices, lifted.edges)
         with stages.stage("frame"):
-            model, loads, (nodes, shares) = self._frame(lifted, relaxed.corners)
+            supports = support_nodes(lifted, relaxed.corners, relaxed.loop, cfg.supports,
+                                     cfg.support_points)
+            model, loads, (nodes, shares) = self._frame(lifted, supports)
             result = analyse(model, loads, second_order=cfg.second_order,
                              tol=cfg.analysis_tol, max_iter=cfg.analysis_max_iter)
-        stages.info.update(supports=relaxed.corners.tolist(), load_nodes=nodes.tolist(),
+        stages.info.update(supports=supports.tolist(), load_nodes=nodes.tolist(),
                            load_shares=shares.tolist(),
                            analysis_iterations=result.iterations.tolist())
         if not np.all(result.converged):

@@ -160,9 +160,6 @@ def space_of(spec: ProblemSpec, mesh: QuadMesh) -> DesignSpace:
 
 def _pillow_config(spec: ProblemSpec, curve: BoundaryCurve, holes=()) -> PillowConfig:
     st: StructureSpec = spec.structure
-    if st.supports not in (None, "corners"):
-        raise ConfigError(f"[problem.structure] supports = {st.supports!r}: the pillow "
-                          "evaluator supports the frame at the boundary's corners only")
     origin, size = bounding_box(curve)
     surface = spec.surface
     if surface.kind == "bezier":
@@ -191,7 +188,8 @@ def _pillow_config(spec: ProblemSpec, curve: BoundaryCurve, holes=()) -> PillowC
         surface_load=1e3 * (st.area_load if st.area_load is not None else 2.0),
         point_load=1e3 * force, load_point=(x, y), second_order=st.second_order,
         pin=spec.boundary.pin,
-        reject_concave=False if spec.reject_concave is None else spec.reject_concave)
+        reject_concave=False if spec.reject_concave is None else spec.reject_concave,
+        supports=st.supports or "corners", support_points=st.support_points)
 
 
 def _gridshell_config(spec: ProblemSpec, curve: BoundaryCurve) -> GridshellConfig:
