@@ -11,6 +11,7 @@ from dataclasses import asdict
 
 import numpy as np
 
+from grammar_evo.design.density_options import with_density
 from grammar_evo.design.groups import mirror, strip_groups
 from grammar_evo.design.problem import DesignProblem
 from grammar_evo.design.registry import get_problem
@@ -247,6 +248,10 @@ def build_problem(spec: ProblemSpec, mesh: QuadMesh | None = None,
     if spec.redraw:
         mesh = redraw_on_curves(mesh, *plan_of(spec))
     space = space_of(spec, mesh)
+    try:
+        space = with_density(space, spec.density)
+    except ConfigError as err:
+        raise ConfigError(f"[problem] density: {err}") from err
     evaluator = evaluator_of(spec, mesh)
     metrics = tuple(evaluator.metric_names)
     objectives = spec.objectives or metrics

@@ -17,6 +17,8 @@ that a stored run records exactly which meshes it searched. Schema::
     evaluator_params = {}               # keyword arguments of a plug-in evaluator
     objectives = ["LP", "C", "D", "S"]  # metric names, in objective order
     target_faces = 500                  # dense faces (each strip's density from it)
+    density = "full"                    # full | enumerated: the rule that makes denser
+                                        # versions of a design one design
     reject_concave = true               # a relaxed plan with a concave quad is invalid
                                         # (default: true for the gridshell, false for the pillow)
     groups = [[0, 1], [2]]              # explicit strip groups, or [problem.symmetry]
@@ -71,6 +73,7 @@ SUPPORT_KINDS = ("boundary", "corners", "loops", "points")
 MATERIALS = {"S235": (210e9, 81e9), "S355": (210e9, 81e9)}
 SPEC_KEYS = frozenset({"inputs", "supermesh", "choose", "supermesh_index", "evaluator",
                        "evaluator_params", "objectives", "target_faces", "reject_concave", "redraw",
+                       "density",
                        "groups", "symmetry", "boundary", "surface", "structure"})
 PIN_MODES = ("none", "corners", "boundary")
 MESH_SUFFIXES = (".json", ".obj")
@@ -145,6 +148,7 @@ class ProblemSpec:
     target_faces: int = 500
     reject_concave: bool | None = None
     redraw: bool = False
+    density: str = "full"
     groups: tuple[tuple[int, ...], ...] | None = None
     symmetry: SymmetrySpec = SymmetrySpec()
     boundary: BoundarySpec = BoundarySpec()
@@ -250,6 +254,7 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
         supermesh_index=index, evaluator_params=params, target_faces=target,
         reject_concave=_typed(section, w, "reject_concave", bool, None),
         redraw=_typed(section, w, "redraw", bool, False), groups=groups,
+        density=_choice(section, w, "density", ("full", "enumerated"), "full"),
         symmetry=_symmetry(_table(section, "symmetry")),
         boundary=_boundary(_table(section, "boundary"), base),
         surface=_surface(_table(section, "surface"), evaluator) if builtin else None,
