@@ -173,12 +173,12 @@ class WorkingMesh:
             # the pole where the strip ends keeps the images of its neighbours in other
             # faces, two of which (the rung before it) merge: its valence drops
             return False
+        # This also rules out an empty result: each face of the strip is in a second strip
+        # (a face twice in one strip was deferred above), whose faces would all be gone.
         for g in gone:
             for t in self.face_strips[g]:
                 if t != s and self.strip_faces[t] <= gone:
                     return False  # a collateral deletion
-        if len(gone) == len(faces):
-            return False  # nothing would be left
         mapped = {}
         for f in {f for v in root for f in self.vertex_faces[v]} - gone:
             face = tuple(root.get(v, v) for v in faces[f])
