@@ -179,16 +179,16 @@ def test_courtyard_reductions_depend_on_the_order():
     # design A's six density-only strips block one another in a cycle 0-2-3-4-9-8-0
     # (2, 3 pass either side of the south pole, 8, 9 of the north one, 0 and 4 run up the
     # west and east sides): after deleting one, each of its two neighbours in the cycle
-    # would change a singular vertex. So the rule's end depends on the order: taking 0, 3, 9
-    # deletes nine faces (5 + 2 + 2), taking 2, 9 only four, and both ends have no density
-    # strip left. The canonical order makes the choice a function of the isomorphism class.
+    # would change a singular vertex. So the rule's end depends on the order: taking 0, 4
+    # deletes ten faces (5 + 5), 0, 3, 9 nine (5 + 2 + 2), 2, 9 only four, and no end has a
+    # density strip left. The canonical order makes the choice a function of the
+    # isomorphism class.
     mesh = read_compas_json(Path(__file__).resolve().parents[1]
                             / "problems/data/courtyard_design_a.json")
     assert density_strips(mesh) == (0, 2, 3, 4, 8, 9)
-    wide, narrow = delete_in_turn(mesh, [0, 3, 9]), delete_in_turn(mesh, [2, 9])
-    assert (mesh.n_faces, wide.n_faces, narrow.n_faces) == (26, 17, 22)
-    assert density_strips(wide) == density_strips(narrow) == ()
-    assert not is_isomorphic(wide, narrow)
+    ends = [delete_in_turn(mesh, order) for order in ([0, 4], [0, 3, 9], [2, 9])]
+    assert [mesh.n_faces] + [end.n_faces for end in ends] == [26, 16, 17, 22]
+    assert all(density_strips(end) == () for end in ends)
     assert is_isomorphic(reduce_density(mesh), reduce_density(relabelled(mesh, 3)))
 
 
