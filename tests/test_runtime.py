@@ -63,10 +63,17 @@ PROBES = textwrap.dedent("""
 HEAP_MIN = 16 << 20
 
 
+# thread counts a parent process may have set for its children (Dask's nanny sets them in
+# os.environ, so a test run that started a cluster before this one would pass them on)
+_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 def probe(script: str) -> dict:
-    """The JSON that ``script`` (run after :data:`PROBES` in a fresh interpreter) prints."""
+    """The JSON that ``script`` (run after :data:`PROBES` in a fresh interpreter, without
+    inherited BLAS thread settings) prints."""
+    env = {k: v for k, v in os.environ.items() if k not in _THREAD_VARIABLES}
     out = subprocess.run([sys.executable, "-c", PROBES + textwrap.dedent(script)],
-                         capture_output=True, text=True, check=True, timeout=120)
+                         capture_output=True, text=True, check=True, timeout=120, env=env)
     return json.loads(out.stdout)
 
 
