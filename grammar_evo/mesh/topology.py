@@ -1,8 +1,9 @@
 """Half-edge arrays of a coarse quad mesh, and the checks that it is a manifold.
 
-:func:`half_edges` is the validation of :class:`grammar_evo.mesh.quadmesh.QuadMesh` (all but its genus,
-which needs the mesh's own queries): it builds the arrays with a few numpy passes and raises
-the first defect in a fixed order — vertex range, orientation and edges, fans, connectivity.
+:func:`half_edges` is the validation of :class:`grammar_evo.mesh.quadmesh.QuadMesh` (all but
+its genus, which needs the mesh's own queries): it builds the arrays with a few numpy passes
+and raises the first defect in a fixed order — vertex range, orientation and edges, fans,
+connectivity.
 """
 
 from __future__ import annotations
