@@ -80,3 +80,17 @@ def test_enumeration_is_identical_on_processes():
         b = evaluate_designs(space, FaceCount(), parallel, ex)
     assert [x[1].metrics for x in a] == [x[1].metrics for x in b]
     assert np.all([x[0].key == y[0].key for x, y in zip(a, b, strict=True)])
+
+
+def test_unique_designs_count_topologies_beside_design_keys():
+    # two anchorings of one topology are two designs and one of the paper's designs
+    from grammar_evo.search.decoding import DecodedChunk, UniqueDesigns
+
+    found = UniqueDesigns()
+    found.add(DecodedChunk(((0, b"a", None, 3, b"t"), (1, b"b", None, 3, b"t"),
+                            (2, None, "the Euler characteristic changes", 0, None),
+                            (3, b"a", None, 4, b"t"), (4, b"c", None, 2, b"u"))))
+    assert found.genomes == {b"a": [0, 3], b"b": [1], b"c": [4]}
+    assert found.topology == {b"a": b"t", b"b": b"t", b"c": b"u"}
+    assert found.n_topologies == 2
+    assert found.invalid == {"the Euler characteristic changes": 1}
