@@ -98,6 +98,13 @@ def test_symmetries_of_a_square_keep_the_load_point(load_point, expected):
     assert all(sorted(p) == [0, 1, 2, 3] for p in perms)
 
 
+def test_support_points_keep_only_the_symmetries_mapping_them_onto_themselves():
+    # supports near two opposite corners of the square [0, 10]^2: the diagonal through them,
+    # the other diagonal and the half turn keep the pair; quarter turns and side mirrors do not
+    perms = problem_symmetries(square(10.0), (5.0, 5.0), support_points=[(1.0, 1.0), (9.0, 9.0)])
+    assert len(perms) == 4
+
+
 def test_symmetries_of_a_rectangle_are_its_two_mirrors_and_half_turn():
     perms = set(problem_symmetries(rectangle(15.0, 10.0)))
     # corners counter-clockwise from (0, 0): a half turn swaps opposite corners, the mirrors

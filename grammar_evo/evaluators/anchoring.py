@@ -23,7 +23,8 @@ structures apart by more than the solvers' tolerance, but a few keys (16 pairs o
 structure reached from starts labelled differently (evaluated twice, never merged wrongly).
 
 The placement depends on the coarse positions in no other way with the evaluators' default
-``pin="none"``; with ``pin="corners"`` or ``"boundary"`` pinned vertices keep their drawn
+``pin="none"`` and a single boundary; with ``pin="corners"`` or ``"boundary"`` pinned vertices,
+and the vertices of holes (which the relaxation leaves where they are), keep their drawn
 positions, which no discrete key captures.
 """
 
@@ -66,13 +67,15 @@ def _candidates(points: np.ndarray, centre: np.ndarray) -> list[np.ndarray]:
 
 
 def problem_symmetries(boundary: BoundaryCurve, load_point: Sequence[float] | None = None,
-                       surface=None) -> tuple[tuple[int, ...], ...]:
+                       surface=None, support_points: Sequence[Sequence[float]] = ()
+                       ) -> tuple[tuple[int, ...], ...]:
     """Return the permutations of the curve's corners (its :func:`features`) by the
     problem's plan symmetries.
 
     A candidate isometry (see :func:`_candidates`) is a symmetry when it maps the corners onto
     the corners, sampled curve points onto the curve, the load point onto itself and the
-    surface's heights (sampled over the corners' bounding box) onto the same heights. Entry
+    surface's heights (sampled over the corners' bounding box) onto the same heights, and the
+    ``support_points`` (supports at the nodes nearest them) onto support points. Entry
     ``perm[i]`` is the corner that corner ``i`` goes to; the identity is always first.
     """
     points = boundary.point(features(boundary))
@@ -105,6 +108,11 @@ def problem_symmetries(boundary: BoundaryCurve, load_point: Sequence[float] | No
         if load_point is not None:
             lp = np.asarray(load_point, dtype=float)
             if np.linalg.norm((lp - centre) @ rot.T + centre - lp) > tol:
+                continue
+        if len(support_points):
+            sp = np.asarray(support_points, dtype=float).reshape(-1, 2)
+            moved = (sp - centre) @ rot.T + centre
+            if np.linalg.norm(moved[:, None] - sp[None], axis=2).min(axis=1).max() > tol:
                 continue
         if grid is not None and np.abs(
                 surface.height((grid - centre) @ rot.T + centre) - heights).max() > h_tol:
@@ -169,7 +177,8 @@ class PlanAnchors:
     @classmethod
     def of(cls, config) -> PlanAnchors | None:
         """The anchoring of an evaluator configured by ``config`` (its ``boundary``,
-        ``relax.corner_vertices``, ``load_point`` and ``surface`` where it has them), or
+        ``relax.corner_vertices``, ``load_point``, ``surface`` and ``support_points`` where it
+        has them), or
         None when its boundary has no :func:`features` (nothing to anchor to)."""
         boundary = getattr(config, "boundary", None)
         if not isinstance(boundary, BoundaryCurve) or features(boundary).size == 0:
@@ -177,7 +186,8 @@ class PlanAnchors:
         relax = getattr(config, "relax", None)
         fixed = getattr(relax, "corner_vertices", None)
         symmetries = problem_symmetries(boundary, getattr(config, "load_point", None),
-                                        getattr(config, "surface", None))
+                                        getattr(config, "surface", None),
+                                        getattr(config, "support_points", ()) or ())
         return cls(boundary, None if fixed is None else tuple(fixed), symmetries)
 
     def labellings(self, mesh: QuadMesh) -> np.ndarray:
