@@ -26,6 +26,14 @@ def test_van_der_corput_halves_the_gaps():
                                                     7 / 8]
 
 
+def test_growth_cycles_ring_columns_rows_at_van_der_corput_positions():
+    # cycle 0 at 7.5 m / 2 and 5 m / 2, cycle 1 at a quarter of the semi-axes
+    assert [r.label for r in MEMBERS[12].rules] == [
+        "ring", "columns at x = ±3.75", "rows at y = ±2.5",
+        "ring", "columns at x = ±1.875", "rows at y = ±1.25"]
+    assert MEMBERS[8].rules == MEMBERS[12].rules[:2]
+
+
 def test_every_member_is_pinned():
     assert set(ADDED) == set(MEMBERS)
 
