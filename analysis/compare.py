@@ -263,13 +263,12 @@ def design_roles(problem: DesignProblem, flagged: pd.DataFrame) -> dict[int, str
     problem's :data:`SAVED_INPUTS` (density reduced, as decoding does), the exact Pareto
     designs and the evaluation-invalid ones; a design with several roles gets the first
     of :data:`ROLE_ORDER`."""
-    from grammar_evo.grammar.density import reduce_density
-    from grammar_evo.mesh.isomorphism import canonical_key
+    from grammar_evo.design.space import design_key
     from problems.catalog import saved_mesh
 
     named = {decode(problem.space, (True,) * problem.space.n_genes).key.hex(): ["supermesh"]}
     for name, role in SAVED_INPUTS.get(problem.name, ()):
-        named.setdefault(canonical_key(reduce_density(saved_mesh(name))).hex(), []).append(role)
+        named.setdefault(design_key(problem.space, saved_mesh(name)).hex(), []).append(role)
     roles = {}
     for i, (key, valid, pareto) in enumerate(zip(key_strings(flagged["key"]), flagged["valid"],
                                                  flagged["pareto"], strict=True)):

@@ -145,8 +145,28 @@ def decode(space: DesignSpace, genome: Genome) -> Design:
         return Design(genome, None, None, reason)
     reduced = (space.reduce or reduce_density)(mesh)
     topology = canonical_key(reduced)
-    key = topology if space.anchors is None else anchored_key(reduced, space.anchors(reduced))
-    return Design(genome, reduced, key, None, mesh.n_strips, topology)
+    return Design(genome, reduced, _refined(space, reduced, topology), None, mesh.n_strips,
+                  topology)
+
+
+def design_key(space: DesignSpace, mesh: QuadMesh) -> bytes:
+    """Return the design key ``space`` gives the mesh ``mesh`` (density reduced first, as
+    decoding does): how a mesh made elsewhere, an input design say, is found among the
+    space's designs.
+
+    Examples
+    --------
+    >>> space = ge.DesignSpace(ge.grid(3, 2), ((0,), (1,), (2,), (3,), (4,)))
+    >>> design_key(space, ge.grid(2, 2)) == ge.decode(space, (True,) * 5).key
+    True
+    """
+    reduced = (space.reduce or reduce_density)(mesh)
+    return _refined(space, reduced, canonical_key(reduced))
+
+
+def _refined(space: DesignSpace, reduced: QuadMesh, topology: bytes) -> bytes:
+    # the topology key, refined by the anchors where the space has them
+    return topology if space.anchors is None else anchored_key(reduced, space.anchors(reduced))
 
 
 def delete_cleared(space: DesignSpace, genome: Genome) -> tuple[QuadMesh | None, str | None]:
