@@ -150,7 +150,8 @@ def test_explicit_corner_vertices_reach_the_supports():
     evaluator = PillowEvaluator(pillow_config(centre=(0.0, 0.0), target_faces=100,
                                               relax=RelaxConfig(corner_vertices=corners)))
     e = evaluator.evaluate(design)
-    assert e.valid and e.info["supports"] == list(corners)
+    # the supports are a set of nodes (listed in increasing order): the four corners
+    assert e.valid and e.info["supports"] == sorted(corners)
 
 
 def test_evaluators_and_evaluations_pickle():
