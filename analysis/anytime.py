@@ -51,8 +51,7 @@ def ordered_run(table: pd.DataFrame, objectives: Sequence[str]) -> pd.DataFrame:
     return out.reset_index(drop=True)
 
 
-def eval_order_from_generations(designs: pd.DataFrame, column: str = "generation"
-                                ) -> pd.DataFrame:
+def eval_order_from_generations(designs: pd.DataFrame, column: str = "generation") -> pd.DataFrame:
     """Return a copy of a search's design table with ``eval_order``: the number of unique
     designs evaluated by the end of each row's generation (a store keeps no finer order).
 
@@ -70,8 +69,7 @@ def eval_order_from_generations(designs: pd.DataFrame, column: str = "generation
     return designs.assign(eval_order=gen.map(per_generation).to_numpy(dtype=int))
 
 
-def _hypervolume_prefixes(points: np.ndarray, valid: np.ndarray, ref: np.ndarray
-                          ) -> np.ndarray:
+def _hypervolume_prefixes(points: np.ndarray, valid: np.ndarray, ref: np.ndarray) -> np.ndarray:
     """Hypervolume of the first i rows for i = 1..n, recomputed only when the front changes."""
     out = np.zeros(len(points))
     front = np.empty((0, points.shape[1]))
@@ -85,8 +83,15 @@ def _hypervolume_prefixes(points: np.ndarray, valid: np.ndarray, ref: np.ndarray
     return out
 
 
-def anytime_indicators(table: pd.DataFrame, objectives: Sequence[str], exact_keys: Sequence,
-                       exact_F, budgets=None, ideal=None, nadir=None) -> pd.DataFrame:
+def anytime_indicators(
+    table: pd.DataFrame,
+    objectives: Sequence[str],
+    exact_keys: Sequence,
+    exact_F,
+    budgets=None,
+    ideal=None,
+    nadir=None,
+) -> pd.DataFrame:
     """Return the indicators of a run at each budget.
 
     Parameters
@@ -144,8 +149,7 @@ def anytime_indicators(table: pd.DataFrame, objectives: Sequence[str], exact_key
     return pd.DataFrame({"budget": budgets, "evaluations": n, "valid": n_valid[n], **values})
 
 
-def evaluations_to_recall(table: pd.DataFrame, exact_keys: Sequence, level: float = 1.0
-                          ) -> float:
+def evaluations_to_recall(table: pd.DataFrame, exact_keys: Sequence, level: float = 1.0) -> float:
     """Return the budget at which a run's recall first reaches ``level`` (``inf`` if never).
 
     Raises
@@ -165,9 +169,15 @@ def evaluations_to_recall(table: pd.DataFrame, exact_keys: Sequence, level: floa
     return float(hits.iloc[needed - 1]) if len(hits) >= needed else float("inf")
 
 
-def anytime_runs(runs: Mapping[tuple[str, int], pd.DataFrame], objectives: Sequence[str],
-                 exact_keys: Sequence, exact_F, budgets=None, ideal=None, nadir=None
-                 ) -> pd.DataFrame:
+def anytime_runs(
+    runs: Mapping[tuple[str, int], pd.DataFrame],
+    objectives: Sequence[str],
+    exact_keys: Sequence,
+    exact_F,
+    budgets=None,
+    ideal=None,
+    nadir=None,
+) -> pd.DataFrame:
     """Return the anytime indicators of several runs, keyed by (method, seed), on one budget
     grid (default: 1 to the largest ``eval_order`` of any run), with ``method`` and ``seed``
     columns first.
@@ -184,8 +194,7 @@ def anytime_runs(runs: Mapping[tuple[str, int], pd.DataFrame], objectives: Seque
         budgets = np.arange(1, max(top, 1) + 1)
     frames = []
     for (method, seed), table in runs.items():
-        curve = anytime_indicators(table, objectives, exact_keys, exact_F, budgets, ideal,
-                                   nadir)
+        curve = anytime_indicators(table, objectives, exact_keys, exact_F, budgets, ideal, nadir)
         frames.append(curve.assign(method=method, seed=seed))
     out = pd.concat(frames, ignore_index=True)
     return out[["method", "seed", *[c for c in out.columns if c not in ("method", "seed")]]]

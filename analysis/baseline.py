@@ -22,8 +22,14 @@ from grammar_evo.search.decoding import decode_all, evaluate_designs
 from grammar_evo.search.executors import Executor
 
 PAPER_COUNTS = {
-    "gridshell": {"genomes": 64, "designs": 26, "pareto": 5, "pareto_share": 0.19,
-                  "alpha_pareto": 14, "alpha_pareto_share": 0.54},
+    "gridshell": {
+        "genomes": 64,
+        "designs": 26,
+        "pareto": 5,
+        "pareto_share": 0.19,
+        "alpha_pareto": 14,
+        "alpha_pareto_share": 0.54,
+    },
     "pillow": {"genomes": 32, "designs": 14, "pareto": 8, "pareto_share": 0.57},
 }
 
@@ -54,11 +60,12 @@ class Baseline:
 
     @property
     def n_genomes(self) -> int:
-        return 2 ** self.problem.space.n_genes
+        return 2**self.problem.space.n_genes
 
 
-def enumerate_problem(problem: DesignProblem, executor: Executor | None = None,
-                      alpha: float = ALPHA) -> Baseline:
+def enumerate_problem(
+    problem: DesignProblem, executor: Executor | None = None, alpha: float = ALPHA
+) -> Baseline:
     """Enumerate, deduplicate and evaluate every design of ``problem``."""
     t0 = time.perf_counter()
     found = decode_all(problem.space, executor)
@@ -88,9 +95,13 @@ def enumerate_problem(problem: DesignProblem, executor: Executor | None = None,
         rows.append(row)
     table = flag_fronts(pd.DataFrame(rows), problem.objectives, alpha)
     t3 = time.perf_counter()
-    return Baseline(problem, table, dict(found.invalid),
-                             [(d, e) for d, e, _ in results],
-                             {"decode": t1 - t0, "evaluate": t2 - t1, "tables": t3 - t2})
+    return Baseline(
+        problem,
+        table,
+        dict(found.invalid),
+        [(d, e) for d, e, _ in results],
+        {"decode": t1 - t0, "evaluate": t2 - t1, "tables": t3 - t2},
+    )
 
 
 def counts(result: Baseline) -> dict[str, float]:
@@ -112,25 +123,27 @@ def comparison_with_paper(result: Baseline) -> pd.DataFrame:
     """Our counts beside the paper's, for the problem's name."""
     ours = counts(result)
     paper = PAPER_COUNTS.get(result.problem.name, {})
-    names = ["genomes", "designs", "pareto", "pareto_share", "alpha_pareto",
-             "alpha_pareto_share"]
-    return pd.DataFrame({"ours": [ours[n] for n in names],
-                         "paper": [paper.get(n, float("nan")) for n in names]}, index=names)
+    names = ["genomes", "designs", "pareto", "pareto_share", "alpha_pareto", "alpha_pareto_share"]
+    return pd.DataFrame(
+        {"ours": [ours[n] for n in names], "paper": [paper.get(n, float("nan")) for n in names]},
+        index=names,
+    )
 
 
 def gallery_items(result: Baseline) -> list[GalleryItem]:
     """Gallery entries in table order, with dense meshes where the evaluation kept one."""
     items = []
     metrics = result.problem.objectives
-    for (design, evaluation), (_, row) in zip(result.designs, result.table.iterrows(),
-                                              strict=True):
-        items.append(GalleryItem(
-            title=row["design"],
-            coarse=design.mesh,
-            metrics={m: row[f"{m}_norm"] for m in metrics},
-            dense=evaluation.dense if evaluation.valid else None,
-            pareto=bool(row["pareto"]),
-        ))
+    for (design, evaluation), (_, row) in zip(result.designs, result.table.iterrows(), strict=True):
+        items.append(
+            GalleryItem(
+                title=row["design"],
+                coarse=design.mesh,
+                metrics={m: row[f"{m}_norm"] for m in metrics},
+                dense=evaluation.dense if evaluation.valid else None,
+                pareto=bool(row["pareto"]),
+            )
+        )
     return items
 
 
@@ -163,6 +176,7 @@ def write_baseline(result: Baseline, out_dir: str | Path) -> list[Path]:
     ]
     md.write_text("\n".join(text) + "\n")
     files.append(md)
-    files += design_gallery(gallery_items(result), result.problem.objectives,
-                            out / f"{name}_gallery")
+    files += design_gallery(
+        gallery_items(result), result.problem.objectives, out / f"{name}_gallery"
+    )
     return files

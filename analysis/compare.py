@@ -50,8 +50,13 @@ RANDOM = "random"
 # pairwise distances grow as n²/2 and cost up to seconds each: no map for bigger spaces
 MAX_MAP_DESIGNS = 60
 # saved meshes (problems/data) whose designs a problem's similarity map marks, with the role
-SAVED_INPUTS = {"pillow": (("pillow_design_a", "input"), ("pillow_design_b", "input"),
-                           ("pillow_submesh", "submesh"))}
+SAVED_INPUTS = {
+    "pillow": (
+        ("pillow_design_a", "input"),
+        ("pillow_design_b", "input"),
+        ("pillow_submesh", "submesh"),
+    )
+}
 # a design with several roles is drawn as the first of them
 ROLE_ORDER = ("supermesh", "input", "submesh", "pareto", "evaluation-invalid")
 
@@ -84,8 +89,9 @@ class ComparisonResult:
     enumeration: EnumerationResult
 
 
-def comparison_seeds(config: ExperimentConfig, seeds: Sequence[int] | None = None
-                     ) -> tuple[int, ...]:
+def comparison_seeds(
+    config: ExperimentConfig, seeds: Sequence[int] | None = None
+) -> tuple[int, ...]:
     """Return ``seeds``, else the config's seeds if it lists several, else
     :data:`DEFAULT_SEEDS`.
 
@@ -118,8 +124,13 @@ def comparison_budget(unique_evaluations: Sequence[int], limit: int | None = Non
     return median if limit is None else min(median, limit)
 
 
-def method_config(config: ExperimentConfig, method: str, out_dir: Path,
-                  seeds: tuple[int, ...], budget: int | None = None) -> ExperimentConfig:
+def method_config(
+    config: ExperimentConfig,
+    method: str,
+    out_dir: Path,
+    seeds: tuple[int, ...],
+    budget: int | None = None,
+) -> ExperimentConfig:
     """The config of one method of a comparison: the config's algorithm and termination, or
     (``method`` "random" other than the config's) random search of the config's population
     size stopped at ``budget`` unique evaluations or the config's wall time; its seeds run in
@@ -127,16 +138,28 @@ def method_config(config: ExperimentConfig, method: str, out_dir: Path,
     changes: dict = {}
     if method != config.algorithm.name:
         changes["algorithm"] = AlgorithmConfig(RANDOM, pop_size=config.algorithm.pop_size)
-        changes["termination"] = TerminationConfig(unique_evaluations=budget,
-                                                   wall_time=config.termination.wall_time)
-    return dataclasses.replace(config, name=f"{config.name}-{method}", seeds=seeds,
-                               output=out_dir / method, seed_dirs=True, **changes)
+        changes["termination"] = TerminationConfig(
+            unique_evaluations=budget, wall_time=config.termination.wall_time
+        )
+    return dataclasses.replace(
+        config,
+        name=f"{config.name}-{method}",
+        seeds=seeds,
+        output=out_dir / method,
+        seed_dirs=True,
+        **changes,
+    )
 
 
-def run_comparison(config: ExperimentConfig, seeds: Sequence[int] | None = None,
-                   out_dir: str | Path | None = None, executor: Executor | None = None, *,
-                   resume: bool = False, progress: Progress | None = None
-                   ) -> ComparisonResult:
+def run_comparison(
+    config: ExperimentConfig,
+    seeds: Sequence[int] | None = None,
+    out_dir: str | Path | None = None,
+    executor: Executor | None = None,
+    *,
+    resume: bool = False,
+    progress: Progress | None = None,
+) -> ComparisonResult:
     """Run the enumeration, the config's algorithm on every seed and random search with the
     same budget, then write the comparison report.
 
@@ -168,30 +191,50 @@ def run_comparison(config: ExperimentConfig, seeds: Sequence[int] | None = None,
             for seed in seeds:
                 path = out / method / f"seed-{seed}" / STORE_NAME
                 if path.exists():
-                    raise ConfigError(f"{path} already exists: pass --resume to continue "
-                                      "or reuse the runs, or choose another output directory")
+                    raise ConfigError(
+                        f"{path} already exists: pass --resume to continue "
+                        "or reuse the runs, or choose another output directory"
+                    )
     problem = problem_of(config.problem)
     own = executor is None
     if own:
         executor = open_executor(config)
     try:
-        enumeration = run_enumeration(config, resume=True, executor=executor,
-                                      progress=progress, problem=problem)
+        enumeration = run_enumeration(
+            config, resume=True, executor=executor, progress=progress, problem=problem
+        )
         write_tables(enumeration.run_dir)
         write_run_report(enumeration.run_dir)
         algorithm = method_config(config, methods[0], out, seeds)
-        runs = {(methods[0], seed): run_search(algorithm, seed, resume=resume,
-                                               executor=executor, progress=progress,
-                                               problem=problem)
-                for seed in seeds}
-        budget = comparison_budget([r.unique_designs for r in runs.values()],
-                                   config.termination.unique_evaluations)
+        runs = {
+            (methods[0], seed): run_search(
+                algorithm,
+                seed,
+                resume=resume,
+                executor=executor,
+                progress=progress,
+                problem=problem,
+            )
+            for seed in seeds
+        }
+        budget = comparison_budget(
+            [r.unique_designs for r in runs.values()], config.termination.unique_evaluations
+        )
         for method in methods[1:]:
             baseline = method_config(config, method, out, seeds, budget)
-            runs.update({(method, seed): run_search(baseline, seed, resume=resume,
-                                                    executor=executor, progress=progress,
-                                                    problem=problem)
-                         for seed in seeds})
+            runs.update(
+                {
+                    (method, seed): run_search(
+                        baseline,
+                        seed,
+                        resume=resume,
+                        executor=executor,
+                        progress=progress,
+                        problem=problem,
+                    )
+                    for seed in seeds
+                }
+            )
         files, table = _write_report(config, problem, enumeration, runs, budget, out, executor)
     finally:
         if own:
@@ -204,57 +247,86 @@ def _write_report(config, problem, enumeration, runs, budget, out, executor):
     designs = read_table(enumeration.run_dir, "designs")
     stored = {key: read_table(r.run_dir, "designs") for key, r in runs.items()}
     tables = {key: as_enumerated(t, designs, objectives) for key, t in stored.items()}
-    sections = comparison_sections(designs, tables, objectives, out, budget=budget,
-                                   units=units_of(problem))
+    sections = comparison_sections(
+        designs, tables, objectives, out, budget=budget, units=units_of(problem)
+    )
     deviation = largest_deviation(stored.values(), designs, objectives)
-    sections.append(Section("Runs", (
-        "Every run's own end (the final indicators above are taken at the budget); "
-        "`grammar-evo report <method directory>` writes a run's own report. The indicators "
-        "take each design's objectives as the enumeration evaluated it: the runs' own "
-        f"values differ from them by {deviation:.3g} at most (relative), as a design's "
-        "metrics depend slightly on the genome that represents it.",
-        runs_table(runs, out))))
+    sections.append(
+        Section(
+            "Runs",
+            (
+                "Every run's own end (the final indicators above are taken at the budget); "
+                "`grammar-evo report <method directory>` writes a run's own report. The indicators "
+                "take each design's objectives as the enumeration evaluated it: the runs' own "
+                f"values differ from them by {deviation:.3g} at most (relative), as a design's "
+                "metrics depend slightly on the genome that represents it.",
+                runs_table(runs, out),
+            ),
+        )
+    )
     flagged = flag_fronts(designs, objectives)
     shown = flagged if len(flagged) <= MAX_MAP_DESIGNS else flagged[flagged["pareto"]]
-    meshes = {i: decode(problem.space, parse_genome(g)).mesh
-              for i, g in zip(shown.index, shown["genome"], strict=True)}
+    meshes = {
+        i: decode(problem.space, parse_genome(g)).mesh
+        for i, g in zip(shown.index, shown["genome"], strict=True)
+    }
     sections += design_sections(designs, objectives, problem, out)
     sections.append(_gallery(flagged, meshes, objectives, out))
     if len(flagged) <= MAX_MAP_DESIGNS:
-        sections.append(_similarity(problem, flagged, [meshes[i] for i in flagged.index], out,
-                                    executor))
-    files = write_document(out, f"Comparison on problem {problem.name}: {config.name}",
-                         sections)
+        sections.append(
+            _similarity(problem, flagged, [meshes[i] for i in flagged.index], out, executor)
+        )
+    files = write_document(out, f"Comparison on problem {problem.name}: {config.name}", sections)
     keys, F = exact_front(designs, objectives)
-    table = comparison_table(final_indicators(tables, objectives, keys, F, budget=budget),
-                             enumeration_reference(designs))
+    table = comparison_table(
+        final_indicators(tables, objectives, keys, F, budget=budget), enumeration_reference(designs)
+    )
     return files, table
 
 
 def runs_table(runs: dict[tuple[str, int], SearchResult], out_dir: Path) -> pd.DataFrame:
     """One row per run: method, seed, status, stop reason, generations, unique and valid
     designs, front size and run directory (relative to ``out_dir``)."""
-    return pd.DataFrame([
-        {"method": method, "seed": seed, "status": r.status, "stop_reason": r.stop_reason,
-         "generations": r.generations, "unique_designs": r.unique_designs,
-         "valid_designs": r.valid_designs, "front": len(r.front),
-         "run_dir": Path(os.path.relpath(r.run_dir, out_dir)).as_posix()}
-        for (method, seed), r in runs.items()])
+    return pd.DataFrame(
+        [
+            {
+                "method": method,
+                "seed": seed,
+                "status": r.status,
+                "stop_reason": r.stop_reason,
+                "generations": r.generations,
+                "unique_designs": r.unique_designs,
+                "valid_designs": r.valid_designs,
+                "front": len(r.front),
+                "run_dir": Path(os.path.relpath(r.run_dir, out_dir)).as_posix(),
+            }
+            for (method, seed), r in runs.items()
+        ]
+    )
 
 
-def _gallery(flagged: pd.DataFrame, meshes: dict, objectives: list[str], out: Path
-             ) -> Section:
+def _gallery(flagged: pd.DataFrame, meshes: dict, objectives: list[str], out: Path) -> Section:
     rows = flagged.loc[[i for i in meshes if flagged.at[i, "valid"]]]
-    items = [GalleryItem(f"{i + 1}: {row['design'][:6]}", meshes[i],
-                         {m: row[f"{m}_norm"] for m in objectives}, pareto=bool(row["pareto"]))
-             for i, row in rows.iterrows()]
-    which = ("every valid design" if len(meshes) == len(flagged)
-             else f"the Pareto designs (of {len(flagged)} designs)")
-    text = (f"The coarse meshes of {which}, numbered as in the similarity map, with their "
-            "metrics normalised by the maximum (0 to 1, lower is better); boundary in red, "
-            "singularities in pink, Pareto designs in bold.")
-    return Section("Design gallery", (text, *design_gallery(items, objectives,
-                                                            out / "gallery")))
+    items = [
+        GalleryItem(
+            f"{i + 1}: {row['design'][:6]}",
+            meshes[i],
+            {m: row[f"{m}_norm"] for m in objectives},
+            pareto=bool(row["pareto"]),
+        )
+        for i, row in rows.iterrows()
+    ]
+    which = (
+        "every valid design"
+        if len(meshes) == len(flagged)
+        else f"the Pareto designs (of {len(flagged)} designs)"
+    )
+    text = (
+        f"The coarse meshes of {which}, numbered as in the similarity map, with their "
+        "metrics normalised by the maximum (0 to 1, lower is better); boundary in red, "
+        "singularities in pink, Pareto designs in bold."
+    )
+    return Section("Design gallery", (text, *design_gallery(items, objectives, out / "gallery")))
 
 
 def design_roles(problem: DesignProblem, flagged: pd.DataFrame) -> dict[int, str]:
@@ -270,32 +342,45 @@ def design_roles(problem: DesignProblem, flagged: pd.DataFrame) -> dict[int, str
     for name, role in SAVED_INPUTS.get(problem.name, ()):
         named.setdefault(design_key(problem.space, saved_mesh(name)).hex(), []).append(role)
     roles = {}
-    for i, (key, valid, pareto) in enumerate(zip(key_strings(flagged["key"]), flagged["valid"],
-                                                 flagged["pareto"], strict=True)):
-        found = [*named.get(key, []), *(["pareto"] if pareto else []),
-                 *([] if valid else ["evaluation-invalid"])]
+    for i, (key, valid, pareto) in enumerate(
+        zip(key_strings(flagged["key"]), flagged["valid"], flagged["pareto"], strict=True)
+    ):
+        found = [
+            *named.get(key, []),
+            *(["pareto"] if pareto else []),
+            *([] if valid else ["evaluation-invalid"]),
+        ]
         if found:
             roles[i] = min(found, key=ROLE_ORDER.index)
     return roles
 
 
-def _similarity(problem: DesignProblem, flagged: pd.DataFrame, meshes: list, out: Path,
-                executor: Executor) -> Section:
+def _similarity(
+    problem: DesignProblem, flagged: pd.DataFrame, meshes: list, out: Path, executor: Executor
+) -> Section:
     result = distance_matrix(meshes, executor=executor)
     roles = design_roles(problem, flagged)
     labels = [str(i + 1) for i in range(len(meshes))]
     figure = similarity_map(result.matrix, labels, roles, out / "similarity_map")
     distances = out / "distances.csv"
-    pd.DataFrame(result.matrix, index=flagged["design"].to_numpy(),
-                 columns=flagged["design"].to_numpy()).rename_axis("design").to_csv(distances)
+    pd.DataFrame(
+        result.matrix, index=flagged["design"].to_numpy(), columns=flagged["design"].to_numpy()
+    ).rename_axis("design").to_csv(distances)
     supermesh = next(i for i, r in roles.items() if r == "supermesh")
-    table = pd.DataFrame({"label": labels, "design": flagged["design"].to_numpy(),
-                          "role": [roles.get(i, "") for i in range(len(meshes))],
-                          "distance_to_supermesh": result.matrix[supermesh]})
-    text = (f"The {len(meshes)} designs placed by classical MDS of their topological "
-            "distances (the fewest strip deletions and additions from one to the other; "
-            f"{result.computed} pairs computed, all in `{distances.name}`); a grey line joins "
-            "the designs at the smallest distance. Marked: the supermesh (every gene on)"
-            + (", the designs of the saved inputs and submesh" if problem.name in SAVED_INPUTS
-               else "") + ", the exact Pareto designs and the evaluation-invalid designs.")
+    table = pd.DataFrame(
+        {
+            "label": labels,
+            "design": flagged["design"].to_numpy(),
+            "role": [roles.get(i, "") for i in range(len(meshes))],
+            "distance_to_supermesh": result.matrix[supermesh],
+        }
+    )
+    text = (
+        f"The {len(meshes)} designs placed by classical MDS of their topological "
+        "distances (the fewest strip deletions and additions from one to the other; "
+        f"{result.computed} pairs computed, all in `{distances.name}`); a grey line joins "
+        "the designs at the smallest distance. Marked: the supermesh (every gene on)"
+        + (", the designs of the saved inputs and submesh" if problem.name in SAVED_INPUTS else "")
+        + ", the exact Pareto designs and the evaluation-invalid designs."
+    )
     return Section("Similarity map", (text, *figure, distances, table))

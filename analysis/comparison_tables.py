@@ -45,9 +45,15 @@ def quantile(values, q: float):
     return float(out) if out.ndim == 0 else out
 
 
-def final_indicators(runs: Mapping[tuple[str, int], pd.DataFrame], objectives: Sequence[str],
-                     exact_keys: Sequence, exact_F, ideal=None, nadir=None,
-                     budget: int | None = None) -> pd.DataFrame:
+def final_indicators(
+    runs: Mapping[tuple[str, int], pd.DataFrame],
+    objectives: Sequence[str],
+    exact_keys: Sequence,
+    exact_F,
+    ideal=None,
+    nadir=None,
+    budget: int | None = None,
+) -> pd.DataFrame:
     """Return one row per run, keyed by (method, seed), with its unique ``evaluations``, its
     ``valid`` designs, every indicator at its end, and ``evals_to_recall`` (the budget at
     which it had found every exact Pareto design, ``inf`` if it never did).
@@ -69,12 +75,25 @@ def final_indicators(runs: Mapping[tuple[str, int], pd.DataFrame], objectives: S
         if budget is not None:
             ordered = ordered[ordered["eval_order"] <= budget]
         found = ordered[ordered["valid"].astype(bool)]
-        row = indicator_row(found["key"].tolist(), found[list(objectives)].to_numpy(float),
-                            exact_keys, exact_F, ideal, nadir)
+        row = indicator_row(
+            found["key"].tolist(),
+            found[list(objectives)].to_numpy(float),
+            exact_keys,
+            exact_F,
+            ideal,
+            nadir,
+        )
         row.pop("found")
-        rows.append({"method": method, "seed": seed, "evaluations": len(ordered),
-                     "valid": len(found), **row,
-                     "evals_to_recall": evaluations_to_recall(ordered, exact_keys)})
+        rows.append(
+            {
+                "method": method,
+                "seed": seed,
+                "evaluations": len(ordered),
+                "valid": len(found),
+                **row,
+                "evals_to_recall": evaluations_to_recall(ordered, exact_keys),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -83,9 +102,17 @@ def enumeration_reference(table: pd.DataFrame) -> dict[str, float]:
     by definition, after evaluating every unique design once (invalid ones cost an evaluation
     too, so they count)."""
     n = len(table)
-    return {"method": ENUMERATION, "seed": 0, "evaluations": n,
-            "valid": int(table["valid"].astype(bool).sum()), "hv_ratio": 1.0, "igd_plus": 0.0,
-            "epsilon": 0.0, "recall": 1.0, "evals_to_recall": float(n)}
+    return {
+        "method": ENUMERATION,
+        "seed": 0,
+        "evaluations": n,
+        "valid": int(table["valid"].astype(bool).sum()),
+        "hv_ratio": 1.0,
+        "igd_plus": 0.0,
+        "epsilon": 0.0,
+        "recall": 1.0,
+        "evals_to_recall": float(n),
+    }
 
 
 def comparison_table(finals: pd.DataFrame, reference: Mapping | None = None) -> pd.DataFrame:
@@ -115,8 +142,11 @@ def comparison_table(finals: pd.DataFrame, reference: Mapping | None = None) -> 
         raise ValueError("no runs to compare")
     rows = []
     for method, group in data.groupby("method", sort=False):
-        row = {"method": method, "runs": len(group),
-               "full_recall": int((group["recall"] >= 1).sum())}
+        row = {
+            "method": method,
+            "runs": len(group),
+            "full_recall": int((group["recall"] >= 1).sum()),
+        }
         for stat in STATS:
             values = group[stat].to_numpy(dtype=float)
             row[f"{stat}_median"] = quantile(values, 0.5)
@@ -136,14 +166,16 @@ def format_comparison(table: pd.DataFrame, digits: int = 3) -> pd.DataFrame:
     "median [q25, q75]" (the median alone when the quartiles equal it)."""
     out = table[["method", "runs", "full_recall"]].copy()
     for stat in STATS:
-        out[stat] = [_cell(m, lo, hi, digits) for m, lo, hi in
-                     zip(table[f"{stat}_median"], table[f"{stat}_q25"], table[f"{stat}_q75"],
-                         strict=True)]
+        out[stat] = [
+            _cell(m, lo, hi, digits)
+            for m, lo, hi in zip(
+                table[f"{stat}_median"], table[f"{stat}_q25"], table[f"{stat}_q75"], strict=True
+            )
+        ]
     return out
 
 
-def anytime_bands(curves: pd.DataFrame, indicators: Sequence[str] = INDICATORS
-                  ) -> pd.DataFrame:
+def anytime_bands(curves: pd.DataFrame, indicators: Sequence[str] = INDICATORS) -> pd.DataFrame:
     """Return the median and quartiles over seeds of each indicator per (method, budget) of
     :func:`analysis.anytime.anytime_runs` curves: columns ``method``, ``budget`` and
     ``<indicator>_median``, ``_q25``, ``_q75``.
@@ -156,9 +188,14 @@ def anytime_bands(curves: pd.DataFrame, indicators: Sequence[str] = INDICATORS
     missing = [c for c in ("method", "seed", "budget", *indicators) if c not in curves.columns]
     if missing:
         raise ValueError(f"the anytime curves lack the columns {missing}")
-    wide = curves.pivot_table(index=["method", "budget"], columns="seed",
-                              values=list(indicators), aggfunc="first", dropna=False,
-                              sort=False)
+    wide = curves.pivot_table(
+        index=["method", "budget"],
+        columns="seed",
+        values=list(indicators),
+        aggfunc="first",
+        dropna=False,
+        sort=False,
+    )
     out = wide.index.to_frame(index=False)
     for name in indicators:
         values = wide[name].to_numpy(dtype=float)

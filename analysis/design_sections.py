@@ -58,13 +58,15 @@ def with_pareto(designs: pd.DataFrame, objectives: Sequence[str]) -> pd.DataFram
     valid = designs["valid"].to_numpy(dtype=bool)
     pareto = np.zeros(len(designs), dtype=bool)
     if valid.any():
-        pareto[valid] = non_dominated_mask(designs.loc[valid, list(objectives)]
-                                           .to_numpy(dtype=float))
+        pareto[valid] = non_dominated_mask(
+            designs.loc[valid, list(objectives)].to_numpy(dtype=float)
+        )
     return designs.assign(pareto=pareto)
 
 
-def pictured_designs(flagged: pd.DataFrame, all_designs: bool = False,
-                     limit: int = MAX_PICTURED) -> tuple[pd.DataFrame, str]:
+def pictured_designs(
+    flagged: pd.DataFrame, all_designs: bool = False, limit: int = MAX_PICTURED
+) -> tuple[pd.DataFrame, str]:
     """The rows of a flagged design table to picture, and a sentence saying which they are:
     every design with ``all_designs``, else the Pareto designs (at most ``limit``)."""
     if all_designs:
@@ -72,13 +74,17 @@ def pictured_designs(flagged: pd.DataFrame, all_designs: bool = False,
     front = flagged[flagged["pareto"]].sort_values("design")
     if len(front) <= limit:
         return front, f"the {len(front)} Pareto designs"
-    return front.head(limit), (f"{limit} of the {len(front)} Pareto designs (the first by "
-                               "design id)")
+    return front.head(limit), (
+        f"{limit} of the {len(front)} Pareto designs (the first by design id)"
+    )
 
 
 def _title(row: pd.Series, objectives: Sequence[str], units: Mapping[str, str]) -> str:
-    values = ", ".join(f"{n} {row[n]:.4g}" + (f" {units[n]}" if units.get(n, "-") != "-" else "")
-                       for n in objectives if pd.notna(row[n]))
+    values = ", ".join(
+        f"{n} {row[n]:.4g}" + (f" {units[n]}" if units.get(n, "-") != "-" else "")
+        for n in objectives
+        if pd.notna(row[n])
+    )
     flag = ", Pareto" if row.get("pareto", False) else ""
     state = "" if row["valid"] else f", invalid: {row.get('reason')}"
     return f"design {row['design']} (genome {row['genome']}{flag}{state})\n{values}"
@@ -93,9 +99,14 @@ def problem_of_run(config: Mapping) -> tuple[DesignProblem | None, str]:
         return None, str(err)
 
 
-def design_sections(designs: pd.DataFrame, objectives: Sequence[str],
-                    problem: DesignProblem | None, out_dir: str | Path,
-                    all_designs: bool = False, why: str = "") -> list[Section]:
+def design_sections(
+    designs: pd.DataFrame,
+    objectives: Sequence[str],
+    problem: DesignProblem | None,
+    out_dir: str | Path,
+    all_designs: bool = False,
+    why: str = "",
+) -> list[Section]:
     """Return the sections "Design explorer" and "Design pictures" of a report: the explorer over
     ``designs`` (a store's design table), and the pictures of the designs
     :func:`pictured_designs` chooses, written into ``out_dir/designs``; without a
@@ -116,27 +127,33 @@ def design_sections(designs: pd.DataFrame, objectives: Sequence[str],
         item = rebuild_design(problem, str(row["design"]), str(row["genome"]))
         if item.note:
             notes.append(f"- design {item.design}: {item.note}")
-        figures.append(design_figure_png(item, out / picture_name(item.design),
-                                         _title(row, objectives, units)))
+        figures.append(
+            design_figure_png(item, out / picture_name(item.design), _title(row, objectives, units))
+        )
     plt.close("all")
     if problem is None:
         text = f"No pictures of the designs: the run's problem cannot be built here ({why})."
     else:
-        text = (f"The pictures of {which}, each decoded from its genome and evaluated again: "
-                "left, its coarse topology in plan (edges black, boundary red, singular "
-                "vertices marked by kind, each strip through its rungs' midpoints in the "
-                "colour of its strip group, the gene that keeps it); middle, its dense "
-                "geometry as a shaded axonometric view (true scale); right, in plan coloured "
-                "by height.")
+        text = (
+            f"The pictures of {which}, each decoded from its genome and evaluated again: "
+            "left, its coarse topology in plan (edges black, boundary red, singular "
+            "vertices marked by kind, each strip through its rungs' midpoints in the "
+            "colour of its strip group, the gene that keeps it); middle, its dense "
+            "geometry as a shaded axonometric view (true scale); right, in plan coloured "
+            "by height."
+        )
         if not all_designs:
             text += " `grammar-evo report RUN --all-designs` pictures every design."
     if notes:
         text += "\n\n" + "\n".join(notes)
-    explorer_text = ("Choose the objectives to plot, type metric ranges to filter the "
-                     "designs; point at a design (a dot labelled by its id, or a line) to see "
-                     "its pictures and metrics, click it to keep them. Pareto designs in "
-                     "blue; lower is better in every objective.")
+    explorer_text = (
+        "Choose the objectives to plot, type metric ranges to filter the "
+        "designs; point at a design (a dot labelled by its id, or a line) to see "
+        "its pictures and metrics, click it to keep them. Pareto designs in "
+        "blue; lower is better in every objective."
+    )
     pictured = list(chosen["design"]) if problem is not None else []
-    return [Section("Design explorer", (explorer_text, explorer(
-                flagged, objectives, units, pictured))),
-            Section("Design pictures", (text, *figures))]
+    return [
+        Section("Design explorer", (explorer_text, explorer(flagged, objectives, units, pictured))),
+        Section("Design pictures", (text, *figures)),
+    ]

@@ -75,8 +75,9 @@ def _compose(first: dict[int, int], then: dict[int, int]) -> dict[int, int]:
     return {s: then[t] for s, t in first.items() if t in then}
 
 
-def _tracked_reduction(space: DesignSpace, genome: tuple[bool, ...]
-                       ) -> tuple[QuadMesh, dict[int, int]] | None:
+def _tracked_reduction(
+    space: DesignSpace, genome: tuple[bool, ...]
+) -> tuple[QuadMesh, dict[int, int]] | None:
     """The decoded mesh rebuilt one deletion at a time, and supermesh strip → its strip;
     None if a step is not valid (then the decoding differs from this one)."""
     mesh = space.supermesh
@@ -103,15 +104,17 @@ def _closest_match(tracked: QuadMesh, target: QuadMesh) -> dict[int, int] | None
         if k == _MAX_MATCHES:
             break
         order = np.array(sorted(phi))
-        cost = float(np.sum((tracked.vertices[order] - target.vertices[[phi[v] for v in order]])
-                            ** 2))
+        cost = float(
+            np.sum((tracked.vertices[order] - target.vertices[[phi[v] for v in order]]) ** 2)
+        )
         if cost < best_cost:
             best, best_cost = phi, cost
     return best
 
 
-def strip_genes(space: DesignSpace, genome: tuple[bool, ...], mesh: QuadMesh
-                ) -> tuple[tuple[int, ...], ...] | None:
+def strip_genes(
+    space: DesignSpace, genome: tuple[bool, ...], mesh: QuadMesh
+) -> tuple[tuple[int, ...], ...] | None:
     """Return, for each strip of the decoded mesh ``mesh`` of ``genome``, the genes of the
     supermesh strips it comes from (sorted; empty for none), or None when they cannot be
     followed (the reduction rebuilt here does not end in a mesh isomorphic to ``mesh``).
@@ -153,13 +156,17 @@ def rebuild_design(problem: DesignProblem, design: str, genome: str) -> RebuiltD
         store's problem differs from ``problem``).
     """
     if len(genome) != problem.space.n_genes or set(genome) - {"0", "1"}:
-        raise ValueError(f"design {design}: genome {genome!r} is not a string of "
-                         f"{problem.space.n_genes} 0/1 genes of problem {problem.name!r}")
+        raise ValueError(
+            f"design {design}: genome {genome!r} is not a string of "
+            f"{problem.space.n_genes} 0/1 genes of problem {problem.name!r}"
+        )
     bits = parse_genome(genome)
     decoded = decode(problem.space, bits)
     if decoded.mesh is None:
-        raise ValueError(f"design {design}: genome {genome} decodes to no design "
-                         f"({decoded.reason}): is the store's problem {problem.name!r}?")
+        raise ValueError(
+            f"design {design}: genome {genome} decodes to no design "
+            f"({decoded.reason}): is the store's problem {problem.name!r}?"
+        )
     notes = []
     try:
         evaluation = problem.evaluator.evaluate(decoded.mesh)
@@ -171,13 +178,15 @@ def rebuild_design(problem: DesignProblem, design: str, genome: str) -> RebuiltD
         notes.append(f"evaluating it again failed ({type(err).__name__}: {err})")
     genes = strip_genes(problem.space, bits, decoded.mesh)
     if genes is None:
-        notes.append("its strips could not be followed to the strip groups: coloured by "
-                     "its own strips")
+        notes.append(
+            "its strips could not be followed to the strip groups: coloured by its own strips"
+        )
     return RebuiltDesign(design, genome, decoded.mesh, dense, genes, "; ".join(notes))
 
 
-def rebuild_designs(problem: DesignProblem, designs: Sequence[str], genomes: Sequence[str]
-                    ) -> list[RebuiltDesign]:
+def rebuild_designs(
+    problem: DesignProblem, designs: Sequence[str], genomes: Sequence[str]
+) -> list[RebuiltDesign]:
     """:func:`rebuild_design` of each design id and genome, in order.
 
     Raises

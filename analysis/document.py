@@ -34,8 +34,12 @@ from analysis.publish import staged
 from analysis.tables import ALPHA, flag_fronts, front_shares, paper_table
 from grammar_evo.search.results import csv_table
 
-IMAGE_TYPES = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg",
-               ".jpeg": "image/jpeg"}
+IMAGE_TYPES = {
+    ".png": "image/png",
+    ".svg": "image/svg+xml",
+    ".jpg": "image/jpeg",
+    ".jpeg": "image/jpeg",
+}
 MAX_ROWS = 200
 _CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
 table{border-collapse:collapse;font-size:0.85em;margin:0.5em 0 1.5em}
@@ -66,12 +70,16 @@ class Section:
             heading, content = section
             items = tuple(content) if isinstance(content, list | tuple) else (content,)
         else:
-            raise TypeError(f"a section must be a Section or a (heading, content) pair, got "
-                            f"{type(section).__name__}")
+            raise TypeError(
+                f"a section must be a Section or a (heading, content) pair, got "
+                f"{type(section).__name__}"
+            )
         for item in items:
             if not isinstance(item, pd.DataFrame | str | Path | HtmlBlock):
-                raise TypeError(f"section {heading!r}: an item must be a DataFrame, str, "
-                                f"Path or HtmlBlock, got {type(item).__name__}")
+                raise TypeError(
+                    f"section {heading!r}: an item must be a DataFrame, str, "
+                    f"Path or HtmlBlock, got {type(item).__name__}"
+                )
         return cls(str(heading), tuple(items))
 
 
@@ -94,8 +102,12 @@ def slug(text: str) -> str:
 
 
 def _has_index(df: pd.DataFrame) -> bool:
-    return not (isinstance(df.index, pd.RangeIndex) and df.index.name is None
-                and df.index.start == 0 and df.index.step == 1)
+    return not (
+        isinstance(df.index, pd.RangeIndex)
+        and df.index.name is None
+        and df.index.start == 0
+        and df.index.step == 1
+    )
 
 
 def _cell(value, digits: int) -> str:
@@ -112,10 +124,13 @@ def markdown_table(df: pd.DataFrame, digits: int = 4) -> str:
     def esc(v) -> str:
         return _cell(v, digits).replace("|", "\\|").replace("\n", " ")
 
-    lines = ["| " + " | ".join(esc(c) for c in shown.columns) + " |",
-             "|" + "---|" * len(shown.columns)]
-    lines += ["| " + " | ".join(esc(v) for v in row) + " |"
-              for row in shown.itertuples(index=False)]
+    lines = [
+        "| " + " | ".join(esc(c) for c in shown.columns) + " |",
+        "|" + "---|" * len(shown.columns),
+    ]
+    lines += [
+        "| " + " | ".join(esc(v) for v in row) + " |" for row in shown.itertuples(index=False)
+    ]
     return "\n".join(lines)
 
 
@@ -123,15 +138,18 @@ def html_table(df: pd.DataFrame, digits: int = 4) -> str:
     """A DataFrame as an HTML table, like :func:`markdown_table`."""
     shown = df.reset_index() if _has_index(df) else df
     head = "".join(f"<th>{html.escape(str(c))}</th>" for c in shown.columns)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(_cell(v, digits))}</td>" for v in row)
-                   + "</tr>\n" for row in shown.itertuples(index=False))
+    body = "".join(
+        "<tr>" + "".join(f"<td>{html.escape(_cell(v, digits))}</td>" for v in row) + "</tr>\n"
+        for row in shown.itertuples(index=False)
+    )
     return f"<table>\n<thead><tr>{head}</tr></thead>\n<tbody>\n{body}</tbody>\n</table>"
 
 
 def _inline(text: str) -> str:
     parts = text.split("`")
-    return "".join(f"<code>{html.escape(p)}</code>" if k % 2 else html.escape(p)
-                   for k, p in enumerate(parts))
+    return "".join(
+        f"<code>{html.escape(p)}</code>" if k % 2 else html.escape(p) for k, p in enumerate(parts)
+    )
 
 
 def text_html(text: str) -> str:
@@ -160,8 +178,10 @@ def _figure_groups(paths: Sequence[Path]) -> list[list[Path]]:
 
 def _embed(path: Path) -> str:
     data = base64.b64encode(path.read_bytes()).decode("ascii")
-    return (f'<img alt="{html.escape(path.stem)}" '
-            f'src="data:{IMAGE_TYPES[path.suffix.lower()]};base64,{data}">')
+    return (
+        f'<img alt="{html.escape(path.stem)}" '
+        f'src="data:{IMAGE_TYPES[path.suffix.lower()]};base64,{data}">'
+    )
 
 
 def _figure(group: list[Path], out_dir: Path) -> tuple[str, str]:
@@ -178,10 +198,8 @@ def _figure(group: list[Path], out_dir: Path) -> tuple[str, str]:
     else:
         md = [f"![{group[0].stem}]({rel[shown]})"]
         if others:
-            md.append("(" + ", ".join(f"[{p.suffix[1:].upper()}]({rel[p]})" for p in others)
-                      + ")")
-    links = ", ".join(f'<a href="{html.escape(rel[p])}">{html.escape(p.name)}</a>'
-                      for p in others)
+            md.append("(" + ", ".join(f"[{p.suffix[1:].upper()}]({rel[p]})" for p in others) + ")")
+    links = ", ".join(f'<a href="{html.escape(rel[p])}">{html.escape(p.name)}</a>' for p in others)
     body = (_embed(shown) if shown else "") + (f'<p class="note">{links}</p>' if links else "")
     return " ".join(md), f"<figure>{body}</figure>"
 
@@ -205,8 +223,13 @@ def _free_name(out: Path, stem: str, taken: list[Path]) -> Path:
     return path
 
 
-def write_document(out_dir: str | Path, title: str, sections: Iterable, name: str = "report",
-                 max_rows: int = MAX_ROWS) -> ReportFiles:
+def write_document(
+    out_dir: str | Path,
+    title: str,
+    sections: Iterable,
+    name: str = "report",
+    max_rows: int = MAX_ROWS,
+) -> ReportFiles:
     """Write ``<name>.md``, ``<name>.html`` and every DataFrame as a CSV into ``out_dir``,
     never over a file that no report wrote there (see :mod:`analysis.publish`).
 
@@ -241,8 +264,9 @@ def write_document(out_dir: str | Path, title: str, sections: Iterable, name: st
         return _write_document(out, tmp, title, sections, name, max_rows)
 
 
-def _write_document(out: Path, tmp: Path, title: str, sections: Iterable, name: str,
-                    max_rows: int) -> ReportFiles:
+def _write_document(
+    out: Path, tmp: Path, title: str, sections: Iterable, name: str, max_rows: int
+) -> ReportFiles:
     """:func:`write_document` with the files written into ``tmp``, named as in ``out``."""
     md = [f"# {title}", ""]
     body = [f"<h1>{html.escape(title)}</h1>"]
@@ -262,8 +286,9 @@ def _write_document(out: Path, tmp: Path, title: str, sections: Iterable, name: 
                 csv_table(item).to_csv(tmp / csv.name, index=_has_index(item))
                 tables.append(csv)
                 shown = item.head(max_rows)
-                note = (f"{len(shown)} of {len(item)} rows shown; " if len(item) > max_rows
-                        else "") + f"CSV: `{csv.name}`"
+                note = (
+                    f"{len(shown)} of {len(item)} rows shown; " if len(item) > max_rows else ""
+                ) + f"CSV: `{csv.name}`"
                 md += [markdown_table(shown), "", f"*{note}*", ""]
                 body += [html_table(shown), f'<p class="note">{_inline(note)}</p>']
             elif isinstance(item, HtmlBlock):  # the page's own markup, e.g. the explorer
@@ -278,7 +303,9 @@ def _write_document(out: Path, tmp: Path, title: str, sections: Iterable, name: 
     (tmp / html_path.name).write_text(
         f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         f"<title>{html.escape(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"
-        + "\n".join(body) + "\n</body>\n</html>\n")
+        + "\n".join(body)
+        + "\n</body>\n</html>\n"
+    )
     return ReportFiles(md_path, html_path, tuple(tables))
 
 
@@ -286,9 +313,15 @@ def _summary_frame(summary: dict) -> pd.DataFrame:
     return pd.DataFrame({"item": list(summary), "value": [str(v) for v in summary.values()]})
 
 
-def run_sections(designs: pd.DataFrame, objectives: Sequence[str], out_dir: str | Path,
-                 summary: dict | None = None, exact: tuple | None = None,
-                 alpha: float = ALPHA, units: dict | None = None) -> list[Section]:
+def run_sections(
+    designs: pd.DataFrame,
+    objectives: Sequence[str],
+    out_dir: str | Path,
+    summary: dict | None = None,
+    exact: tuple | None = None,
+    alpha: float = ALPHA,
+    units: dict | None = None,
+) -> list[Section]:
     """Sections of a one-run report: the summary (``summary`` items, then the front counts),
     the paper-style design table (metrics normalised by the maximum, min / max / avg /
     st. dev. rows, Pareto and α-Pareto flags), the scatter matrix and parallel coordinates
@@ -302,27 +335,46 @@ def run_sections(designs: pd.DataFrame, objectives: Sequence[str], out_dir: str 
     counts = {**(summary or {}), **front_shares(flagged)}
     valid = flagged[flagged["valid"]]
     exact_keys = None if exact is None else exact[0]
-    figures = [*scatter_matrix(flagged, objectives, exact_keys, valid["key"], out / "objectives",
-                               units=units),
-               *parallel_coordinates(flagged, objectives, out / "pareto_designs", units=units)]
+    figures = [
+        *scatter_matrix(
+            flagged, objectives, exact_keys, valid["key"], out / "objectives", units=units
+        ),
+        *parallel_coordinates(flagged, objectives, out / "pareto_designs", units=units),
+    ]
     sections = [
         Section("Run summary", (_summary_frame(counts),)),
-        Section(f"Designs: metrics normalised by the maximum, Pareto and {alpha}-Pareto flags",
-                (paper_table(flagged, objectives).rename_axis("design"),)),
+        Section(
+            f"Designs: metrics normalised by the maximum, Pareto and {alpha}-Pareto flags",
+            (paper_table(flagged, objectives).rename_axis("design"),),
+        ),
         Section("Objectives and fronts", tuple(figures)),
     ]
     if exact is not None:
-        row = indicator_row(valid["key"].tolist(), valid[list(objectives)].to_numpy(float),
-                            exact[0], exact[1])
-        sections.append(Section("Indicators against the exact front", (
-            "Normalised by the exact front's ideal and nadir; hypervolume reference point 1.1 "
-            "in every normalised objective.", pd.DataFrame([row]))))
+        row = indicator_row(
+            valid["key"].tolist(), valid[list(objectives)].to_numpy(float), exact[0], exact[1]
+        )
+        sections.append(
+            Section(
+                "Indicators against the exact front",
+                (
+                    "Normalised by the exact front's ideal and nadir; hypervolume reference point "
+                    "1.1 in every normalised objective.",
+                    pd.DataFrame([row]),
+                ),
+            )
+        )
     return sections
 
 
-def comparison_sections(enumeration: pd.DataFrame, runs: dict, objectives: Sequence[str],
-                        out_dir: str | Path, budget: int | None = None,
-                        alpha: float = ALPHA, units: dict | None = None) -> list[Section]:
+def comparison_sections(
+    enumeration: pd.DataFrame,
+    runs: dict,
+    objectives: Sequence[str],
+    out_dir: str | Path,
+    budget: int | None = None,
+    alpha: float = ALPHA,
+    units: dict | None = None,
+) -> list[Section]:
     """Sections of a comparison report: the comparison table over seeds (median and
     quartiles, the enumeration as reference), every run's final indicators, the anytime
     curves (figure and ``anytime.csv``), per method the scatter matrix of the exact front
@@ -355,17 +407,23 @@ def comparison_sections(enumeration: pd.DataFrame, runs: dict, objectives: Seque
     curves.to_csv(curves_csv, index=False)
     methods = list(dict.fromkeys(m for m, _ in runs))
     seeds = sorted({s for _, s in runs})
-    setup = (f"- exact front: {len(keys)} Pareto designs of {int(enumeration['valid'].sum())} "
-             f"valid ({len(enumeration)} unique designs)\n"
-             f"- methods: {', '.join(map(str, methods))}; seeds: {len(seeds)}; final "
-             "indicators " + ("at the end of each run" if budget is None
-                              else f"after {budget} unique evaluations") + "\n"
-             "- indicators normalised by the exact front's ideal and nadir; hypervolume "
-             "reference point 1.1 in every normalised objective; `evals_to_recall`: unique "
-             "evaluations until every exact Pareto design was found (inf: never)")
-    found = {method: pd.concat([t.loc[t["valid"].astype(bool), "key"]
-                                for (m, _), t in runs.items() if m == method])
-             for method in methods}
+    setup = (
+        f"- exact front: {len(keys)} Pareto designs of {int(enumeration['valid'].sum())} "
+        f"valid ({len(enumeration)} unique designs)\n"
+        f"- methods: {', '.join(map(str, methods))}; seeds: {len(seeds)}; final "
+        "indicators "
+        + ("at the end of each run" if budget is None else f"after {budget} unique evaluations")
+        + "\n"
+        "- indicators normalised by the exact front's ideal and nadir; hypervolume "
+        "reference point 1.1 in every normalised objective; `evals_to_recall`: unique "
+        "evaluations until every exact Pareto design was found (inf: never)"
+    )
+    found = {
+        method: pd.concat(
+            [t.loc[t["valid"].astype(bool), "key"] for (m, _), t in runs.items() if m == method]
+        )
+        for method in methods
+    }
     fronts = scatter_matrix(enumeration, objectives, keys, found, out / "fronts", units=units)
     flagged = flag_fronts(enumeration, objectives, alpha)
     return [
@@ -373,14 +431,17 @@ def comparison_sections(enumeration: pd.DataFrame, runs: dict, objectives: Seque
         Section("Comparison over seeds: median [q25, q75]", (format_comparison(table),)),
         Section("Comparison over seeds (numbers)", (table,)),
         Section("Final indicators of every run", (finals,)),
-        Section("Anytime indicators", (*anytime_curves(curves, out / "anytime",
-                                                       enumeration=len(enumeration)),
-                                       curves_csv)),
-        Section("Exact front and the front found by each method over all its seeds",
-                tuple(fronts)),
-        Section(f"Exhaustive enumeration: metrics normalised by the maximum, Pareto and "
-                f"{alpha}-Pareto flags", (paper_table(flagged, objectives).rename_axis("design"),
-                                          *parallel_coordinates(flagged, objectives,
-                                                                out / "exact_pareto",
-                                                                units=units))),
+        Section(
+            "Anytime indicators",
+            (*anytime_curves(curves, out / "anytime", enumeration=len(enumeration)), curves_csv),
+        ),
+        Section("Exact front and the front found by each method over all its seeds", tuple(fronts)),
+        Section(
+            f"Exhaustive enumeration: metrics normalised by the maximum, Pareto and "
+            f"{alpha}-Pareto flags",
+            (
+                paper_table(flagged, objectives).rename_axis("design"),
+                *parallel_coordinates(flagged, objectives, out / "exact_pareto", units=units),
+            ),
+        ),
     ]

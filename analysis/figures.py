@@ -22,11 +22,19 @@ from analysis.similarity import check_distances, classical_mds  # noqa: E402
 from grammar_evo.design.pareto import non_dominated_mask  # noqa: E402
 
 GREY, EXACT, FOUND = "#b0b0b0", "#d62728", "#1f77b4"
-LABELS = {"hv_ratio": "hypervolume ratio", "igd_plus": "IGD+", "epsilon": "additive ε",
-          "recall": "recall of the exact front"}
+LABELS = {
+    "hv_ratio": "hypervolume ratio",
+    "igd_plus": "IGD+",
+    "epsilon": "additive ε",
+    "recall": "recall of the exact front",
+}
 # marker and colour of the special meshes of a similarity map (others: plain designs)
-ROLES = {"input": ("s", "#2ca02c"), "submesh": ("v", "#9467bd"),
-         "supermesh": ("^", "#ff7f0e"), "pareto": ("o", FOUND)}
+ROLES = {
+    "input": ("s", "#2ca02c"),
+    "submesh": ("v", "#9467bd"),
+    "supermesh": ("^", "#ff7f0e"),
+    "pareto": ("o", FOUND),
+}
 MARKERS = ("x", "+", "1", "2", "3", "4")
 # above this many valid designs, a scatter matrix names only the found fronts' designs
 MAX_NAMED = 60
@@ -64,8 +72,7 @@ def _valid(table: pd.DataFrame, objectives: Sequence[str]) -> pd.DataFrame:
 
 def _found_fronts(valid: pd.DataFrame, F: np.ndarray, found_keys) -> dict[str, np.ndarray]:
     """Label → mask of the non-dominated designs among each found set."""
-    sets = (dict(found_keys) if isinstance(found_keys, Mapping)
-            else {"found front": found_keys})
+    sets = dict(found_keys) if isinstance(found_keys, Mapping) else {"found front": found_keys}
     fronts = {}
     for label, keys in sets.items():
         found = valid["key"].isin(set(key_strings(keys))).to_numpy()
@@ -76,8 +83,14 @@ def _found_fronts(valid: pd.DataFrame, F: np.ndarray, found_keys) -> dict[str, n
     return fronts
 
 
-def scatter_matrix(table: pd.DataFrame, objectives: Sequence[str], exact_keys, found_keys,
-                   path: str | Path, units: Mapping[str, str] | None = None) -> list[Path]:
+def scatter_matrix(
+    table: pd.DataFrame,
+    objectives: Sequence[str],
+    exact_keys,
+    found_keys,
+    path: str | Path,
+    units: Mapping[str, str] | None = None,
+) -> list[Path]:
     """Draw every pair of objectives of the valid designs of ``table`` (grey), the exact
     front (``exact_keys``, red rings; None when there is none: then it is neither drawn nor
     in the legend) and the front of the found designs (the non-dominated ones among
@@ -108,14 +121,32 @@ def scatter_matrix(table: pd.DataFrame, objectives: Sequence[str], exact_keys, f
             else:
                 ax.scatter(F[:, j], F[:, i], s=8, c=GREY, label="designs")
                 if exact_keys is not None:
-                    ax.scatter(F[exact, j], F[exact, i], s=40, facecolors="none",
-                               edgecolors=EXACT, label="exact front")
+                    ax.scatter(
+                        F[exact, j],
+                        F[exact, i],
+                        s=40,
+                        facecolors="none",
+                        edgecolors=EXACT,
+                        label="exact front",
+                    )
                 for k, (label, front) in enumerate(fronts.items()):
-                    ax.scatter(F[front, j], F[front, i], s=22, c=[colours(k % 10)],
-                               marker=MARKERS[k % len(MARKERS)], label=label)
+                    ax.scatter(
+                        F[front, j],
+                        F[front, i],
+                        s=22,
+                        c=[colours(k % 10)],
+                        marker=MARKERS[k % len(MARKERS)],
+                        label=label,
+                    )
                 for r in np.flatnonzero(named):
-                    ax.annotate(valid["design"].iat[r], (F[r, j], F[r, i]), xytext=(2, 2),
-                                textcoords="offset points", fontsize=4.5, color="#333333")
+                    ax.annotate(
+                        valid["design"].iat[r],
+                        (F[r, j], F[r, i]),
+                        xytext=(2, 2),
+                        textcoords="offset points",
+                        fontsize=4.5,
+                        color="#333333",
+                    )
             if i == m - 1:
                 ax.set_xlabel(axis_label(objectives[j], units), fontsize=7)
             if j == 0:
@@ -123,12 +154,23 @@ def scatter_matrix(table: pd.DataFrame, objectives: Sequence[str], exact_keys, f
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     if m > 1:
         handles, labels = axes[1, 0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.93),
-                   ncol=len(labels), fontsize=7, frameon=False)
+        fig.legend(
+            handles,
+            labels,
+            loc="lower center",
+            bbox_to_anchor=(0.5, 0.93),
+            ncol=len(labels),
+            fontsize=7,
+            frameon=False,
+        )
     sizes = ", ".join(f"{label}: {int(f.sum())}" for label, f in fronts.items())
     exact_size = "" if exact_keys is None else f", exact front: {int(exact.sum())}"
-    fig.suptitle(f"{len(valid)} valid designs{exact_size}, {sizes}"
-                 + ("" if named.all() else "; ids of the fronts' designs"), fontsize=8, y=0.99)
+    fig.suptitle(
+        f"{len(valid)} valid designs{exact_size}, {sizes}"
+        + ("" if named.all() else "; ids of the fronts' designs"),
+        fontsize=8,
+        y=0.99,
+    )
     return save_figure(fig, path)
 
 
@@ -142,9 +184,14 @@ def _named(valid: pd.DataFrame, fronts: Mapping[str, np.ndarray]) -> np.ndarray:
     return np.logical_or.reduce([*fronts.values(), np.zeros(len(valid), dtype=bool)])
 
 
-def parallel_coordinates(table: pd.DataFrame, objectives: Sequence[str], path: str | Path,
-                         pareto: str = "pareto", label: str = "design",
-                         units: Mapping[str, str] | None = None) -> list[Path]:
+def parallel_coordinates(
+    table: pd.DataFrame,
+    objectives: Sequence[str],
+    path: str | Path,
+    pareto: str = "pareto",
+    label: str = "design",
+    units: Mapping[str, str] | None = None,
+) -> list[Path]:
     """Draw the Pareto designs (column ``pareto``; computed if absent) across the objectives,
     each scaled to [0, 1] between its minimum and maximum over the valid designs (0 best),
     the other valid designs faint, each Pareto line labelled by column ``label``; each axis
@@ -166,15 +213,26 @@ def parallel_coordinates(table: pd.DataFrame, objectives: Sequence[str], path: s
     scaled = (F - lo) / span
     x = np.arange(len(objectives))
     fig, ax = plt.subplots(figsize=(1.6 * len(objectives) + 2.5, 3.6))
-    ax.add_collection(LineCollection([np.column_stack([x, y]) for y in scaled[~front]],
-                                     colors=GREY, linewidths=0.6, alpha=0.5))
-    names = (valid[label].astype(str).to_numpy() if label in valid.columns
-             else np.arange(len(valid)).astype(str))
+    ax.add_collection(
+        LineCollection(
+            [np.column_stack([x, y]) for y in scaled[~front]],
+            colors=GREY,
+            linewidths=0.6,
+            alpha=0.5,
+        )
+    )
+    names = (
+        valid[label].astype(str).to_numpy()
+        if label in valid.columns
+        else np.arange(len(valid)).astype(str)
+    )
     colours = plt.get_cmap("tab10")
     for k, (y, name) in enumerate(zip(scaled[front], names[front], strict=True)):
         ax.plot(x, y, marker="o", ms=3, lw=1.4, color=colours(k % 10), label=name)
-    ranges = [f"{axis_label(n, units)}\n{lo[k]:.3g} to {hi[k]:.3g}" if len(F) else
-              axis_label(n, units) for k, n in enumerate(objectives)]
+    ranges = [
+        f"{axis_label(n, units)}\n{lo[k]:.3g} to {hi[k]:.3g}" if len(F) else axis_label(n, units)
+        for k, n in enumerate(objectives)
+    ]
     ax.set_xticks(x, ranges, fontsize=7)
     ax.set_xlim(-0.2, max(len(objectives) - 1, 0) + 0.2)
     ax.set_ylim(-0.05, 1.05)
@@ -185,9 +243,12 @@ def parallel_coordinates(table: pd.DataFrame, objectives: Sequence[str], path: s
     return save_figure(fig, path)
 
 
-def anytime_curves(curves: pd.DataFrame, path: str | Path,
-                   indicators: Sequence[str] = INDICATORS,
-                   enumeration: float | None = None) -> list[Path]:
+def anytime_curves(
+    curves: pd.DataFrame,
+    path: str | Path,
+    indicators: Sequence[str] = INDICATORS,
+    enumeration: float | None = None,
+) -> list[Path]:
     """Draw each indicator against the unique-evaluation budget: per method the median over
     seeds and the interquartile band, one panel per indicator; ``enumeration`` (the number
     of unique designs) is marked as a dashed line. Infinite values (nothing found yet) are
@@ -199,16 +260,16 @@ def anytime_curves(curves: pd.DataFrame, path: str | Path,
         If ``curves`` (an :func:`analysis.anytime.anytime_runs` frame) lacks a column.
     """
     bands = anytime_bands(curves, indicators)
-    fig, axes = plt.subplots(1, len(indicators), figsize=(3.2 * len(indicators), 2.8),
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(indicators), figsize=(3.2 * len(indicators), 2.8), squeeze=False
+    )
     colours = plt.get_cmap("tab10")
     for ax, name in zip(axes[0], indicators, strict=True):
         for k, (method, band) in enumerate(bands.groupby("method", sort=False)):
             x = band["budget"].to_numpy(dtype=float)
             v = band[[f"{name}_q25", f"{name}_median", f"{name}_q75"]].to_numpy(dtype=float)
             v = np.where(np.isfinite(v), v, np.nan)
-            ax.fill_between(x, v[:, 0], v[:, 2], color=colours(k % 10), alpha=0.25,
-                            linewidth=0)
+            ax.fill_between(x, v[:, 0], v[:, 2], color=colours(k % 10), alpha=0.25, linewidth=0)
             ax.plot(x, v[:, 1], color=colours(k % 10), lw=1.4, label=str(method))
         if enumeration is not None:
             ax.axvline(enumeration, color="k", ls="--", lw=0.8, label="enumeration")
@@ -220,8 +281,13 @@ def anytime_curves(curves: pd.DataFrame, path: str | Path,
     return save_figure(fig, path)
 
 
-def similarity_map(distances, labels: Sequence[str], marks: Mapping[int, str] | None,
-                   path: str | Path, links: bool = True) -> list[Path]:
+def similarity_map(
+    distances,
+    labels: Sequence[str],
+    marks: Mapping[int, str] | None,
+    path: str | Path,
+    links: bool = True,
+) -> list[Path]:
     """Place designs in the plane by classical MDS of their distance matrix, labelled,
     with the meshes of ``marks`` (index → role: "input", "submesh", "supermesh", "pareto"
     or any other legend text) drawn distinctly and, with ``links``, a line between every
@@ -246,20 +312,25 @@ def similarity_map(distances, labels: Sequence[str], marks: Mapping[int, str] | 
     positive = D[D > 0]
     if links and positive.size:
         i, j = np.nonzero(np.triu(np.equal(D, positive.min())))
-        ax.add_collection(LineCollection(np.stack([xy[i], xy[j]], axis=1), colors=GREY,
-                                         linewidths=0.7, zorder=1))
+        ax.add_collection(
+            LineCollection(np.stack([xy[i], xy[j]], axis=1), colors=GREY, linewidths=0.7, zorder=1)
+        )
     plain = [k for k in range(n) if k not in marks]
     ax.scatter(xy[plain, 0], xy[plain, 1], s=28, c="#404040", zorder=2, label="design")
     for role in dict.fromkeys(marks.values()):
         idx = [k for k, r in marks.items() if r == role]
         marker, colour = ROLES.get(role, ("D", "#8c564b"))
-        ax.scatter(xy[idx, 0], xy[idx, 1], s=70, marker=marker, c=colour, zorder=3,
-                   label=role)
+        ax.scatter(xy[idx, 0], xy[idx, 1], s=70, marker=marker, c=colour, zorder=3, label=role)
     for k in range(n):
         same = np.flatnonzero(D[k] == 0)  # isomorphic designs share a place and a label
         if same[0] == k:
-            ax.annotate(", ".join(str(labels[j]) for j in same), xy[k], xytext=(4, 4),
-                        textcoords="offset points", fontsize=7)
+            ax.annotate(
+                ", ".join(str(labels[j]) for j in same),
+                xy[k],
+                xytext=(4, 4),
+                textcoords="offset points",
+                fontsize=7,
+            )
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xticks([])
     ax.set_yticks([])

@@ -61,8 +61,10 @@ def _coarse_lines(item: GalleryItem) -> tuple[list[np.ndarray], list[np.ndarray]
     dense = item.dense
     if dense is not None and len(dense.coarse_edge_paths) == len(m.edges):
         xy = dense.vertices[:, :2]
-        paths = {tuple(e): xy[p] for e, p in zip(dense.coarse_edges.tolist(),
-                                                   dense.coarse_edge_paths, strict=True)}
+        paths = {
+            tuple(e): xy[p]
+            for e, p in zip(dense.coarse_edges.tolist(), dense.coarse_edge_paths, strict=True)
+        }
         points = xy[dense.coarse_vertices]
     else:
         paths = {(u, v): m.vertices[[u, v], :2] for u, v in m.edges}
@@ -75,9 +77,13 @@ def _coarse_lines(item: GalleryItem) -> tuple[list[np.ndarray], list[np.ndarray]
 def draw_design(ax, item: GalleryItem) -> None:
     """Draw one design in plan on ``ax``."""
     if item.dense is not None:
-        ax.add_collection(LineCollection(
-            _segments(item.dense.vertices, _dense_edges(item.dense.faces.tolist())),
-            colors=GREY, linewidths=0.4))
+        ax.add_collection(
+            LineCollection(
+                _segments(item.dense.vertices, _dense_edges(item.dense.faces.tolist())),
+                colors=GREY,
+                linewidths=0.4,
+            )
+        )
     interior, boundary, singular = _coarse_lines(item)
     ax.add_collection(LineCollection(interior, colors=BLACK, linewidths=1.0))
     ax.add_collection(LineCollection(boundary, colors=RED, linewidths=1.4))
@@ -99,8 +105,9 @@ def draw_bars(ax, item: GalleryItem, names: Sequence[str]) -> None:
     ax.tick_params(axis="y", labelsize=5)
 
 
-def design_gallery(items: Sequence[GalleryItem], metric_names: Sequence[str],
-                   path: str | Path, columns: int = 7) -> list[Path]:
+def design_gallery(
+    items: Sequence[GalleryItem], metric_names: Sequence[str], path: str | Path, columns: int = 7
+) -> list[Path]:
     """Draw every design with its bar chart; write PNG and SVG next to ``path``.
 
     Returns the files written.

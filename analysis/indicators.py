@@ -75,8 +75,9 @@ def front_bounds(exact_F) -> tuple[np.ndarray, np.ndarray]:
     return E.min(axis=0), E.max(axis=0)
 
 
-def normalise_against_front(found_F, exact_F, ideal=None, nadir=None
-                            ) -> tuple[np.ndarray, np.ndarray]:
+def normalise_against_front(
+    found_F, exact_F, ideal=None, nadir=None
+) -> tuple[np.ndarray, np.ndarray]:
     """Return the found and exact objectives normalised by ``ideal`` and ``nadir`` (default:
     the exact front's own).
 
@@ -162,8 +163,9 @@ def recall(found_keys: Iterable, exact_keys: Iterable) -> float:
     return len(exact.intersection(key_strings(found_keys))) / len(exact)
 
 
-def indicator_row(found_keys: Sequence, found_F, exact_keys: Sequence, exact_F,
-                  ideal=None, nadir=None) -> dict[str, float]:
+def indicator_row(
+    found_keys: Sequence, found_F, exact_keys: Sequence, exact_F, ideal=None, nadir=None
+) -> dict[str, float]:
     """Return every indicator of :data:`INDICATORS` and ``found`` (the number of found
     designs) as a dict; ``found_F`` holds the objectives of the valid found designs, one row
     per key of ``found_keys``.
@@ -177,12 +179,17 @@ def indicator_row(found_keys: Sequence, found_F, exact_keys: Sequence, exact_F,
     if len(found_keys) != n_found:
         raise ValueError(f"{len(found_keys)} found keys but {n_found} found objective rows")
     if len(exact_keys) != len(np.asarray(exact_F)):
-        raise ValueError(f"{len(exact_keys)} exact keys but {len(np.asarray(exact_F))} exact "
-                         "objective rows")
+        raise ValueError(
+            f"{len(exact_keys)} exact keys but {len(np.asarray(exact_F))} exact objective rows"
+        )
     args = (found_F, exact_F, ideal, nadir)
-    return {"hv_ratio": hypervolume_ratio(*args), "igd_plus": igd_plus(*args),
-            "epsilon": additive_epsilon(*args), "recall": recall(found_keys, exact_keys),
-            "found": len(found_keys)}
+    return {
+        "hv_ratio": hypervolume_ratio(*args),
+        "igd_plus": igd_plus(*args),
+        "epsilon": additive_epsilon(*args),
+        "recall": recall(found_keys, exact_keys),
+        "found": len(found_keys),
+    }
 
 
 def exact_front(table: pd.DataFrame, objectives: Sequence[str]) -> tuple[list[str], np.ndarray]:

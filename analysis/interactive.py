@@ -55,8 +55,12 @@ def _number(value) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def explorer_data(designs: pd.DataFrame, objectives: Sequence[str],
-                  units: Mapping[str, str], pictured: Sequence[str]) -> dict:
+def explorer_data(
+    designs: pd.DataFrame,
+    objectives: Sequence[str],
+    units: Mapping[str, str],
+    pictured: Sequence[str],
+) -> dict:
     """The explorer's data: objectives, units and one entry per design (id, genome,
     validity, Pareto flag, objective values, its picture's name when ``pictured``).
 
@@ -66,25 +70,38 @@ def explorer_data(designs: pd.DataFrame, objectives: Sequence[str],
         If ``designs`` lacks a column (``design``, ``genome``, ``valid``, ``pareto``, an
         objective).
     """
-    missing = [c for c in ("design", "genome", "valid", "pareto", *objectives)
-               if c not in designs.columns]
+    missing = [
+        c for c in ("design", "genome", "valid", "pareto", *objectives) if c not in designs.columns
+    ]
     if missing:
         raise ValueError(f"the design table lacks the columns {missing}")
     pictured = set(pictured)
-    rows = [{"design": str(row["design"]), "genome": str(row["genome"]),
-             "valid": bool(row["valid"]), "pareto": bool(row["pareto"]) and bool(row["valid"]),
-             "metrics": {n: _number(row[n]) for n in objectives},
-             "picture": picture_name(row["design"]) if row["design"] in pictured else None}
-            for _, row in designs.iterrows()]
-    return {"objectives": list(objectives), "units": {n: str(units[n]) for n in objectives
-                                                      if units.get(n)},
-            "designs": rows,
-            "unpictured": "Not pictured in this report: `grammar-evo report RUN "
-                          "--all-designs` pictures every design."}
+    rows = [
+        {
+            "design": str(row["design"]),
+            "genome": str(row["genome"]),
+            "valid": bool(row["valid"]),
+            "pareto": bool(row["pareto"]) and bool(row["valid"]),
+            "metrics": {n: _number(row[n]) for n in objectives},
+            "picture": picture_name(row["design"]) if row["design"] in pictured else None,
+        }
+        for _, row in designs.iterrows()
+    ]
+    return {
+        "objectives": list(objectives),
+        "units": {n: str(units[n]) for n in objectives if units.get(n)},
+        "designs": rows,
+        "unpictured": "Not pictured in this report: `grammar-evo report RUN "
+        "--all-designs` pictures every design.",
+    }
 
 
-def explorer(designs: pd.DataFrame, objectives: Sequence[str], units: Mapping[str, str],
-             pictured: Sequence[str]) -> HtmlBlock:
+def explorer(
+    designs: pd.DataFrame,
+    objectives: Sequence[str],
+    units: Mapping[str, str],
+    pictured: Sequence[str],
+) -> HtmlBlock:
     """Return the design explorer of a design table (see :func:`explorer_data`) as a block
     of HTML (its style, data and script inline) and a Markdown note.
 
@@ -96,8 +113,7 @@ def explorer(designs: pd.DataFrame, objectives: Sequence[str], units: Mapping[st
     data = json.dumps(explorer_data(designs, objectives, units, pictured))
     # inside <script>, "</" could end the element early
     data = data.replace("</", "<\\/")
-    options = '<select class="explorer-x"></select> against <select class="explorer-y">' \
-              "</select>"
+    options = '<select class="explorer-x"></select> against <select class="explorer-y"></select>'
     block = f"""<div class="explorer">
 <style>{STYLE}</style>
 <script type="application/json" class="explorer-data">{data}</script>
@@ -112,7 +128,9 @@ def explorer(designs: pd.DataFrame, objectives: Sequence[str], units: Mapping[st
 <div class="explorer-panel"></div>
 <script>{SCRIPT.read_text()}</script>
 </div>"""
-    note = ("*The HTML report (`report.html`) has the interactive design explorer here: "
-            "the designs in a scatter plot and in parallel coordinates, filtered by metric "
-            "ranges, each design's pictures and metrics on pointing at it.*")
+    note = (
+        "*The HTML report (`report.html`) has the interactive design explorer here: "
+        "the designs in a scatter plot and in parallel coordinates, filtered by metric "
+        "ranges, each design's pictures and metrics on pointing at it.*"
+    )
     return HtmlBlock(block, note)

@@ -84,18 +84,23 @@ def publish(staging: Path, out: Path) -> list[Path]:
             target = out / name
             if not (target.exists() or target.is_symlink()):
                 continue
-            if target.is_symlink() or not target.is_file() or _sha256(target) not in written.get(
-                    name, ()):
+            if (
+                target.is_symlink()
+                or not target.is_file()
+                or _sha256(target) not in written.get(name, ())
+            ):
                 raise ConfigError(
                     f"{target} exists and no grammar_evo report wrote it (or it was changed "
                     "since): the report will not overwrite it; move it away and write the "
                     "report again (grammar-evo report), or give the run another output "
-                    "directory ([output] or --output)")
+                    "directory ([output] or --output)"
+                )
         hashes = {name: _sha256(p) for name, p in zip(names, files, strict=True)}
         # listed before the move, with the old hashes kept until it is done, so that a kill
         # in between leaves every file either listed or untouched
-        _write_manifest(out, {**written, **{n: sorted({*written.get(n, ()), h})
-                                            for n, h in hashes.items()}})
+        _write_manifest(
+            out, {**written, **{n: sorted({*written.get(n, ()), h}) for n, h in hashes.items()}}
+        )
         for name, p in zip(names, files, strict=True):
             (out / name).parent.mkdir(parents=True, exist_ok=True)
             os.replace(p, out / name)

@@ -41,8 +41,12 @@ def invalid_by_class(invalid: dict[str, int]) -> pd.DataFrame:
         code = reason_class(reason)
         totals[code] = totals.get(code, 0) + int(n)
     rows = sorted(totals.items(), key=lambda kv: (-kv[1], kv[0]))
-    return pd.DataFrame([(c, n, REASON_CLASSES.get(c, "")) for c, n in rows],
-                        columns=["class", "genomes", "meaning"])
+    return pd.DataFrame(
+        [(c, n, REASON_CLASSES.get(c, "")) for c, n in rows],
+        columns=["class", "genomes", "meaning"],
+    )
+
+
 # how many directories above a run an enumeration may be: a single seed's run directory is
 # the output (enumeration in output/enumeration), several seeds' are output/seed-N, and a
 # comparison's output/comparison/<method>/seed-N
@@ -81,8 +85,9 @@ def find_enumeration(run_dir: str | Path) -> Path | None:
         if not (candidate / STORE_NAME).is_file():
             continue
         other = read_table(candidate, "run").iloc[0]
-        if (other["kind"], other["status"]) == ("enumeration", "completed") and other[
-                "config"]["problem"] == run["config"]["problem"]:
+        if (other["kind"], other["status"]) == ("enumeration", "completed") and other["config"][
+            "problem"
+        ] == run["config"]["problem"]:
             return candidate
     return None
 
@@ -91,8 +96,9 @@ def _by_key(table: pd.DataFrame) -> pd.DataFrame:
     return table.set_index(pd.Index(key_strings(table["key"])))
 
 
-def as_enumerated(table: pd.DataFrame, enumeration: pd.DataFrame,
-                  objectives: Sequence[str]) -> pd.DataFrame:
+def as_enumerated(
+    table: pd.DataFrame, enumeration: pd.DataFrame, objectives: Sequence[str]
+) -> pd.DataFrame:
     """Return a run's design table with each design's validity and objectives as the
     enumeration evaluated it.
 
@@ -111,8 +117,10 @@ def as_enumerated(table: pd.DataFrame, enumeration: pd.DataFrame,
     keys = key_strings(table["key"])
     missing = sorted(set(keys) - set(reference.index))
     if missing:
-        raise ValueError(f"the run holds {len(missing)} designs the enumeration does not "
-                         f"(e.g. key {missing[0]}): another problem?")
+        raise ValueError(
+            f"the run holds {len(missing)} designs the enumeration does not "
+            f"(e.g. key {missing[0]}): another problem?"
+        )
     columns = ["valid", *objectives]
     values = reference.loc[keys, columns]
     return table.assign(**{c: values[c].to_numpy() for c in columns})
@@ -143,59 +151,77 @@ def _normalisable(designs: pd.DataFrame, objectives: list[str]) -> bool:
     return len(F) == 0 or bool(np.all(F.max(axis=0) > 0))
 
 
-def _summary(run: pd.Series, designs: pd.DataFrame, run_dir: Path,
-             enumeration: Path | None) -> dict:
+def _summary(
+    run: pd.Series, designs: pd.DataFrame, run_dir: Path, enumeration: Path | None
+) -> dict:
     items = {"kind": run["kind"], "problem": run["problem"]}
     if run["kind"] == "search":
         items["seed"] = run["seed"]
-    items.update({
-        "status": _status(run, run_dir),
-        "started": run["started"], "ended": run["ended"], "sessions": run["sessions"],
-        "objectives (minimised)": ", ".join(run["objectives"]),
-        "unique designs evaluated": len(designs),
-        "valid designs": int(designs["valid"].sum()),
-    })
+    items.update(
+        {
+            "status": _status(run, run_dir),
+            "started": run["started"],
+            "ended": run["ended"],
+            "sessions": run["sessions"],
+            "objectives (minimised)": ", ".join(run["objectives"]),
+            "unique designs evaluated": len(designs),
+            "valid designs": int(designs["valid"].sum()),
+        }
+    )
     if run["kind"] == "search":
         termination = run["config"].get("termination") or {}
-        items.update({"termination": ", ".join(f"{k} = {v}" for k, v in termination.items()
-                                               if v is not None),
-                      "generations": run["generations"], "pymoo n_eval": run["n_eval"],
-                      "exact front": "-" if enumeration is None
-                      else os.path.relpath(enumeration, run_dir)})
+        items.update(
+            {
+                "termination": ", ".join(
+                    f"{k} = {v}" for k, v in termination.items() if v is not None
+                ),
+                "generations": run["generations"],
+                "pymoo n_eval": run["n_eval"],
+                "exact front": "-"
+                if enumeration is None
+                else os.path.relpath(enumeration, run_dir),
+            }
+        )
         items.update(_against_space(designs, enumeration, list(run["objectives"])))
     items["versions"] = ", ".join(f"{k} {v}" for k, v in (run["versions"] or {}).items())
     return items
 
 
-def _against_space(designs: pd.DataFrame, enumeration: Path | None,
-                   objectives: list[str]) -> dict:
+def _against_space(designs: pd.DataFrame, enumeration: Path | None, objectives: list[str]) -> dict:
     """Summary rows putting a search beside its space: the genomes, the designs and the exact
     front of the enumeration when there is one, and how much of them the search evaluated."""
     if designs.empty:
         return {}
     genomes = 2 ** len(designs["genome"].iloc[0])
     if enumeration is None:
-        return {"space": f"{genomes} genomes; designs not enumerated (grammar-evo enumerate "
-                         "<config> puts the exact front beside the run)"}
+        return {
+            "space": f"{genomes} genomes; designs not enumerated (grammar-evo enumerate "
+            "<config> puts the exact front beside the run)"
+        }
     enumerated = read_table(enumeration, "designs")
     keys, _ = exact_front(enumerated, objectives)
     found = set(key_strings(designs["key"])) & set(keys)
-    return {"space": f"{genomes} genomes, {len(enumerated)} designs (enumerated)",
-            "designs evaluated of the space": f"{len(designs)} of {len(enumerated)}",
-            "exact front found": f"{len(found)} of {len(keys)} exact Pareto designs"}
+    return {
+        "space": f"{genomes} genomes, {len(enumerated)} designs (enumerated)",
+        "designs evaluated of the space": f"{len(designs)} of {len(enumerated)}",
+        "exact front found": f"{len(found)} of {len(keys)} exact Pareto designs",
+    }
 
 
 def _status(run: pd.Series, run_dir: Path) -> str:
     """The run's status and why; a run marked running that no process holds the lock of was
     killed (nothing else leaves a session unrecorded)."""
     if run["status"] == "running" and lock_holder(run_dir) is None:
-        return ("running when last stored, but no process runs it: it was killed; continue it "
-                "with --resume")
+        return (
+            "running when last stored, but no process runs it: it was killed; continue it "
+            "with --resume"
+        )
     return f"{run['status']} ({run['stop_reason']})"
 
 
-def _indicators(designs: pd.DataFrame, enumeration: pd.DataFrame, objectives: list[str],
-                where: str) -> Section:
+def _indicators(
+    designs: pd.DataFrame, enumeration: pd.DataFrame, objectives: list[str], where: str
+) -> Section:
     heading = "Indicators against the exact front"
     try:
         measured = as_enumerated(designs, enumeration, objectives)
@@ -205,12 +231,17 @@ def _indicators(designs: pd.DataFrame, enumeration: pd.DataFrame, objectives: li
     keys, F = exact_front(enumeration, objectives)
     row = indicator_row(valid["key"].tolist(), valid[objectives].to_numpy(dtype=float), keys, F)
     deviation = largest_deviation([designs], enumeration, objectives)
-    return Section(heading, (
-        f"Against the exact front of the enumeration in `{where}`, each design's objectives "
-        f"as the enumeration evaluated it (this run's differ by {deviation:.3g} at most, "
-        "relative: a design's metrics depend slightly on the genome that represents it); "
-        "normalised by the exact front's ideal and nadir; hypervolume reference point 1.1 "
-        "in every normalised objective.", pd.DataFrame([row])))
+    return Section(
+        heading,
+        (
+            f"Against the exact front of the enumeration in `{where}`, each design's objectives "
+            f"as the enumeration evaluated it (this run's differ by {deviation:.3g} at most, "
+            "relative: a design's metrics depend slightly on the genome that represents it); "
+            "normalised by the exact front's ideal and nadir; hypervolume reference point 1.1 "
+            "in every normalised objective.",
+            pd.DataFrame([row]),
+        ),
+    )
 
 
 def write_run_report(run_dir: str | Path, all_designs: bool = False) -> Path:
@@ -247,36 +278,88 @@ def _write_report(run_dir: Path, tmp: Path, all_designs: bool = False) -> Path:
     if _normalisable(designs, objectives):
         sections = run_sections(designs, objectives, tmp, summary, units=units)
         if enumeration is not None:
-            sections.append(_indicators(designs, read_table(enumeration, "designs"),
-                                        objectives, os.path.relpath(enumeration, run_dir)))
+            sections.append(
+                _indicators(
+                    designs,
+                    read_table(enumeration, "designs"),
+                    objectives,
+                    os.path.relpath(enumeration, run_dir),
+                )
+            )
     else:
-        sections = [Section("Run summary", (
-            pd.DataFrame({"item": list(summary), "value": [str(v) for v in summary.values()]}),
-            "No design table normalised by the maximum, nor figures: an objective's maximum "
-            "over the valid designs is not positive."))]
+        sections = [
+            Section(
+                "Run summary",
+                (
+                    pd.DataFrame(
+                        {"item": list(summary), "value": [str(v) for v in summary.values()]}
+                    ),
+                    "No design table normalised by the maximum, nor figures: an objective's "
+                    "maximum over the valid designs is not positive.",
+                ),
+            )
+        ]
     sections += design_sections(designs, objectives, problem, tmp, all_designs, why)
-    sections.append(Section("Front", (
-        "The non-dominated valid designs (ties kept); `eval_order`: the design's place in "
-        "the order the run evaluated its designs (1 = first).",
-        front_table(designs, objectives))))
+    sections.append(
+        Section(
+            "Front",
+            (
+                "The non-dominated valid designs (ties kept); `eval_order`: the design's place in "
+                "the order the run evaluated its designs (1 = first).",
+                front_table(designs, objectives),
+            ),
+        )
+    )
     if run["invalid"]:
-        sections.append(Section("Invalid genomes by class", (
-            "Each reason's stable class (`grammar_evo.evaluators.reasons`) and why a design "
-            "of that class is invalid.", invalid_by_class(run["invalid"]))))
-        sections.append(Section("Invalid genomes by reason", (pd.DataFrame(
-            sorted(run["invalid"].items()), columns=["reason", "genomes"]),)))
+        sections.append(
+            Section(
+                "Invalid genomes by class",
+                (
+                    "Each reason's stable class (`grammar_evo.evaluators.reasons`) and why a "
+                    "design of that class is invalid.",
+                    invalid_by_class(run["invalid"]),
+                ),
+            )
+        )
+        sections.append(
+            Section(
+                "Invalid genomes by reason",
+                (pd.DataFrame(sorted(run["invalid"].items()), columns=["reason", "genomes"]),),
+            )
+        )
     generations = read_table(run_dir, "generations")
     if not generations.empty:
-        sections.append(Section("Generations", (generations[[
-            "generation", "offspring", "n_eval", "unique_designs", "valid_designs",
-            "front_size"]],)))
-    sections.append(Section("Designs", (
-        f"Every design evaluated; the store: `{STORE_NAME}`.",
-        designs.drop(columns=["key", "metrics", "geometry", "timings"]))))
+        sections.append(
+            Section(
+                "Generations",
+                (
+                    generations[
+                        [
+                            "generation",
+                            "offspring",
+                            "n_eval",
+                            "unique_designs",
+                            "valid_designs",
+                            "front_size",
+                        ]
+                    ],
+                ),
+            )
+        )
+    sections.append(
+        Section(
+            "Designs",
+            (
+                f"Every design evaluated; the store: `{STORE_NAME}`.",
+                designs.drop(columns=["key", "metrics", "geometry", "timings"]),
+            ),
+        )
+    )
     kind = "Search" if run["kind"] == "search" else "Enumeration"
     seed = f", seed {run['seed']}" if run["kind"] == "search" else ""
-    files = write_document(tmp, f"{kind} of problem {run['problem']}{seed}", sections,
-                           name=Path(REPORT_NAME).stem)
+    files = write_document(
+        tmp, f"{kind} of problem {run['problem']}{seed}", sections, name=Path(REPORT_NAME).stem
+    )
     return files.markdown
 
 
@@ -303,8 +386,7 @@ def write_tables(run_dir: str | Path) -> tuple[Path, ...]:
         table = pd.DataFrame({"note": [f"no normalised table: {err}"]})
     shares = pd.DataFrame([front_shares(flagged)])
     with staged(run_dir) as tmp:
-        for name, df, index in (("paper_table", table, True),
-                                ("front_shares", shares, False)):
+        for name, df, index in (("paper_table", table, True), ("front_shares", shares, False)):
             df.to_csv(tmp / f"{name}.csv", index=index)
             (tmp / f"{name}.md").write_text(markdown_table(df) + "\n")
             out += [run_dir / f"{name}.csv", run_dir / f"{name}.md"]

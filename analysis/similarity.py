@@ -54,9 +54,13 @@ class _PairDistance:
         return distance(pair[0], pair[1], fast=self.fast).distance
 
 
-def distance_matrix(meshes: Sequence[QuadMesh], known: Mapping | None = None,
-                    max_pairs: int | None = None, executor: Executor | None = None,
-                    fast: bool = True) -> DistanceMatrix:
+def distance_matrix(
+    meshes: Sequence[QuadMesh],
+    known: Mapping | None = None,
+    max_pairs: int | None = None,
+    executor: Executor | None = None,
+    fast: bool = True,
+) -> DistanceMatrix:
     """Return the pairwise topological distances of ``meshes``.
 
     Each isomorphism class is compared once; pairs in ``known`` (a previous result's
@@ -78,8 +82,10 @@ def distance_matrix(meshes: Sequence[QuadMesh], known: Mapping | None = None,
             raise TypeError(f"mesh {i} is a {type(m).__name__}, not a QuadMesh")
     for i, m in enumerate(meshes):
         if m.n_boundaries != meshes[0].n_boundaries:
-            raise ValueError(f"mesh {i} has {m.n_boundaries} boundaries but mesh 0 has "
-                             f"{meshes[0].n_boundaries}: distances need equal boundary counts")
+            raise ValueError(
+                f"mesh {i} has {m.n_boundaries} boundaries but mesh 0 has "
+                f"{meshes[0].n_boundaries}: distances need equal boundary counts"
+            )
     keys = tuple(canonical_key(m) for m in meshes)
     pairs = dict(known or {})
     first = {}
@@ -87,10 +93,13 @@ def distance_matrix(meshes: Sequence[QuadMesh], known: Mapping | None = None,
         first.setdefault(k, i)
     todo = [pair_key(a, b) for a, b in combinations(first, 2) if pair_key(a, b) not in pairs]
     if max_pairs is not None and len(todo) > max_pairs:
-        raise ValueError(f"{len(todo)} distances to compute for {len(meshes)} meshes "
-                         f"({len(first)} distinct), more than max_pairs = {max_pairs}")
+        raise ValueError(
+            f"{len(todo)} distances to compute for {len(meshes)} meshes "
+            f"({len(first)} distinct), more than max_pairs = {max_pairs}"
+        )
     results = (executor or SerialExecutor()).map(
-        _PairDistance(fast), [(meshes[first[a]], meshes[first[b]]) for a, b in todo])
+        _PairDistance(fast), [(meshes[first[a]], meshes[first[b]]) for a, b in todo]
+    )
     pairs.update(zip(todo, results, strict=True))
     n = len(meshes)
     matrix = np.zeros((n, n), dtype=int)

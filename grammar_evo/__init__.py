@@ -58,9 +58,23 @@ _LAZY = {
     "run_experiment": "grammar_evo.search.runner",
     "run_search": "grammar_evo.search.runner",
 }
-_SUBPACKAGES = frozenset({"algebra", "config", "demo", "design", "errors", "evaluators",
-                          "geometry", "grammar", "linalg", "mechanics", "mesh", "runtime",
-                          "search"})
+_SUBPACKAGES = frozenset(
+    {
+        "algebra",
+        "config",
+        "demo",
+        "design",
+        "errors",
+        "evaluators",
+        "geometry",
+        "grammar",
+        "linalg",
+        "mechanics",
+        "mesh",
+        "runtime",
+        "search",
+    }
+)
 
 
 def __getattr__(name: str):

@@ -157,10 +157,17 @@ class ExperimentConfig:
         problem = asdict(self.problem)
         if problem["spec"] is None:
             del problem["spec"]  # a registered problem is stored as it was before specs
-        return json.loads(json.dumps({
-            "name": self.name, "problem": problem,
-            "algorithm": asdict(self.algorithm), "operators": asdict(self.operators),
-            "termination": asdict(self.termination)}))
+        return json.loads(
+            json.dumps(
+                {
+                    "name": self.name,
+                    "problem": problem,
+                    "algorithm": asdict(self.algorithm),
+                    "operators": asdict(self.operators),
+                    "termination": asdict(self.termination),
+                }
+            )
+        )
 
     def run_dir(self, seed: int) -> Path:
         """The run directory of ``seed``: ``output`` for a single seed, else ``output/seed-N``."""
@@ -192,19 +199,20 @@ def load_config(path: str | Path) -> ExperimentConfig:
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except UnicodeDecodeError as err:
-        raise ConfigError(f"{path}: not UTF-8 text (byte {err.object[err.start]:#04x} at "
-                          f"offset {err.start})") from err
+        raise ConfigError(
+            f"{path}: not UTF-8 text (byte {err.object[err.start]:#04x} at offset {err.start})"
+        ) from err
     except tomllib.TOMLDecodeError as err:
         raise ConfigError(f"{path}: not valid TOML: {err}") from err
     try:
-        return parse_config(data, base=path.resolve().parent, default_name=path.stem,
-                            source=path)
+        return parse_config(data, base=path.resolve().parent, default_name=path.stem, source=path)
     except ConfigError as err:
         raise ConfigError(f"{path}: {err}") from err
 
 
-def parse_config(data: dict, base: Path | None = None, default_name: str = "run",
-                 source: Path | None = None) -> ExperimentConfig:
+def parse_config(
+    data: dict, base: Path | None = None, default_name: str = "run", source: Path | None = None
+) -> ExperimentConfig:
     """Validate a config given as a dict (a parsed TOML document); see :func:`load_config`.
 
     The memory check assumes the smallest problem (one gene); :func:`check_memory` repeats it
@@ -216,8 +224,21 @@ def parse_config(data: dict, base: Path | None = None, default_name: str = "run"
     >>> config.name, config.problem.name, config.termination.generations, config.seeds
     ('run', 'toy', 3, (1,))
     """
-    _keys("top level", data, {"name", "seed", "seeds", "output", "problem", "algorithm",
-                              "operators", "termination", "executor"})
+    _keys(
+        "top level",
+        data,
+        {
+            "name",
+            "seed",
+            "seeds",
+            "output",
+            "problem",
+            "algorithm",
+            "operators",
+            "termination",
+            "executor",
+        },
+    )
     name = _get(data, "top level", "name", str, default_name)
     if not re.fullmatch(r"[A-Za-z0-9_.-]+", name):
         raise ConfigError(f"name must be letters, digits, '_', '-' or '.', got {name!r}")
@@ -254,8 +275,9 @@ def _section(data: dict, name: str) -> dict:
 def _keys(where: str, section: dict, allowed: set[str]) -> None:
     unknown = sorted(set(section) - allowed)
     if unknown:
-        raise ConfigError(f"{where}: unknown key {unknown[0]!r}; allowed keys: "
-                          f"{', '.join(sorted(allowed))}")
+        raise ConfigError(
+            f"{where}: unknown key {unknown[0]!r}; allowed keys: {', '.join(sorted(allowed))}"
+        )
 
 
 def _get(section: dict, where: str, key: str, kind: type | tuple, default: Any) -> Any:
@@ -297,8 +319,10 @@ def _probability(section: dict, where: str, key: str, default: float | None) -> 
 def _problem(s: dict, base: Path | None = None) -> ProblemConfig:
     if is_spec(s):
         if "params" in s:
-            raise ConfigError("[problem] params applies only to a registered problem; a "
-                              "problem defined by inputs or supermesh takes its settings as keys")
+            raise ConfigError(
+                "[problem] params applies only to a registered problem; a "
+                "problem defined by inputs or supermesh takes its settings as keys"
+            )
         _finite_params(s, "[problem]")
         spec = parse_problem_spec(s, base)
         return ProblemConfig(spec.name, {}, spec)
@@ -330,12 +354,16 @@ def _algorithm(s: dict) -> AlgorithmConfig:
         if key in s and name not in users:
             raise ConfigError(f"{w} {key} applies only to {', '.join(users)}, not {name}")
     if name == "moead" and "pop_size" in s:
-        raise ConfigError(f"{w} pop_size does not apply to moead: its population is one per "
-                          "reference direction (set ref_partitions)")
+        raise ConfigError(
+            f"{w} pop_size does not apply to moead: its population is one per "
+            "reference direction (set ref_partitions)"
+        )
     duplicates = _choice(s, w, "duplicates", DUPLICATES, "key")
     if name == "moead" and "duplicates" in s and duplicates != "none":
-        raise ConfigError(f"{w} duplicates must be 'none' for moead (pymoo's MOEA/D replaces "
-                          f"neighbours one offspring each), got {duplicates!r}")
+        raise ConfigError(
+            f"{w} duplicates must be 'none' for moead (pymoo's MOEA/D replaces "
+            f"neighbours one offspring each), got {duplicates!r}"
+        )
     reject = _get(s, w, "reject_evaluated", bool, True)
     if "reject_evaluated" in s and reject and duplicates != "key":
         raise ConfigError(f"{w} reject_evaluated needs duplicates = 'key', got {duplicates!r}")
@@ -369,8 +397,7 @@ def _termination(s: dict) -> TerminationConfig:
     w = "[termination]"
     _keys(w, s, {f for f in TerminationConfig.__dataclass_fields__})
     if not s:
-        raise ConfigError(f"{w} needs at least one of generations, unique_evaluations, "
-                          "wall_time")
+        raise ConfigError(f"{w} needs at least one of generations, unique_evaluations, wall_time")
     wall = _get(s, w, "wall_time", (int, float, str), None)
     return TerminationConfig(
         generations=_int(s, w, "generations", None, 1),
@@ -391,8 +418,9 @@ def parse_duration(value: int | float | str, where: str = "duration") -> float:
     if isinstance(value, str):
         match = re.fullmatch(r"\s*(\d+(?:\.\d*)?)\s*([smh]?)\s*", value)
         if not match:
-            raise ConfigError(f"{where} must be seconds or a string like '90s', '5m', '1h', "
-                              f"got {value!r}")
+            raise ConfigError(
+                f"{where} must be seconds or a string like '90s', '5m', '1h', got {value!r}"
+            )
         value = float(match[1]) * units[match[2] or "s"]
     try:
         seconds = float(value)
@@ -409,8 +437,11 @@ def _seeds(data: dict) -> tuple[int, ...]:
         raise ConfigError("give either seed or seeds, not both")
     if "seeds" in data:
         seeds = data["seeds"]
-        if (not isinstance(seeds, list) or not seeds
-                or not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds)):
+        if (
+            not isinstance(seeds, list)
+            or not seeds
+            or not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds)
+        ):
             raise ConfigError(f"seeds must be a non-empty list of integers, got {seeds!r}")
         for seed in seeds:
             check_seed(seed, "top level seeds")
@@ -441,10 +472,12 @@ def check_workers(workers: int | None, where: str = "[executor] workers") -> int
     ConfigError
         Naming ``where``, if it is not: 0 would silently mean every core.
     """
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                or workers < 1):
-        raise ConfigError(f"{where} must be an integer >= 1 (leave it out for one per core), "
-                          f"got {workers!r}")
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+    ):
+        raise ConfigError(
+            f"{where} must be an integer >= 1 (leave it out for one per core), got {workers!r}"
+        )
     return workers
 
 
@@ -465,6 +498,5 @@ def _executor(s: dict) -> ExecutorConfig:
         if key in s:
             if kind != "dask":
                 raise ConfigError(f"{w} {key} applies only to kind = 'dask', not {kind!r}")
-            timeouts[key] = parse_duration(_get(s, w, key, (int, float, str), None),
-                                           f"{w} {key}")
+            timeouts[key] = parse_duration(_get(s, w, key, (int, float, str), None), f"{w} {key}")
     return ExecutorConfig(kind, workers, scheduler, **timeouts)

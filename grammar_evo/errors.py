@@ -85,8 +85,15 @@ class SearchLimitError(GrammarEvoError):
         Elapsed wall time of the search.
     """
 
-    def __init__(self, reason: str, lower_bound: int, upper_bound: int, level: int,
-                 nodes: int, seconds: float):
+    def __init__(
+        self,
+        reason: str,
+        lower_bound: int,
+        upper_bound: int,
+        level: int,
+        nodes: int,
+        seconds: float,
+    ):
         super().__init__(
             f"search stopped at level {level} after {nodes} nodes and {seconds:.3g} s "
             f"({reason}): the value lies between {lower_bound} and {upper_bound}"

@@ -37,8 +37,9 @@ class Need:
     bytes: int
 
 
-def memory_needs(config: ExperimentConfig, n_genes: int | None = None, n_obj: int = 2
-                 ) -> tuple[Need, ...]:
+def memory_needs(
+    config: ExperimentConfig, n_genes: int | None = None, n_obj: int = 2
+) -> tuple[Need, ...]:
     """Return the parts of the least memory a run of ``config`` holds at once.
 
     ``n_genes`` and ``n_obj`` are the problem's (None: not known yet, taken as one gene).
@@ -55,37 +56,61 @@ def memory_needs(config: ExperimentConfig, n_genes: int | None = None, n_obj: in
         # the model's row of terms (constant, bits, bit pairs; counts left out) in float64,
         # built as parts and stacked: twice
         terms = 1 + n_genes + n_genes * (n_genes - 1) // 2
-        needs.append(Need(f"{w} pool = {a.pool} and pop_size = {a.pop_size}",
-                          f"{n} candidates{genes} screened a generation",
-                          n * (member + DECODED_BYTES + 16 * terms)))
+        needs.append(
+            Need(
+                f"{w} pool = {a.pool} and pop_size = {a.pop_size}",
+                f"{n} candidates{genes} screened a generation",
+                n * (member + DECODED_BYTES + 16 * terms),
+            )
+        )
         first = a.n_initial or 4 * a.pop_size
-        needs.append(Need(f"{w} n_initial = {first}", f"{first} random designs first",
-                          first * (member + DECODED_BYTES)))
+        needs.append(
+            Need(
+                f"{w} n_initial = {first}",
+                f"{first} random designs first",
+                first * (member + DECODED_BYTES),
+            )
+        )
         first_gen, per_gen = first, a.pop_size
     elif a.name == "moead":
         dirs = _directions(a.ref_partitions, a.pop_size, n_obj)
         neighbours = min(a.n_neighbors, dirs)
-        needs.append(Need(_directions_keys(a), f"{dirs} reference directions and sub-problems "
-                          f"of {n_obj} objectives, {neighbours} neighbours each",
-                          dirs * (member + 8 * n_obj + 8 * neighbours)))
+        needs.append(
+            Need(
+                _directions_keys(a),
+                f"{dirs} reference directions and sub-problems "
+                f"of {n_obj} objectives, {neighbours} neighbours each",
+                dirs * (member + 8 * n_obj + 8 * neighbours),
+            )
+        )
         first_gen = per_gen = dirs
     else:
         offspring = a.pop_size if a.name == "random" else (a.n_offsprings or a.pop_size)
-        needs.append(Need(f"{w} pop_size = {a.pop_size}"
-                          + (f" and n_offsprings = {a.n_offsprings}" if a.n_offsprings else ""),
-                          f"{a.pop_size + offspring} population members{genes}",
-                          (a.pop_size + offspring) * (member + DECODED_BYTES)))
+        needs.append(
+            Need(
+                f"{w} pop_size = {a.pop_size}"
+                + (f" and n_offsprings = {a.n_offsprings}" if a.n_offsprings else ""),
+                f"{a.pop_size + offspring} population members{genes}",
+                (a.pop_size + offspring) * (member + DECODED_BYTES),
+            )
+        )
         if a.name == "nsga3":
             dirs = _directions(a.ref_partitions, a.pop_size, n_obj)
-            needs.append(Need(_directions_keys(a), f"{dirs} reference directions",
-                              dirs * 8 * n_obj))
+            needs.append(
+                Need(_directions_keys(a), f"{dirs} reference directions", dirs * 8 * n_obj)
+            )
         first_gen, per_gen = a.pop_size, offspring
     needs += _evaluations(config, first_gen, per_gen, n_genes)
     e = config.executor
     if e.kind == "process":
         workers = e.workers or os.cpu_count() or 1
-        needs.append(Need(f"[executor] workers = {workers}", f"{workers} worker processes",
-                          workers * WORKER_BYTES))
+        needs.append(
+            Need(
+                f"[executor] workers = {workers}",
+                f"{workers} worker processes",
+                workers * WORKER_BYTES,
+            )
+        )
     return tuple(needs)
 
 
@@ -100,19 +125,28 @@ def _directions_keys(a) -> str:
     return f"[algorithm] ref_partitions = {a.ref_partitions}"
 
 
-def _evaluations(config: ExperimentConfig, first_gen: int, per_gen: int, n_genes: int
-                 ) -> list[Need]:
+def _evaluations(
+    config: ExperimentConfig, first_gen: int, per_gen: int, n_genes: int
+) -> list[Need]:
     """The evaluations kept, when the termination bounds their number (a wall time alone
     does not: the run's speed decides)."""
     t = config.termination
     bounds = []
     if t.unique_evaluations is not None:
         # checked after each generation, so the last one may go past the limit
-        bounds.append((t.unique_evaluations + per_gen,
-                       f"[termination] unique_evaluations = {t.unique_evaluations}"))
+        bounds.append(
+            (
+                t.unique_evaluations + per_gen,
+                f"[termination] unique_evaluations = {t.unique_evaluations}",
+            )
+        )
     if t.generations is not None:
-        bounds.append((first_gen + (t.generations - 1) * per_gen,
-                       f"[termination] generations = {t.generations}"))
+        bounds.append(
+            (
+                first_gen + (t.generations - 1) * per_gen,
+                f"[termination] generations = {t.generations}",
+            )
+        )
     if not bounds:
         return []
     n, keys = min(bounds)
@@ -144,7 +178,8 @@ def check_memory(config: ExperimentConfig, n_genes: int | None = None, n_obj: in
         top = max(needs, key=lambda n: n.bytes)
         raise ConfigError(
             f"{top.keys}: a run needs at least {_gib(total)} of memory ({top.what}: "
-            f"{_gib(top.bytes)}), more than this machine's {_gib(available)}; lower them")
+            f"{_gib(top.bytes)}), more than this machine's {_gib(available)}; lower them"
+        )
     return total
 
 

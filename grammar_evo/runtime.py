@@ -51,8 +51,10 @@ def keep_freed_memory() -> bool:
             return False
         mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
         mallopt.restype = ctypes.c_int
-        _applied = bool(mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD)
-                        and mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD))
+        _applied = bool(
+            mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD)
+            and mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD)
+        )
     return _applied
 
 

@@ -33,8 +33,10 @@ def saved_mesh(name: str) -> QuadMesh:
 
 
 # constructions whose supermesh is saved (the others are rebuilt from their rules)
-SAVED_GRIDSHELLS = {DEFAULT_CONSTRUCTION: "gridshell_supermesh",
-                    "boundary_bands": "gridshell_boundary_bands"}
+SAVED_GRIDSHELLS = {
+    DEFAULT_CONSTRUCTION: "gridshell_supermesh",
+    "boundary_bands": "gridshell_boundary_bands",
+}
 
 
 def gridshell_mesh(rebuild: bool = False, construction: str = DEFAULT_CONSTRUCTION) -> QuadMesh:
@@ -63,10 +65,16 @@ def _space(mesh: QuadMesh) -> DesignSpace:
     return DesignSpace(mesh, strip_groups(mesh, SYMMETRY, tolerance=0.05))
 
 
-def build_gridshell(target_faces: int = 500, load: float = 1.0, rise: float | None = 2.5,
-                    force_density: float = 1.0, rebuild: bool = False,
-                    construction: str = DEFAULT_CONSTRUCTION,
-                    density: str = "full", reject_concave: bool = False) -> DesignProblem:
+def build_gridshell(
+    target_faces: int = 500,
+    load: float = 1.0,
+    rise: float | None = 2.5,
+    force_density: float = 1.0,
+    rebuild: bool = False,
+    construction: str = DEFAULT_CONSTRUCTION,
+    density: str = "full",
+    reject_concave: bool = False,
+) -> DesignProblem:
     """The gridshell on the 15 m × 10 m ellipse: objectives LP, C, D, S (W, the warp left by
     the planarisation, is reported too).
 
@@ -79,23 +87,50 @@ def build_gridshell(target_faces: int = 500, load: float = 1.0, rise: float | No
     planarisation are defined for it and its skewness ``S`` grades it (see
     analysis/baseline_results.md, "Rejections"); a folded one is always rejected.
     """
-    config = GridshellConfig(target_faces=target_faces, load=load, rise=rise,
-                             force_density=force_density, reject_concave=reject_concave)
+    config = GridshellConfig(
+        target_faces=target_faces,
+        load=load,
+        rise=rise,
+        force_density=force_density,
+        reject_concave=reject_concave,
+    )
     space = with_density(_space(gridshell_mesh(rebuild, construction)), density)
-    return DesignProblem("gridshell", space,
-                         GridshellEvaluator(config), ("LP", "C", "D", "S"),
-                         {"boundary": "ellipse 15 m x 10 m", "symmetry": "mirrors x, y",
-                          "construction": construction, "density": density,
-                          "load": f"{load:g} kN/m2 of plan",
-                          "rise": "from force density" if rise is None else f"{rise:g} m"})
+    return DesignProblem(
+        "gridshell",
+        space,
+        GridshellEvaluator(config),
+        ("LP", "C", "D", "S"),
+        {
+            "boundary": "ellipse 15 m x 10 m",
+            "symmetry": "mirrors x, y",
+            "construction": construction,
+            "density": density,
+            "load": f"{load:g} kN/m2 of plan",
+            "rise": "from force density" if rise is None else f"{rise:g} m",
+        },
+    )
 
 
-def build_pillow(target_faces: int = 500, second_order: bool = True,
-                 reject_concave: bool = False, rebuild: bool = False) -> DesignProblem:
+def build_pillow(
+    target_faces: int = 500,
+    second_order: bool = True,
+    reject_concave: bool = False,
+    rebuild: bool = False,
+) -> DesignProblem:
     """The pillow over the 10 m square, 2 m high, pinned at the corners: metrics L, E_M,
     E_P."""
-    config = pillow_config(span=10.0, height=2.0, centre=(0.0, 0.0), target_faces=target_faces,
-                           second_order=second_order, reject_concave=reject_concave)
-    return DesignProblem("pillow", _space(pillow_mesh(rebuild)), PillowEvaluator(config),
-                         ("L", "E_M", "E_P"),
-                         {"boundary": "square 10 m, 2 m high", "symmetry": "mirrors x, y"})
+    config = pillow_config(
+        span=10.0,
+        height=2.0,
+        centre=(0.0, 0.0),
+        target_faces=target_faces,
+        second_order=second_order,
+        reject_concave=reject_concave,
+    )
+    return DesignProblem(
+        "pillow",
+        _space(pillow_mesh(rebuild)),
+        PillowEvaluator(config),
+        ("L", "E_M", "E_P"),
+        {"boundary": "square 10 m, 2 m high", "symmetry": "mirrors x, y"},
+    )

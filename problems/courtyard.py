@@ -29,23 +29,38 @@ OPENING = ((-2.0, -1.5), (2.0, -1.5), (2.0, 1.5), (-2.0, 1.5))
 COMMON = AddStrip(OUTER, along_boundary=True, closed=True, label="ring along the outside")
 
 
-ACROSS = AddStrips(tuple(
-    AddStrip(((0.0, 4.0 * sy), (0.0, 2.7 * sy)), label=f"from the long side at y = {4 * sy:g}")
-    for sy in (1.0, -1.0)), label="design A: strips from the middle of the long sides, each "
-    "ending in a pole at the first interior vertex")
-ALONG = AddStrips(tuple(
-    AddStrip(((6.0 * sx, 1.5 * sy), (2.0 * sx, 1.5 * sy)),
-             label=f"along y = {1.5 * sy:g} from the side x = {6 * sx:g}")
-    for sx in (1.0, -1.0) for sy in (1.0, -1.0)), label="design B: strips from the short "
-    "sides to the corners of the opening, along its long edges")
+ACROSS = AddStrips(
+    tuple(
+        AddStrip(((0.0, 4.0 * sy), (0.0, 2.7 * sy)), label=f"from the long side at y = {4 * sy:g}")
+        for sy in (1.0, -1.0)
+    ),
+    label="design A: strips from the middle of the long sides, each "
+    "ending in a pole at the first interior vertex",
+)
+ALONG = AddStrips(
+    tuple(
+        AddStrip(
+            ((6.0 * sx, 1.5 * sy), (2.0 * sx, 1.5 * sy)),
+            label=f"along y = {1.5 * sy:g} from the side x = {6 * sx:g}",
+        )
+        for sx in (1.0, -1.0)
+        for sy in (1.0, -1.0)
+    ),
+    label="design B: strips from the short "
+    "sides to the corners of the opening, along its long edges",
+)
 
 
 def base_ring() -> QuadMesh:
     """The ten quads around the opening."""
     xs, ys = (-6.0, -2.0, 0.0, 2.0, 6.0), (-4.0, -1.5, 1.5, 4.0)
     vertices = [(x, y) for y in ys for x in xs]
-    faces = [(5 * j + i, 5 * j + i + 1, 5 * j + i + 6, 5 * j + i + 5)
-             for j in range(3) for i in range(4) if j != 1 or i not in (1, 2)]
+    faces = [
+        (5 * j + i, 5 * j + i + 1, 5 * j + i + 6, 5 * j + i + 5)
+        for j in range(3)
+        for i in range(4)
+        if j != 1 or i not in (1, 2)
+    ]
     return QuadMesh(vertices, faces)
 
 

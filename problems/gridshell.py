@@ -37,22 +37,34 @@ def _boundary(*points: tuple[float, float], label: str) -> AddStrip:
 
 
 RULES = (
-    AddStrips((
-        _boundary((-5.3, -3.5), (-5.3, 3.5), label="left column"),
-        _boundary((5.3, -3.5), (5.3, 3.5), label="right column"),
-    ), label="columns"),
-    AddStrips((
-        _boundary((-6.9, -1.9), (-2.9, -4.6), (2.9, -4.6), (6.9, -1.9), label="bottom row"),
-        _boundary((-6.9, 1.9), (-2.9, 4.6), (2.9, 4.6), (6.9, 1.9), label="top row"),
-    ), label="rows"),
-    AddStrips((
-        _boundary((-1.9, -4.8), (-5.3, -3.5), (-5.3, 3.5), (-1.9, 4.8), label="left band"),
-        _boundary((1.9, -4.8), (5.3, -3.5), (5.3, 3.5), (1.9, 4.8), label="right band"),
-    ), label="end bands"),
-    AddStrips((
-        _boundary((-6.2, -2.8), (-4.2, -4.2), (4.2, -4.2), (6.2, -2.8), label="bottom band"),
-        _boundary((-6.2, 2.8), (-4.2, 4.2), (4.2, 4.2), (6.2, 2.8), label="top band"),
-    ), label="side bands"),
+    AddStrips(
+        (
+            _boundary((-5.3, -3.5), (-5.3, 3.5), label="left column"),
+            _boundary((5.3, -3.5), (5.3, 3.5), label="right column"),
+        ),
+        label="columns",
+    ),
+    AddStrips(
+        (
+            _boundary((-6.9, -1.9), (-2.9, -4.6), (2.9, -4.6), (6.9, -1.9), label="bottom row"),
+            _boundary((-6.9, 1.9), (-2.9, 4.6), (2.9, 4.6), (6.9, 1.9), label="top row"),
+        ),
+        label="rows",
+    ),
+    AddStrips(
+        (
+            _boundary((-1.9, -4.8), (-5.3, -3.5), (-5.3, 3.5), (-1.9, 4.8), label="left band"),
+            _boundary((1.9, -4.8), (5.3, -3.5), (5.3, 3.5), (1.9, 4.8), label="right band"),
+        ),
+        label="end bands",
+    ),
+    AddStrips(
+        (
+            _boundary((-6.2, -2.8), (-4.2, -4.2), (4.2, -4.2), (6.2, -2.8), label="bottom band"),
+            _boundary((-6.2, 2.8), (-4.2, 4.2), (4.2, 4.2), (6.2, 2.8), label="top band"),
+        ),
+        label="side bands",
+    ),
 )
 
 
@@ -60,8 +72,9 @@ def initial_quad(semi_axes: tuple[float, float] = SEMI_AXES) -> QuadMesh:
     """One quad with its corners on the ellipse at ±45° and ±135°."""
     a, b = semi_axes
     c = np.cos(np.pi / 4)
-    return QuadMesh([(-a * c, -b * c), (a * c, -b * c), (a * c, b * c), (-a * c, b * c)],
-                    [(0, 1, 2, 3)])
+    return QuadMesh(
+        [(-a * c, -b * c), (a * c, -b * c), (a * c, b * c), (-a * c, b * c)], [(0, 1, 2, 3)]
+    )
 
 
 @cache

@@ -35,10 +35,13 @@ OBJECTIVES = ("L", "E_M", "E_P")
 
 RING = AddStrip(CORNERS, along_boundary=True, closed=True, label="common ring")
 
-CENTRE_POLE = AddStrips(tuple(
-    AddStrip(((x, y), (x / 2, y / 2), (0.0, 0.0)), label=f"radial from ({x:g}, {y:g})")
-    for x, y in ((0.0, -5.0), (0.0, 5.0), (-5.0, 0.0), (5.0, 0.0))
-), label="design A: strips ending at a pole at the centre")
+CENTRE_POLE = AddStrips(
+    tuple(
+        AddStrip(((x, y), (x / 2, y / 2), (0.0, 0.0)), label=f"radial from ({x:g}, {y:g})")
+        for x, y in ((0.0, -5.0), (0.0, 5.0), (-5.0, 0.0), (5.0, 0.0))
+    ),
+    label="design A: strips ending at a pole at the centre",
+)
 
 
 def _corner_strips() -> AddStrips:
@@ -48,10 +51,20 @@ def _corner_strips() -> AddStrips:
             corner = (-5.0 * sx, -5.0 * sy)
             inner = (-2.5 * sx, -2.5 * sy)
             # one strip from the bottom (or top) side, one from the left (or right) side
-            rules.append(AddStrip(((0.0, -5.0 * sy), (0.0, -2.5 * sy), inner, corner),
-                                  pole_end=True, label=f"to corner {corner} from the side y"))
-            rules.append(AddStrip(((-5.0 * sx, 0.0), (-2.5 * sx, 0.0), inner, corner),
-                                  pole_end=True, label=f"to corner {corner} from the side x"))
+            rules.append(
+                AddStrip(
+                    ((0.0, -5.0 * sy), (0.0, -2.5 * sy), inner, corner),
+                    pole_end=True,
+                    label=f"to corner {corner} from the side y",
+                )
+            )
+            rules.append(
+                AddStrip(
+                    ((-5.0 * sx, 0.0), (-2.5 * sx, 0.0), inner, corner),
+                    pole_end=True,
+                    label=f"to corner {corner} from the side x",
+                )
+            )
     return AddStrips(tuple(rules), label="design B: strips ending at poles at the corners")
 
 

@@ -58,8 +58,7 @@ MEMBERS = {
     16: ScaleMember(16, (RING, *SPOKE_PAIRS), ("x",)),
     20: ScaleMember(20, (RING, SPOKES[0], SPOKES[2]), ()),
     24: ScaleMember(24, (RING, *SPOKES[:4], RING, SPOKES[4]), ()),
-    32: ScaleMember(32, (RING, *SPOKES[:4], RING, *SPOKES[4:], RING, RING, RING, RING,
-                         RING), ()),
+    32: ScaleMember(32, (RING, *SPOKES[:4], RING, *SPOKES[4:], RING, RING, RING, RING, RING), ()),
 }
 
 
@@ -91,7 +90,13 @@ def build_scale(g: int = 8, target_faces: int = 500) -> DesignProblem:
         from grammar_evo.errors import ConfigError
 
         raise ConfigError(f"problem 'scale': g must be one of {sorted(MEMBERS)}, got {g}")
-    config = pillow_config(span=SIDE, height=2.0, centre=(0.0, 0.0), target_faces=target_faces,
-                           reject_concave=False)
-    return DesignProblem(f"scale{g}", scale_space(g), PillowEvaluator(config),
-                         ("L", "E_M", "E_P"), {"g": g, "mirrors": MEMBERS[g].mirrors})
+    config = pillow_config(
+        span=SIDE, height=2.0, centre=(0.0, 0.0), target_faces=target_faces, reject_concave=False
+    )
+    return DesignProblem(
+        f"scale{g}",
+        scale_space(g),
+        PillowEvaluator(config),
+        ("L", "E_M", "E_P"),
+        {"g": g, "mirrors": MEMBERS[g].mirrors},
+    )

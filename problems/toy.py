@@ -47,8 +47,11 @@ class ToyEvaluator:
         e = np.asarray(mesh.edges)
         length = float(np.linalg.norm(xyz[e[:, 0]] - xyz[e[:, 1]], axis=1).sum())
         return ToyEvaluation(
-            {"faces": float(mesh.n_faces), "singular": float(len(mesh.singularities)),
-             "inv_length": 1.0 / length}
+            {
+                "faces": float(mesh.n_faces),
+                "singular": float(len(mesh.singularities)),
+                "inv_length": 1.0 / length,
+            }
         )
 
 
@@ -64,8 +67,10 @@ def plus_mesh(arm: int = 2) -> QuadMesh:
     cells = cross_cells(arm)
     corners = sorted({(x + dx, y + dy) for x, y in cells for dx in (0, 1) for dy in (0, 1)})
     index = {c: i for i, c in enumerate(corners)}
-    faces = [(index[(x, y)], index[(x + 1, y)], index[(x + 1, y + 1)], index[(x, y + 1)])
-             for x, y in cells]
+    faces = [
+        (index[(x, y)], index[(x + 1, y)], index[(x + 1, y + 1)], index[(x, y + 1)])
+        for x, y in cells
+    ]
     return QuadMesh([(x - 0.5, y - 0.5, 0.0) for x, y in corners], faces)
 
 
@@ -78,14 +83,17 @@ def cells_mesh(cells: list[tuple[int, int]]) -> QuadMesh:
     """The mesh of unit cells with lower-left corners ``cells``, centred on the origin."""
     corners = sorted({(x + dx, y + dy) for x, y in cells for dx in (0, 1) for dy in (0, 1)})
     index = {c: i for i, c in enumerate(corners)}
-    faces = [(index[(x, y)], index[(x + 1, y)], index[(x + 1, y + 1)], index[(x, y + 1)])
-             for x, y in cells]
+    faces = [
+        (index[(x, y)], index[(x + 1, y)], index[(x + 1, y + 1)], index[(x, y + 1)])
+        for x, y in cells
+    ]
     centre = np.mean(corners, axis=0)
     return QuadMesh([(x - centre[0], y - centre[1], 0.0) for x, y in corners], faces)
 
 
-def build_toy(arm: int = 2, reject_faces: int | None = None, teeth: int | None = None,
-              delay: float = 0.0) -> DesignProblem:
+def build_toy(
+    arm: int = 2, reject_faces: int | None = None, teeth: int | None = None, delay: float = 0.0
+) -> DesignProblem:
     """Return the toy problem: the plus shape with arms ``arm`` cells long, or a comb of
     ``teeth`` teeth; ``reject_faces`` makes the evaluator reject designs with that many faces
     (to exercise invalid designs); ``delay`` slows each evaluation down by that many seconds
@@ -95,5 +103,6 @@ def build_toy(arm: int = 2, reject_faces: int | None = None, teeth: int | None =
     mesh = plus_mesh(arm) if teeth is None else cells_mesh(comb_cells(teeth))
     space = DesignSpace(mesh, tuple((s,) for s in range(mesh.n_strips)))
     info = {"arm": arm} if teeth is None else {"teeth": teeth}
-    return DesignProblem("toy", space, ToyEvaluator(reject_faces, delay),
-                         ("faces", "singular", "inv_length"), info)
+    return DesignProblem(
+        "toy", space, ToyEvaluator(reject_faces, delay), ("faces", "singular", "inv_length"), info
+    )

@@ -49,8 +49,10 @@ def ray(a: float, pole: tuple[float, float]) -> Curve:
 def loop(centre: tuple[float, float], radius: float, n: int = 48) -> Curve:
     """A circle of ``n`` segments, slightly rotated so no vertex sits on an axis."""
     t = np.linspace(0.0, 2 * np.pi, n, endpoint=False) + 0.0123
-    return ("closed", np.column_stack([centre[0] + radius * np.cos(t),
-                                       centre[1] + radius * np.sin(t)]))
+    return (
+        "closed",
+        np.column_stack([centre[0] + radius * np.cos(t), centre[1] + radius * np.sin(t)]),
+    )
 
 
 def _cross(u: np.ndarray, v: np.ndarray) -> float:
@@ -68,7 +70,7 @@ def _crossings(curves: Sequence[Curve]):
     crossings = []
     along: dict[int, list[tuple[float, int]]] = {ci: [] for ci in range(len(curves))}
     for i, (ci, si, p0, p1) in enumerate(segments):
-        for cj, sj, q0, q1 in segments[i + 1:]:
+        for cj, sj, q0, q1 in segments[i + 1 :]:
             if ci == cj:
                 continue
             r, s = p1 - p0, q1 - q0
@@ -196,8 +198,10 @@ def table1_a() -> tuple[QuadMesh, QuadMesh]:
     pole = (0.8, 0.0)
     rays = [ray(170, pole), ray(190, pole)]
     xs = (-0.6, -0.4, -0.2, 0.0, 0.2, 0.4)
-    return (arrangement_mesh([*map(_vertical, xs), *rays]),
-            arrangement_mesh([*map(_vertical, xs[:2]), *rays]))
+    return (
+        arrangement_mesh([*map(_vertical, xs), *rays]),
+        arrangement_mesh([*map(_vertical, xs[:2]), *rays]),
+    )
 
 
 def table1_b() -> tuple[QuadMesh, QuadMesh]:
@@ -210,8 +214,13 @@ def table1_b() -> tuple[QuadMesh, QuadMesh]:
     """
     pole = (-0.171, 0.393)
     rays = [ray(175.6, pole), ray(174.0, pole), ray(-12.7, pole)]
-    chords = [chord(-6.2, 141.8), chord(-41.2, -177.5), chord(-30.2, 109.1),
-              chord(150.0, -66.6), chord(-62.3, -115.4)]
+    chords = [
+        chord(-6.2, 141.8),
+        chord(-41.2, -177.5),
+        chord(-30.2, 109.1),
+        chord(150.0, -66.6),
+        chord(-62.3, -115.4),
+    ]
     m1 = arrangement_mesh([*rays, ray(-89.1, pole), chord(-158.6, -29.5), *chords])
     return m1, arrangement_mesh([*rays, *chords])
 
@@ -226,8 +235,7 @@ def table1_c() -> tuple[QuadMesh, QuadMesh]:
     never a pseudo-quad, and deleting a strip of the pseudo-quad leaves nothing: no submesh,
     d = 4 + 2 - 2 = 4, and 5 pairs compared, the paper's 5. Poles: M2's only.
     """
-    m1 = arrangement_mesh([chord(200, 20), chord(160, -20), chord(-72.5, 72.5),
-                           chord(-53.1, 53.1)])
+    m1 = arrangement_mesh([chord(200, 20), chord(160, -20), chord(-72.5, 72.5), chord(-53.1, 53.1)])
     return m1, arrangement_mesh([ray(0, (0.0, 0.0)), chord(80, -80)])
 
 
@@ -240,10 +248,25 @@ def table1_d() -> tuple[QuadMesh, QuadMesh]:
     """
     pole = (0.369, 0.265)
     shared_loop = loop((-0.042, 0.088), 0.665)
-    m1 = arrangement_mesh([ray(-109.1, pole), ray(-155.0, pole), shared_loop,
-                           chord(-47.5, -160.8), chord(61.8, -154.7), chord(-136.4, 56.6)])
-    m2 = arrangement_mesh([ray(-155.0, pole), shared_loop, chord(-47.5, -160.8),
-                           chord(-162.9, 77.9), chord(61.8, -154.7)])
+    m1 = arrangement_mesh(
+        [
+            ray(-109.1, pole),
+            ray(-155.0, pole),
+            shared_loop,
+            chord(-47.5, -160.8),
+            chord(61.8, -154.7),
+            chord(-136.4, 56.6),
+        ]
+    )
+    m2 = arrangement_mesh(
+        [
+            ray(-155.0, pole),
+            shared_loop,
+            chord(-47.5, -160.8),
+            chord(-162.9, 77.9),
+            chord(61.8, -154.7),
+        ]
+    )
     return m1, m2
 
 
@@ -257,13 +280,29 @@ def table1_e() -> tuple[QuadMesh, QuadMesh]:
     plain search compares 933 pairs of clean deletions, not 1516 (these meshes have fewer
     clean deletions than the paper's).
     """
-    m1 = arrangement_mesh([chord(24.5, -169.2), chord(-153.6, 80.7), chord(-161.9, 46.7),
-                           chord(17.0, 169.3), chord(-81.2, 88.8), chord(50.3, -77.7),
-                           ray(-128.7, (0.447, -0.180)), ray(146.6, (0.488, 0.336))])
+    m1 = arrangement_mesh(
+        [
+            chord(24.5, -169.2),
+            chord(-153.6, 80.7),
+            chord(-161.9, 46.7),
+            chord(17.0, 169.3),
+            chord(-81.2, 88.8),
+            chord(50.3, -77.7),
+            ray(-128.7, (0.447, -0.180)),
+            ray(146.6, (0.488, 0.336)),
+        ]
+    )
     pole = (0.073, -0.529)
-    m2 = arrangement_mesh([ray(177.7, pole), ray(-161.7, pole), loop((-0.264, -0.038), 0.577),
-                           loop((0.037, -0.062), 0.294), chord(-27.1, -177.5),
-                           chord(-34.7, -152.0)])
+    m2 = arrangement_mesh(
+        [
+            ray(177.7, pole),
+            ray(-161.7, pole),
+            loop((-0.264, -0.038), 0.577),
+            loop((0.037, -0.062), 0.294),
+            chord(-27.1, -177.5),
+            chord(-34.7, -152.0),
+        ]
+    )
     return m1, m2
 
 
@@ -277,8 +316,10 @@ def fig9() -> tuple[QuadMesh, QuadMesh]:
     """
     pole = (-0.038, 0.498)
     shared = [ray(-142.0, pole), chord(-133.1, 8.5), chord(-86.1, -38.7), chord(160.9, -55.0)]
-    return (arrangement_mesh([ray(-54.3, pole), *shared]),
-            arrangement_mesh([*shared, chord(171.7, -112.5)]))
+    return (
+        arrangement_mesh([ray(-54.3, pole), *shared]),
+        arrangement_mesh([*shared, chord(171.7, -112.5)]),
+    )
 
 
 def fig11() -> tuple[QuadMesh, QuadMesh]:
@@ -305,17 +346,55 @@ def triangle_counterexample() -> tuple[QuadMesh, QuadMesh, QuadMesh]:
     not a metric in general, contrary to the paper's section 2.2.1.
     """
     a = QuadMesh(
-        [(1.138, -0.097), (1.333, -0.108), (1.026, 0.149), (0.536, 0.297), (0.79, -0.024),
-         (0.64, 0.161), (0.274, 0.133), (0.261, 0.463), (0.248, 0.215)],
-        [(0, 1, 2, 3), (4, 0, 3, 5), (6, 5, 3, 7), (6, 7, 3, 8), (8, 4, 6, 6), (4, 5, 6, 6)])
+        [
+            (1.138, -0.097),
+            (1.333, -0.108),
+            (1.026, 0.149),
+            (0.536, 0.297),
+            (0.79, -0.024),
+            (0.64, 0.161),
+            (0.274, 0.133),
+            (0.261, 0.463),
+            (0.248, 0.215),
+        ],
+        [(0, 1, 2, 3), (4, 0, 3, 5), (6, 5, 3, 7), (6, 7, 3, 8), (8, 4, 6, 6), (4, 5, 6, 6)],
+    )
     b = QuadMesh(
-        [(1.138, -0.097), (1.333, -0.108), (1.18, 0.021), (0.975, 0.017), (1.026, 0.149),
-         (0.536, 0.297), (0.489, 0.119), (0.735, 0.013), (0.64, 0.161), (0.274, 0.135),
-         (0.261, 0.463)],
-        [(0, 1, 2, 3), (3, 2, 4, 5), (6, 0, 3, 7), (7, 3, 5, 8), (9, 8, 5, 10), (9, 10, 5, 6),
-         (6, 7, 9, 9), (7, 8, 9, 9)])
+        [
+            (1.138, -0.097),
+            (1.333, -0.108),
+            (1.18, 0.021),
+            (0.975, 0.017),
+            (1.026, 0.149),
+            (0.536, 0.297),
+            (0.489, 0.119),
+            (0.735, 0.013),
+            (0.64, 0.161),
+            (0.274, 0.135),
+            (0.261, 0.463),
+        ],
+        [
+            (0, 1, 2, 3),
+            (3, 2, 4, 5),
+            (6, 0, 3, 7),
+            (7, 3, 5, 8),
+            (9, 8, 5, 10),
+            (9, 10, 5, 6),
+            (6, 7, 9, 9),
+            (7, 8, 9, 9),
+        ],
+    )
     c = QuadMesh(
-        [(0.755, 0.128), (1.27, -0.175), (0.964, 0.082), (0.374, 0.402), (0.272, 0.133),
-         (0.255, 0.466), (0.243, 0.215), (0.7, 0.0)],
-        [(0, 1, 2, 3), (4, 0, 3, 5), (4, 5, 3, 6), (6, 7, 4, 4), (7, 0, 4, 4)])
+        [
+            (0.755, 0.128),
+            (1.27, -0.175),
+            (0.964, 0.082),
+            (0.374, 0.402),
+            (0.272, 0.133),
+            (0.255, 0.466),
+            (0.243, 0.215),
+            (0.7, 0.0),
+        ],
+        [(0, 1, 2, 3), (4, 0, 3, 5), (4, 5, 3, 6), (6, 7, 4, 4), (7, 0, 4, 4)],
+    )
     return a, b, c

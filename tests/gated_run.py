@@ -40,8 +40,7 @@ class Gated:
 def main(config_path: str, gate: str, n: str) -> None:
     config = load_config(config_path)
     toy = get_problem(config.problem.name, **config.problem.params)
-    problem = DesignProblem(toy.name, toy.space, Gated(toy.evaluator, gate, int(n)),
-                            toy.objectives)
+    problem = DesignProblem(toy.name, toy.space, Gated(toy.evaluator, gate, int(n)), toy.objectives)
     run_search(config, problem=problem)
 
 

@@ -32,8 +32,11 @@ def test_a_straight_polyedge_across_a_grid_adds_a_row(nx, ny, j):
     result = add_strip(g, row(nx, ny, j))
     m = result.mesh
     assert is_isomorphic(m, grid(nx, ny + 1))
-    assert (m.n_vertices, m.n_faces, m.n_strips) == ((nx + 1) * (ny + 2), nx * (ny + 1),
-                                                   nx + ny + 1)
+    assert (m.n_vertices, m.n_faces, m.n_strips) == (
+        (nx + 1) * (ny + 2),
+        nx * (ny + 1),
+        nx + ny + 1,
+    )
     strip = m.strips[result.strip]
     assert not strip.closed and strip.ends == ("boundary", "boundary")
     assert len(strip.faces) == nx and set(strip.faces) == set(result.new_faces)
@@ -112,8 +115,7 @@ def test_a_closed_polyedge_along_the_whole_boundary_adds_a_ring():
     assert len(m.boundaries[0]) == 8 and m.n_boundaries == 1
     # the ring lies outside: the outer copies leave the unit square
     outer = [c for v in (0, 2, 6, 8) for c in result.vertex_map[v] if c in m.boundary_vertices]
-    assert all(max(abs(m.vertices[c][0] - 0.5), abs(m.vertices[c][1] - 0.5)) > 0.5
-               for c in outer)
+    assert all(max(abs(m.vertices[c][0] - 0.5), abs(m.vertices[c][1] - 0.5)) > 0.5 for c in outer)
 
 
 @pytest.mark.parametrize("loop", [(0, 1, 2, 3, 0), (4, 5, 6, 7, 4)])

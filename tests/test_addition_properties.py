@@ -31,10 +31,17 @@ from tests.meshes import compas_example
 from tests.strategies import base_meshes
 from tests.strategies import meshes as deleted_meshes
 
-SETTINGS = settings(max_examples=50, deadline=None, derandomize=True,
-                    suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
-COMPAS = [compas_example(p.stem) for p in sorted(EXAMPLES.glob("coarse_*.json"))] if (
-    EXAMPLES.is_dir()) else []
+SETTINGS = settings(
+    max_examples=50,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow],
+)
+COMPAS = (
+    [compas_example(p.stem) for p in sorted(EXAMPLES.glob("coarse_*.json"))]
+    if (EXAMPLES.is_dir())
+    else []
+)
 KINDS = ("boundary", "closed", "interior", "pole mark", "any")
 # reasons add_strips may give for skipping a polyedge that was valid when given
 KNOWN_SKIPS = ("single vertex", "rung of the new strip twice", "more than once")
@@ -70,8 +77,9 @@ def walks(draw, mesh, kind=None):
     visits = Counter(path)
     for _ in range(draw(st.integers(1, 14))):
         v = path[-1]
-        options = [w for w in mesh.vertex_neighbours(v)
-                   if frozenset((v, w)) not in used and visits[w] < 2]
+        options = [
+            w for w in mesh.vertex_neighbours(v) if frozenset((v, w)) not in used and visits[w] < 2
+        ]
         if kind == "closed" and len(path) > 2 and path[0] in options:
             path.append(path[0])
             break
@@ -93,8 +101,7 @@ def walks(draw, mesh, kind=None):
 @st.composite
 def meshes(draw, max_additions=2):
     """A base mesh or a COMPAS example, after a few random valid additions."""
-    mesh = draw(st.sampled_from(COMPAS)) if COMPAS and draw(st.booleans()) else draw(
-        base_meshes())
+    mesh = draw(st.sampled_from(COMPAS)) if COMPAS and draw(st.booleans()) else draw(base_meshes())
     for _ in range(draw(st.integers(0, max_additions))):
         pe = draw(walks(mesh))
         if polyedge_defect(mesh, pe) is None:
@@ -128,8 +135,7 @@ def test_an_addition_keeps_the_invariants(mesh, data):
     for v, copies in result.vertex_map.items():
         assert copies[0] == v and all(result.origin[c] == v for c in copies)
         assert len(copies) == 1 or v in parts.path
-    assert sorted(c for cs in result.vertex_map.values() for c in cs) == list(
-        range(new.n_vertices))
+    assert sorted(c for cs in result.vertex_map.values() for c in cs) == list(range(new.n_vertices))
     for f, old in enumerate(faces):
         assert tuple(result.origin[c] for c in new.faces[f]) == old
     assert mesh.faces == faces and (mesh.vertices == xyz).all()
@@ -163,8 +169,9 @@ def expressible(mesh, s):
         return False
     strip = mesh.strips[s]
     rungs = [set(r) for r in strip.rungs]
-    pairs = list(zip(rungs, rungs[1:], strict=False)) + ([(rungs[-1], rungs[0])]
-                                                          if strip.closed else [])
+    pairs = list(zip(rungs, rungs[1:], strict=False)) + (
+        [(rungs[-1], rungs[0])] if strip.closed else []
+    )
     if any(a & b for a, b in pairs):
         return False
     rung_edges = {frozenset(r) for r in strip.rungs}
@@ -204,11 +211,14 @@ def test_deleting_any_strip_then_adding_it_back_gives_the_mesh_or_a_polyedge_err
         check_round_trip(mesh, s)
 
 
-@pytest.mark.parametrize(("name", "turning"), [("coarse_quad_mesh_british_museum", set()),
-                                               ("coarse_quad_mesh_british_museum_poles",
-                                                {6, 8, 11, 12})])
-def test_every_strip_of_the_compas_examples_comes_back_or_is_refused(examples_dir, name,
-                                                                      turning):
+@pytest.mark.parametrize(
+    ("name", "turning"),
+    [
+        ("coarse_quad_mesh_british_museum", set()),
+        ("coarse_quad_mesh_british_museum_poles", {6, 8, 11, 12}),
+    ],
+)
+def test_every_strip_of_the_compas_examples_comes_back_or_is_refused(examples_dir, name, turning):
     mesh = compas_example(name)
     # by hand: every deletion is clean; the corner strips of the pole mesh turn around the
     # boundary poles 0, 3, 16 and 19
@@ -228,8 +238,7 @@ def test_a_strip_running_along_itself_is_refused():
     # strip 4 crosses faces 10 and 9 in direction 0, so their edges at positions 1 and 3 are
     # its sides: (5, 11), (10, 6) and (6, 10), (9, 1); (6, 10) is a side of both faces
     assert disc.faces[9] == (1, 6, 10, 9) and disc.faces[10] == (6, 5, 11, 10)
-    assert strip.directions[strip.faces.index(10)] == strip.directions[
-        strip.faces.index(9)] == 0
+    assert strip.directions[strip.faces.index(10)] == strip.directions[strip.faces.index(9)] == 0
     d = delete_strips(disc, [4])
     assert d.keeps_topology and not d.collateral
     with pytest.raises(PolyedgeError, match=r"runs along itself.* 10 and 9 .*\(6, 10\)"):
@@ -277,8 +286,9 @@ def test_an_updated_polyedge_follows_the_old_one(mesh, data):
     assert tuple(read) == old_parts.path
     assert parts.closed == old_parts.closed and parts.pole_marks == old_parts.pole_marks
     bnd = added.mesh.boundary_vertices
-    for end, condition in zip((parts.path[0], parts.path[-1]), polyedge_ends(mesh, old),
-                              strict=False):
+    for end, condition in zip(
+        (parts.path[0], parts.path[-1]), polyedge_ends(mesh, old), strict=False
+    ):
         assert condition != "boundary" or end in bnd
 
 
@@ -310,8 +320,9 @@ def test_strips_deleted_one_by_one_come_back_in_reverse_order(mesh, data):
     then add them all back; on grids and annuli the result is the input again."""
     current, polyedges = mesh, []
     alive = {s: s for s in range(mesh.n_strips)}
-    for s in data.draw(st.lists(st.integers(0, mesh.n_strips - 1), min_size=1, max_size=3,
-                                unique=True)):
+    for s in data.draw(
+        st.lists(st.integers(0, mesh.n_strips - 1), min_size=1, max_size=3, unique=True)
+    ):
         if s not in alive:
             continue
         d = delete_strips(current, [alive[s]])

@@ -17,21 +17,27 @@ from grammar_evo.mesh.polyedges import polyedge_defect
 from tests import algebra_cases as cases
 from tests.meshes import relabelled
 
-SETTINGS = dict(max_examples=30, deadline=None,
-                suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
+SETTINGS = dict(
+    max_examples=30,
+    deadline=None,
+    suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow],
+)
 angles = st.floats(0, 360, allow_nan=False).map(lambda a: round(a, 1))
 
 
 @st.composite
 def arrangements(draw, max_strips: int = 6):
     """A disc mesh dual to random chords, rays into one pole and maybe a loop."""
-    curves = [cases.chord(a, a + draw(st.floats(100, 260).map(lambda x: round(x, 1))))
-              for a in draw(st.lists(angles, min_size=2, max_size=4))]
+    curves = [
+        cases.chord(a, a + draw(st.floats(100, 260).map(lambda x: round(x, 1))))
+        for a in draw(st.lists(angles, min_size=2, max_size=4))
+    ]
     n_rays = draw(st.integers(0, 2))
     if n_rays:
         pole = (draw(st.floats(-0.4, 0.4)), draw(st.floats(-0.4, 0.4)))
-        curves += [cases.ray(a, pole) for a in draw(st.lists(angles, min_size=n_rays,
-                                                             max_size=n_rays))]
+        curves += [
+            cases.ray(a, pole) for a in draw(st.lists(angles, min_size=n_rays, max_size=n_rays))
+        ]
     if draw(st.booleans()):
         curves.append(cases.loop((draw(st.floats(-0.2, 0.2)), 0.0), draw(st.floats(0.2, 0.6))))
     try:
@@ -83,7 +89,11 @@ def test_zero_iff_isomorphic_and_symmetric(a, b):
     ab, ba = distance(a, b), distance(b, a)
     assert (ab.distance == 0) == is_isomorphic(a, b)
     assert (ab.distance, ab.n0, ab.k, len(ab.submeshes)) == (
-        ba.distance, ba.n0, ba.k, len(ba.submeshes))
+        ba.distance,
+        ba.n0,
+        ba.k,
+        len(ba.submeshes),
+    )
     assert ab.n_matches == ba.n_matches
 
 
@@ -138,14 +148,17 @@ def test_fast_and_plain_give_the_same_answer(a, b):
     assert len(f.submeshes) == len(p.submeshes)
     for sf, sp in zip(f.submeshes, p.submeshes, strict=True):
         assert [[r.strips for r in rs] for rs in sf.records] == [
-            [r.strips for r in rs] for rs in sp.records]
+            [r.strips for r in rs] for rs in sp.records
+        ]
         assert [[r.polyedges for r in rs] for rs in sf.records] == [
-            [r.polyedges for r in rs] for rs in sp.records]
+            [r.polyedges for r in rs] for rs in sp.records
+        ]
     assert f.n_checks <= p.n_checks + (a.n_strips + b.n_strips) ** 2
 
 
 def _brute_force_distance(a, b):
     """Largest common clean deletion result over all sizes at once, by VF2."""
+
     def results(m):
         out = []
         for size in range(m.n_strips - 1):
@@ -154,9 +167,12 @@ def _brute_force_distance(a, b):
                 if is_clean(m, d):
                     out.append(d.mesh)
         return out
+
     ra, rb = results(a), results(b)
-    n0 = max((x.n_strips for x in ra for y in rb
-              if x.n_strips == y.n_strips and is_isomorphic(x, y)), default=1)
+    n0 = max(
+        (x.n_strips for x in ra for y in rb if x.n_strips == y.n_strips and is_isomorphic(x, y)),
+        default=1,
+    )
     return a.n_strips + b.n_strips - 2 * n0
 
 

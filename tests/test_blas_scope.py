@@ -33,8 +33,9 @@ def test_an_evaluation_runs_blas_on_one_thread_and_restores_the_process():
 
     # two BLAS threads by default where the machine has two cores or more: force it
     env = {"OPENBLAS_NUM_THREADS": "2", "PATH": "/usr/bin:/bin"}
-    out = subprocess.run([sys.executable, "-c", PROBE], capture_output=True, text=True,
-                         env=env, timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-c", PROBE], capture_output=True, text=True, env=env, timeout=120
+    )
     assert out.returncode == 0, out.stderr
     before, inside, after = json.loads(out.stdout.strip().splitlines()[-1])
     if before < 2:

@@ -19,21 +19,31 @@ DRIVER = shutil.which("chromedriver")
 REQUIRED = os.environ.get("GRAMMAR_EVO_REQUIRE_BROWSER") == "1"
 SCREENSHOTS = Path(__file__).resolve().parents[1] / "runs" / "out" / "browser"
 # no network: without these, Chromium's background services try to reach the internet
-FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--window-size=1280,2000")
+FLAGS = (
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--window-size=1280,2000",
+)
 
 
 def _browser_or_skip():
-    missing = [name for name, path in (("chromium", CHROMIUM), ("chromedriver", DRIVER))
-               if path is None]
+    missing = [
+        name for name, path in (("chromium", CHROMIUM), ("chromedriver", DRIVER)) if path is None
+    ]
     try:
         import selenium  # noqa: F401
     except ImportError:
         missing.append("selenium (pip install -e '.[test]')")
     if missing:
-        reason = (f"no {', '.join(missing)}: apt-get install chromium chromium-driver, as "
-                  ".ci/run does")
+        reason = (
+            f"no {', '.join(missing)}: apt-get install chromium chromium-driver, as .ci/run does"
+        )
         if REQUIRED:
             pytest.fail(f"GRAMMAR_EVO_REQUIRE_BROWSER=1 but {reason}")
         pytest.skip(reason)
@@ -43,11 +53,17 @@ def _browser_or_skip():
 def report(tmp_path_factory):
     """A small gridshell search and its report (the front's designs rebuilt and pictured)."""
     _browser_or_skip()
-    config = ge.parse_config({
-        "name": "browser", "seed": 1, "output": str(tmp_path_factory.mktemp("run")),
-        "problem": {"name": "gridshell", "params": {"target_faces": 100}},
-        "executor": {"kind": "serial"}, "algorithm": {"pop_size": 4},
-        "termination": {"unique_evaluations": 6}})
+    config = ge.parse_config(
+        {
+            "name": "browser",
+            "seed": 1,
+            "output": str(tmp_path_factory.mktemp("run")),
+            "problem": {"name": "gridshell", "params": {"target_faces": 100}},
+            "executor": {"kind": "serial"},
+            "algorithm": {"pop_size": 4},
+            "termination": {"unique_evaluations": 6},
+        }
+    )
     run_dir = ge.run_search(config).run_dir
     write_run_report(run_dir)
     return run_dir
@@ -78,8 +94,10 @@ def errors(driver):
     return [e["message"] for e in driver.get_log("browser") if e["level"] == "SEVERE"]
 
 
-BROKEN = "return Array.from(document.images).filter(i => !i.complete || i.naturalWidth === 0)" \
-         ".map(i => i.alt)"
+BROKEN = (
+    "return Array.from(document.images).filter(i => !i.complete || i.naturalWidth === 0)"
+    ".map(i => i.alt)"
+)
 
 
 @pytest.mark.slow
@@ -98,15 +116,18 @@ def test_the_report_opens_clean_and_a_click_shows_the_design(report, browser):
 
     points = browser.find_elements(By.CSS_SELECTOR, "svg.explorer-scatter g.point")
     assert sorted(p.get_attribute("data-design") for p in points) == sorted(
-        run.designs.loc[run.designs["valid"], "design"])
+        run.designs.loc[run.designs["valid"], "design"]
+    )
     chosen = front.iloc[-1]
     target = browser.find_element(
-        By.CSS_SELECTOR, f'svg.explorer-scatter g.point[data-design="{chosen["design"]}"] circle')
+        By.CSS_SELECTOR, f'svg.explorer-scatter g.point[data-design="{chosen["design"]}"] circle'
+    )
     browser.execute_script("arguments[0].scrollIntoView({block: 'center'})", target)
     ActionChains(browser).move_to_element(target).click().perform()
     panel = browser.find_element(By.CSS_SELECTOR, ".explorer-panel")
     WebDriverWait(browser, 10).until(
-        lambda _: panel.get_attribute("data-design") == chosen["design"])
+        lambda _: panel.get_attribute("data-design") == chosen["design"]
+    )
     text = panel.text
     assert f"design {chosen['design']} (Pareto)" in text and chosen["genome"] in text
     assert "LP [force·m]" in text and "D [m]" in text
@@ -129,14 +150,18 @@ def test_the_metric_filter_hides_designs_outside_its_range(report, browser):
     valid = run.designs[run.designs["valid"]]
     limit = float(valid["LP"].median())
     browser.get((report / "report.html").as_uri())
-    box = browser.find_element(By.CSS_SELECTOR,
-                               '.explorer-filters input[data-metric="LP"][data-end="max"]')
+    box = browser.find_element(
+        By.CSS_SELECTOR, '.explorer-filters input[data-metric="LP"][data-end="max"]'
+    )
     box.send_keys(repr(limit))
     kept = sorted(valid.loc[valid["LP"] <= limit, "design"])
-    shown = sorted(p.get_attribute("data-design") for p in browser.find_elements(
-        By.CSS_SELECTOR, "svg.explorer-scatter g.point"))
+    shown = sorted(
+        p.get_attribute("data-design")
+        for p in browser.find_elements(By.CSS_SELECTOR, "svg.explorer-scatter g.point")
+    )
     lines = browser.find_elements(By.CSS_SELECTOR, "svg.explorer-parallel polyline")
     assert shown == kept and len(lines) == len(kept) < len(valid)
     assert browser.find_element(By.CSS_SELECTOR, ".explorer-count").text.startswith(
-        f"{len(kept)} of {len(valid)} valid designs shown")
+        f"{len(kept)} of {len(valid)} valid designs shown"
+    )
     assert errors(browser) == []

@@ -22,8 +22,9 @@ from grammar_evo.mechanics.frame import assemble, factorise
 from grammar_evo.mesh.primitives import grid
 
 
-def laplacian_entries(edges: np.ndarray, q: np.ndarray, shift: np.ndarray
-                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def laplacian_entries(
+    edges: np.ndarray, q: np.ndarray, shift: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """COO entries (both triangles, duplicates to be summed) of ``Cᵀ diag(q) C + diag(shift)``
     for the edge-vertex incidence ``C`` of ``edges``."""
     u, v = edges[:, 0], edges[:, 1]
@@ -38,11 +39,9 @@ def spd_systems(draw):
     """A random weighted graph Laplacian plus a positive diagonal, an elimination order and a
     border size: the matrices of the force density and smoothing equations."""
     n = draw(st.integers(1, 30))
-    pairs = draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)),
-                          max_size=80))
+    pairs = draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=80))
     edges = np.array([p for p in pairs if p[0] != p[1]], dtype=np.int64).reshape(-1, 2)
-    q = np.array(draw(st.lists(st.floats(0.01, 100.0), min_size=len(edges),
-                               max_size=len(edges))))
+    q = np.array(draw(st.lists(st.floats(0.01, 100.0), min_size=len(edges), max_size=len(edges))))
     shift = np.array(draw(st.lists(st.floats(0.01, 10.0), min_size=n, max_size=n)))
     order = np.array(draw(st.permutations(range(n))), dtype=np.int64)
     return edges, q, shift, order, draw(st.integers(0, min(n, 6)))
@@ -66,8 +65,7 @@ class TestSolves:
         chol = pattern.factorise(values)
         assert chol.n_border == (0 if default_order else n_border)
         np.testing.assert_allclose(chol.solve(rhs), expected, rtol=1e-8, atol=1e-10)
-        np.testing.assert_allclose(chol.solve(rhs[:, 0]), expected[:, 0], rtol=1e-8,
-                                   atol=1e-10)
+        np.testing.assert_allclose(chol.solve(rhs[:, 0]), expected[:, 0], rtol=1e-8, atol=1e-10)
 
     @settings(max_examples=40, deadline=None)
     @given(spd_systems(), st.integers(1, 12), st.integers(1, 5))
@@ -85,15 +83,16 @@ class TestSolves:
         assert half.shape == (n, k)
         np.testing.assert_allclose(half.T @ half, expected, rtol=1e-8, atol=1e-9)
         # and the back half completes the solve
-        np.testing.assert_allclose(chol.back_solve(half), np.linalg.solve(dense, coupling),
-                                   rtol=1e-8, atol=1e-9)
+        np.testing.assert_allclose(
+            chol.back_solve(half), np.linalg.solve(dense, coupling), rtol=1e-8, atol=1e-9
+        )
 
     def test_random_element_assembly_against_dense_solve(self):
         rng = np.random.default_rng(3)
         n, m, d = 40, 90, 4
         unknowns = rng.integers(-1, n, size=(m, d))
         unknowns[:, 0] = np.arange(m) % n  # every unknown gets stiffness
-        unknowns[: 20, 1] = 7  # unknown 7 is a hub
+        unknowns[:20, 1] = 7  # unknown 7 is a hub
         factors = rng.standard_normal((m, d, d))
         matrices = factors @ np.swapaxes(factors, 1, 2) + 0.1 * np.eye(d)
         dense = np.zeros((n, n))
@@ -116,8 +115,9 @@ class TestSolves:
         chol = factorise(asm)
         assert chol.n_border == 6  # the hub's six DOFs
         rhs = np.random.default_rng(0).standard_normal((asm.n_free, 2))
-        np.testing.assert_allclose(chol.solve(rhs), spsolve(asm.stiffness, rhs), rtol=1e-8,
-                                   atol=1e-14)
+        np.testing.assert_allclose(
+            chol.solve(rhs), spsolve(asm.stiffness, rhs), rtol=1e-8, atol=1e-14
+        )
 
     def test_scale_of_the_matrix_does_not_matter(self):
         # the tolerance is relative: a well-posed system in tiny or huge units still solves
@@ -126,8 +126,11 @@ class TestSolves:
         for unit in (1e-30, 1.0, 1e30):
             chol = BandedPattern(4, rows, cols).factorise(unit * values)
             # a chain held at one end: x_k = 1/unit for a unit load at the free end
-            np.testing.assert_allclose(chol.solve(np.array([0, 0, 0, 1.0])), [
-                1 / unit, 2 / unit, 3 / unit, 4 / unit], rtol=1e-12)
+            np.testing.assert_allclose(
+                chol.solve(np.array([0, 0, 0, 1.0])),
+                [1 / unit, 2 / unit, 3 / unit, 4 / unit],
+                rtol=1e-12,
+            )
 
 
 def star_frame(spokes: int, supported: bool = True) -> FrameModel:
@@ -138,10 +141,20 @@ def star_frame(spokes: int, supported: bool = True) -> FrameModel:
     nodes = np.vstack([[0.0, 0.0, 0.5], ring])
     spoke = np.column_stack([np.zeros(spokes, dtype=np.int64), 1 + np.arange(spokes)])
     rim = np.column_stack([1 + np.arange(spokes), 1 + (np.arange(spokes) + 1) % spokes])
-    supports = support_mask(spokes + 1, pinned=(1 + np.arange(0, spokes, 3)).tolist()
-                            if supported else [])
-    return FrameModel(nodes, np.vstack([spoke, rim]), supports, E=STEEL_S235.E,
-                      G=STEEL_S235.G, A=1.3e-3, Iy=2e-6, Iz=2e-6, J=4e-6)
+    supports = support_mask(
+        spokes + 1, pinned=(1 + np.arange(0, spokes, 3)).tolist() if supported else []
+    )
+    return FrameModel(
+        nodes,
+        np.vstack([spoke, rim]),
+        supports,
+        E=STEEL_S235.E,
+        G=STEEL_S235.G,
+        A=1.3e-3,
+        Iy=2e-6,
+        Iz=2e-6,
+        J=4e-6,
+    )
 
 
 class TestSingular:
@@ -153,8 +166,9 @@ class TestSingular:
             for q in range(1, 5):
                 mesh = densify(grid(p, q, (float(p), float(q))), density)
                 n = mesh.n_vertices
-                rows, cols, values = laplacian_entries(mesh.edges, np.ones(mesh.n_edges),
-                                                       np.zeros(n))
+                rows, cols, values = laplacian_entries(
+                    mesh.edges, np.ones(mesh.n_edges), np.zeros(n)
+                )
                 pattern = BandedPattern(n, rows, cols, order=mesh.vertex_order)
                 for force_density in range(1, 9):
                     with pytest.raises(SingularMatrixError):

@@ -32,8 +32,7 @@ def write(tmp_path, text=None, params="{ teeth = 3 }", seeds="seed = 1"):
     return path
 
 
-@pytest.mark.parametrize("command", [[], ["run"], ["enumerate"], ["report"], ["compare"],
-                                     ["demo"]])
+@pytest.mark.parametrize("command", [[], ["run"], ["enumerate"], ["report"], ["compare"], ["demo"]])
 def test_help(command, capsys):
     with pytest.raises(SystemExit) as exit_:
         main([*command, "--help"])
@@ -64,8 +63,10 @@ def test_run_prints_a_summary_and_writes_the_store_and_report(tmp_path, capsys):
 @pytest.mark.slow
 def test_seeds_and_overrides(tmp_path, capsys):
     path = write(tmp_path, seeds="seeds = [1, 2]")
-    assert main(["run", str(path), "--quiet", "--seed", "2", "--output",
-                 str(tmp_path / "elsewhere")]) == 0
+    assert (
+        main(["run", str(path), "--quiet", "--seed", "2", "--output", str(tmp_path / "elsewhere")])
+        == 0
+    )
     assert (tmp_path / "elsewhere" / "seed-2" / "results.sqlite").is_file()
     assert not (tmp_path / "out").exists()
     capsys.readouterr()
@@ -77,16 +78,25 @@ def test_seeds_and_overrides(tmp_path, capsys):
     assert "--workers applies only to the process executor" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize(("text", "words"), [
-    (TOY.format(params="{}", seeds="").replace("generations", "generation"),
-     ["[termination]", "'generation'", "allowed keys"]),
-    (TOY.format(params="{}", seeds="").replace('kind = "serial"', 'kind = "cloud"'),
-     ["[executor] kind", "serial, process, dask"]),
-    (TOY.format(params="{}", seeds="").replace('name = "toy"', 'name = "bridge"'),
-     ["problem must be one of", "'bridge'"]),
-    (TOY.format(params="{ size = 3 }", seeds=""), ["problem 'toy': bad parameters"]),
-    ("[problem\n", ["not valid TOML"]),
-])
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        (
+            TOY.format(params="{}", seeds="").replace("generations", "generation"),
+            ["[termination]", "'generation'", "allowed keys"],
+        ),
+        (
+            TOY.format(params="{}", seeds="").replace('kind = "serial"', 'kind = "cloud"'),
+            ["[executor] kind", "serial, process, dask"],
+        ),
+        (
+            TOY.format(params="{}", seeds="").replace('name = "toy"', 'name = "bridge"'),
+            ["problem must be one of", "'bridge'"],
+        ),
+        (TOY.format(params="{ size = 3 }", seeds=""), ["problem 'toy': bad parameters"]),
+        ("[problem\n", ["not valid TOML"]),
+    ],
+)
 def test_bad_configs_exit_2_naming_the_key(tmp_path, capsys, text, words):
     assert main(["run", str(write(tmp_path, text)), "--quiet"]) == 2
     err = capsys.readouterr().err
@@ -165,8 +175,9 @@ def test_demo_describes_a_3_by_2_grid(capsys):
     strips = re.findall(r"^ +\d+: (\d+) faces, open, ends boundary.boundary$", out, re.M)
     assert sorted(map(int, strips)) == [2, 2, 2, 3, 3]
     assert len(re.findall(r"^ +\d+: valence 2, boundary$", out, re.M)) == 4
-    deletions = re.findall(r"^ +\d+: -> (\d+) faces, 4 strips, 4 singularities; density only$",
-                           out, re.M)
+    deletions = re.findall(
+        r"^ +\d+: -> (\d+) faces, 4 strips, 4 singularities; density only$", out, re.M
+    )
     assert sorted(map(int, deletions)) == [3, 3, 4, 4, 4]
 
 
@@ -185,8 +196,14 @@ def test_output_into_a_closed_pipe_ends_quietly(unbuffered):
     read, write = os.pipe()
     os.close(read)
     try:
-        done = subprocess.run([sys.executable, "-m", "grammar_evo.cli", "demo"], stdout=write,
-                              stderr=subprocess.PIPE, text=True, timeout=120, env=env)
+        done = subprocess.run(
+            [sys.executable, "-m", "grammar_evo.cli", "demo"],
+            stdout=write,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=120,
+            env=env,
+        )
     finally:
         os.close(write)
     assert done.stderr == ""  # no traceback, no "Exception ignored"

@@ -35,10 +35,17 @@ OBJECTIVES = ["faces", "singular", "inv_length"]
 
 
 def toy_config(output, **top):
-    return parse_config({"name": "cmp", "output": str(output), "problem": PROBLEM,
-                         "algorithm": {"name": "nsga2", "pop_size": 4},
-                         "termination": {"generations": 3, "unique_evaluations": LIMIT},
-                         "executor": {"kind": "serial"}, **top})
+    return parse_config(
+        {
+            "name": "cmp",
+            "output": str(output),
+            "problem": PROBLEM,
+            "algorithm": {"name": "nsga2", "pop_size": 4},
+            "termination": {"generations": 3, "unique_evaluations": LIMIT},
+            "executor": {"kind": "serial"},
+            **top,
+        }
+    )
 
 
 @pytest.fixture(scope="module")
@@ -50,8 +57,11 @@ def exact_keys(table):
     """The valid designs that no valid design dominates, by brute force."""
     valid = table[table["valid"]]
     F = valid[OBJECTIVES].to_numpy()
-    return {k for k, f in zip(valid["key"], F, strict=True)
-            if not any(np.all(g <= f) and np.any(g < f) for g in F)}
+    return {
+        k
+        for k, f in zip(valid["key"], F, strict=True)
+        if not any(np.all(g <= f) and np.any(g < f) for g in F)
+    }
 
 
 def test_seeds_and_budget_rules(tmp_path):
@@ -67,13 +77,20 @@ def test_seeds_and_budget_rules(tmp_path):
         comparison_budget([])
 
 
-ENUMERATED = pd.DataFrame({"key": [b"a", b"b", b"c"], "valid": [True, True, False],
-                           "f": [1.0, 0.0, np.nan]})
+ENUMERATED = pd.DataFrame(
+    {"key": [b"a", b"b", b"c"], "valid": [True, True, False], "f": [1.0, 0.0, np.nan]}
+)
 
 
 def test_runs_are_measured_on_the_enumeration_values():
-    run = pd.DataFrame({"key": [b"b", b"a", b"c"], "valid": [True, True, True],
-                        "f": [0.5, 1.01, 7.0], "eval_order": [1, 2, 3]})
+    run = pd.DataFrame(
+        {
+            "key": [b"b", b"a", b"c"],
+            "valid": [True, True, True],
+            "f": [0.5, 1.01, 7.0],
+            "eval_order": [1, 2, 3],
+        }
+    )
     same = as_enumerated(run, ENUMERATED, ["f"])
     assert same["f"].tolist()[:2] == [0.0, 1.0] and np.isnan(same["f"].iloc[2])
     assert same["valid"].tolist() == [True, True, False]
@@ -82,8 +99,7 @@ def test_runs_are_measured_on_the_enumeration_values():
     assert largest_deviation([run], ENUMERATED, ["f"]) == pytest.approx(0.5)
     assert largest_deviation([run.iloc[1:2]], ENUMERATED, ["f"]) == pytest.approx(0.01)
     with pytest.raises(ValueError, match="does not"):
-        as_enumerated(pd.DataFrame({"key": [b"z"], "valid": [True], "f": [1.0]}), ENUMERATED,
-                      ["f"])
+        as_enumerated(pd.DataFrame({"key": [b"z"], "valid": [True], "f": [1.0]}), ENUMERATED, ["f"])
 
 
 @pytest.mark.slow
@@ -99,7 +115,8 @@ def test_runs_share_the_budget(comparison):
         # random search stops at the end of the generation reaching the budget
         assert len(runs[("random", seed)]) >= comparison.budget
         assert sorted(runs[("random", seed)]["eval_order"]) == list(
-            range(1, len(runs[("random", seed)]) + 1))
+            range(1, len(runs[("random", seed)]) + 1)
+        )
 
 
 @pytest.mark.slow
@@ -137,8 +154,13 @@ def test_the_report_is_self_contained_and_parses_back(comparison):
     out = comparison.out_dir
     page = Page(files.html.read_text())
     pngs = sorted(out.glob("*.png"))
-    assert {p.stem for p in pngs} == {"anytime", "fronts", "exact_pareto", "gallery",
-                                      "similarity_map"}
+    assert {p.stem for p in pngs} == {
+        "anytime",
+        "fronts",
+        "exact_pareto",
+        "gallery",
+        "similarity_map",
+    }
     for png in pngs:
         assert png.stat().st_size > 0 and png.with_suffix(".svg").stat().st_size > 0
     # every image is embedded: one per figure and per pictured design, the PNG's own bytes
@@ -159,8 +181,13 @@ def test_the_report_is_self_contained_and_parses_back(comparison):
     runs = pd.read_csv(out / "runs.csv")
     assert len(runs) == 2 * len(SEEDS) and set(runs["status"]) <= {"completed", "exhausted"}
     md = files.markdown.read_text()
-    for heading in ("Comparison over seeds", "Anytime indicators", "Design gallery",
-                    "Similarity map", "Runs"):
+    for heading in (
+        "Comparison over seeds",
+        "Anytime indicators",
+        "Design gallery",
+        "Similarity map",
+        "Runs",
+    ):
         assert f"## {heading}" in md
 
 
@@ -176,8 +203,7 @@ def test_the_similarity_map(comparison):
     assert np.array_equal(M, M.T) and np.all(np.diag(M) == 0)
     assert np.all(M[~np.eye(len(M), dtype=bool)] > 0)  # distinct designs are not isomorphic
     problem = get_problem(PROBLEM["name"], **PROBLEM["params"])
-    strips = [decode(problem.space, parse_genome(g)).mesh.n_strips
-              for g in enumeration["genome"]]
+    strips = [decode(problem.space, parse_genome(g)).mesh.n_strips for g in enumeration["genome"]]
     for i in range(len(M)):
         for j in range(len(M)):
             # d = n1 + n2 - 2 n0 with a common submesh of n0 <= min(n1, n2) strips
@@ -190,10 +216,12 @@ def test_the_similarity_map(comparison):
     assert list(labels["distance_to_supermesh"]) == list(M[marked.index[0]])
     invalid = set(enumeration.loc[~enumeration["valid"], "design"])
     assert set(labels.loc[labels["role"] == "evaluation-invalid", "design"]) == invalid
-    pareto = {d for d, k in zip(enumeration["design"], enumeration["key"], strict=True)
-              if k in exact_keys(enumeration)}
-    assert set(labels.loc[labels["role"] == "pareto", "design"]) == pareto - set(
-        marked["design"])
+    pareto = {
+        d
+        for d, k in zip(enumeration["design"], enumeration["key"], strict=True)
+        if k in exact_keys(enumeration)
+    }
+    assert set(labels.loc[labels["role"] == "pareto", "design"]) == pareto - set(marked["design"])
 
 
 @pytest.mark.slow
@@ -206,13 +234,19 @@ def test_pillow_inputs_are_marked():
     assert sorted(roles.values()) == ["input", "input", "submesh", "supermesh"]
 
     def marked(role):
-        return [decode(problem.space, as_genome(genomes[keys[i]][0], problem.space.n_genes)).mesh
-                for i, r in roles.items() if r == role]
+        return [
+            decode(problem.space, as_genome(genomes[keys[i]][0], problem.space.n_genes)).mesh
+            for i, r in roles.items()
+            if r == role
+        ]
 
     # design a and the submesh are no designs as saved: decoding reduces their density
     assert canonical_key(saved_mesh("pillow_design_a")) not in genomes
-    for name, role in (("pillow_design_a", "input"), ("pillow_design_b", "input"),
-                       ("pillow_submesh", "submesh")):
+    for name, role in (
+        ("pillow_design_a", "input"),
+        ("pillow_design_b", "input"),
+        ("pillow_submesh", "submesh"),
+    ):
         reduced = reduce_density(saved_mesh(name))
         assert sum(is_isomorphic(m, reduced) for m in marked(role)) == 1, name
     assert is_isomorphic(marked("supermesh")[0], reduce_density(problem.space.supermesh))

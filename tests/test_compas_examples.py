@@ -74,8 +74,11 @@ def test_bad_compas_input_names_the_culprit(tmp_path):
     bad.write_text("{not json")
     with pytest.raises(MeshError, match="bad.json: not valid JSON"):
         read_compas_json(bad)
-    data = {"vertex": {"0": {"x": 0, "y": 0}, "1": {"x": 1, "y": 0}, "2": {"x": 1, "y": 1}},
-            "face": {"7": ["0", "1", "2"]}, "attributes": {}}
+    data = {
+        "vertex": {"0": {"x": 0, "y": 0}, "1": {"x": 1, "y": 0}, "2": {"x": 1, "y": 1}},
+        "face": {"7": ["0", "1", "2"]},
+        "attributes": {},
+    }
     with pytest.raises(MeshError, match="triangle face 0"):
         mesh_from_compas_data(data, "x.json")
     data["face"] = {"7": ["0", "1", "9"]}
@@ -93,10 +96,14 @@ def test_compas2_nested_format_is_read():
     # written by hand as COMPAS 2 nests a mesh: its tables under "data", a square and beside it
     # the triangle 1 4 2 whose pole is vertex 4
     xyz = {"0": (0, 0, 0), "1": (1, 0, 0), "2": (1, 1, 0), "3": (0, 1, 0), "4": (2, 0.5, 0.25)}
-    data = {"dtype": "compas.datastructures/Mesh", "data": {
-        "attributes": {"face_pole": {"7": 4}},
-        "vertex": {k: dict(zip("xyz", v, strict=True)) for k, v in xyz.items()},
-        "face": {"3": [0, 1, 2, 3], "7": [1, 4, 2]}}}
+    data = {
+        "dtype": "compas.datastructures/Mesh",
+        "data": {
+            "attributes": {"face_pole": {"7": 4}},
+            "vertex": {k: dict(zip("xyz", v, strict=True)) for k, v in xyz.items()},
+            "face": {"3": [0, 1, 2, 3], "7": [1, 4, 2]},
+        },
+    }
     m = mesh_from_compas_data(data)
     # the triangle becomes the pseudo-quad that ends at its pole doubled
     assert m.faces == ((0, 1, 2, 3), (2, 1, 4, 4)) and m.poles == {4}

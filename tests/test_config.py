@@ -42,32 +42,41 @@ def test_defaults():
     assert c.termination.generations == 3 and c.termination.wall_time is None
 
 
-@pytest.mark.parametrize(("sections", "words"), [
-    ({"algorithm": {"name": "ga"}}, ["[algorithm] name", "nsga2", "nsga3", "smsemoa", "moead",
-                                     "random", "'ga'"]),
-    ({"operators": {"crossover": "sbx"}}, ["[operators] crossover", "uniform", "two_point",
-                                           "hux", "'sbx'"]),
-    ({"operators": {"mutation": "pm"}}, ["[operators] mutation", "bitflip"]),
-    ({"operators": {"crosover": "hux"}}, ["[operators]", "'crosover'", "crossover_prob"]),
-    ({"operators": {"mutation_prob": 1.5}}, ["[operators] mutation_prob", "[0, 1]"]),
-    ({"algorithm": {"pop_size": 1}}, ["[algorithm] pop_size", ">= 2"]),
-    ({"algorithm": {"pop_size": True}}, ["[algorithm] pop_size", "int"]),
-    ({"algorithm": {"pop_size": "ten"}}, ["[algorithm] pop_size", "int", "'ten'"]),
-    ({"algorithm": {"ref_partitions": 3}}, ["ref_partitions", "nsga3, moead", "nsga2"]),
-    ({"algorithm": {"name": "moead", "pop_size": 10}}, ["pop_size", "moead"]),
-    ({"algorithm": {"duplicates": "genome", "reject_evaluated": True}},
-     ["reject_evaluated", "'key'"]),
-    ({"termination": {"generation": 3}}, ["[termination]", "'generation'", "generations"]),
-    ({"termination": {"wall_time": "soon"}}, ["[termination] wall_time", "'90s'"]),
-    ({"executor": {"kind": "mpi"}}, ["[executor] kind", "serial", "process", "dask"]),
-    ({"executor": {"kind": "serial", "workers": 2}}, ["workers", "'process'"]),
-    ({"executor": {"scheduler": "tcp://h:1"}}, ["scheduler", "'dask'"]),
-    ({"seeds": []}, ["seeds", "non-empty list"]),
-    ({"seeds": [1, 1]}, ["seeds", "distinct"]),
-    ({"seed": 1, "seeds": [2]}, ["seed or seeds"]),
-    ({"colour": "red"}, ["top level", "'colour'", "problem"]),
-    ({"name": "a b"}, ["name", "'a b'"]),
-])
+@pytest.mark.parametrize(
+    ("sections", "words"),
+    [
+        (
+            {"algorithm": {"name": "ga"}},
+            ["[algorithm] name", "nsga2", "nsga3", "smsemoa", "moead", "random", "'ga'"],
+        ),
+        (
+            {"operators": {"crossover": "sbx"}},
+            ["[operators] crossover", "uniform", "two_point", "hux", "'sbx'"],
+        ),
+        ({"operators": {"mutation": "pm"}}, ["[operators] mutation", "bitflip"]),
+        ({"operators": {"crosover": "hux"}}, ["[operators]", "'crosover'", "crossover_prob"]),
+        ({"operators": {"mutation_prob": 1.5}}, ["[operators] mutation_prob", "[0, 1]"]),
+        ({"algorithm": {"pop_size": 1}}, ["[algorithm] pop_size", ">= 2"]),
+        ({"algorithm": {"pop_size": True}}, ["[algorithm] pop_size", "int"]),
+        ({"algorithm": {"pop_size": "ten"}}, ["[algorithm] pop_size", "int", "'ten'"]),
+        ({"algorithm": {"ref_partitions": 3}}, ["ref_partitions", "nsga3, moead", "nsga2"]),
+        ({"algorithm": {"name": "moead", "pop_size": 10}}, ["pop_size", "moead"]),
+        (
+            {"algorithm": {"duplicates": "genome", "reject_evaluated": True}},
+            ["reject_evaluated", "'key'"],
+        ),
+        ({"termination": {"generation": 3}}, ["[termination]", "'generation'", "generations"]),
+        ({"termination": {"wall_time": "soon"}}, ["[termination] wall_time", "'90s'"]),
+        ({"executor": {"kind": "mpi"}}, ["[executor] kind", "serial", "process", "dask"]),
+        ({"executor": {"kind": "serial", "workers": 2}}, ["workers", "'process'"]),
+        ({"executor": {"scheduler": "tcp://h:1"}}, ["scheduler", "'dask'"]),
+        ({"seeds": []}, ["seeds", "non-empty list"]),
+        ({"seeds": [1, 1]}, ["seeds", "distinct"]),
+        ({"seed": 1, "seeds": [2]}, ["seed or seeds"]),
+        ({"colour": "red"}, ["top level", "'colour'", "problem"]),
+        ({"name": "a b"}, ["name", "'a b'"]),
+    ],
+)
 def test_errors_name_the_key_and_the_allowed_values(sections, words):
     with pytest.raises(ConfigError) as err:
         config(**sections)
@@ -128,35 +137,47 @@ def test_bad_durations():
 
 
 # every value out of range names its key; NaN and infinities are values out of range
-@pytest.mark.parametrize(("sections", "words"), [
-    ({"termination": {"wall_time": float("nan")}}, ["[termination] wall_time", "finite", "nan"]),
-    ({"termination": {"wall_time": float("inf")}}, ["[termination] wall_time", "finite"]),
-    ({"termination": {"wall_time": -5}}, ["[termination] wall_time", "positive"]),
-    ({"termination": {"wall_time": 10**400}}, ["[termination] wall_time", "finite"]),
-    ({"termination": {"wall_time": "9" * 400 + "h"}}, ["[termination] wall_time", "finite"]),
-    ({"termination": {"generations": -1}}, ["[termination] generations", ">= 1"]),
-    ({"termination": {"unique_evaluations": 0}}, ["[termination] unique_evaluations", ">= 1"]),
-    ({"operators": {"crossover_prob": float("nan")}}, ["[operators] crossover_prob", "[0, 1]"]),
-    ({"operators": {"mutation_prob": float("-inf")}}, ["[operators] mutation_prob", "[0, 1]"]),
-    ({"algorithm": {"name": "moead", "prob_neighbor_mating": float("nan")}},
-     ["[algorithm] prob_neighbor_mating"]),
-    ({"algorithm": {"n_offsprings": 0}}, ["[algorithm] n_offsprings", ">= 1"]),
-    ({"algorithm": {"name": "surrogate", "pool": 0}}, ["[algorithm] pool", ">= 1"]),
-    ({"algorithm": {"name": "surrogate", "n_initial": -4}}, ["[algorithm] n_initial"]),
-    ({"algorithm": {"name": "nsga3", "ref_partitions": 0}}, ["[algorithm] ref_partitions"]),
-    ({"seed": -1}, ["top level seed", "[0, 2^63 - 1]", "-1"]),
-    ({"seed": 2**63}, ["top level seed", "[0, 2^63 - 1]"]),
-    ({"seed": 1.5}, ["top level seed", "int"]),
-    ({"seeds": [1, -2]}, ["top level seeds", "-2"]),
-    ({"executor": {"workers": 0}}, ["[executor] workers", ">= 1", "got 0"]),
-    ({"executor": {"workers": -3}}, ["[executor] workers", ">= 1"]),
-    ({"executor": {"kind": "dask", "scheduler": " "}}, ["[executor] scheduler"]),
-    ({"output": ""}, ["top level output"]),
-    ({"problem": {"name": "toy", "params": {"span": float("nan")}}},
-     ["[problem] params.span", "finite"]),
-    ({"problem": {"name": "toy", "params": {"loads": {"z": [1.0, float("inf")]}}}},
-     ["[problem] params.loads.z[1]", "finite"]),
-])
+@pytest.mark.parametrize(
+    ("sections", "words"),
+    [
+        (
+            {"termination": {"wall_time": float("nan")}},
+            ["[termination] wall_time", "finite", "nan"],
+        ),
+        ({"termination": {"wall_time": float("inf")}}, ["[termination] wall_time", "finite"]),
+        ({"termination": {"wall_time": -5}}, ["[termination] wall_time", "positive"]),
+        ({"termination": {"wall_time": 10**400}}, ["[termination] wall_time", "finite"]),
+        ({"termination": {"wall_time": "9" * 400 + "h"}}, ["[termination] wall_time", "finite"]),
+        ({"termination": {"generations": -1}}, ["[termination] generations", ">= 1"]),
+        ({"termination": {"unique_evaluations": 0}}, ["[termination] unique_evaluations", ">= 1"]),
+        ({"operators": {"crossover_prob": float("nan")}}, ["[operators] crossover_prob", "[0, 1]"]),
+        ({"operators": {"mutation_prob": float("-inf")}}, ["[operators] mutation_prob", "[0, 1]"]),
+        (
+            {"algorithm": {"name": "moead", "prob_neighbor_mating": float("nan")}},
+            ["[algorithm] prob_neighbor_mating"],
+        ),
+        ({"algorithm": {"n_offsprings": 0}}, ["[algorithm] n_offsprings", ">= 1"]),
+        ({"algorithm": {"name": "surrogate", "pool": 0}}, ["[algorithm] pool", ">= 1"]),
+        ({"algorithm": {"name": "surrogate", "n_initial": -4}}, ["[algorithm] n_initial"]),
+        ({"algorithm": {"name": "nsga3", "ref_partitions": 0}}, ["[algorithm] ref_partitions"]),
+        ({"seed": -1}, ["top level seed", "[0, 2^63 - 1]", "-1"]),
+        ({"seed": 2**63}, ["top level seed", "[0, 2^63 - 1]"]),
+        ({"seed": 1.5}, ["top level seed", "int"]),
+        ({"seeds": [1, -2]}, ["top level seeds", "-2"]),
+        ({"executor": {"workers": 0}}, ["[executor] workers", ">= 1", "got 0"]),
+        ({"executor": {"workers": -3}}, ["[executor] workers", ">= 1"]),
+        ({"executor": {"kind": "dask", "scheduler": " "}}, ["[executor] scheduler"]),
+        ({"output": ""}, ["top level output"]),
+        (
+            {"problem": {"name": "toy", "params": {"span": float("nan")}}},
+            ["[problem] params.span", "finite"],
+        ),
+        (
+            {"problem": {"name": "toy", "params": {"loads": {"z": [1.0, float("inf")]}}}},
+            ["[problem] params.loads.z[1]", "finite"],
+        ),
+    ],
+)
 def test_values_out_of_range_name_the_key(sections, words):
     with pytest.raises(ConfigError) as err:
         config(**sections)
@@ -170,17 +191,24 @@ def test_the_largest_and_smallest_seeds_are_kept():
 
 
 # sizes whose run cannot fit in memory are refused with the estimate; no machine has an EiB
-@pytest.mark.parametrize(("sections", "keys"), [
-    ({"algorithm": {"name": "surrogate", "pool": 10**12}}, "[algorithm] pool = 10"),
-    ({"algorithm": {"pop_size": 10**15}}, "[algorithm] pop_size = 10"),
-    ({"algorithm": {"n_offsprings": 10**15}}, "n_offsprings = 10"),
-    ({"algorithm": {"name": "surrogate", "n_initial": 10**15}}, "[algorithm] n_initial = 10"),
-    ({"algorithm": {"name": "nsga3", "ref_partitions": 10**17}},
-     "[algorithm] ref_partitions = 10"),
-    ({"algorithm": {"name": "moead", "ref_partitions": 10**17}},
-     "[algorithm] ref_partitions = 10"),
-    ({"executor": {"workers": 10**9}}, "[executor] workers = 10"),
-])
+@pytest.mark.parametrize(
+    ("sections", "keys"),
+    [
+        ({"algorithm": {"name": "surrogate", "pool": 10**12}}, "[algorithm] pool = 10"),
+        ({"algorithm": {"pop_size": 10**15}}, "[algorithm] pop_size = 10"),
+        ({"algorithm": {"n_offsprings": 10**15}}, "n_offsprings = 10"),
+        ({"algorithm": {"name": "surrogate", "n_initial": 10**15}}, "[algorithm] n_initial = 10"),
+        (
+            {"algorithm": {"name": "nsga3", "ref_partitions": 10**17}},
+            "[algorithm] ref_partitions = 10",
+        ),
+        (
+            {"algorithm": {"name": "moead", "ref_partitions": 10**17}},
+            "[algorithm] ref_partitions = 10",
+        ),
+        ({"executor": {"workers": 10**9}}, "[executor] workers = 10"),
+    ],
+)
 def test_sizes_that_cannot_fit_in_memory_are_refused(sections, keys):
     with pytest.raises(ConfigError) as err:
         config(**sections)
@@ -199,30 +227,36 @@ def test_memory_estimate_counts_the_problems_genes():
 
 def test_memory_estimate_is_bounded_by_the_termination():
     def kept(n_genes=40, **termination):
-        c = parse_config({"problem": {"name": "toy"}, "termination": termination,
-                          "executor": {"kind": "serial"}})
+        c = parse_config(
+            {"problem": {"name": "toy"}, "termination": termination, "executor": {"kind": "serial"}}
+        )
         return [(n.keys, n.what) for n in memory_needs(c, n_genes) if "kept" in n.what]
 
     # nsga2 with 20 members and 20 offspring: 20 + 99 x 20 designs in 100 generations
-    assert kept(generations=100) == [("[termination] generations = 100",
-                                      "2000 evaluations kept")]
+    assert kept(generations=100) == [("[termination] generations = 100", "2000 evaluations kept")]
     # the limit is checked after each generation: one more generation may go past it
     assert kept(generations=100, unique_evaluations=500) == [
-        ("[termination] unique_evaluations = 500", "520 evaluations kept")]
-    assert kept(n_genes=5, generations=100) == [("[termination] generations = 100",
-                                                 "32 evaluations kept")]
+        ("[termination] unique_evaluations = 500", "520 evaluations kept")
+    ]
+    assert kept(n_genes=5, generations=100) == [
+        ("[termination] generations = 100", "32 evaluations kept")
+    ]
     # a wall time alone bounds nothing the config can count
     assert kept(wall_time=60) == []
 
 
-@pytest.mark.parametrize(("options", "words"), [
-    (["--workers", "0"], ["--workers", ">= 1", "got 0"]),
-    (["--workers", "-2"], ["--workers", ">= 1"]),
-    (["--workers", "1000000000"], ["[executor] workers = 1000000000", "GiB"]),
-    (["--seed", "-1"], ["--seed", "[0, 2^63 - 1]"]),
-])
-def test_command_line_overrides_are_checked_like_the_file(tmp_path, capsys, monkeypatch,
-                                                         options, words):
+@pytest.mark.parametrize(
+    ("options", "words"),
+    [
+        (["--workers", "0"], ["--workers", ">= 1", "got 0"]),
+        (["--workers", "-2"], ["--workers", ">= 1"]),
+        (["--workers", "1000000000"], ["[executor] workers = 1000000000", "GiB"]),
+        (["--seed", "-1"], ["--seed", "[0, 2^63 - 1]"]),
+    ],
+)
+def test_command_line_overrides_are_checked_like_the_file(
+    tmp_path, capsys, monkeypatch, options, words
+):
     import grammar_evo.search.runner as runner
     from grammar_evo.cli import EXIT_BAD_INPUT, main
 
@@ -272,8 +306,9 @@ def test_enumerate_passes_allow_large_on(tmp_path, monkeypatch, options, allowed
 def test_a_search_checks_memory_with_its_problems_genes(tmp_path):
     from grammar_evo.search.runner import run_search
 
-    c = config(algorithm={"name": "surrogate", "pool": 1000, "pop_size": 100},
-               output=str(tmp_path / "out"))
+    c = config(
+        algorithm={"name": "surrogate", "pool": 1000, "pop_size": 100}, output=str(tmp_path / "out")
+    )
     problem = SimpleNamespace(space=SimpleNamespace(n_genes=2000), objectives=("a", "b"))
     with pytest.raises(ConfigError, match="of 2000 genes"):
         run_search(c, problem=problem, executor=SimpleNamespace(close=lambda: None))

@@ -14,8 +14,7 @@ from grammar_evo.linalg.connectivity import unheld_part
 @st.composite
 def held_graphs(draw):
     n = draw(st.integers(1, 25))
-    pairs = draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)),
-                          max_size=40))
+    pairs = draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=40))
     held = np.array(draw(st.lists(st.booleans(), min_size=n, max_size=n)))
     return n, np.array(pairs, dtype=np.int64).reshape(-1, 2), held
 

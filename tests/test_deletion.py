@@ -117,8 +117,10 @@ def test_a_ring_and_a_radial_strip_leave_the_polyedges_that_give_them_back():
     a = annulus(6, 2)  # vertex 6r + i on circle r at angle i; faces 0-5 inner ring, 6-11 outer
     ring, radial = strip_of_faces(a, range(6)), strip_of_faces(a, [0, 6])
     d = delete_strips(a, [ring, radial])
-    assert (d.closed, d.ends) == ({ring: True, radial: False},
-                                  {ring: (), radial: ("boundary", "boundary")})
+    assert (d.closed, d.ends) == (
+        {ring: True, radial: False},
+        {ring: (), radial: ("boundary", "boundary")},
+    )
     # by hand: the ring merges i with 6 + i, the radial strip 0 with 1, 6 with 7 and 12 with
     # 13; the classes {0, 1, 6, 7}, {2, 8}, {3, 9}, {4, 10}, {5, 11}, {12, 13}, 14 ... 17 are
     # numbered 0 ... 9 in order of their least members, so the ring's rungs (i, 6 + i) leave

@@ -12,8 +12,11 @@ from grammar_evo.mesh.isomorphism import canonical_key, is_isomorphic
 from tests.strategies import meshes
 
 # too_slow and filter_too_much only mean a loaded machine here, not a wrong answer
-SETTINGS = settings(max_examples=80, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+SETTINGS = settings(
+    max_examples=80,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
 
 
 def independent_topology(mesh):
@@ -52,8 +55,9 @@ def test_valid_single_deletions_keep_topology_and_count_strips(mesh, data):
 @given(meshes(), st.data())
 def test_deleting_s_then_t_equals_deleting_both(mesh, data):
     assume(mesh.n_strips >= 3)
-    picks = data.draw(st.lists(st.integers(0, mesh.n_strips - 1), min_size=2, max_size=3,
-                               unique=True))
+    picks = data.draw(
+        st.lists(st.integers(0, mesh.n_strips - 1), min_size=2, max_size=3, unique=True)
+    )
     s_set, t_set = picks[:1], picks[1:]
     first = delete_strips(mesh, s_set)
     assume(first.keeps_topology)
@@ -74,8 +78,9 @@ def test_deleting_s_then_t_equals_deleting_both(mesh, data):
 @SETTINGS
 @given(meshes(), st.data())
 def test_multi_deletion_strip_count(mesh, data):
-    picks = data.draw(st.lists(st.integers(0, mesh.n_strips - 1), min_size=1, max_size=3,
-                               unique=True))
+    picks = data.draw(
+        st.lists(st.integers(0, mesh.n_strips - 1), min_size=1, max_size=3, unique=True)
+    )
     d = delete_strips(mesh, picks)
     if d.keeps_topology:
         assert d.mesh.n_strips == mesh.n_strips - len(picks) - len(d.collateral)

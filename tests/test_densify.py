@@ -22,13 +22,16 @@ def as_quadmesh(dense: DenseMesh) -> QuadMesh:
     return QuadMesh.from_triangles(dense.vertices, polygons, poles)
 
 
-@pytest.mark.parametrize(("n_faces", "target", "expected"), [
-    (16, 500, 6),     # sqrt(31.25) = 5.59
-    (4, 500, 11),     # sqrt(125) = 11.18
-    (1000, 500, 1),   # below one face per coarse face: never 0
-    (4, 25, 3),       # sqrt(6.25) = 2.5 rounds up
-    (5, 500, 10),
-])
+@pytest.mark.parametrize(
+    ("n_faces", "target", "expected"),
+    [
+        (16, 500, 6),  # sqrt(31.25) = 5.59
+        (4, 500, 11),  # sqrt(125) = 11.18
+        (1000, 500, 1),  # below one face per coarse face: never 0
+        (4, 25, 3),  # sqrt(6.25) = 2.5 rounds up
+        (5, 500, 10),
+    ],
+)
 def test_strip_density_by_hand(n_faces, target, expected):
     mesh = grid(n_faces, 1) if n_faces != 16 else grid(4, 4)
     assert strip_density(mesh, target) == expected
@@ -47,8 +50,9 @@ def counts(mesh: QuadMesh, d: int) -> tuple[int, int, int]:
 
 
 @pytest.mark.parametrize("d", [1, 2, 3, 5])
-@pytest.mark.parametrize("mesh", [grid(2, 3), pole_disc(5), annulus(6, 2)],
-                         ids=["grid", "pole_disc", "annulus"])
+@pytest.mark.parametrize(
+    "mesh", [grid(2, 3), pole_disc(5), annulus(6, 2)], ids=["grid", "pole_disc", "annulus"]
+)
 def test_counts_topology_and_poles(mesh, d):
     dense = densify(mesh, d)
     v, q, t = counts(mesh, d)
@@ -116,16 +120,21 @@ def test_properties_on_random_meshes(mesh):
     d = 3
     dense = densify(mesh, d)
     v, q, t = counts(mesh, d)
-    assert (dense.n_vertices, int((~dense.is_triangle).sum()), int(dense.is_triangle.sum())) \
-        == (v, q, t)
+    assert (dense.n_vertices, int((~dense.is_triangle).sum()), int(dense.is_triangle.sum())) == (
+        v,
+        q,
+        t,
+    )
     checked = as_quadmesh(dense)
     assert checked.euler_characteristic == mesh.euler_characteristic
     assert checked.n_boundaries == mesh.n_boundaries
     # coarse boundary vertices stay on the boundary; every triangle sits at a coarse pole
-    assert set(dense.coarse_vertices[sorted(mesh.boundary_vertices)].tolist()) \
-        <= set(dense.boundary_vertices.tolist())
-    assert set(dense.faces[dense.is_triangle, 2].tolist()) \
-        <= set(dense.coarse_vertices[sorted(mesh.poles)].tolist())
+    assert set(dense.coarse_vertices[sorted(mesh.boundary_vertices)].tolist()) <= set(
+        dense.boundary_vertices.tolist()
+    )
+    assert set(dense.faces[dense.is_triangle, 2].tolist()) <= set(
+        dense.coarse_vertices[sorted(mesh.poles)].tolist()
+    )
 
 
 def test_dense_mesh_rejects_bad_input():

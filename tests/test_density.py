@@ -90,8 +90,7 @@ def _ranked(mesh):
     labels = canonical_labels(mesh).tolist()
 
     def least_rung(s):
-        return min(tuple(sorted((labels[a], labels[b]))) for a, b in mesh.strips[s].rungs
-                   if a != b)
+        return min(tuple(sorted((labels[a], labels[b]))) for a, b in mesh.strips[s].rungs if a != b)
 
     return {s: i for i, s in enumerate(sorted(range(mesh.n_strips), key=least_rung))}
 
@@ -183,8 +182,9 @@ def test_courtyard_reductions_depend_on_the_order():
     # deletes ten faces (5 + 5), 0, 3, 9 nine (5 + 2 + 2), 2, 9 only four, and no end has a
     # density strip left. The canonical order makes the choice a function of the
     # isomorphism class.
-    mesh = read_compas_json(Path(__file__).resolve().parents[1]
-                            / "problems/data/courtyard_design_a.json")
+    mesh = read_compas_json(
+        Path(__file__).resolve().parents[1] / "problems/data/courtyard_design_a.json"
+    )
     assert density_strips(mesh) == (0, 2, 3, 4, 8, 9)
     ends = [delete_in_turn(mesh, order) for order in ([0, 4], [0, 3, 9], [2, 9])]
     assert [mesh.n_faces] + [end.n_faces for end in ends] == [26, 16, 17, 22]

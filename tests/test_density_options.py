@@ -46,7 +46,7 @@ def test_merges_only_into_a_coarser_mesh_that_is_enumerated():
 
 def test_decode_raw_is_decode_without_the_reduction():
     space = singles(grid(3, 2))
-    for i in range(2 ** space.n_genes):
+    for i in range(2**space.n_genes):
         raw, design = decode_raw(space, i), decode(space, i)
         assert (raw.mesh is None) == (design.mesh is None)
         assert raw.reason == design.reason
@@ -59,7 +59,7 @@ def test_classes_of_a_grid_space():
     # every strip of a 3 x 2 grid its own gene: all valid genomes are grids, and the 1 x 1
     # grid is among them, so the narrow rule leaves one design, as the full rule does
     space = singles(grid(3, 2))
-    raws = [decode_raw(space, i) for i in range(2 ** space.n_genes)]
+    raws = [decode_raw(space, i) for i in range(2**space.n_genes)]
     genomes, meshes = enumerated_classes(raws)
     assert len(genomes) == 1
     (rep,) = meshes.values()

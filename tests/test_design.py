@@ -18,9 +18,11 @@ def centred_grid(n, m):
 def columns_and_rows(mesh):
     """Strip indices of the columns (by x) and rows (by y) of a grid: a column's face centres
     share one x."""
+
     def centres(s):
-        return np.array([mesh.vertices[list(mesh.faces[f])].mean(axis=0)
-                         for f in mesh.strips[s].faces])
+        return np.array(
+            [mesh.vertices[list(mesh.faces[f])].mean(axis=0) for f in mesh.strips[s].faces]
+        )
 
     cols = [s for s in range(mesh.n_strips) if np.ptp(centres(s)[:, 0]) < 1e-9]
     rows = [s for s in range(mesh.n_strips) if s not in cols]
@@ -41,8 +43,12 @@ def test_twofold_symmetry_groups_of_a_3x4_grid():
     g = centred_grid(3, 4)
     cols, rows = columns_and_rows(g)
     groups = strip_groups(g, [mirror("x"), mirror("y")])
-    expected = {frozenset([cols[0], cols[2]]), frozenset([cols[1]]),
-                frozenset([rows[0], rows[3]]), frozenset([rows[1], rows[2]])}
+    expected = {
+        frozenset([cols[0], cols[2]]),
+        frozenset([cols[1]]),
+        frozenset([rows[0], rows[3]]),
+        frozenset([rows[1], rows[2]]),
+    }
     assert {frozenset(x) for x in groups} == expected
 
 

@@ -20,14 +20,41 @@ from grammar_evo.mesh.quadmesh import QuadMesh
 
 # grid(2, 2) on [-5, 5]^2: vertex 3 i + j at (-5 + 5 i, -5 + 5 j); boundary loop
 # 0 3 6 7 8 5 2 1 (corners 0, 6, 8, 2)
-NATURAL = {0: (-5, -5), 1: (-5, 0), 2: (-5, 5), 3: (0, -5), 4: (0, 0), 5: (0, 5), 6: (5, -5),
-           7: (5, 0), 8: (5, 5)}
+NATURAL = {
+    0: (-5, -5),
+    1: (-5, 0),
+    2: (-5, 5),
+    3: (0, -5),
+    4: (0, 0),
+    5: (0, 5),
+    6: (5, -5),
+    7: (5, 0),
+    8: (5, 5),
+}
 # the side middles 3, 7, 5, 1 on the square's corners (a diamond)
-DIAMOND = {0: (-5, 0), 1: (-5, 5), 2: (0, 5), 3: (-5, -5), 4: (0, 0), 5: (5, 5), 6: (0, -5),
-           7: (5, -5), 8: (5, 0)}
+DIAMOND = {
+    0: (-5, 0),
+    1: (-5, 5),
+    2: (0, 5),
+    3: (-5, -5),
+    4: (0, 0),
+    5: (5, 5),
+    6: (0, -5),
+    7: (5, -5),
+    8: (5, 0),
+}
 # mesh corners 0, 6, 8 and side middle 1 on the square's corners: corner 2 on the top side
-SHIFTED = {0: (-5, -5), 1: (-5, 5), 2: (-1.5, 5), 3: (0, -5), 4: (0, 0), 5: (2.5, 5), 6: (5, -5),
-           7: (5, 0), 8: (5, 5)}
+SHIFTED = {
+    0: (-5, -5),
+    1: (-5, 5),
+    2: (-1.5, 5),
+    3: (0, -5),
+    4: (0, 0),
+    5: (2.5, 5),
+    6: (5, -5),
+    7: (5, 0),
+    8: (5, 5),
+}
 
 
 def placed(positions, rotation=0, relabel=None):
@@ -43,8 +70,9 @@ def placed(positions, rotation=0, relabel=None):
 
 
 def evaluator(load_point=(0.0, 0.0)):
-    config = pillow_config(span=10.0, centre=(0.0, 0.0), target_faces=64, second_order=False,
-                           reject_concave=False)
+    config = pillow_config(
+        span=10.0, centre=(0.0, 0.0), target_faces=64, second_order=False, reject_concave=False
+    )
     return PillowEvaluator(type(config)(**{**config.__dict__, "load_point": load_point}))
 
 
@@ -62,14 +90,16 @@ RELABEL = [4, 7, 1, 8, 0, 2, 5, 3, 6]
 
 def test_placements_of_one_topology_are_separate_designs_as_the_evaluator_sees_them():
     ev = evaluator()
-    meshes = {name: placed(p) for name, p in
-              (("natural", NATURAL), ("diamond", DIAMOND), ("shifted", SHIFTED))}
+    meshes = {
+        name: placed(p)
+        for name, p in (("natural", NATURAL), ("diamond", DIAMOND), ("shifted", SHIFTED))
+    }
     # the same structure drawn turned and numbered otherwise
     meshes["shifted, turned"] = placed(SHIFTED, rotation=1, relabel=RELABEL)
     evaluations = {n: ev.evaluate(m) for n, m in meshes.items()}
     assert all(e.valid for e in evaluations.values())
     keys = {n: key(ev, m) for n, m in meshes.items()}
-    assert len({canonical_key(m) for m in meshes.values()}) == 1     # one isomorphism class
+    assert len({canonical_key(m) for m in meshes.values()}) == 1  # one isomorphism class
     assert len({keys["natural"], keys["diamond"], keys["shifted"]}) == 3
     assert keys["shifted, turned"] == keys["shifted"]
     assert spread(evaluations["shifted"], evaluations["shifted, turned"]) < 1e-6
@@ -78,19 +108,22 @@ def test_placements_of_one_topology_are_separate_designs_as_the_evaluator_sees_t
 
 
 def test_a_load_off_centre_leaves_fewer_symmetries_and_splits_turned_placements():
-    ev = evaluator(load_point=(2.0, 1.0))          # no plan symmetry of the square keeps it
+    ev = evaluator(load_point=(2.0, 1.0))  # no plan symmetry of the square keeps it
     a, b = placed(SHIFTED), placed(SHIFTED, rotation=1, relabel=RELABEL)
     assert key(ev, a) != key(ev, b)
     assert spread(ev.evaluate(a), ev.evaluate(b)) > 1e-2
 
 
-@pytest.mark.parametrize("load_point, expected", [
-    ((5.0, 5.0), 8),                # the square's dihedral group D4
-    ((7.0, 5.0), 2),                # on the mirror y = 5: identity and that mirror
-    ((7.0, 7.0), 2),                # on the diagonal mirror
-    ((6.0, 8.0), 1),
-    (None, 8),
-])
+@pytest.mark.parametrize(
+    "load_point, expected",
+    [
+        ((5.0, 5.0), 8),  # the square's dihedral group D4
+        ((7.0, 5.0), 2),  # on the mirror y = 5: identity and that mirror
+        ((7.0, 7.0), 2),  # on the diagonal mirror
+        ((6.0, 8.0), 1),
+        (None, 8),
+    ],
+)
 def test_symmetries_of_a_square_keep_the_load_point(load_point, expected):
     perms = problem_symmetries(square(10.0), load_point)
     assert len(perms) == expected
@@ -113,7 +146,7 @@ def test_symmetries_of_a_rectangle_are_its_two_mirrors_and_half_turn():
 
 
 def test_anchored_keys_refine_the_topology_and_zero_labels_change_nothing():
-    g = grid(2, 1)                                 # vertices 0 2 4 bottom, 1 3 5 top
+    g = grid(2, 1)  # vertices 0 2 4 bottom, 1 3 5 top
     assert anchored_key(g, np.zeros((1, 6), dtype=int)) == canonical_key(g)
     assert anchored_key(g, None) == canonical_key(g)
     corner, middle = np.eye(6, dtype=int)[[5]], np.eye(6, dtype=int)[[2]]
@@ -126,7 +159,7 @@ def test_a_problem_decodes_to_design_keys_and_keeps_the_topology():
     ev = evaluator()
     mesh = placed(DIAMOND)
     problem = DesignProblem("p", DesignSpace(mesh, tuple((s,) for s in range(4))), ev, ("L",))
-    design = decode(problem.space, (True,) * 4)       # density reduced to one quad
+    design = decode(problem.space, (True,) * 4)  # density reduced to one quad
     assert design.topology == canonical_key(design.mesh) == canonical_key(grid(1, 1))
     assert design.key == key(ev, design.mesh) != design.topology
     plain = decode(DesignSpace(mesh, tuple((s,) for s in range(4))), (True,) * 4)
@@ -149,14 +182,13 @@ def test_corners_sharing_a_closest_vertex_take_distinct_ones_in_order():
     chosen = assign_corners(crowd, corners)
     assert len(set(chosen.tolist())) == 4
     steps = (np.roll(chosen, -1) - chosen) % 12
-    assert steps.sum() == 12                        # once round the loop: in order
+    assert steps.sum() == 12  # once round the loop: in order
 
     def cost(c):
         return np.sum((crowd[list(c)] - corners) ** 2)
 
     # every choice in order: 4 of the 12 (sorted), the first corner on any of them
-    best = min(cost(np.roll(c, -r)) for c in itertools.combinations(range(12), 4)
-               for r in range(4))
+    best = min(cost(np.roll(c, -r)) for c in itertools.combinations(range(12), 4) for r in range(4))
     assert cost(chosen) == pytest.approx(best)
     with pytest.raises(GeometryError, match="3 coarse vertices for the 4 corners"):
         assign_corners(loop[:3], corners)
@@ -164,8 +196,9 @@ def test_corners_sharing_a_closest_vertex_take_distinct_ones_in_order():
 
 def test_a_design_whose_closest_vertices_collide_is_evaluated():
     ev = evaluator()
-    mesh = QuadMesh(np.column_stack([[0.0, 1.2, 0.0, -1.0], [-1.0, 0.0, 1.0, 0.0], np.zeros(4)]),
-                    [(0, 1, 2, 3)])
+    mesh = QuadMesh(
+        np.column_stack([[0.0, 1.2, 0.0, -1.0], [-1.0, 0.0, 1.0, 0.0], np.zeros(4)]), [(0, 1, 2, 3)]
+    )
     evaluation = ev.evaluate(mesh)
     assert evaluation.valid
     # every vertex of the quad takes one corner: the natural quad, the same structure
@@ -182,7 +215,7 @@ def test_on_the_gridshell_ellipse_design_keys_agree_with_the_evaluations():
 
     problem = build_gridshell()
     by_topology = {}
-    for i in range(2 ** problem.space.n_genes):
+    for i in range(2**problem.space.n_genes):
         design = decode(problem.space, as_genome(i, problem.space.n_genes))
         if design.key is not None:
             by_topology.setdefault(design.topology, {}).setdefault(design.key, []).append(design)

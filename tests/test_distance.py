@@ -26,7 +26,12 @@ def _pole_rings(k: int, rings: int) -> QuadMesh:
 
 def _same_answer(fast, plain):
     assert (fast.distance, fast.k, fast.n0, fast.n1, fast.n2) == (
-        plain.distance, plain.k, plain.n0, plain.n1, plain.n2)
+        plain.distance,
+        plain.k,
+        plain.n0,
+        plain.n1,
+        plain.n2,
+    )
     # the fast search counts previewed pairs, a superset of the clean pairs plain compares
     assert fast.n_candidate_pairs >= plain.n_candidate_pairs == plain.n_checks
     assert len(fast.submeshes) == len(plain.submeshes)
@@ -44,7 +49,12 @@ def test_table1_configuration_with_the_plain_algorithm(name):
     paper = cases.PAPER_TABLE1[name]
     plain = distance(m1, m2, fast=False)
     assert (plain.n1, plain.n2, plain.n0, plain.k, plain.distance) == (
-        paper["n1"], paper["n2"], paper["n0"], paper["k"], paper["d"])
+        paper["n1"],
+        paper["n2"],
+        paper["n0"],
+        paper["k"],
+        paper["d"],
+    )
     assert plain.n_matches == paper["submeshes"]
     assert plain.n_checks == cases.OURS_CHECKS.get(name, paper["checks"])
     _same_answer(distance(m1, m2), plain)
@@ -76,8 +86,14 @@ def test_table1_b_submesh_is_the_smaller_mesh():
 def test_table1_d_submesh_is_the_shared_structure():
     m1, m2 = cases.table1_d()
     pole = (0.369, 0.265)
-    shared = cases.arrangement_mesh([cases.ray(-155.0, pole), cases.loop((-0.042, 0.088), 0.665),
-                                     cases.chord(-47.5, -160.8), cases.chord(61.8, -154.7)])
+    shared = cases.arrangement_mesh(
+        [
+            cases.ray(-155.0, pole),
+            cases.loop((-0.042, 0.088), 0.665),
+            cases.chord(-47.5, -160.8),
+            cases.chord(61.8, -154.7),
+        ]
+    )
     (sub,) = distance(m1, m2).submeshes
     assert is_isomorphic(sub.mesh, shared)
 
@@ -99,10 +115,17 @@ def test_fig9_two_non_isomorphic_submeshes():
     _same_answer(distance(m1, m2), r)
 
 
-@pytest.mark.parametrize(("a", "b"), [
-    (grid(3, 3), grid(2, 2)), (grid(4, 2), grid(2, 3)), (pole_disc(6), pole_disc(4)),
-    (annulus(6, 2), annulus(4, 1)), (l_shape(), grid(2, 2)),
-], ids=["grids", "grids2", "discs", "annuli", "L-grid"])
+@pytest.mark.parametrize(
+    ("a", "b"),
+    [
+        (grid(3, 3), grid(2, 2)),
+        (grid(4, 2), grid(2, 3)),
+        (pole_disc(6), pole_disc(4)),
+        (annulus(6, 2), annulus(4, 1)),
+        (l_shape(), grid(2, 2)),
+    ],
+    ids=["grids", "grids2", "discs", "annuli", "L-grid"],
+)
 def test_symmetric_meshes_fast_and_plain_agree(a, b):
     # the fast search builds one deletion per orbit of the symmetries: the records found
     # by symmetry must be exactly the plain search's
@@ -130,15 +153,19 @@ def test_fig7_two_deletions_and_two_additions_give_four():
 
 def test_fig8_deletion_with_a_collateral_deletion_counts_two():
     m = l_shape()
-    horizontal = next(i for i, s in enumerate(m.strips) if len(s.faces) == 2
-                      and set(s.faces) == {0, 1})
+    horizontal = next(
+        i for i, s in enumerate(m.strips) if len(s.faces) == 2 and set(s.faces) == {0, 1}
+    )
     d = delete_strips(m, [horizontal])
     assert len(d.collateral) == 1 and not is_clean(m, d)
     assert distance(m, d.mesh).distance == 2
 
 
-@pytest.mark.parametrize("mesh", [grid(3, 2), pole_disc(5), annulus(4, 2), l_shape()],
-                         ids=["grid", "disc", "annulus", "L"])
+@pytest.mark.parametrize(
+    "mesh",
+    [grid(3, 2), pole_disc(5), annulus(4, 2), l_shape()],
+    ids=["grid", "disc", "annulus", "L"],
+)
 def test_distance_to_a_relabelled_copy_is_zero(mesh):
     r = distance(mesh, relabelled(mesh, 3))
     assert (r.distance, r.k, r.n0) == (0, 0, mesh.n_strips)
@@ -174,7 +201,8 @@ def test_symmetric_call_order_swaps_the_records():
     assert (ab.n1, ab.n2) == (ba.n2, ba.n1)
     assert [[r.strips for r in s.records[0]] for s in ab.submeshes] == sorted(
         [[r.strips for r in s.records[1]] for s in ba.submeshes],
-        key=lambda rs: [sorted(x) for x in rs])
+        key=lambda rs: [sorted(x) for x in rs],
+    )
 
 
 def test_different_numbers_of_boundaries_are_refused():
@@ -202,8 +230,7 @@ def test_work_limit_stops_with_the_bounds_found_so_far(fast):
     # the distance is at least 8 - 6 + 2 * 2 = 6 and at most 8 + 6 - 2 = 12 (it is 8)
     m1, m2 = cases.table1_e()
     starts = {}
-    _cold_distance(m1, m2, fast=fast,
-                   progress=lambda p: starts.setdefault(p.level, p.nodes))
+    _cold_distance(m1, m2, fast=fast, progress=lambda p: starts.setdefault(p.level, p.nodes))
     limit = starts[2] + 1
     with pytest.raises(SearchLimitError, match="max_nodes") as caught:
         _cold_distance(m1, m2, fast=fast, max_nodes=limit)
@@ -221,8 +248,9 @@ def test_large_grids_stop_at_a_time_limit(monkeypatch):
 
     start = time.monotonic()
     readings = itertools.count()
-    monkeypatch.setattr(budget, "time", SimpleNamespace(
-        monotonic=lambda: start + 1e-3 * next(readings)))
+    monkeypatch.setattr(
+        budget, "time", SimpleNamespace(monotonic=lambda: start + 1e-3 * next(readings))
+    )
     with pytest.raises(SearchLimitError, match="max_seconds") as caught:
         _cold_distance(grid(10, 10), grid(3, 7), max_seconds=0.2)
     err = caught.value
@@ -249,7 +277,11 @@ def test_generous_limits_change_nothing(name):
     plain = distance(m1, m2)
     limited = _cold_distance(m1, m2, max_nodes=10**7, max_seconds=3600, progress=lambda p: None)
     assert (limited.distance, limited.k, limited.n0, limited.n_checks) == (
-        plain.distance, plain.k, plain.n0, plain.n_checks)
+        plain.distance,
+        plain.k,
+        plain.n0,
+        plain.n_checks,
+    )
     assert [s.mesh.faces for s in limited.submeshes] == [s.mesh.faces for s in plain.submeshes]
 
 

@@ -53,8 +53,7 @@ def run_doctests(module) -> tuple[int, int, str]:
     finder = doctest.DocTestFinder(exclude_empty=True)
     runner = doctest.DocTestRunner(optionflags=FLAGS)
     out = io.StringIO()
-    for test in finder.find(module, module.__name__,
-                            extraglobs={"ge": ge, "np": np}):
+    for test in finder.find(module, module.__name__, extraglobs={"ge": ge, "np": np}):
         runner.run(test, out=out.write)
     result = runner.summarize(verbose=False)
     return result.failed, result.attempted, out.getvalue()
@@ -64,8 +63,9 @@ def run_doctests(module) -> tuple[int, int, str]:
 SLOW = {"grammar_evo.search.enumeration", "grammar_evo.search.runner", "grammar_evo.spec.summary"}
 
 
-@pytest.mark.parametrize("module", [pytest.param(m, marks=pytest.mark.slow) if m in SLOW else m
-                                    for m in MODULES])
+@pytest.mark.parametrize(
+    "module", [pytest.param(m, marks=pytest.mark.slow) if m in SLOW else m for m in MODULES]
+)
 def test_examples_run(module):
     failed, attempted, report = run_doctests(importlib.import_module(module))
     assert attempted > 0
@@ -74,8 +74,9 @@ def test_examples_run(module):
 
 def test_a_wrong_example_fails(tmp_path, monkeypatch):
     path = tmp_path / "wrong_example.py"
-    path.write_text('def f():\n    """Examples\n    --------\n    >>> ge.grid(3, 2).n_strips\n'
-                    '    6\n    """\n')
+    path.write_text(
+        'def f():\n    """Examples\n    --------\n    >>> ge.grid(3, 2).n_strips\n    6\n    """\n'
+    )
     monkeypatch.syspath_prepend(str(tmp_path))
     failed, attempted, report = run_doctests(importlib.import_module("wrong_example"))
     assert (failed, attempted) == (1, 1) and "Expected:\n    6\nGot:\n    5" in report

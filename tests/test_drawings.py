@@ -61,8 +61,17 @@ def test_singular_vertices_by_kind():
 
 
 def test_faces_facing_the_light_are_brightest():
-    xyz = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0],  # horizontal square
-                    [0, 0, 1], [0, 1, 1]], dtype=float)
+    xyz = np.array(
+        [
+            [0, 0, 0],
+            [1, 0, 0],
+            [1, 1, 0],
+            [0, 1, 0],  # horizontal square
+            [0, 0, 1],
+            [0, 1, 1],
+        ],
+        dtype=float,
+    )
     flat, upright = face_shades(xyz, [[0, 1, 2, 3], [0, 3, 5, 4]])  # upright: the x = 0 wall
     assert flat == pytest.approx(0.25 + 0.75 * LIGHT[2])
     assert upright == pytest.approx(0.25 + 0.75 * abs(LIGHT[0]))
@@ -72,8 +81,9 @@ def test_faces_facing_the_light_are_brightest():
 def test_the_topology_legend_names_genes_and_singularities():
     space = DesignSpace(pole_disc(4), ((0, 1), (2,), (3, 4)))
     problem = get_problem("toy")  # any evaluator: only the space is replaced
-    item = rebuild_design(problem.__class__(problem.name, space, problem.evaluator,
-                                            problem.objectives), "d", "111")
+    item = rebuild_design(
+        problem.__class__(problem.name, space, problem.evaluator, problem.objectives), "d", "111"
+    )
     fig, ax = plt.subplots()
     draw_topology(ax, item)
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
@@ -98,9 +108,15 @@ def test_a_toy_design_without_dense_geometry_says_so():
     assert item.dense is None and "keeps no dense geometry" in item.note
 
 
-TABLE = pd.DataFrame({"design": ["a", "b", "c"], "genome": ["01", "10", "11"],
-                      "valid": [True, True, False], "pareto": [True, False, True],
-                      "f": [1.0, 2.0, np.nan]})
+TABLE = pd.DataFrame(
+    {
+        "design": ["a", "b", "c"],
+        "genome": ["01", "10", "11"],
+        "valid": [True, True, False],
+        "pareto": [True, False, True],
+        "f": [1.0, 2.0, np.nan],
+    }
+)
 
 
 def test_explorer_data():

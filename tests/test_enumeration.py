@@ -24,8 +24,9 @@ class FaceCount:
     """A stand-in evaluator: metrics are counts read off the mesh."""
 
     def evaluate(self, mesh):
-        return CountingEvaluation({"faces": float(mesh.n_faces),
-                                   "singular": float(len(mesh.singularities))})
+        return CountingEvaluation(
+            {"faces": float(mesh.n_faces), "singular": float(len(mesh.singularities))}
+        )
 
 
 def centred_grid(n, m):
@@ -87,9 +88,17 @@ def test_unique_designs_count_topologies_beside_design_keys():
     from grammar_evo.search.decoding import DecodedChunk, UniqueDesigns
 
     found = UniqueDesigns()
-    found.add(DecodedChunk(((0, b"a", None, 3, b"t"), (1, b"b", None, 3, b"t"),
-                            (2, None, "the Euler characteristic changes", 0, None),
-                            (3, b"a", None, 4, b"t"), (4, b"c", None, 2, b"u"))))
+    found.add(
+        DecodedChunk(
+            (
+                (0, b"a", None, 3, b"t"),
+                (1, b"b", None, 3, b"t"),
+                (2, None, "the Euler characteristic changes", 0, None),
+                (3, b"a", None, 4, b"t"),
+                (4, b"c", None, 2, b"u"),
+            )
+        )
+    )
     assert found.genomes == {b"a": [0, 3], b"b": [1], b"c": [4]}
     assert found.topology == {b"a": b"t", b"b": b"t", b"c": b"u"}
     assert found.n_topologies == 2

@@ -121,8 +121,11 @@ def test_pillow_symmetric_design_gives_symmetric_energies():
 
 def test_pillow_default_tolerance_keeps_energies_within_a_millionth():
     # the default second-order tolerance (1e-6) against a fully converged analysis
-    tight = PillowEvaluator(pillow_config(centre=(0.0, 0.0), target_faces=200,
-                                          analysis_tol=1e-12, analysis_max_iter=500))
+    tight = PillowEvaluator(
+        pillow_config(
+            centre=(0.0, 0.0), target_faces=200, analysis_tol=1e-12, analysis_max_iter=500
+        )
+    )
     for mesh in (centred(grid(2, 2, (10.0, 10.0))), disc(4, 4.0, np.pi / 4)):
         loose, exact = PILLOW.evaluate(mesh), tight.evaluate(mesh)
         for name in ("E_M", "E_P"):
@@ -131,15 +134,19 @@ def test_pillow_default_tolerance_keeps_energies_within_a_millionth():
 
 
 def test_pillow_buckling_is_invalid_with_reason():
-    crushing = PillowEvaluator(pillow_config(centre=(0.0, 0.0), target_faces=200,
-                                             point_load=1e9))
+    crushing = PillowEvaluator(pillow_config(centre=(0.0, 0.0), target_faces=200, point_load=1e9))
     e = crushing.evaluate(centred(grid(2, 2, (10.0, 10.0))))
     assert not e.valid and e.reason.startswith("frame:")
 
 
 def test_pillow_needs_corners():
-    evaluator = PillowEvaluator(PillowConfig(boundary=Ellipse(5.0, 5.0), target_faces=100,
-                                             surface=pillow_patch(10.0, 2.0, (-5.0, -5.0))))
+    evaluator = PillowEvaluator(
+        PillowConfig(
+            boundary=Ellipse(5.0, 5.0),
+            target_faces=100,
+            surface=pillow_patch(10.0, 2.0, (-5.0, -5.0)),
+        )
+    )
     e = evaluator.evaluate(disc(5, 2.0, 0.1))
     assert not e.valid and "no corners" in e.reason
 
@@ -147,8 +154,11 @@ def test_pillow_needs_corners():
 def test_explicit_corner_vertices_reach_the_supports():
     design = centred(grid(2, 2, (10.0, 10.0)))
     corners = (0, 6, 8, 2)  # the grid's corners, counter-clockwise from (-5, -5)
-    evaluator = PillowEvaluator(pillow_config(centre=(0.0, 0.0), target_faces=100,
-                                              relax=RelaxConfig(corner_vertices=corners)))
+    evaluator = PillowEvaluator(
+        pillow_config(
+            centre=(0.0, 0.0), target_faces=100, relax=RelaxConfig(corner_vertices=corners)
+        )
+    )
     e = evaluator.evaluate(design)
     # the supports are a set of nodes (listed in increasing order): the four corners
     assert e.valid and e.info["supports"] == sorted(corners)
@@ -188,8 +198,9 @@ def test_gridshell_is_form_found_to_the_target_rise():
     q = e.info["force_density"]
     z = found.vertices[:, 2]
     u, v = found.edges.T
-    pull = np.bincount(u, q * (z[v] - z[u]), found.n_vertices) \
-        + np.bincount(v, q * (z[u] - z[v]), found.n_vertices)
+    pull = np.bincount(u, q * (z[v] - z[u]), found.n_vertices) + np.bincount(
+        v, q * (z[u] - z[v]), found.n_vertices
+    )
     free = ~found.boundary_mask
     expected = tributary_areas(found.vertices, found.faces, projected=True)
     assert np.allclose(-pull[free], 1.0 * expected[free], rtol=1e-9, atol=1e-12)
@@ -208,8 +219,9 @@ def test_gridshell_is_form_found_to_the_target_rise():
 
 
 def test_relaxation_budget_spent_is_a_stable_invalid_reason():
-    evaluator = GridshellEvaluator(GridshellConfig(target_faces=200,
-                                                   relax=RelaxConfig(iterations=2)))
+    evaluator = GridshellEvaluator(
+        GridshellConfig(target_faces=200, relax=RelaxConfig(iterations=2))
+    )
     for design in (GRID, POLE):
         e = evaluator.evaluate(design)
         assert not e.valid
@@ -222,8 +234,7 @@ def test_pillow_point_load_on_a_node_and_in_a_face():
     e = PILLOW.evaluate(pole)
     assert e.valid, e.reason
     lifted = e.geometry["lifted"]
-    assert e.info["load_nodes"] == [int(np.argmin(np.linalg.norm(lifted.vertices[:, :2],
-                                                                 axis=1)))]
+    assert e.info["load_nodes"] == [int(np.argmin(np.linalg.norm(lifted.vertices[:, :2], axis=1)))]
     assert e.info["load_shares"] == [1.0]
     # off a node, the load is shared by the four corners of the face it falls in
     offset = PillowEvaluator(dataclasses.replace(PILLOW.config, load_point=(2.1, 1.3)))
@@ -243,11 +254,20 @@ def test_pillow_point_load_energy_is_continuous_in_the_load_point():
     b = int(edge[0] if edge[1] == a else edge[1])
     middle = lifted.vertices[[a, b], :2].mean(axis=0)
     side = 1e-6 * (lifted.vertices[b, :2] - lifted.vertices[a, :2])
-    energies = [PillowEvaluator(dataclasses.replace(PILLOW.config, load_point=tuple(middle + s)))
-                .evaluate(pole).metrics["E_P"] for s in (-side, side)]
-    at_nodes = [PillowEvaluator(dataclasses.replace(
-        PILLOW.config, load_point=tuple(lifted.vertices[v, :2]))).evaluate(pole).metrics["E_P"]
-        for v in (a, b)]
+    energies = [
+        PillowEvaluator(dataclasses.replace(PILLOW.config, load_point=tuple(middle + s)))
+        .evaluate(pole)
+        .metrics["E_P"]
+        for s in (-side, side)
+    ]
+    at_nodes = [
+        PillowEvaluator(
+            dataclasses.replace(PILLOW.config, load_point=tuple(lifted.vertices[v, :2]))
+        )
+        .evaluate(pole)
+        .metrics["E_P"]
+        for v in (a, b)
+    ]
     assert abs(at_nodes[0] - at_nodes[1]) > 1e-2 * at_nodes[0]
     assert energies[0] == pytest.approx(energies[1], rel=1e-4)
 
@@ -272,7 +292,6 @@ def test_gridshell_curvature_is_the_form_found_panels_curvature():
     # the planarisation removes: the paper's formula on the form-found mesh
     e = GRIDSHELL.evaluate(GRID)
     found = e.geometry["form_found"]
-    assert e.metrics["C"] == pytest.approx(_paper_curvature(found.vertices, found.faces),
-                                           rel=1e-9)
+    assert e.metrics["C"] == pytest.approx(_paper_curvature(found.vertices, found.faces), rel=1e-9)
     flat = e.geometry["planarised"]
     assert _paper_curvature(flat.vertices, flat.faces) < 1e-3 * e.metrics["C"]

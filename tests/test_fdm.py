@@ -120,8 +120,11 @@ def test_bad_input():
 
 def floating_vertex(message: str) -> int:
     """The vertex named by the structural check's error."""
-    found = re.search(r"free vertex (\d+) is in a connected part of \d+ vert(?:ex|ices) "
-                      r"joined to no fixed vertex", message)
+    found = re.search(
+        r"free vertex (\d+) is in a connected part of \d+ vert(?:ex|ices) "
+        r"joined to no fixed vertex",
+        message,
+    )
     assert found, message
     return int(found.group(1))
 
@@ -166,8 +169,16 @@ def grid_patches(draw):
             ids[0, 0] = offset - 1
         points = np.column_stack([i.ravel() + 10.0 * k, j.ravel(), np.zeros(i.size)])
         xyz.append(points[ids.ravel() >= offset])
-        faces.append(np.column_stack([ids[:-1, :-1].ravel(), ids[1:, :-1].ravel(),
-                                      ids[1:, 1:].ravel(), ids[:-1, 1:].ravel()]))
+        faces.append(
+            np.column_stack(
+                [
+                    ids[:-1, :-1].ravel(),
+                    ids[1:, :-1].ravel(),
+                    ids[1:, 1:].ravel(),
+                    ids[:-1, 1:].ravel(),
+                ]
+            )
+        )
         offset = int(ids.max()) + 1
     xyz, faces = np.vstack(xyz), np.vstack(faces)
     n = len(xyz)
@@ -184,9 +195,10 @@ def grid_patches(draw):
 def d_matrix(mesh: DenseMesh, q: np.ndarray) -> sp.csr_matrix:
     """``Cᵀ diag(q) C`` from the edge-vertex incidence ``C``."""
     m = mesh.n_edges
-    c = sp.csr_matrix((np.tile([-1.0, 1.0], m), (np.repeat(np.arange(m), 2),
-                                                   mesh.edges.ravel())),
-                      shape=(m, mesh.n_vertices))
+    c = sp.csr_matrix(
+        (np.tile([-1.0, 1.0], m), (np.repeat(np.arange(m), 2), mesh.edges.ravel())),
+        shape=(m, mesh.n_vertices),
+    )
     return (c.T @ sp.diags(q) @ c).tocsr()
 
 

@@ -22,23 +22,30 @@ def assert_figure(paths, stem):
     assert "<svg" in paths[1].read_text()
 
 
-TABLE = pd.DataFrame({
-    "key": [b"\x01", b"\x02", b"\x03", b"\x04", b"\x05"],
-    "design": ["d1", "d2", "d3", "d4", "d5"],
-    "valid": [True, True, True, True, False],
-    "f": [1.0, 2.0, 3.0, 3.0, np.nan],
-    "g": [3.0, 2.0, 1.0, 3.0, np.nan],
-    "h": [1.0, 1.0, 2.0, 2.0, np.nan],
-})
+TABLE = pd.DataFrame(
+    {
+        "key": [b"\x01", b"\x02", b"\x03", b"\x04", b"\x05"],
+        "design": ["d1", "d2", "d3", "d4", "d5"],
+        "valid": [True, True, True, True, False],
+        "f": [1.0, 2.0, 3.0, 3.0, np.nan],
+        "g": [3.0, 2.0, 1.0, 3.0, np.nan],
+        "h": [1.0, 1.0, 2.0, 2.0, np.nan],
+    }
+)
 
 
 @pytest.mark.slow
 def test_scatter_matrix(tmp_path):
-    assert_figure(scatter_matrix(TABLE, ["f", "g", "h"], ["01", "02", "03"], [b"\x01", b"\x04"],
-                                 tmp_path / "m"), "m")
+    assert_figure(
+        scatter_matrix(
+            TABLE, ["f", "g", "h"], ["01", "02", "03"], [b"\x01", b"\x04"], tmp_path / "m"
+        ),
+        "m",
+    )
     # several found fronts, no exact front, two objectives
-    paths = scatter_matrix(TABLE, ["f", "g"], None, {"ga": ["01"], "rs": ["02", "03"]},
-                           tmp_path / "sub" / "two.png")
+    paths = scatter_matrix(
+        TABLE, ["f", "g"], None, {"ga": ["01"], "rs": ["02", "03"]}, tmp_path / "sub" / "two.png"
+    )
     assert_figure(paths, "two")
     with pytest.raises(ValueError, match="lacks the columns"):
         scatter_matrix(TABLE, ["f", "nope"], None, [], tmp_path / "x")
@@ -51,8 +58,9 @@ def svg_text(paths):
 @pytest.mark.slow
 def test_scatter_matrix_names_designs_gives_units_and_no_absent_front(tmp_path):
     with matplotlib.rc_context({"svg.fonttype": "none"}):  # text as text, to be read back
-        alone = svg_text(scatter_matrix(TABLE, ["f", "g"], None, [b"\x01"], tmp_path / "n",
-                                        units={"f": "kN"}))
+        alone = svg_text(
+            scatter_matrix(TABLE, ["f", "g"], None, [b"\x01"], tmp_path / "n", units={"f": "kN"})
+        )
         exact = svg_text(scatter_matrix(TABLE, ["f", "g"], ["01"], [b"\x01"], tmp_path / "e"))
     # every valid design named, not the invalid d5
     assert all(f">{d}<" in alone for d in ("d1", "d2", "d3", "d4")) and ">d5<" not in alone
@@ -62,8 +70,9 @@ def test_scatter_matrix_names_designs_gives_units_and_no_absent_front(tmp_path):
 
 def test_parallel_coordinates_axes_have_units_and_ranges(tmp_path):
     with matplotlib.rc_context({"svg.fonttype": "none"}):
-        text = svg_text(parallel_coordinates(TABLE, ["f", "g"], tmp_path / "u",
-                                             units={"f": "m", "g": "J"}))
+        text = svg_text(
+            parallel_coordinates(TABLE, ["f", "g"], tmp_path / "u", units={"f": "m", "g": "J"})
+        )
     assert "f [m]" in text and "g [J]" in text and "1 to 3" in text
 
 
@@ -76,9 +85,20 @@ def test_parallel_coordinates(tmp_path):
 
 @pytest.mark.slow
 def test_anytime_curves(tmp_path):
-    rows = [{"method": m, "seed": s, "budget": b, "hv_ratio": min(1, b / (5 + s)),
-             "igd_plus": np.inf if b == 1 else 1 / b, "epsilon": 1 / b, "recall": b / 10}
-            for m in ("ga", "rs") for s in range(3) for b in range(1, 11)]
+    rows = [
+        {
+            "method": m,
+            "seed": s,
+            "budget": b,
+            "hv_ratio": min(1, b / (5 + s)),
+            "igd_plus": np.inf if b == 1 else 1 / b,
+            "epsilon": 1 / b,
+            "recall": b / 10,
+        }
+        for m in ("ga", "rs")
+        for s in range(3)
+        for b in range(1, 11)
+    ]
     assert_figure(anytime_curves(pd.DataFrame(rows), tmp_path / "a", enumeration=10), "a")
     with pytest.raises(ValueError, match="lack the columns"):
         anytime_curves(pd.DataFrame(rows).drop(columns="recall"), tmp_path / "b")
@@ -86,8 +106,12 @@ def test_anytime_curves(tmp_path):
 
 def test_similarity_map(tmp_path):
     D = np.array([[0, 1, 1, 2], [1, 0, 2, 1], [1, 2, 0, 1], [2, 1, 1, 0]])
-    paths = similarity_map(D, ["sub", "A", "B", "super"],
-                           {0: "submesh", 1: "input", 2: "input", 3: "supermesh"}, tmp_path / "s")
+    paths = similarity_map(
+        D,
+        ["sub", "A", "B", "super"],
+        {0: "submesh", 1: "input", 2: "input", 3: "supermesh"},
+        tmp_path / "s",
+    )
     assert_figure(paths, "s")
     with pytest.raises(ValueError, match="labels"):
         similarity_map(D, ["a"], None, tmp_path / "t")
@@ -131,8 +155,11 @@ def pairwise(X):
 
 @pytest.mark.slow
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.tuples(st.integers(-20, 20), st.integers(-20, 20)), min_size=2, max_size=9,
-                unique=True))
+@given(
+    st.lists(
+        st.tuples(st.integers(-20, 20), st.integers(-20, 20)), min_size=2, max_size=9, unique=True
+    )
+)
 def test_mds_recovers_planar_distances(points):
     X = np.array(points, dtype=float)
     Y = classical_mds(pairwise(X), 2)
@@ -153,13 +180,16 @@ def test_mds_of_a_triangle_and_of_non_euclidean_distances():
     assert np.all(np.isfinite(classical_mds(C)))
 
 
-@pytest.mark.parametrize("D, match", [
-    (np.zeros((2, 3)), "square"),
-    (np.array([[0, -1], [-1, 0]]), "negative"),
-    (np.array([[1, 1], [1, 0]]), "diagonal"),
-    (np.array([[0, 1], [2, 0]]), "symmetric"),
-    (np.array([[0, np.inf], [np.inf, 0]]), "non-finite"),
-])
+@pytest.mark.parametrize(
+    "D, match",
+    [
+        (np.zeros((2, 3)), "square"),
+        (np.array([[0, -1], [-1, 0]]), "negative"),
+        (np.array([[1, 1], [1, 0]]), "diagonal"),
+        (np.array([[0, 1], [2, 0]]), "symmetric"),
+        (np.array([[0, np.inf], [np.inf, 0]]), "non-finite"),
+    ],
+)
 def test_bad_distance_matrices(D, match):
     with pytest.raises(ValueError, match=match):
         check_distances(D)
@@ -171,6 +201,7 @@ def test_similarity_map_of_real_distances(tmp_path):
     dm = distance_matrix(meshes)
     assert dm.matrix[1, 2] == 2 and dm.matrix[0, 1] + dm.matrix[0, 2] == 2
     marks = {0: "submesh", 1: "input", 2: "input", 3: "supermesh"}
-    paths = similarity_map(dm.matrix, ["sub", "A", "B", "super", "1x1", "3x3"], marks,
-                           tmp_path / "g")
+    paths = similarity_map(
+        dm.matrix, ["sub", "A", "B", "super", "1x1", "3x3"], marks, tmp_path / "g"
+    )
     assert_figure(paths, "g")

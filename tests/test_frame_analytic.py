@@ -48,18 +48,29 @@ def documented_axes(direction) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, np.cross(z, x), z
 
 
-def straight_bar(direction, length: float, n_el: int, section: Section = RECT,
-                 supports: np.ndarray | None = None, origin=(0.3, -0.2, 1.0)) -> FrameModel:
+def straight_bar(
+    direction,
+    length: float,
+    n_el: int,
+    section: Section = RECT,
+    supports: np.ndarray | None = None,
+    origin=(0.3, -0.2, 1.0),
+) -> FrameModel:
     nodes = np.asarray(origin) + np.outer(np.linspace(0.0, length, n_el + 1), unit(direction))
     elements = np.column_stack([np.arange(n_el), np.arange(1, n_el + 1)])
     if supports is None:
         supports = support_mask(n_el + 1, fixed=[0])
-    return FrameModel(nodes, elements, supports, E=E, G=G, A=section.A, Iy=section.Iy,
-                      Iz=section.Iz, J=section.J)
+    return FrameModel(
+        nodes, elements, supports, E=E, G=G, A=section.A, Iy=section.Iy, Iz=section.Iz, J=section.J
+    )
 
 
-DIRECTIONS = {"along X": (1, 0, 0), "skew": (1.0, 2.0, 0.5), "sloped down": (-0.4, 0.3, -1.0),
-              "vertical": (0, 0, 1)}
+DIRECTIONS = {
+    "along X": (1, 0, 0),
+    "skew": (1.0, 2.0, 0.5),
+    "sloped down": (-0.4, 0.3, -1.0),
+    "vertical": (0, 0, 1),
+}
 
 
 class TestSections:
@@ -114,8 +125,11 @@ class TestLinear:
         model = straight_bar(direction, length, n_el=3, section=CHS_114_3X4)
         result = analyse(model, point_load(4, 3, load * unit(direction)))
         elongation = load * length / (E * CHS_114_3X4.A)
-        np.testing.assert_allclose(result.displacements[0, -1, :3], elongation * unit(direction),
-                                   atol=1e-12 * abs(elongation))
+        np.testing.assert_allclose(
+            result.displacements[0, -1, :3],
+            elongation * unit(direction),
+            atol=1e-12 * abs(elongation),
+        )
         np.testing.assert_allclose(result.axial_forces[0], load, rtol=1e-10)
         assert result.strain_energy[0] == pytest.approx(0.5 * load * elongation, rel=1e-10)
 
@@ -125,8 +139,9 @@ class TestLinear:
         model = straight_bar(direction, length, n_el=2)
         result = analyse(model, point_load(3, 2, (0, 0, 0), torque * unit(direction)))
         twist = torque * length / (G * RECT.J)
-        np.testing.assert_allclose(result.displacements[0, -1, 3:], twist * unit(direction),
-                                   atol=1e-12 * twist)
+        np.testing.assert_allclose(
+            result.displacements[0, -1, 3:], twist * unit(direction), atol=1e-12 * twist
+        )
         np.testing.assert_allclose(result.displacements[0, -1, :3], 0.0, atol=1e-15)
         assert result.strain_energy[0] == pytest.approx(0.5 * torque * twist, rel=1e-10)
 
@@ -176,14 +191,18 @@ class TestLinear:
         together = analyse(model, np.stack([a, b, a + b]))
         alone = analyse(model, b)
         np.testing.assert_allclose(together.displacements[1], alone.displacements[0], rtol=1e-13)
-        np.testing.assert_allclose(together.displacements[2],
-                                   together.displacements[0] + together.displacements[1],
-                                   rtol=1e-10, atol=1e-16)
+        np.testing.assert_allclose(
+            together.displacements[2],
+            together.displacements[0] + together.displacements[1],
+            rtol=1e-10,
+            atol=1e-16,
+        )
 
     def test_loads_on_fixed_dofs_and_zero_loads_do_nothing(self):
         model = straight_bar((1, 0, 0), 2.0, 2)
-        result = analyse(model, np.stack([point_load(3, 0, (5e3, 1e3, 0)), np.zeros((3, 6))]),
-                         second_order=True)
+        result = analyse(
+            model, np.stack([point_load(3, 0, (5e3, 1e3, 0)), np.zeros((3, 6))]), second_order=True
+        )
         np.testing.assert_array_equal(result.displacements, 0.0)
         np.testing.assert_array_equal(result.strain_energy, 0.0)
         assert result.converged.all()
@@ -206,8 +225,14 @@ class TestSecondOrder:
         lateral = 1e-3 * axial
         push = X if plane == "X" else Y
         loads = point_load(n_el + 1, n_el, lateral * push - axial * Z)
-        result = analyse(column(n_el, length), loads, second_order=True, tol=1e-12,
-                         max_iter=500, update_axial=update_axial)
+        result = analyse(
+            column(n_el, length),
+            loads,
+            second_order=True,
+            tol=1e-12,
+            max_iter=500,
+            update_axial=update_axial,
+        )
         k = math.sqrt(axial / (E * inertia))
         exact = lateral / (k**3 * E * inertia) * (math.tan(k * length) - k * length)
         tip = result.displacements[0, -1, :3] @ push
@@ -252,8 +277,9 @@ class TestSecondOrder:
 
     def test_deterministic(self):
         n_el = 10
-        loads = np.stack([point_load(n_el + 1, n_el, (2e3, 1e3, -60e3)),
-                          point_load(n_el + 1, 5, (0, 3e3, 0))])
+        loads = np.stack(
+            [point_load(n_el + 1, n_el, (2e3, 1e3, -60e3)), point_load(n_el + 1, 5, (0, 3e3, 0))]
+        )
         a = analyse(column(n_el), loads, second_order=True)
         b = analyse(column(n_el), loads.copy(), second_order=True)
         for field in dataclasses.fields(a):
@@ -268,8 +294,7 @@ class TestMechanisms:
 
     def test_free_torsional_rotation_of_a_skew_bar(self):
         # translations pinned at both ends: the bar can still spin about its own axis
-        model = straight_bar((1.0, 2.0, 0.7), 3.0, 4,
-                             supports=support_mask(5, pinned=[0, 4]))
+        model = straight_bar((1.0, 2.0, 0.7), 3.0, 4, supports=support_mask(5, pinned=[0, 4]))
         with pytest.raises(AnalysisError, match="mechanism"):
             analyse(model, point_load(5, 2, (0, 0, -1e3)), second_order=True)
 
@@ -277,15 +302,33 @@ class TestMechanisms:
         # two collinear bars pinned at the outer ends: the middle node can rotate the whole
         # chain about the line through the supports
         nodes = np.array([[0, 0, 0], [1.0, 0.5, 0.2], [2.0, 1.0, 0.4]])
-        model = FrameModel(nodes, [[0, 1], [1, 2]], support_mask(3, pinned=[0, 2]), E=E, G=G,
-                           A=RECT.A, Iy=RECT.Iy, Iz=RECT.Iz, J=RECT.J)
+        model = FrameModel(
+            nodes,
+            [[0, 1], [1, 2]],
+            support_mask(3, pinned=[0, 2]),
+            E=E,
+            G=G,
+            A=RECT.A,
+            Iy=RECT.Iy,
+            Iz=RECT.Iz,
+            J=RECT.J,
+        )
         with pytest.raises(AnalysisError, match="mechanism"):
             analyse(model, point_load(3, 1, (0, 0, -1e3)))
 
     def test_node_without_elements_names_the_node(self):
         nodes = np.array([[0, 0, 0], [1.0, 0, 0], [5.0, 5.0, 5.0]])
-        model = FrameModel(nodes, [[0, 1]], support_mask(3, fixed=[0]), E=E, G=G, A=RECT.A,
-                           Iy=RECT.Iy, Iz=RECT.Iz, J=RECT.J)
+        model = FrameModel(
+            nodes,
+            [[0, 1]],
+            support_mask(3, fixed=[0]),
+            E=E,
+            G=G,
+            A=RECT.A,
+            Iy=RECT.Iy,
+            Iz=RECT.Iz,
+            J=RECT.J,
+        )
         with pytest.raises(AnalysisError, match="node 2"):
             analyse(model, point_load(3, 1, (0, 0, -1e3)))
 
@@ -311,19 +354,39 @@ def chain_frames(draw):
     relabel = np.array(draw(st.permutations(range(n))), dtype=np.int64)
     xyz = np.empty((n, 3))
     xyz[relabel] = np.array(nodes)
-    return FrameModel(xyz, relabel[np.array(elements)],
-                      support_mask(n, fixed=relabel[fixed].tolist()), E=E, G=G, A=RECT.A,
-                      Iy=RECT.Iy, Iz=RECT.Iz, J=RECT.J)
+    return FrameModel(
+        xyz,
+        relabel[np.array(elements)],
+        support_mask(n, fixed=relabel[fixed].tolist()),
+        E=E,
+        G=G,
+        A=RECT.A,
+        Iy=RECT.Iy,
+        Iz=RECT.Iz,
+        J=RECT.J,
+    )
 
 
 class TestUnsupportedParts:
     def test_a_floating_bar_beside_a_cantilever_is_named(self):
         # nodes 0, 2, 4: a cantilever fixed at node 0; nodes 1, 3: a bar that nothing holds
         nodes = np.array([[0, 0, 0], [0, 2, 0], [1, 0, 0], [1, 2, 0], [2, 0, 0.0]])
-        model = FrameModel(nodes, [[0, 2], [2, 4], [1, 3]], support_mask(5, fixed=[0]), E=E,
-                           G=G, A=RECT.A, Iy=RECT.Iy, Iz=RECT.Iz, J=RECT.J)
-        with pytest.raises(AnalysisError, match=r"part of the frame with node 1 \(2 nodes\) "
-                                                r"has no support"):
+        model = FrameModel(
+            nodes,
+            [[0, 2], [2, 4], [1, 3]],
+            support_mask(5, fixed=[0]),
+            E=E,
+            G=G,
+            A=RECT.A,
+            Iy=RECT.Iy,
+            Iz=RECT.Iz,
+            J=RECT.J,
+        )
+        with pytest.raises(
+            AnalysisError,
+            match=r"part of the frame with node 1 \(2 nodes\) "
+            r"has no support",
+        ):
             analyse(model, point_load(5, 4, (0, 0, -1e3)))
 
     @pytest.mark.slow
@@ -343,43 +406,58 @@ class TestUnsupportedParts:
         if floating:
             with pytest.raises(AnalysisError, match="has no support") as caught:
                 analyse(model, loads)
-            named = int(caught.value.reason.split("the part of the frame with node ")[1]
-                        .split()[0])
+            named = int(caught.value.reason.split("the part of the frame with node ")[1].split()[0])
             assert named in floating
             return
         # a tree of rigid-jointed bars fixed somewhere in each part is stable
         result = analyse(model, loads)
         free = ~model.supports.reshape(-1)
         k = assemble(model).stiffness
-        np.testing.assert_allclose(result.displacements.reshape(-1)[free],
-                                   spsolve(k, loads.reshape(-1)[free]), rtol=1e-7,
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            result.displacements.reshape(-1)[free],
+            spsolve(k, loads.reshape(-1)[free]),
+            rtol=1e-7,
+            atol=1e-12,
+        )
 
 
 class TestValidation:
     @staticmethod
     def build(**overrides):
-        args = dict(nodes=[[0, 0, 0], [1, 0, 0], [1, 1, 0]], elements=[[0, 1], [1, 2]],
-                    supports=support_mask(3, fixed=[0]), E=E, G=G, A=RECT.A, Iy=RECT.Iy,
-                    Iz=RECT.Iz, J=RECT.J)
+        args = dict(
+            nodes=[[0, 0, 0], [1, 0, 0], [1, 1, 0]],
+            elements=[[0, 1], [1, 2]],
+            supports=support_mask(3, fixed=[0]),
+            E=E,
+            G=G,
+            A=RECT.A,
+            Iy=RECT.Iy,
+            Iz=RECT.Iz,
+            J=RECT.J,
+        )
         args.update(overrides)
         return FrameModel(**args)
 
-    @pytest.mark.parametrize(("overrides", "message"), [
-        ({"elements": [[0, 1], [1, 1]]}, "element 1 .*zero length"),
-        ({"nodes": [[0, 0, 0], [1, 0, 0], [0, 0, 0]], "elements": [[0, 1], [0, 2]]},
-         "element 1 .*zero length"),
-        ({"elements": [[0, 1], [1, 3]]}, "element 1 references"),
-        ({"elements": [[0, 1], [-1, 2]]}, "element 1 references"),
-        ({"elements": [[0.0, 1.0], [1.0, 2.0]]}, "integer"),
-        ({"nodes": [[0, 0, 0], [1, np.nan, 0], [1, 1, 0]]}, "node 1 .*non-finite"),
-        ({"nodes": [[0, 0], [1, 0], [1, 1]]}, r"shape \(n, 3\)"),
-        ({"A": [RECT.A, -1.0]}, "element 1: A"),
-        ({"J": [RECT.J, np.inf]}, "element 1: J"),
-        ({"Iy": [1.0, 2.0, 3.0]}, "Iy must be"),
-        ({"supports": np.zeros((3, 5), dtype=bool)}, "supports"),
-        ({"supports": np.zeros((3, 6))}, "supports"),
-    ])
+    @pytest.mark.parametrize(
+        ("overrides", "message"),
+        [
+            ({"elements": [[0, 1], [1, 1]]}, "element 1 .*zero length"),
+            (
+                {"nodes": [[0, 0, 0], [1, 0, 0], [0, 0, 0]], "elements": [[0, 1], [0, 2]]},
+                "element 1 .*zero length",
+            ),
+            ({"elements": [[0, 1], [1, 3]]}, "element 1 references"),
+            ({"elements": [[0, 1], [-1, 2]]}, "element 1 references"),
+            ({"elements": [[0.0, 1.0], [1.0, 2.0]]}, "integer"),
+            ({"nodes": [[0, 0, 0], [1, np.nan, 0], [1, 1, 0]]}, "node 1 .*non-finite"),
+            ({"nodes": [[0, 0], [1, 0], [1, 1]]}, r"shape \(n, 3\)"),
+            ({"A": [RECT.A, -1.0]}, "element 1: A"),
+            ({"J": [RECT.J, np.inf]}, "element 1: J"),
+            ({"Iy": [1.0, 2.0, 3.0]}, "Iy must be"),
+            ({"supports": np.zeros((3, 5), dtype=bool)}, "supports"),
+            ({"supports": np.zeros((3, 6))}, "supports"),
+        ],
+    )
     def test_invalid_input_names_the_culprit(self, overrides, message):
         with pytest.raises(FrameModelError, match=message):
             self.build(**overrides)
@@ -407,14 +485,23 @@ class TestValidation:
             result.displacements[0, 0, 0] = 1.0
 
     def test_from_sections(self):
-        model = FrameModel.from_sections([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 1], [1, 2]],
-                                         support_mask(3, fixed=[0]),
-                                         [CHS_114_3X4, CHS_457_2X6_3], np.array([1, 0]))
+        model = FrameModel.from_sections(
+            [[0, 0, 0], [1, 0, 0], [2, 0, 0]],
+            [[0, 1], [1, 2]],
+            support_mask(3, fixed=[0]),
+            [CHS_114_3X4, CHS_457_2X6_3],
+            np.array([1, 0]),
+        )
         np.testing.assert_array_equal(model.A, [CHS_457_2X6_3.A, CHS_114_3X4.A])
         np.testing.assert_array_equal(model.E, [E, E])
         with pytest.raises(FrameModelError, match="element 1 uses section 2"):
-            FrameModel.from_sections([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 1], [1, 2]],
-                                     support_mask(3), [CHS_114_3X4], np.array([0, 2]))
+            FrameModel.from_sections(
+                [[0, 0, 0], [1, 0, 0], [2, 0, 0]],
+                [[0, 1], [1, 2]],
+                support_mask(3),
+                [CHS_114_3X4],
+                np.array([0, 2]),
+            )
 
 
 def test_load_helpers():

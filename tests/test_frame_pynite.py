@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 
 pynite = pytest.importorskip(
-    "Pynite", reason="PyNiteFEA is not installed (test dependency: pip install 'PyNiteFEA>=1.0')")
+    "Pynite", reason="PyNiteFEA is not installed (test dependency: pip install 'PyNiteFEA>=1.0')"
+)
 
 from grammar_evo.mechanics import (  # noqa: E402
     CHS_114_3X4,
@@ -48,8 +49,9 @@ def to_pynite(model: FrameModel, loads: np.ndarray):
         fe.add_node(f"N{i}", float(x), float(y), float(z))
     for e, (i, j) in enumerate(model.elements):
         fe.add_material(f"M{e}", float(model.E[e]), float(model.G[e]), 0.3, 7850.0)
-        fe.add_section(f"S{e}", float(model.A[e]), float(model.Iz[e]), float(model.Iy[e]),
-                       float(model.J[e]))
+        fe.add_section(
+            f"S{e}", float(model.A[e]), float(model.Iz[e]), float(model.Iy[e]), float(model.J[e])
+        )
         fe.add_member(f"E{e}", f"N{i}", f"N{j}", f"M{e}", f"S{e}")
     for i, s in enumerate(model.supports):
         if s.any():
@@ -80,21 +82,38 @@ def assert_same_response(ours, theirs: np.ndarray, loads: np.ndarray) -> None:
     for c in range(loads.shape[0]):
         for part in (slice(0, 3), slice(3, 6)):
             scale = np.abs(theirs[c, :, part]).max()
-            np.testing.assert_allclose(ours.displacements[c, :, part], theirs[c, :, part],
-                                       rtol=RTOL, atol=RTOL * scale)
+            np.testing.assert_allclose(
+                ours.displacements[c, :, part], theirs[c, :, part], rtol=RTOL, atol=RTOL * scale
+            )
         energy = 0.5 * np.sum(loads[c] * theirs[c])
         assert ours.strain_energy[c] == pytest.approx(energy, rel=RTOL)
 
 
 def portal_frame():
     """Two fixed-base portals 6 m × 4 m, 5 m apart, tied by beams: a sway frame."""
-    nodes = np.array([[0, 0, 0], [6, 0, 0], [0, 5, 0], [6, 5, 0],
-                      [0, 0, 4], [6, 0, 4], [0, 5, 4], [6, 5, 4], [3, 0, 4.5]], dtype=float)
-    elements = np.array([[0, 4], [1, 5], [2, 6], [3, 7],
-                         [4, 8], [8, 5], [6, 7], [4, 6], [5, 7]])
+    nodes = np.array(
+        [
+            [0, 0, 0],
+            [6, 0, 0],
+            [0, 5, 0],
+            [6, 5, 0],
+            [0, 0, 4],
+            [6, 0, 4],
+            [0, 5, 4],
+            [6, 5, 4],
+            [3, 0, 4.5],
+        ],
+        dtype=float,
+    )
+    elements = np.array([[0, 4], [1, 5], [2, 6], [3, 7], [4, 8], [8, 5], [6, 7], [4, 6], [5, 7]])
     beam = circular_hollow_section(0.2191, 0.008)
-    model = FrameModel.from_sections(nodes, elements, support_mask(9, fixed=[0, 1, 2, 3]),
-                                     [CHS_114_3X4, beam], np.array([0] * 4 + [1] * 5))
+    model = FrameModel.from_sections(
+        nodes,
+        elements,
+        support_mask(9, fixed=[0, 1, 2, 3]),
+        [CHS_114_3X4, beam],
+        np.array([0] * 4 + [1] * 5),
+    )
     gravity = np.zeros((9, 6))
     gravity[4:8, 2] = -60e3
     gravity[8, 2] = -20e3
@@ -113,12 +132,15 @@ def space_frame():
     for level in range(2):
         lo, hi = 4 * level, 4 * level + 4
         for k in range(4):
-            elements += [[lo + k, hi + k], [hi + k, hi + (k + 1) % 4],
-                         [lo + k, hi + (k + 1) % 4]]
+            elements += [[lo + k, hi + k], [hi + k, hi + (k + 1) % 4], [lo + k, hi + (k + 1) % 4]]
     elements += [[8, 10]]
-    model = FrameModel.from_sections(nodes, np.array(elements),
-                                     support_mask(12, pinned=[0, 1, 2, 3]), [CHS_114_3X4],
-                                     np.zeros(len(elements), dtype=np.int64))
+    model = FrameModel.from_sections(
+        nodes,
+        np.array(elements),
+        support_mask(12, pinned=[0, 1, 2, 3]),
+        [CHS_114_3X4],
+        np.zeros(len(elements), dtype=np.int64),
+    )
     top = np.zeros((12, 6))
     top[8:, 2] = -150e3
     lateral = top.copy()
@@ -135,15 +157,20 @@ def gridshell():
     z = rise * (1 - (2 * x / span - 1) ** 2) * (1 - (2 * y / span - 1) ** 2)
     nodes = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
     ids = np.arange(n * n).reshape(n, n)
-    elements = np.vstack([np.column_stack([ids[:-1].ravel(), ids[1:].ravel()]),
-                          np.column_stack([ids[:, :-1].ravel(), ids[:, 1:].ravel()])])
+    elements = np.vstack(
+        [
+            np.column_stack([ids[:-1].ravel(), ids[1:].ravel()]),
+            np.column_stack([ids[:, :-1].ravel(), ids[:, 1:].ravel()]),
+        ]
+    )
     edge = np.zeros((n, n), dtype=bool)
     edge[[0, -1], :] = edge[:, [0, -1]] = True
     edge = edge.ravel()
     section = (edge[elements[:, 0]] & edge[elements[:, 1]]).astype(np.int64)
     corners = [ids[0, 0], ids[0, -1], ids[-1, 0], ids[-1, -1]]
-    model = FrameModel.from_sections(nodes, elements, support_mask(n * n, pinned=corners),
-                                     [CHS_114_3X4, CHS_457_2X6_3], section)
+    model = FrameModel.from_sections(
+        nodes, elements, support_mask(n * n, pinned=corners), [CHS_114_3X4, CHS_457_2X6_3], section
+    )
     h = span / (n - 1)
     w = np.ones(n)
     w[[0, -1]] = 0.5
@@ -155,13 +182,22 @@ def gridshell():
 def skew_frame():
     """Members in every orientation class, with ``Iy ≠ Iz``: vertical up and down, horizontal
     along X and skew, sloped up and down."""
-    nodes = np.array([[0, 0, 0], [0, 0, 3], [4, 0, 3], [4, 3, 3.0], [7, 5, 1.0], [2, 4, 5],
-                      [2, 4, 0]], dtype=float)
+    nodes = np.array(
+        [[0, 0, 0], [0, 0, 3], [4, 0, 3], [4, 3, 3.0], [7, 5, 1.0], [2, 4, 5], [2, 4, 0]],
+        dtype=float,
+    )
     elements = np.array([[0, 1], [1, 2], [2, 3], [3, 4], [1, 5], [5, 3], [5, 6]])
-    model = FrameModel(nodes, elements, support_mask(7, fixed=[0, 4], pinned=[6]),
-                       E=STEEL_S235.E, G=STEEL_S235.G, A=6e-3,
-                       Iy=np.array([3e-5, 2e-5, 4e-5, 1e-5, 2.5e-5, 3e-5, 2e-5]),
-                       Iz=np.array([1e-5, 5e-6, 1e-5, 4e-5, 1e-5, 6e-6, 8e-6]), J=2e-5)
+    model = FrameModel(
+        nodes,
+        elements,
+        support_mask(7, fixed=[0, 4], pinned=[6]),
+        E=STEEL_S235.E,
+        G=STEEL_S235.G,
+        A=6e-3,
+        Iy=np.array([3e-5, 2e-5, 4e-5, 1e-5, 2.5e-5, 3e-5, 2e-5]),
+        Iz=np.array([1e-5, 5e-6, 1e-5, 4e-5, 1e-5, 6e-6, 8e-6]),
+        J=2e-5,
+    )
     a = np.zeros((7, 6))
     a[1] = (5e3, -2e3, -80e3, 1e3, 0, 0)
     a[2] = (0, 4e3, -60e3, 0, 2e3, 0)
@@ -171,8 +207,12 @@ def skew_frame():
     return model, np.stack([a, b])
 
 
-MODELS = {"portal frame": portal_frame, "space frame": space_frame, "gridshell": gridshell,
-          "skew frame (Iy != Iz)": skew_frame}
+MODELS = {
+    "portal frame": portal_frame,
+    "space frame": space_frame,
+    "gridshell": gridshell,
+    "skew frame (Iy != Iz)": skew_frame,
+}
 
 
 @pytest.mark.parametrize("build", MODELS.values(), ids=MODELS.keys())
@@ -190,8 +230,7 @@ def test_second_order_matches_pynite_p_delta(build):
     fe = to_pynite(model, loads)
     fe.analyze_PDelta()
     theirs = pynite_displacements(fe, model, len(loads))
-    ours = analyse(model, loads, second_order=True, tol=1e-12, max_iter=200,
-                   update_axial=False)
+    ours = analyse(model, loads, second_order=True, tol=1e-12, max_iter=200, update_axial=False)
     assert ours.converged.all()
     assert_same_response(ours, theirs, loads)
     # the models are loaded so that P-Delta matters well beyond the tolerance
@@ -218,29 +257,34 @@ def test_element_matrices_match_pynite(build):
     ke, kg = pynite_member_matrices(model, forces)
     scale = np.abs(ke).max(axis=(1, 2))[:, None, None]
     assembly = assemble(model)
-    np.testing.assert_allclose(assembly.element_stiffness / scale, ke / scale, rtol=0,
-                               atol=1e-12)
+    np.testing.assert_allclose(assembly.element_stiffness / scale, ke / scale, rtol=0, atol=1e-12)
     dense = np.zeros((6 * model.n_nodes, 6 * model.n_nodes))
     for e, d in enumerate((6 * model.elements[:, :, None] + np.arange(6)).reshape(-1, 12)):
         dense[np.ix_(d, d)] += ke[e]
     free = ~model.supports.ravel()
-    np.testing.assert_allclose(assembly.stiffness.toarray(), dense[np.ix_(free, free)], rtol=0,
-                               atol=1e-12 * np.abs(dense).max())
-    lengths, rotations = local_axes(model.nodes[model.elements[:, 0]],
-                                    model.nodes[model.elements[:, 1]])
+    np.testing.assert_allclose(
+        assembly.stiffness.toarray(),
+        dense[np.ix_(free, free)],
+        rtol=0,
+        atol=1e-12 * np.abs(dense).max(),
+    )
+    lengths, rotations = local_axes(
+        model.nodes[model.elements[:, 0]], model.nodes[model.elements[:, 1]]
+    )
     ours = forces[:, None, None] * to_global(
-        local_geometric_stiffness(model.A, model.Iy, model.Iz, lengths), rotations)
+        local_geometric_stiffness(model.A, model.Iy, model.Iz, lengths), rotations
+    )
     np.testing.assert_allclose(ours, kg, rtol=0, atol=1e-12 * np.abs(kg).max())
 
 
-@pytest.mark.parametrize("build", [gridshell, portal_frame, skew_frame],
-                         ids=["gridshell", "portal frame", "skew frame"])
+@pytest.mark.parametrize(
+    "build", [gridshell, portal_frame, skew_frame], ids=["gridshell", "portal frame", "skew frame"]
+)
 def test_iterated_axial_forces_solve_pynites_equations(build):
     model, loads = build()
     ours = analyse(model, loads, second_order=True, tol=1e-12, max_iter=200)
     assert ours.converged.all()
-    once = analyse(model, loads, second_order=True, tol=1e-12, max_iter=200,
-                   update_axial=False)
+    once = analyse(model, loads, second_order=True, tol=1e-12, max_iter=200, update_axial=False)
     free = ~model.supports.ravel()
     dofs = (6 * model.elements[:, :, None] + np.arange(6)).reshape(-1, 12)
     for c in range(len(loads)):
@@ -253,8 +297,10 @@ def test_iterated_axial_forces_solve_pynites_equations(build):
         u = u.reshape(-1, 6)
         for part in (slice(0, 3), slice(3, 6)):
             scale = np.abs(u[:, part]).max()
-            np.testing.assert_allclose(ours.displacements[c, :, part], u[:, part], rtol=1e-8,
-                                       atol=1e-8 * scale)
+            np.testing.assert_allclose(
+                ours.displacements[c, :, part], u[:, part], rtol=1e-8, atol=1e-8 * scale
+            )
         # iterating N is a real (if small) correction to PyNite's single step
-        assert not np.allclose(ours.displacements[c], once.displacements[c], rtol=1e-7,
-                               atol=1e-7 * np.abs(u).max())
+        assert not np.allclose(
+            ours.displacements[c], once.displacements[c], rtol=1e-7, atol=1e-7 * np.abs(u).max()
+        )

@@ -33,8 +33,15 @@ def bar(direction, length, n_el, supports, section=SECTION, shear=True):
     d /= np.linalg.norm(d)
     nodes = np.array([0.3, -0.2, 1.0]) + np.outer(np.linspace(0.0, length, n_el + 1), d)
     elements = np.column_stack([np.arange(n_el), np.arange(1, n_el + 1)])
-    return FrameModel.from_sections(nodes, elements, supports(n_el + 1), [section],
-                                    np.zeros(n_el, dtype=np.int64), STEEL_S235, shear=shear)
+    return FrameModel.from_sections(
+        nodes,
+        elements,
+        supports(n_el + 1),
+        [section],
+        np.zeros(n_el, dtype=np.int64),
+        STEEL_S235,
+        shear=shear,
+    )
 
 
 def local_axes(direction):
@@ -47,12 +54,12 @@ def local_axes(direction):
 @pytest.mark.parametrize("direction", [(1, 0, 0), (1.0, 2.0, 0.5)])
 @pytest.mark.parametrize("n_el", [1, 3])
 def test_cantilever_tip_deflects_by_bending_plus_shear(direction, n_el):
-    length = 0.8                                   # stubby: shear is a third of the deflection
+    length = 0.8  # stubby: shear is a third of the deflection
     model = bar(direction, length, n_el, lambda n: support_mask(n, fixed=[0]))
     _, y, z = local_axes(direction)
     loads = np.zeros((2, n_el + 1, 6))
-    loads[0, -1, :3] = P * y                       # bends about local z: Iz, shear area Asy
-    loads[1, -1, :3] = P * z                       # bends about local y: Iy, shear area Asz
+    loads[0, -1, :3] = P * y  # bends about local z: Iz, shear area Asy
+    loads[1, -1, :3] = P * z  # bends about local y: Iy, shear area Asz
     u = analyse(model, loads).displacements[:, -1, :3]
     expected_y = P * length**3 / (3 * E * SECTION.Iz) + P * length / (G * SECTION.Asy)
     expected_z = P * length**3 / (3 * E * SECTION.Iy) + P * length / (G * SECTION.Asz)
@@ -67,8 +74,9 @@ def test_fixed_fixed_beam_under_a_central_load():
     loads[0, 1, 2] = -P
     w = -analyse(model, loads).displacements[0, 1, 2]
     kappa_a = TUBE_SHEAR_COEFFICIENT * section.A
-    assert w == pytest.approx(P * length**3 / (192 * E * section.Iy)
-                              + P * length / (4 * G * kappa_a), rel=1e-9)
+    assert w == pytest.approx(
+        P * length**3 / (192 * E * section.Iy) + P * length / (4 * G * kappa_a), rel=1e-9
+    )
 
 
 def test_without_shear_the_beams_are_euler_bernoulli():
@@ -85,10 +93,27 @@ def test_tube_shear_areas_and_missing_ones_are_named():
     assert tube.Asy == tube.Asz == pytest.approx(0.5 * tube.A)
     plain = Section(A=4e-3, Iy=8e-6, Iz=2e-6, J=5e-6)
     with pytest.raises(FrameModelError, match="section 1 has no shear areas"):
-        FrameModel.from_sections(np.eye(3), [[0, 1], [1, 2]], support_mask(3, fixed=[0]),
-                                 [tube, plain], np.array([0, 1]), STEEL_S235, shear=True)
+        FrameModel.from_sections(
+            np.eye(3),
+            [[0, 1], [1, 2]],
+            support_mask(3, fixed=[0]),
+            [tube, plain],
+            np.array([0, 1]),
+            STEEL_S235,
+            shear=True,
+        )
     with pytest.raises(FrameModelError, match="given together"):
-        FrameModel(np.eye(3)[:2], [[0, 1]], support_mask(2, fixed=[0]), E=E, G=G, A=1e-3,
-                   Iy=1e-6, Iz=1e-6, J=2e-6, Asy=5e-4)
+        FrameModel(
+            np.eye(3)[:2],
+            [[0, 1]],
+            support_mask(2, fixed=[0]),
+            E=E,
+            G=G,
+            A=1e-3,
+            Iy=1e-6,
+            Iz=1e-6,
+            J=2e-6,
+            Asy=5e-4,
+        )
     with pytest.raises(ValueError, match="Asy=-1"):
         Section(A=4e-3, Iy=8e-6, Iz=2e-6, J=5e-6, Asy=-1.0, Asz=1e-3)

@@ -58,18 +58,21 @@ def test_construction_follows_the_text(name):
 
 def test_saved_supermeshes_are_their_constructions():
     assert is_isomorphic(gridshell_mesh(rebuild=True), gridshell_mesh())
-    assert is_isomorphic(construction_space(DEFAULT_CONSTRUCTION).supermesh,
-                         saved_mesh("gridshell_supermesh"))
-    assert is_isomorphic(construction_space("boundary_bands").supermesh,
-                         saved_mesh("gridshell_boundary_bands"))
+    assert is_isomorphic(
+        construction_space(DEFAULT_CONSTRUCTION).supermesh, saved_mesh("gridshell_supermesh")
+    )
+    assert is_isomorphic(
+        construction_space("boundary_bands").supermesh, saved_mesh("gridshell_boundary_bands")
+    )
     assert is_isomorphic(gridshell_supermesh()[0], gridshell_mesh(construction="boundary_bands"))
 
 
 def test_the_registered_gridshell_takes_a_construction_and_a_density_rule():
     default = get_problem("gridshell")
     assert default.info["construction"] == "two_rings_half_columns"
-    assert is_isomorphic(default.space.supermesh,
-                         construction_space(DEFAULT_CONSTRUCTION).supermesh)
+    assert is_isomorphic(
+        default.space.supermesh, construction_space(DEFAULT_CONSTRUCTION).supermesh
+    )
     side = get_problem("gridshell", construction="side_rings", density="enumerated")
     assert side.objectives == ("LP", "C", "D", "S")
     assert side.space.reduce is not None and default.space.reduce is None

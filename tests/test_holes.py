@@ -23,13 +23,17 @@ def ring():
 
 
 def on_rectangle(xy: np.ndarray, hx: float, hy: float) -> bool:
-    return bool(np.all(np.isclose(np.abs(xy[:, 0]), hx) | np.isclose(np.abs(xy[:, 1]), hy))
-                and np.all(np.abs(xy[:, 0]) <= hx + 1e-9) and np.all(np.abs(xy[:, 1]) <= hy + 1e-9))
+    return bool(
+        np.all(np.isclose(np.abs(xy[:, 0]), hx) | np.isclose(np.abs(xy[:, 1]), hy))
+        and np.all(np.abs(xy[:, 0]) <= hx + 1e-9)
+        and np.all(np.abs(xy[:, 1]) <= hy + 1e-9)
+    )
 
 
 def test_gridshell_with_a_hole(ring):
-    config = GridshellConfig(target_faces=120, boundary=rectangle(12.0, 8.0, (-6.0, -4.0)),
-                             reject_concave=False)
+    config = GridshellConfig(
+        target_faces=120, boundary=rectangle(12.0, 8.0, (-6.0, -4.0)), reject_concave=False
+    )
     evaluation = GridshellEvaluator(config).evaluate(ring)
     assert evaluation.valid, evaluation.reason
     for stage in ("dense", "relaxed", "form_found", "planarised"):
@@ -42,17 +46,26 @@ def test_gridshell_with_a_hole(ring):
         assert np.allclose(mesh.vertices[np.concatenate(loops), 2], 0.0, atol=1e-6), stage
     # the form found rises between the two boundaries (the default target rise)
     assert evaluation.geometry["form_found"].vertices[:, 2].max() == pytest.approx(
-        config.rise, rel=1e-6)
+        config.rise, rel=1e-6
+    )
 
 
 def test_pillow_with_a_hole_needs_its_point_load_on_the_roof(ring, tmp_path):
     write_compas_json(ring, tmp_path / "ring.json")
-    section = {"name": "ring", "supermesh": str(tmp_path / "ring.json"), "evaluator": "pillow",
-               "target_faces": 120, "boundary": {"kind": "mesh"},
-               "structure": {"second_order": False}}
+    section = {
+        "name": "ring",
+        "supermesh": str(tmp_path / "ring.json"),
+        "evaluator": "pillow",
+        "target_faces": 120,
+        "boundary": {"kind": "mesh"},
+        "structure": {"second_order": False},
+    }
     # the default point load, at the centre, would fall into the opening for every design
-    with pytest.raises(ConfigError, match=r"point_loads \(default: the centre\): the point "
-                                          r"\(0, 0\) is not on the roof"):
+    with pytest.raises(
+        ConfigError,
+        match=r"point_loads \(default: the centre\): the point "
+        r"\(0, 0\) is not on the roof",
+    ):
         build_problem(parse_problem_spec(section))
     section["structure"]["point_loads"] = [[0.0, 2.75, 100.0]]
     problem = build_problem(parse_problem_spec(section))
@@ -70,8 +83,11 @@ def test_an_opening_off_its_stated_place_is_refused(ring):
     opening = ((-2.0, -1.5), (2.0, -1.5), (2.0, 1.5), (-2.0, 1.5))
     check_holes(ring, [Polygon(opening)], 1e-9, "[problem.boundary]")
     shifted = Polygon(tuple((x + 0.5, y) for x, y in opening))  # half a metre to the right
-    with pytest.raises(ConfigError, match=r"an inner boundary of the supermesh does not fit "
-                                          r"the plan's hole: .* lies 0.5 off"):
+    with pytest.raises(
+        ConfigError,
+        match=r"an inner boundary of the supermesh does not fit "
+        r"the plan's hole: .* lies 0.5 off",
+    ):
         check_holes(ring, [shifted], 0.1, "[problem.boundary]")
 
 
@@ -79,10 +95,14 @@ def test_pillow_supports_corners_loops_or_points(ring, tmp_path):
     write_compas_json(ring, tmp_path / "ring.json")
 
     def evaluate(**structure):
-        section = {"name": "ring", "supermesh": str(tmp_path / "ring.json"),
-                   "evaluator": "pillow", "target_faces": 120, "boundary": {"kind": "mesh"},
-                   "structure": {"second_order": False, "point_loads": [[0.0, 2.75, 100.0]],
-                                 **structure}}
+        section = {
+            "name": "ring",
+            "supermesh": str(tmp_path / "ring.json"),
+            "evaluator": "pillow",
+            "target_faces": 120,
+            "boundary": {"kind": "mesh"},
+            "structure": {"second_order": False, "point_loads": [[0.0, 2.75, 100.0]], **structure},
+        }
         evaluation = build_problem(parse_problem_spec(section)).evaluator.evaluate(ring)
         assert evaluation.valid, evaluation.reason
         return evaluation
@@ -91,8 +111,9 @@ def test_pillow_supports_corners_loops_or_points(ring, tmp_path):
     lifted = corners.geometry["lifted"]
     assert len(corners.info["supports"]) == 4
     # pins at the nodes nearest the rectangle's corners are the corners' supports
-    at_points = evaluate(supports="points",
-                         support_points=[[-6.0, -4.0], [6.0, -4.0], [6.0, 4.0], [-6.0, 4.0]])
+    at_points = evaluate(
+        supports="points", support_points=[[-6.0, -4.0], [6.0, -4.0], [6.0, 4.0], [-6.0, 4.0]]
+    )
     assert at_points.info["supports"] == sorted(corners.info["supports"])
     assert at_points.metrics["E_M"] == pytest.approx(corners.metrics["E_M"], rel=1e-12)
     outer = evaluate(supports="boundary")

@@ -12,8 +12,11 @@ from tests import algebra_cases as cases
 
 def test_intermediary_of_a_grid_by_hand():
     g = grid(3, 3)
-    columns = [s for s, st in enumerate(g.strips) if st.faces == tuple(sorted(st.faces))
-               and st.faces[-1] - st.faces[0] == 2]
+    columns = [
+        s
+        for s, st in enumerate(g.strips)
+        if st.faces == tuple(sorted(st.faces)) and st.faces[-1] - st.faces[0] == 2
+    ]
     assert len(columns) == 3
     out = intermediary(g, columns)
     # proper non-empty subsets of three columns: one (3 ways) gives 2 × 3, two (3 ways) 1 × 3

@@ -59,8 +59,13 @@ def test_hypervolume_of_the_hand_front():
 
 def test_a_front_against_itself():
     row = indicator_row(KEYS, raw(E), KEYS, raw(E))
-    assert row == {"hv_ratio": pytest.approx(1.0), "igd_plus": 0.0, "epsilon": 0.0,
-                   "recall": 1.0, "found": 3}
+    assert row == {
+        "hv_ratio": pytest.approx(1.0),
+        "igd_plus": 0.0,
+        "epsilon": 0.0,
+        "recall": 1.0,
+        "found": 3,
+    }
 
 
 def test_a_dominated_copy():
@@ -134,8 +139,9 @@ def sweep_hypervolume_2d(points, ref):
     return total
 
 
-points_2d = st.lists(st.tuples(st.integers(0, 12), st.integers(0, 12)), min_size=1,
-                     max_size=14).map(lambda p: np.array(p, dtype=float) / 10)
+points_2d = st.lists(
+    st.tuples(st.integers(0, 12), st.integers(0, 12)), min_size=1, max_size=14
+).map(lambda p: np.array(p, dtype=float) / 10)
 
 
 @settings(max_examples=60, deadline=None)
@@ -149,8 +155,7 @@ def brute_front(F):
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.tuples(*[st.integers(0, 6)] * 3), min_size=2, max_size=12),
-       st.data())
+@given(st.lists(st.tuples(*[st.integers(0, 6)] * 3), min_size=2, max_size=12), st.data())
 def test_indicators_on_subsets_of_a_space(points, data):
     P = np.array(points, dtype=float)
     front = brute_front(P)
@@ -167,8 +172,14 @@ def test_indicators_on_subsets_of_a_space(points, data):
 
 
 def test_exact_front_of_a_table_keeps_ties():
-    table = pd.DataFrame({"key": ["a", "b", "c", "d"], "valid": [True, True, True, False],
-                          "f": [1.0, 1.0, 2.0, np.nan], "g": [2.0, 2.0, 3.0, np.nan]})
+    table = pd.DataFrame(
+        {
+            "key": ["a", "b", "c", "d"],
+            "valid": [True, True, True, False],
+            "f": [1.0, 1.0, 2.0, np.nan],
+            "g": [2.0, 2.0, 3.0, np.nan],
+        }
+    )
     keys, F = exact_front(table, ["f", "g"])
     assert keys == ["a", "b"] and F.tolist() == [[1, 2], [1, 2]]
     with pytest.raises(ValueError, match="no valid design"):
@@ -177,13 +188,15 @@ def test_exact_front_of_a_table_keeps_ties():
 
 # a run over the hand front, in raw units: order 1 an invalid design, 2 a dominated one,
 # 3 (0, 1), 4 (1, 0), 5 (0.5, 0.5)
-RUN = pd.DataFrame({
-    "key": ["x", "y", "a", "c", "b"],
-    "eval_order": [1, 2, 3, 4, 5],
-    "valid": [False, True, True, True, True],
-    "f": raw([[0, 0], [0.6, 0.6], E[0], E[2], E[1]])[:, 0],
-    "g": raw([[0, 0], [0.6, 0.6], E[0], E[2], E[1]])[:, 1],
-}).assign(f=lambda d: d["f"].where(d["valid"]), g=lambda d: d["g"].where(d["valid"]))
+RUN = pd.DataFrame(
+    {
+        "key": ["x", "y", "a", "c", "b"],
+        "eval_order": [1, 2, 3, 4, 5],
+        "valid": [False, True, True, True, True],
+        "f": raw([[0, 0], [0.6, 0.6], E[0], E[2], E[1]])[:, 0],
+        "g": raw([[0, 0], [0.6, 0.6], E[0], E[2], E[1]])[:, 1],
+    }
+).assign(f=lambda d: d["f"].where(d["valid"]), g=lambda d: d["g"].where(d["valid"]))
 
 
 def test_anytime_indicators_by_hand():
@@ -196,8 +209,7 @@ def test_anytime_indicators_by_hand():
     hv = [0, 0, 0.25, 0.25 + 0.06, 0.31 + 0.06, HV_E, HV_E]
     assert curve["hv_ratio"].tolist() == pytest.approx(np.array(hv) / HV_E)
     # epsilon: (0.6, 0.6) is 0.6 off (0, 1) and (1, 0), 0.1 off (0.5, 0.5)
-    assert curve["epsilon"].tolist() == pytest.approx([math.inf, math.inf, 0.6, 0.6, 0.1, 0,
-                                                      0])
+    assert curve["epsilon"].tolist() == pytest.approx([math.inf, math.inf, 0.6, 0.6, 0.1, 0, 0])
     # IGD+ with (0.6, 0.6) alone: to (0, 1) |(0.6, 0)| = 0.6, to (0.5, 0.5) 0.1*sqrt(2)
     igd2 = (0.6 + 0.1 * math.sqrt(2) + 0.6) / 3
     assert curve["igd_plus"].iloc[2] == pytest.approx(igd2)
@@ -209,8 +221,7 @@ def test_anytime_matches_the_indicators_of_each_prefix():
     assert curve["budget"].tolist() == [1, 2, 3, 4, 5]
     for b, got in zip(curve["budget"], curve.itertuples(), strict=True):
         prefix = RUN[(RUN["eval_order"] <= b) & RUN["valid"]]
-        want = indicator_row(prefix["key"].tolist(), prefix[["f", "g"]].to_numpy(), KEYS,
-                             raw(E))
+        want = indicator_row(prefix["key"].tolist(), prefix[["f", "g"]].to_numpy(), KEYS, raw(E))
         for name in ("hv_ratio", "igd_plus", "epsilon", "recall"):
             assert getattr(got, name) == pytest.approx(want[name])
 
@@ -259,12 +270,23 @@ def test_quantile_matches_numpy_and_handles_inf():
 
 def runs_of(orders):
     """(method, seed) → RUN reordered: each entry lists the keys in evaluation order."""
-    return {ms: RUN.set_index("key").loc[keys].reset_index().assign(
-        eval_order=np.arange(1, len(keys) + 1)) for ms, keys in orders.items()}
+    return {
+        ms: RUN.set_index("key")
+        .loc[keys]
+        .reset_index()
+        .assign(eval_order=np.arange(1, len(keys) + 1))
+        for ms, keys in orders.items()
+    }
 
 
-RUNS = runs_of({("ga", 1): ["a", "b", "c"], ("ga", 2): ["y", "a", "b", "c"],
-                ("ga", 3): ["x", "y", "a"], ("rs", 1): ["y", "x"]})
+RUNS = runs_of(
+    {
+        ("ga", 1): ["a", "b", "c"],
+        ("ga", 2): ["y", "a", "b", "c"],
+        ("ga", 3): ["x", "y", "a"],
+        ("rs", 1): ["y", "x"],
+    }
+)
 
 
 def test_final_indicators_and_the_comparison_table():
@@ -272,8 +294,9 @@ def test_final_indicators_and_the_comparison_table():
     assert finals["evaluations"].tolist() == [3, 4, 3, 2]
     assert finals["recall"].tolist() == pytest.approx([1, 1, 1 / 3, 0])
     assert finals["evals_to_recall"].tolist() == [3, 4, math.inf, math.inf]
-    table = comparison_table(finals, enumeration_reference(
-        pd.DataFrame({"valid": [True] * 4 + [False]})))
+    table = comparison_table(
+        finals, enumeration_reference(pd.DataFrame({"valid": [True] * 4 + [False]}))
+    )
     assert table["method"].tolist() == ["ga", "rs", "enumeration"]
     ga = table.iloc[0]
     assert ga["runs"] == 3 and ga["full_recall"] == 2
@@ -282,8 +305,13 @@ def test_final_indicators_and_the_comparison_table():
     # evaluations to full recall 3, 4, inf: median 4, q75 inf
     assert ga["evals_to_recall_median"] == 4 and ga["evals_to_recall_q75"] == math.inf
     ref = table.iloc[2]
-    assert (ref["evaluations_median"], ref["valid_median"], ref["hv_ratio_median"],
-            ref["igd_plus_median"], ref["recall_median"]) == (5, 4, 1, 0, 1)
+    assert (
+        ref["evaluations_median"],
+        ref["valid_median"],
+        ref["hv_ratio_median"],
+        ref["igd_plus_median"],
+        ref["recall_median"],
+    ) == (5, 4, 1, 0, 1)
     text = format_comparison(table)
     assert text.loc[0, "recall"] == "1 [0.667, 1]" and text.loc[2, "recall"] == "1"
 

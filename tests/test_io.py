@@ -22,8 +22,12 @@ from grammar_evo.mesh.isomorphism import is_isomorphic
 from grammar_evo.mesh.primitives import pole_disc
 from tests.strategies import meshes
 
-SQUARE = {"0": {"x": 0, "y": 0}, "1": {"x": 1, "y": 0}, "2": {"x": 1, "y": 1},
-          "3": {"x": 0, "y": 1}}
+SQUARE = {
+    "0": {"x": 0, "y": 0},
+    "1": {"x": 1, "y": 0},
+    "2": {"x": 1, "y": 1},
+    "3": {"x": 0, "y": 1},
+}
 
 
 def square(**changes) -> dict:
@@ -35,52 +39,69 @@ def test_a_valid_square_reads():
     assert m.faces == ((0, 1, 2, 3),) and m.vertices[2].tolist() == [1.0, 1.0, 0.0]
 
 
-@pytest.mark.parametrize(("data", "words"), [
-    (3, ["must be a JSON object", "the number 3"]),
-    ([1, 2], ["must be a JSON object", "a list"]),
-    (None, ["must be a JSON object", "null"]),
-    ({"dtype": "compas.datastructures/Mesh", "data": [1]}, ["'data' must be an object"]),
-    ({"face": {}}, ["no 'vertex' table"]),
-    ({"vertex": SQUARE}, ["no 'face' table"]),
-    ({"vertex": [[0, 0, 0]], "face": {}}, ["'vertex' table must be an object", "a list"]),
-    (square(face=[[0, 1, 2, 3]]), ["'face' table must be an object", "a list"]),
-    ({"vertex": {}, "face": {"0": [0, 1, 2, 3]}}, ["'vertex' table is empty"]),
-    (square(face={}), ["'face' table is empty"]),
-    ({"vertex": {"0": 7}, "face": {"0": [0]}}, ["vertex '0'", "the number 7"]),
-    ({"vertex": {"0": [0, 0, 0]}, "face": {"0": [0]}}, ["vertex '0'", "a list"]),
-    ({"vertex": {**SQUARE, "1": {"x": "1", "y": 0}}, "face": {}},
-     ["vertex '1' has no valid x", "the string '1'"]),
-    ({"vertex": {**SQUARE, "2": {"x": 1, "y": None}}, "face": {}},
-     ["vertex '2' has no valid y", "null"]),
-    ({"vertex": {**SQUARE, "2": {"x": 1, "y": True}}, "face": {}},
-     ["vertex '2' has no valid y", "true"]),
-    ({"vertex": {**SQUARE, "3": {"x": 0, "y": 1, "z": float("nan")}}, "face": {}},
-     ["vertex '3' has no valid z", "not a finite number"]),
-    ({"vertex": {**SQUARE, "3": {"x": 0, "y": 1e400}}, "face": {}},
-     ["vertex '3' has no valid y", "not a finite number"]),
-    # a 401-digit integer: float() of it overflows
-    ({"vertex": {**SQUARE, "0": {"x": 10**400, "y": 0}}, "face": {}},
-     ["vertex '0' has no valid x", "401 digits", "not a finite number"]),
-    ({"vertex": {**SQUARE, "0": {"y": 0}}, "face": {}}, ["vertex '0' has no valid x"]),
-    (square(face={"0": 5}), ["face '0' must be a list", "the number 5"]),
-    (square(face={"0": None}), ["face '0' must be a list", "null"]),
-    (square(face={"0": {"a": 1}}), ["face '0' must be a list", "an object"]),
-    # int(2.7) would be vertex 2: a float is no vertex key
-    (square(face={"0": [0, 1, 2.7, 3]}), ["face '0'", "the number 2.7", "not an integer"]),
-    (square(face={"0": [0, 1, 2.0, 3]}), ["face '0'", "the number 2.0", "not an integer"]),
-    (square(face={"0": [0, 1, None, 3]}), ["face '0'", "null", "not an integer"]),
-    (square(face={"0": [0, 1, [2], 3]}), ["face '0'", "a list", "not an integer"]),
-    (square(face={"0": [0, 1, True, 3]}), ["face '0'", "true", "not an integer"]),
-    (square(face={"0": [0, 1, 2, 9]}), ["face '0' uses unknown vertex key '9'"]),
-    (square(attributes=[1]), ["'attributes' must be an object", "a list"]),
-    (square(attributes={"face_pole": [1]}), ["'face_pole' must be an object", "a list"]),
-    (square(attributes={"face_pole": {"0": 2.5}}),
-     ["face_pole of face '0'", "the number 2.5", "not an integer"]),
-    (square(attributes={"face_pole": {"0": 7}}), ["face_pole of face '0'", "unknown vertex"]),
-    (square(default_vertex_attributes=[0]), ["'default_vertex_attributes' must be an object"]),
-    # a topology error names the face key as well as its position
-    (square(face={"a": [0, 1, 2, 3, 0]}), ["face 0", "has 5 vertices", "face 0 is key 'a'"]),
-])
+@pytest.mark.parametrize(
+    ("data", "words"),
+    [
+        (3, ["must be a JSON object", "the number 3"]),
+        ([1, 2], ["must be a JSON object", "a list"]),
+        (None, ["must be a JSON object", "null"]),
+        ({"dtype": "compas.datastructures/Mesh", "data": [1]}, ["'data' must be an object"]),
+        ({"face": {}}, ["no 'vertex' table"]),
+        ({"vertex": SQUARE}, ["no 'face' table"]),
+        ({"vertex": [[0, 0, 0]], "face": {}}, ["'vertex' table must be an object", "a list"]),
+        (square(face=[[0, 1, 2, 3]]), ["'face' table must be an object", "a list"]),
+        ({"vertex": {}, "face": {"0": [0, 1, 2, 3]}}, ["'vertex' table is empty"]),
+        (square(face={}), ["'face' table is empty"]),
+        ({"vertex": {"0": 7}, "face": {"0": [0]}}, ["vertex '0'", "the number 7"]),
+        ({"vertex": {"0": [0, 0, 0]}, "face": {"0": [0]}}, ["vertex '0'", "a list"]),
+        (
+            {"vertex": {**SQUARE, "1": {"x": "1", "y": 0}}, "face": {}},
+            ["vertex '1' has no valid x", "the string '1'"],
+        ),
+        (
+            {"vertex": {**SQUARE, "2": {"x": 1, "y": None}}, "face": {}},
+            ["vertex '2' has no valid y", "null"],
+        ),
+        (
+            {"vertex": {**SQUARE, "2": {"x": 1, "y": True}}, "face": {}},
+            ["vertex '2' has no valid y", "true"],
+        ),
+        (
+            {"vertex": {**SQUARE, "3": {"x": 0, "y": 1, "z": float("nan")}}, "face": {}},
+            ["vertex '3' has no valid z", "not a finite number"],
+        ),
+        (
+            {"vertex": {**SQUARE, "3": {"x": 0, "y": 1e400}}, "face": {}},
+            ["vertex '3' has no valid y", "not a finite number"],
+        ),
+        # a 401-digit integer: float() of it overflows
+        (
+            {"vertex": {**SQUARE, "0": {"x": 10**400, "y": 0}}, "face": {}},
+            ["vertex '0' has no valid x", "401 digits", "not a finite number"],
+        ),
+        ({"vertex": {**SQUARE, "0": {"y": 0}}, "face": {}}, ["vertex '0' has no valid x"]),
+        (square(face={"0": 5}), ["face '0' must be a list", "the number 5"]),
+        (square(face={"0": None}), ["face '0' must be a list", "null"]),
+        (square(face={"0": {"a": 1}}), ["face '0' must be a list", "an object"]),
+        # int(2.7) would be vertex 2: a float is no vertex key
+        (square(face={"0": [0, 1, 2.7, 3]}), ["face '0'", "the number 2.7", "not an integer"]),
+        (square(face={"0": [0, 1, 2.0, 3]}), ["face '0'", "the number 2.0", "not an integer"]),
+        (square(face={"0": [0, 1, None, 3]}), ["face '0'", "null", "not an integer"]),
+        (square(face={"0": [0, 1, [2], 3]}), ["face '0'", "a list", "not an integer"]),
+        (square(face={"0": [0, 1, True, 3]}), ["face '0'", "true", "not an integer"]),
+        (square(face={"0": [0, 1, 2, 9]}), ["face '0' uses unknown vertex key '9'"]),
+        (square(attributes=[1]), ["'attributes' must be an object", "a list"]),
+        (square(attributes={"face_pole": [1]}), ["'face_pole' must be an object", "a list"]),
+        (
+            square(attributes={"face_pole": {"0": 2.5}}),
+            ["face_pole of face '0'", "the number 2.5", "not an integer"],
+        ),
+        (square(attributes={"face_pole": {"0": 7}}), ["face_pole of face '0'", "unknown vertex"]),
+        (square(default_vertex_attributes=[0]), ["'default_vertex_attributes' must be an object"]),
+        # a topology error names the face key as well as its position
+        (square(face={"a": [0, 1, 2, 3, 0]}), ["face 0", "has 5 vertices", "face 0 is key 'a'"]),
+    ],
+)
 def test_compas_schema_errors_name_the_field(data, words):
     with pytest.raises(MeshError) as err:
         mesh_from_compas_data(data, "m.json")
@@ -91,8 +112,7 @@ def test_compas_schema_errors_name_the_field(data, words):
 
 
 def test_missing_coordinates_come_from_the_defaults():
-    data = square(vertex={**SQUARE, "0": {"y": 0}}, default_vertex_attributes={"x": 0.0,
-                                                                                "z": 2.0})
+    data = square(vertex={**SQUARE, "0": {"y": 0}}, default_vertex_attributes={"x": 0.0, "z": 2.0})
     m = mesh_from_compas_data(data)
     assert m.vertices[:, 2].tolist() == [2.0] * 4 and m.vertices[0].tolist() == [0, 0, 2]
 
@@ -106,19 +126,24 @@ def write(tmp_path: Path, name: str, content: str | bytes) -> Path:
     return path
 
 
-@pytest.mark.parametrize(("content", "words"), [
-    ("{not json", ["not valid JSON"]),
-    ("", ["not valid JSON"]),
-    ("3", ["must be a JSON object"]),
-    # more digits than Python turns into an int: a ValueError that is no JSONDecodeError
-    ('{"vertex": {"0": {"x": 1' + "0" * 5000 + ', "y": 0}}}', ["not valid JSON"]),
-    ("[" * 100_000 + "]" * 100_000, ["not valid JSON"]),
-    ('{"vertex": {"0": {"x": 1e999, "y": 0}}, "face": {}}', ["vertex '0'", "finite"]),
-    ('{"vertex": {"0": {"x": NaN, "y": 0}}, "face": {}}', ["vertex '0'", "finite"]),
-    ('{"attributes": {"name": "Mod\u00e8le"}}'.encode("latin-1"), ["not UTF-8", "0xe8",
-                                                                   "line 1"]),
-    (b"\xff\xfe{}", ["not UTF-8", "0xff"]),
-])
+@pytest.mark.parametrize(
+    ("content", "words"),
+    [
+        ("{not json", ["not valid JSON"]),
+        ("", ["not valid JSON"]),
+        ("3", ["must be a JSON object"]),
+        # more digits than Python turns into an int: a ValueError that is no JSONDecodeError
+        ('{"vertex": {"0": {"x": 1' + "0" * 5000 + ', "y": 0}}}', ["not valid JSON"]),
+        ("[" * 100_000 + "]" * 100_000, ["not valid JSON"]),
+        ('{"vertex": {"0": {"x": 1e999, "y": 0}}, "face": {}}', ["vertex '0'", "finite"]),
+        ('{"vertex": {"0": {"x": NaN, "y": 0}}, "face": {}}', ["vertex '0'", "finite"]),
+        (
+            '{"attributes": {"name": "Mod\u00e8le"}}'.encode("latin-1"),
+            ["not UTF-8", "0xe8", "line 1"],
+        ),
+        (b"\xff\xfe{}", ["not UTF-8", "0xff"]),
+    ],
+)
 def test_compas_file_errors_name_the_file(tmp_path, content, words):
     path = write(tmp_path, "mesh.json", content)
     with pytest.raises(MeshError) as err:
@@ -135,8 +160,9 @@ def test_a_byte_order_mark_is_allowed(tmp_path):
 
 @pytest.mark.parametrize("reader", [read_compas_json, read_obj])
 def test_unreadable_files_name_the_path(tmp_path, reader):
-    with pytest.raises(MeshError, match=f"{tmp_path / 'absent.x'}: cannot read the mesh file: "
-                       "No such file"):
+    with pytest.raises(
+        MeshError, match=f"{tmp_path / 'absent.x'}: cannot read the mesh file: No such file"
+    ):
         reader(tmp_path / "absent.x")
     with pytest.raises(MeshError, match="cannot read the mesh file"):
         reader(tmp_path)
@@ -181,31 +207,36 @@ def test_an_explicit_pseudo_quad_needs_no_pole_comment(tmp_path):
 QUAD = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
 
 
-@pytest.mark.parametrize(("content", "words"), [
-    (QUAD + "f 1 2 3\n", ["line 5", "a triangle", "# pole N"]),
-    (QUAD + "v 2 0 0\nf 1 2 5 3 4\n", ["line 6", "a face of 5 vertices"]),
-    (QUAD + "f 1 2\n", ["line 5", "a face of 2 vertices"]),
-    ("v 0 0\n", ["line 1", "needs 3 coordinates, got 2"]),
-    ("v 0 0 0 1\n", ["line 1", "needs 3 coordinates, got 4"]),
-    ("v 0 x 0\n", ["line 1", "not a number"]),
-    ("v 0 nan 0\n", ["line 1", "not all finite"]),
-    ("v 0 1e999 0\n", ["line 1", "not all finite"]),
-    (QUAD + "f 1 2 3 a\n", ["line 5", "'a' is not an integer"]),
-    (QUAD + "f 1 2 3 2.7\n", ["line 5", "'2.7' is not an integer"]),
-    (QUAD + "f 0 1 2 3\n", ["line 5", "reference 0"]),
-    (QUAD + "f 1 2 3 9\n", ["line 5", "vertex 9 out of range", "has 4"]),
-    (QUAD + "f 1 2 3 5\n", ["line 5", "vertex 5 out of range", "has 4"]),
-    (QUAD + "f -1 -2 -3 -5\n", ["line 5", "relative vertex reference -5", "4 defined"]),
-    (QUAD + "l 1 2\n", ["line 5", "unsupported OBJ statement 'l'"]),
-    ("# pole 9\n" + QUAD + "f 1 2 3 4\n", ["line 1", "pole 9 is no vertex"]),
-    ("# pole 1\n" + QUAD + "f 1 2 3 4\n", ["line 1", "pole 1 ends no triangle"]),
-    # the triangle's last vertex is not the declared pole
-    ("# pole 1\n" + QUAD + "f 1 2 3\n", ["line 6", "a triangle"]),
-    # a topology error names the face's line: both faces run along the edge 2 -> 3
-    (QUAD + "v 2 0 0\nv 2 1 0\nf 1 2 3 4\n\nf 2 3 6 5\n", ["inconsistent orientation",
-                                                            "face 1 is on line 9"]),
-    ('# Mod\u00e8le\n'.encode("latin-1") + QUAD.encode(), ["not UTF-8", "line 1"]),
-])
+@pytest.mark.parametrize(
+    ("content", "words"),
+    [
+        (QUAD + "f 1 2 3\n", ["line 5", "a triangle", "# pole N"]),
+        (QUAD + "v 2 0 0\nf 1 2 5 3 4\n", ["line 6", "a face of 5 vertices"]),
+        (QUAD + "f 1 2\n", ["line 5", "a face of 2 vertices"]),
+        ("v 0 0\n", ["line 1", "needs 3 coordinates, got 2"]),
+        ("v 0 0 0 1\n", ["line 1", "needs 3 coordinates, got 4"]),
+        ("v 0 x 0\n", ["line 1", "not a number"]),
+        ("v 0 nan 0\n", ["line 1", "not all finite"]),
+        ("v 0 1e999 0\n", ["line 1", "not all finite"]),
+        (QUAD + "f 1 2 3 a\n", ["line 5", "'a' is not an integer"]),
+        (QUAD + "f 1 2 3 2.7\n", ["line 5", "'2.7' is not an integer"]),
+        (QUAD + "f 0 1 2 3\n", ["line 5", "reference 0"]),
+        (QUAD + "f 1 2 3 9\n", ["line 5", "vertex 9 out of range", "has 4"]),
+        (QUAD + "f 1 2 3 5\n", ["line 5", "vertex 5 out of range", "has 4"]),
+        (QUAD + "f -1 -2 -3 -5\n", ["line 5", "relative vertex reference -5", "4 defined"]),
+        (QUAD + "l 1 2\n", ["line 5", "unsupported OBJ statement 'l'"]),
+        ("# pole 9\n" + QUAD + "f 1 2 3 4\n", ["line 1", "pole 9 is no vertex"]),
+        ("# pole 1\n" + QUAD + "f 1 2 3 4\n", ["line 1", "pole 1 ends no triangle"]),
+        # the triangle's last vertex is not the declared pole
+        ("# pole 1\n" + QUAD + "f 1 2 3\n", ["line 6", "a triangle"]),
+        # a topology error names the face's line: both faces run along the edge 2 -> 3
+        (
+            QUAD + "v 2 0 0\nv 2 1 0\nf 1 2 3 4\n\nf 2 3 6 5\n",
+            ["inconsistent orientation", "face 1 is on line 9"],
+        ),
+        ("# Mod\u00e8le\n".encode("latin-1") + QUAD.encode(), ["not UTF-8", "line 1"]),
+    ],
+)
 def test_obj_errors_name_the_file_and_line(tmp_path, content, words):
     path = write(tmp_path, "m.obj", content)
     with pytest.raises(MeshError) as err:
@@ -222,8 +253,13 @@ coordinates = st.floats(allow_nan=False, allow_infinity=False, width=64)
 def placed_meshes(draw):
     """A random valid mesh at random (finite, any magnitude) positions."""
     mesh = draw(meshes())
-    xyz = draw(st.lists(st.tuples(coordinates, coordinates, coordinates),
-                        min_size=mesh.n_vertices, max_size=mesh.n_vertices))
+    xyz = draw(
+        st.lists(
+            st.tuples(coordinates, coordinates, coordinates),
+            min_size=mesh.n_vertices,
+            max_size=mesh.n_vertices,
+        )
+    )
     return mesh.with_vertices(np.array(xyz, dtype=float).reshape(-1, 3))
 
 
@@ -232,8 +268,10 @@ def placed_meshes(draw):
 @given(placed_meshes())
 def test_meshes_round_trip_exactly_through_compas_json_and_obj(mesh):
     with tempfile.TemporaryDirectory() as tmp:
-        for back in (read_compas_json(write_compas_json(mesh, Path(tmp) / "m.json")),
-                     read_obj(write_obj(mesh, Path(tmp) / "m.obj"))):
+        for back in (
+            read_compas_json(write_compas_json(mesh, Path(tmp) / "m.json")),
+            read_obj(write_obj(mesh, Path(tmp) / "m.obj")),
+        ):
             assert back.faces == mesh.faces and back.poles == mesh.poles
             assert np.array_equal(back.vertices, mesh.vertices)
             assert is_isomorphic(back, mesh)

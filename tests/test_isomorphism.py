@@ -53,8 +53,18 @@ def test_grid_automorphisms():
 
 
 def test_keys_separate_small_meshes():
-    ms = [grid(1, 1), grid(2, 1), grid(2, 2), grid(3, 1), pole_disc(3), pole_disc(4),
-          annulus(4, 1), annulus(5, 1), l_shape(), plus_shape()]
+    ms = [
+        grid(1, 1),
+        grid(2, 1),
+        grid(2, 2),
+        grid(3, 1),
+        pole_disc(3),
+        pole_disc(4),
+        annulus(4, 1),
+        annulus(5, 1),
+        l_shape(),
+        plus_shape(),
+    ]
     keys = [canonical_key(m) for m in ms]
     assert len(set(keys)) == len(ms)
     for a, b in itertools.combinations(ms, 2):
@@ -85,9 +95,15 @@ def test_canonical_key_agrees_with_vf2_on_thousands_of_pairs(examples_dir):
     from tests.meshes import compas_example
 
     family = []
-    for base in [grid(3, 3), grid(4, 2), annulus(6, 2), pole_disc(5), plus_shape(),
-                 compas_example("coarse_quad_mesh_british_museum_poles"),
-                 compas_example("coarse_quad_mesh_british_museum")]:
+    for base in [
+        grid(3, 3),
+        grid(4, 2),
+        annulus(6, 2),
+        pole_disc(5),
+        plus_shape(),
+        compas_example("coarse_quad_mesh_british_museum_poles"),
+        compas_example("coarse_quad_mesh_british_museum"),
+    ]:
         for m in _deletion_family(base):
             family.extend(_deletion_family(m)[:6])
     family = family[:120]
@@ -100,7 +116,8 @@ def test_canonical_key_agrees_with_vf2_on_thousands_of_pairs(examples_dir):
             continue
         pairs += 1
         vf2 = nx.is_isomorphic(
-            mesh_graph(a), mesh_graph(b),
+            mesh_graph(a),
+            mesh_graph(b),
             node_match=lambda x, y: x["pole"] == y["pole"],
             edge_match=lambda x, y: x["boundary"] == y["boundary"],
         )

@@ -137,7 +137,7 @@ def find_cycle(edges: dict[str, dict[str, int]]) -> list[str] | None:
         path.append(node)
         for nxt in sorted(edges.get(node, ())):
             if state.get(nxt) == 1:
-                return [*path[path.index(nxt):], nxt]
+                return [*path[path.index(nxt) :], nxt]
             if nxt not in state and (cycle := visit(nxt)):
                 return cycle
         path.pop()
@@ -155,8 +155,9 @@ def test_the_graph_holds_every_module_and_their_imports():
     # imports known by reading the sources (deletion uses QuadMesh and the union-find)
     edges, raw = import_graph()
     assert len(edges) == len(list(PACKAGE.rglob("*.py")))
-    assert {"grammar_evo.errors", "grammar_evo.mesh.quadmesh",
-            "grammar_evo.mesh.unionfind"} <= set(edges["grammar_evo.grammar.deletion"])
+    assert {"grammar_evo.errors", "grammar_evo.mesh.quadmesh", "grammar_evo.mesh.unionfind"} <= set(
+        edges["grammar_evo.grammar.deletion"]
+    )
     names = {name for name, _ in raw["grammar_evo.grammar.deletion"]}
     assert "grammar_evo.mesh.quadmesh.QuadMesh" in names
     assert "grammar_evo.demo" in edges["grammar_evo.cli"]  # imported inside a function

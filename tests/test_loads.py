@@ -11,8 +11,9 @@ from grammar_evo.errors import GeometryError
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.loads import point_load_shares
 
-RECTANGLE = DenseMesh.from_polygons([[1, 2, 0], [4, 2, 0.5], [4, 4, 1.0], [1, 4, 0.2]],
-                                    [[0, 1, 2, 3]])
+RECTANGLE = DenseMesh.from_polygons(
+    [[1, 2, 0], [4, 2, 0.5], [4, 4, 1.0], [1, 4, 0.2]], [[0, 1, 2, 3]]
+)
 
 
 def by_node(nodes, weights, n):
@@ -35,8 +36,9 @@ def test_rectangle_shares_are_the_bilinear_weights(s, t):
 @settings(max_examples=30, deadline=None)
 @given(st.floats(0.05, 0.95), st.floats(0.05, 0.95))
 def test_shares_add_up_and_reproduce_the_point_on_a_general_quad(a, b):
-    quad = DenseMesh.from_polygons([[0, 0, 0], [5, 0.5, 1], [4.2, 3.8, 0], [-0.4, 3, 2]],
-                                   [[0, 1, 2, 3]])
+    quad = DenseMesh.from_polygons(
+        [[0, 0, 0], [5, 0.5, 1], [4.2, 3.8, 0], [-0.4, 3, 2]], [[0, 1, 2, 3]]
+    )
     # a point inside: a convex combination of the corners
     w = np.array([(1 - a) * (1 - b), a * (1 - b), a * b, (1 - a) * b])
     p = w @ quad.vertices[:, :2]

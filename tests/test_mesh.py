@@ -79,8 +79,9 @@ def torus(n=3, m=3):
     def v(i, j):
         return (i % n) * m + (j % m)
 
-    faces = [(v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)) for i in range(n)
-             for j in range(m)]
+    faces = [
+        (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)) for i in range(n) for j in range(m)
+    ]
     return np.zeros((n * m, 3)), faces
 
 

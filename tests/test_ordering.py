@@ -25,8 +25,12 @@ from grammar_evo.linalg.ordering import (
 def grid_edges(p: int, q: int) -> np.ndarray:
     """Edges of a p × q grid of nodes, node (i, j) numbered i * q + j."""
     index = np.arange(p * q).reshape(p, q)
-    return np.vstack([np.column_stack([index[:, :-1].ravel(), index[:, 1:].ravel()]),
-                      np.column_stack([index[:-1].ravel(), index[1:].ravel()])])
+    return np.vstack(
+        [
+            np.column_stack([index[:, :-1].ravel(), index[:, 1:].ravel()]),
+            np.column_stack([index[:-1].ravel(), index[1:].ravel()]),
+        ]
+    )
 
 
 def fan_edges(rings: int, spokes: int) -> np.ndarray:
@@ -77,9 +81,14 @@ class TestOrders:
         assert bandwidth(order, edges[:2]) == 1 and bandwidth(order, edges[2:]) == 2
 
     @settings(max_examples=60, deadline=None)
-    @given(st.integers(1, 30).flatmap(lambda n: st.tuples(
-        st.just(n), st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)),
-                             max_size=60))))
+    @given(
+        st.integers(1, 30).flatmap(
+            lambda n: st.tuples(
+                st.just(n),
+                st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=60),
+            )
+        )
+    )
     def test_every_order_is_a_permutation(self, case):
         n, pairs = case
         edges = np.array([p for p in pairs if p[0] != p[1]], dtype=np.int64).reshape(-1, 2)
@@ -95,8 +104,10 @@ class TestOrders:
         result = bordered_order(n, edges)
         assert result.border.tolist() == [0]
         inner = edges[~np.isin(edges, result.border).any(axis=1)]
-        assert bandwidth(result.band, inner) < bandwidth(reverse_cuthill_mckee(
-            adjacency(n, edges)), edges) / 2
+        assert (
+            bandwidth(result.band, inner)
+            < bandwidth(reverse_cuthill_mckee(adjacency(n, edges)), edges) / 2
+        )
 
     def test_no_border_without_hubs(self):
         result = bordered_order(40, grid_edges(5, 8))
@@ -120,7 +131,7 @@ class TestOtherOrders:
         ring = np.column_stack([np.arange(n), (np.arange(n) + 1) % n])
         # a cycle of n >= 3 cannot be numbered with band 1: its two ends would meet
         assert bandwidth(order, ring[ring[:, 0] != ring[:, 1]]) == min(2, n - 1)
-        assert order[:5].tolist() == [0, 1, n - 1, 2, n - 2][: n]
+        assert order[:5].tolist() == [0, 1, n - 1, 2, n - 2][:n]
 
     def test_dof_order_keeps_a_node_together_and_puts_the_border_last(self):
         free = np.ones(18, dtype=bool)

@@ -30,8 +30,10 @@ def test_alpha_one_equals_plain_front_on_random_tables():
     rng = np.random.default_rng(1)
     for _ in range(20):
         F = rng.random((30, 3))
-        plain = [not any(np.all(F[j] <= F[i]) and np.any(F[j] < F[i]) for j in range(30))
-                 for i in range(30)]
+        plain = [
+            not any(np.all(F[j] <= F[i]) and np.any(F[j] < F[i]) for j in range(30))
+            for i in range(30)
+        ]
         assert alpha_pareto_mask(F, 1.0).tolist() == plain
         # a smaller alpha never removes a design from the front
         assert np.all(alpha_pareto_mask(F, 0.9) >= alpha_pareto_mask(F, 1.0))

@@ -53,8 +53,7 @@ def test_twisted_quad_diagonal_distance():
     h = 0.5
     sk = np.array([[0, 0, 0], [1, 0, 0], [1, 1, h], [0, 1, 0]])
     dl = h / np.sqrt(2 * h * h + 4)
-    assert face_curvatures(sk, QUAD) == pytest.approx([2 * dl / (np.sqrt(2 + h * h)
-                                                                 + np.sqrt(2))])
+    assert face_curvatures(sk, QUAD) == pytest.approx([2 * dl / (np.sqrt(2 + h * h) + np.sqrt(2))])
 
 
 def test_triangles_at_poles():
@@ -70,8 +69,18 @@ def test_triangles_at_poles():
 def test_area_weighted_panel_metrics():
     # a unit square (S = 0) beside a 2-wide 60° rhombus (S = 1/3, area 2 · 2 sin 60°)
     c, s = np.cos(np.pi / 3), np.sin(np.pi / 3)
-    xyz = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0],
-                    [3, 0, 0], [5, 0, 0], [5 + 2 * c, 2 * s, 0], [3 + 2 * c, 2 * s, 0]])
+    xyz = np.array(
+        [
+            [0, 0, 0],
+            [1, 0, 0],
+            [1, 1, 0],
+            [0, 1, 0],
+            [3, 0, 0],
+            [5, 0, 0],
+            [5 + 2 * c, 2 * s, 0],
+            [3 + 2 * c, 2 * s, 0],
+        ]
+    )
     faces = np.array([[0, 1, 2, 3], [4, 5, 6, 7]])
     a = 4 * s
     assert face_areas(xyz, faces) == pytest.approx([1.0, a])
@@ -104,8 +113,7 @@ def test_tributary_areas():
 @settings(max_examples=40, deadline=None)
 @given(st.lists(st.floats(-1.0, 1.0), min_size=12, max_size=12))
 def test_quad_planes_match_an_eigendecomposition(values):
-    p = np.array(values).reshape(1, 4, 3) + np.array([[0, 0, 0], [3, 0, 0], [3, 3, 0],
-                                                      [0, 3, 0]])
+    p = np.array(values).reshape(1, 4, 3) + np.array([[0, 0, 0], [3, 0, 0], [3, 3, 0], [0, 3, 0]])
     centroid, normal = quad_planes(p)
     d = p[0] - p[0].mean(axis=0)
     w, v = np.linalg.eigh(d.T @ d)
@@ -133,8 +141,9 @@ def spherical_dome(nx: int, d: int) -> DenseMesh:
     """A spherical cap (radius 10) over a square grid (a paraboloid would give planar quads)."""
     mesh = densify(grid(nx, nx, (10.0, 10.0)), d)
     xy = mesh.vertices[:, :2] - 5.0
-    return mesh.with_vertices(np.column_stack([mesh.vertices[:, :2],
-                                               np.sqrt(100.0 - (xy ** 2).sum(axis=1))]))
+    return mesh.with_vertices(
+        np.column_stack([mesh.vertices[:, :2], np.sqrt(100.0 - (xy**2).sum(axis=1))])
+    )
 
 
 def svd_warps(xyz: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -161,14 +170,16 @@ def test_planarisation_flattens_the_panels_of_a_dome():
     assert result.planarity == pytest.approx(warp, abs=1e-12)
     assert result.converged == (warp <= 1e-4)
     assert warp < 0.2 * svd_warps(dome.vertices, dome.faces).max()
-    assert np.array_equal(result.mesh.vertices[dome.boundary_mask],
-                          dome.vertices[dome.boundary_mask])
+    assert np.array_equal(
+        result.mesh.vertices[dome.boundary_mask], dome.vertices[dome.boundary_mask]
+    )
     moved = np.linalg.norm(result.mesh.vertices - dome.vertices, axis=1)
     assert result.deviation == pytest.approx(moved.mean())
     # a budget of zero iterations reports the warp and moves nothing
     idle = planarise(dome, PlanariseConfig(iterations=0))
     assert idle.deviation == 0.0 and idle.planarity == pytest.approx(
-        svd_warps(dome.vertices, dome.faces).max())
+        svd_warps(dome.vertices, dome.faces).max()
+    )
 
 
 @pytest.mark.slow
@@ -192,15 +203,20 @@ def test_planarisation_is_the_nearest_planar_mesh():
 
     def volumes(z):
         p = full(z)[dome.faces]
-        return np.einsum("ki,ki->k", p[:, 1] - p[:, 0],
-                         np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 0]))
+        return np.einsum(
+            "ki,ki->k", p[:, 1] - p[:, 0], np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 0])
+        )
 
     def objective(z):
         return float((count[:, None] * (z.reshape(-1, 3) - x0[free]) ** 2).sum())
 
-    best = minimize(objective, x0[free].reshape(-1), method="SLSQP",
-                    constraints=[{"type": "eq", "fun": volumes}],
-                    options={"ftol": 1e-13, "maxiter": 500})
+    best = minimize(
+        objective,
+        x0[free].reshape(-1),
+        method="SLSQP",
+        constraints=[{"type": "eq", "fun": volumes}],
+        options={"ftol": 1e-13, "maxiter": 500},
+    )
     assert best.success
     result = planarise(dome, fixed=held)
     assert result.converged

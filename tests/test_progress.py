@@ -11,9 +11,11 @@ from grammar_evo.search import run_search
 from grammar_evo.search.progress import BarProgress, LogProgress, Progress, make_progress
 from grammar_evo.search.store import read_table
 
-LINE = re.compile(r"\[(?P<label>[^\]]+)\] generation (?P<n>\d+)/3: (?P<unique>\d+) unique, "
-                  r"(?P<valid>\d+) valid, (?P<front>\d+) front designs; [0-9.e+]+ "
-                  r"evaluations/s; time left \d+:\d\d:\d\d$")
+LINE = re.compile(
+    r"\[(?P<label>[^\]]+)\] generation (?P<n>\d+)/3: (?P<unique>\d+) unique, "
+    r"(?P<valid>\d+) valid, (?P<front>\d+) front designs; [0-9.e+]+ "
+    r"evaluations/s; time left \d+:\d\d:\d\d$"
+)
 
 
 class Clock:
@@ -28,10 +30,17 @@ class Clock:
 def test_a_search_logs_one_line_per_generation_when_stderr_is_no_terminal(tmp_path, capsys):
     progress = make_progress()  # capsys: stderr is not a terminal
     assert isinstance(progress, LogProgress)
-    config = parse_config({
-        "name": "log", "seed": 1, "output": str(tmp_path), "executor": {"kind": "serial"},
-        "problem": {"name": "toy", "params": {"teeth": 4}}, "algorithm": {"pop_size": 4},
-        "termination": {"generations": 3}})
+    config = parse_config(
+        {
+            "name": "log",
+            "seed": 1,
+            "output": str(tmp_path),
+            "executor": {"kind": "serial"},
+            "problem": {"name": "toy", "params": {"teeth": 4}},
+            "algorithm": {"pop_size": 4},
+            "termination": {"generations": 3},
+        }
+    )
     result = run_search(config, progress=progress)
     lines = capsys.readouterr().err.splitlines()
     gens = read_table(result.run_dir, "generations")
@@ -40,9 +49,12 @@ def test_a_search_logs_one_line_per_generation_when_stderr_is_no_terminal(tmp_pa
         match = LINE.match(line)
         assert match, line
         assert match["label"] == "log seed 1"
-        assert (int(match["n"]), int(match["unique"]), int(match["valid"]),
-                int(match["front"])) == (row.generation, row.unique_designs, row.valid_designs,
-                                         row.front_size)
+        assert (
+            int(match["n"]),
+            int(match["unique"]),
+            int(match["valid"]),
+            int(match["front"]),
+        ) == (row.generation, row.unique_designs, row.valid_designs, row.front_size)
 
 
 def test_rate_and_time_left_on_a_fake_clock(capsys):
@@ -54,8 +66,10 @@ def test_rate_and_time_left_on_a_fake_clock(capsys):
     clock.now = 20.0
     log.generation(2, 4, 3, 1)
     # 4 evaluations in 20 s; one generation took 20 s and 8 are left: 160 s
-    assert capsys.readouterr().err == ("[run] generation 2/10: 4 unique, 3 valid, 1 front "
-                                       "designs; 0.2 evaluations/s; time left 0:02:40\n")
+    assert capsys.readouterr().err == (
+        "[run] generation 2/10: 4 unique, 3 valid, 1 front "
+        "designs; 0.2 evaluations/s; time left 0:02:40\n"
+    )
     clock.now = 40.0  # two generations in 40 s, 7 left: 140 s
     log.generation(3, 4, 3, 1)
     assert capsys.readouterr().err.endswith("0.1 evaluations/s; time left 0:02:20\n")
@@ -80,7 +94,8 @@ def test_an_enumeration_logs_each_tenth_of_its_evaluations(capsys):
         log.evaluated()
     lines = capsys.readouterr().err.splitlines()
     assert [line.split(" evaluations;")[0] for line in lines] == [
-        f"[enum] {k}/20" for k in range(2, 21, 2)]
+        f"[enum] {k}/20" for k in range(2, 21, 2)
+    ]
     assert lines[4] == "[enum] 10/20 evaluations; 2 evaluations/s; time left 0:00:05"
 
 

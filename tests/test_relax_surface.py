@@ -42,8 +42,10 @@ def test_ellipse_length_and_projection():
     p = ELLIPSE.point(s)
     assert np.allclose((p[:, 0] / a) ** 2 + (p[:, 1] / b) ** 2, 1.0)
     back = ELLIPSE.project(p * 1.1)  # radially outside: the closest point is near
-    assert np.all(np.linalg.norm(ELLIPSE.point(back) - p * 1.1, axis=1)
-                  <= np.linalg.norm(p * 0.1, axis=1) + 1e-12)
+    assert np.all(
+        np.linalg.norm(ELLIPSE.point(back) - p * 1.1, axis=1)
+        <= np.linalg.norm(p * 0.1, axis=1) + 1e-12
+    )
     assert np.allclose(ELLIPSE.project(p), s, atol=1e-6)
     # points anywhere go to their nearest point (brute force over 200 000 samples)
     points = np.array([[0.3, 0.1], [-0.2, -0.1], [9.0, 4.0], [-1.0, 6.5]])
@@ -71,8 +73,9 @@ def test_curve_validation():
         Polygon(((0, 0), (0, 0), (1, 1)))
     with pytest.raises(ConfigError, match="semi-axes"):
         Ellipse(-1.0, 2.0)
-    smooth = Polygon(tuple((np.cos(t), np.sin(t)) for t in np.linspace(0, 2 * np.pi, 64,
-                                                                        endpoint=False)))
+    smooth = Polygon(
+        tuple((np.cos(t), np.sin(t)) for t in np.linspace(0, 2 * np.pi, 64, endpoint=False))
+    )
     assert smooth.corners.size == 0
 
 
@@ -97,8 +100,10 @@ def reference_smoothing(dense: DenseMesh, pinned, sweeps: int) -> np.ndarray:
         np.add.at(cent, corner_face, xy[corner_vertex])
         cent /= size[:, None]
         p = xy[dense.faces]
-        area = 0.5 * np.abs((p[:, 2, 0] - p[:, 0, 0]) * (p[:, 3, 1] - p[:, 1, 1])
-                            - (p[:, 2, 1] - p[:, 0, 1]) * (p[:, 3, 0] - p[:, 1, 0]))
+        area = 0.5 * np.abs(
+            (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 3, 1] - p[:, 1, 1])
+            - (p[:, 2, 1] - p[:, 0, 1]) * (p[:, 3, 0] - p[:, 1, 0])
+        )
         num, den = np.zeros_like(xy), np.zeros(len(xy))
         np.add.at(num, corner_vertex, area[corner_face, None] * cent[corner_face])
         np.add.at(den, corner_vertex, area[corner_face])
@@ -140,11 +145,12 @@ def test_joint_step_solves_the_dense_frozen_area_equations():
     gradient = (lap @ xy).T.reshape(-1)
     expected = np.linalg.solve(basis.T @ hessian @ basis, -basis.T @ gradient)
     interior = system.interior_factor(w)
-    move, shift = system.coupled_step(lap @ xy, tangents, interior,
-                                      system.coupled_factor(w, tangents, interior))
+    move, shift = system.coupled_step(
+        lap @ xy, tangents, interior, system.coupled_factor(w, tangents, interior)
+    )
     np.testing.assert_allclose(move[:, 0], expected[:nf], atol=1e-8)
-    np.testing.assert_allclose(move[:, 1], expected[nf:2 * nf], atol=1e-8)
-    np.testing.assert_allclose(shift, expected[2 * nf:], atol=1e-8)
+    np.testing.assert_allclose(move[:, 1], expected[nf : 2 * nf], atol=1e-8)
+    np.testing.assert_allclose(shift, expected[2 * nf :], atol=1e-8)
 
 
 @pytest.mark.slow
@@ -188,13 +194,13 @@ def test_square_corners_are_pinned_and_sides_kept():
     mesh = grid(3, 3, (10.0, 10.0))
     # move the vertices off the square: they are projected back
     rng = np.random.default_rng(1)
-    mesh = mesh.with_vertices(mesh.vertices + rng.uniform(-0.3, 0.3, mesh.vertices.shape)
-                              * [1, 1, 0])
+    mesh = mesh.with_vertices(
+        mesh.vertices + rng.uniform(-0.3, 0.3, mesh.vertices.shape) * [1, 1, 0]
+    )
     dense = densify(mesh, 4)
     result = relax(dense, square(10.0))
     xy = result.mesh.vertices[:, :2]
-    assert np.allclose(np.sort(xy[result.corners], axis=0),
-                       [[0, 0], [0, 0], [10, 10], [10, 10]])
+    assert np.allclose(np.sort(xy[result.corners], axis=0), [[0, 0], [0, 0], [10, 10], [10, 10]])
     b = xy[dense.boundary_vertices]
     on_side = np.isclose(b, 0.0, atol=1e-9) | np.isclose(b, 10.0, atol=1e-9)
     assert on_side.any(axis=1).all()
@@ -231,8 +237,7 @@ def test_ambiguous_corner_is_an_error():
 def test_orientation_defects_by_hand():
     # two unit squares side by side, then the shared edge dragged past the far side
     xy = np.array([[0, 0], [1, 0], [2, 0], [0, 1], [1, 1], [2, 1]], dtype=float)
-    mesh = DenseMesh.from_polygons(np.column_stack([xy, np.zeros(6)]),
-                                   [[0, 1, 4, 3], [1, 2, 5, 4]])
+    mesh = DenseMesh.from_polygons(np.column_stack([xy, np.zeros(6)]), [[0, 1, 4, 3], [1, 2, 5, 4]])
     assert [a.size for a in orientation_defects(xy, mesh)] == [0, 0]
     folded = xy.copy()
     folded[[1, 4], 0] = 2.5
@@ -337,7 +342,8 @@ def test_patch_slopes_match_finite_differences():
     # the free edge y = 0 is the arch 3 h u (1 - u), h = 32/15: slope 3 h (1 - 2u) / 10
     u = 0.3
     assert patch.slopes(np.array([[10 * u, 0.0]]))[0, 0] == pytest.approx(
-        3 * 32 / 15 * (1 - 2 * u) / 10)
+        3 * 32 / 15 * (1 - 2 * u) / 10
+    )
 
 
 def surface_fixed_point_gap(mesh: DenseMesh, patch: BezierPatch) -> float:
@@ -351,14 +357,17 @@ def surface_fixed_point_gap(mesh: DenseMesh, patch: BezierPatch) -> float:
         for f in mesh.polygons():
             if v in f:
                 p = xyz[list(f)]
-                area = 0.5 * np.linalg.norm(np.cross(p[2] - p[0], p[-1] - p[1])) \
-                    if len(f) == 4 else 0.5 * np.linalg.norm(np.cross(p[1] - p[0], p[2] - p[0]))
+                area = (
+                    0.5 * np.linalg.norm(np.cross(p[2] - p[0], p[-1] - p[1]))
+                    if len(f) == 4
+                    else 0.5 * np.linalg.norm(np.cross(p[1] - p[0], p[2] - p[0]))
+                )
                 num += area * p.mean(axis=0)
                 den += area
         move = num / den - xyz[v]
         h = 1e-6
-        zx = (patch.height(xyz[v:v + 1, :2] + [h, 0]) - patch.height(xyz[v:v + 1, :2] - [h, 0]))
-        zy = (patch.height(xyz[v:v + 1, :2] + [0, h]) - patch.height(xyz[v:v + 1, :2] - [0, h]))
+        zx = patch.height(xyz[v : v + 1, :2] + [h, 0]) - patch.height(xyz[v : v + 1, :2] - [h, 0])
+        zy = patch.height(xyz[v : v + 1, :2] + [0, h]) - patch.height(xyz[v : v + 1, :2] - [0, h])
         tangents = np.array([[1.0, 0.0, zx[0] / (2 * h)], [0.0, 1.0, zy[0] / (2 * h)]])
         tangents /= np.linalg.norm(tangents, axis=1)[:, None]
         gaps.append(np.abs(tangents @ move).max())

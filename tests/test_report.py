@@ -62,8 +62,7 @@ class Page(HTMLParser):
 def same_cell(text, value):
     """A cell shows a value: floats to 4 significant digits, NaN blank."""
     if isinstance(value, float | np.floating):
-        return text == "" if math.isnan(value) else math.isclose(float(text), value,
-                                                                rel_tol=1e-3)
+        return text == "" if math.isnan(value) else math.isclose(float(text), value, rel_tol=1e-3)
     return text == str(value)
 
 
@@ -81,10 +80,17 @@ def a_figure(path):
     return save_figure(fig, path)
 
 
-PLAIN = pd.DataFrame({"name": ["a|b", "<c>", "d"], "x": [1.23456789, np.nan, -2.5],
-                      "ok": [True, False, True], "n": [1, 2, 3]})
-INDEXED = pd.DataFrame({"f_norm": [0.5, 1.0], "pareto": [True, False]},
-                       index=pd.Index(["d1", "d2"], name="design"))
+PLAIN = pd.DataFrame(
+    {
+        "name": ["a|b", "<c>", "d"],
+        "x": [1.23456789, np.nan, -2.5],
+        "ok": [True, False, True],
+        "n": [1, 2, 3],
+    }
+)
+INDEXED = pd.DataFrame(
+    {"f_norm": [0.5, 1.0], "pareto": [True, False]}, index=pd.Index(["d1", "d2"], name="design")
+)
 
 
 def test_tables_text_and_figures_round_trip(tmp_path):
@@ -150,13 +156,18 @@ def toy_runs(tmp_path_factory):
     runs = {}
     for algorithm in ("nsga2", "random"):
         for seed in (1, 2):
-            config = parse_config({
-                "name": f"{algorithm}{seed}", "seed": seed,
-                "output": str(tmp / f"{algorithm}-{seed}"), "problem": problem,
-                "algorithm": {"name": algorithm, "pop_size": 4},
-                "termination": {"unique_evaluations": 6}, "executor": {"kind": "serial"}})
-            runs[(algorithm, seed)] = read_table(run_search(config).run_dir,
-                                                 "designs")
+            config = parse_config(
+                {
+                    "name": f"{algorithm}{seed}",
+                    "seed": seed,
+                    "output": str(tmp / f"{algorithm}-{seed}"),
+                    "problem": problem,
+                    "algorithm": {"name": algorithm, "pop_size": 4},
+                    "termination": {"unique_evaluations": 6},
+                    "executor": {"kind": "serial"},
+                }
+            )
+            runs[(algorithm, seed)] = read_table(run_search(config).run_dir, "designs")
     return enum, runs
 
 
@@ -165,8 +176,13 @@ def test_a_comparison_report_end_to_end(toy_runs, tmp_path):
     enum, runs = toy_runs
     objectives = list(enum.problem.objectives)
     sections = comparison_sections(enum.table, runs, objectives, tmp_path, budget=6)
-    sections += run_sections(runs[("nsga2", 1)], objectives, tmp_path, {"seed": 1},
-                             exact=exact_front(enum.table, objectives))
+    sections += run_sections(
+        runs[("nsga2", 1)],
+        objectives,
+        tmp_path,
+        {"seed": 1},
+        exact=exact_front(enum.table, objectives),
+    )
     files = write_document(tmp_path, "Toy comparison", sections)
 
     tables = {p.name: pd.read_csv(p) for p in files.tables}
@@ -174,14 +190,16 @@ def test_a_comparison_report_end_to_end(toy_runs, tmp_path):
     assert len(page.tables) == len(tables)
     figures = sorted(tmp_path.glob("*.png"))
     assert len(figures) == 5 and len(page.images) == 5
-    assert all(p.stat().st_size > 0 and p.with_suffix(".svg").stat().st_size > 0
-               for p in figures)
+    assert all(p.stat().st_size > 0 and p.with_suffix(".svg").stat().st_size > 0 for p in figures)
 
     # the exact front, independently: valid designs that no valid design dominates
     valid = enum.table[enum.table["valid"]]
     F = valid[objectives].to_numpy()
-    exact = {k for k, f in zip(valid["key"], F, strict=True)
-             if not any(np.all(g <= f) and np.any(g < f) for g in F)}
+    exact = {
+        k
+        for k, f in zip(valid["key"], F, strict=True)
+        if not any(np.all(g <= f) and np.any(g < f) for g in F)
+    }
     numbers = tables["comparison_over_seeds_numbers.csv"].set_index("method")
     ref = numbers.loc["enumeration"]
     assert (ref["evaluations_median"], ref["valid_median"]) == (len(enum.table), len(valid))
@@ -190,14 +208,16 @@ def test_a_comparison_report_end_to_end(toy_runs, tmp_path):
     for row in finals.itertuples():
         run = runs[(row.method, row.seed)]
         seen = run[(run["eval_order"] <= 6) & run["valid"]]
-        assert row.recall == pytest.approx(len(exact & set(key_strings(seen["key"])))
-                                           / len(exact))
+        assert row.recall == pytest.approx(len(exact & set(key_strings(seen["key"]))) / len(exact))
         assert 0 <= row.hv_ratio <= 1 and row.evaluations <= 6
     assert set(numbers.index) == {"nsga2", "random", "enumeration"}
     anytime = pd.read_csv(tmp_path / "anytime.csv")
     assert set(anytime["method"]) == {"nsga2", "random"}
-    assert anytime.groupby(["method", "seed"])["recall"].apply(
-        lambda r: r.is_monotonic_increasing).all()
+    assert (
+        anytime.groupby(["method", "seed"])["recall"]
+        .apply(lambda r: r.is_monotonic_increasing)
+        .all()
+    )
     # the run's own section: its indicators, and the paper table with summary rows
     one = tables["indicators_against_the_exact_front.csv"].iloc[0]
     assert one["found"] == int(runs[("nsga2", 1)]["valid"].sum())
@@ -211,11 +231,17 @@ def dominated(f, F):
 
 @pytest.mark.slow
 def test_a_run_directory_report(tmp_path):
-    config = parse_config({
-        "name": "runs", "seeds": [1, 2], "output": str(tmp_path / "out"),
-        "problem": {"name": "toy", "params": {"teeth": 3, "reject_faces": 3}},
-        "algorithm": {"pop_size": 4}, "termination": {"generations": 3},
-        "executor": {"kind": "serial"}})
+    config = parse_config(
+        {
+            "name": "runs",
+            "seeds": [1, 2],
+            "output": str(tmp_path / "out"),
+            "problem": {"name": "toy", "params": {"teeth": 3, "reject_faces": 3}},
+            "algorithm": {"pop_size": 4},
+            "termination": {"generations": 3},
+            "executor": {"kind": "serial"},
+        }
+    )
     enumeration = read_table(run_enumeration(config).run_dir, "designs")
     result = run_search(config, 2)  # an enumeration beside it
     run_dir = result.run_dir
@@ -234,8 +260,7 @@ def test_a_run_directory_report(tmp_path):
     assert set(body.index) == set(valid["design"])
     for design, faces in zip(valid["design"], valid["faces"], strict=True):
         # the table rounds to 2 decimals
-        assert body.loc[design, "faces_norm"] == pytest.approx(faces / F[:, 0].max(),
-                                                               abs=0.0051)
+        assert body.loc[design, "faces_norm"] == pytest.approx(faces / F[:, 0].max(), abs=0.0051)
         assert body.loc[design, "pareto"] == (design in front)
     summary = pd.read_csv(run_dir / "run_summary.csv").set_index("item")["value"]
     assert summary["exact front"] == "../enumeration" and summary["pareto"] == str(len(front))
@@ -244,8 +269,11 @@ def test_a_run_directory_report(tmp_path):
 
     # indicators against the exact front of the enumeration beside the run
     E = enumeration.loc[enumeration["valid"], objectives].to_numpy()
-    exact = {k for k, f in zip(enumeration.loc[enumeration["valid"], "key"], E, strict=True)
-             if not dominated(f, E)}
+    exact = {
+        k
+        for k, f in zip(enumeration.loc[enumeration["valid"], "key"], E, strict=True)
+        if not dominated(f, E)
+    }
     row = pd.read_csv(run_dir / "indicators_against_the_exact_front.csv").iloc[0]
     assert row["recall"] == pytest.approx(len(exact & set(valid["key"])) / len(exact))
     assert 0 < row["hv_ratio"] <= 1 + 1e-12  # on the enumeration's values
@@ -258,7 +286,8 @@ def test_a_run_directory_report(tmp_path):
     pictures = sorted((run_dir / "designs").glob("*.png"))
     assert {p.stem for p in pictures} == {f"design_{d}" for d in front}
     assert sorted(base64.b64decode(src.split(",", 1)[1]) for src in page.images) == sorted(
-        p.read_bytes() for p in pngs + pictures)
+        p.read_bytes() for p in pngs + pictures
+    )
     assert len(page.tables) == len(list(run_dir.glob("*.csv")))
     # one file that opens offline: nothing is loaded from elsewhere
     assert not re.search(r"""(src|href)=["']?(https?:)?//""", text)
@@ -269,18 +298,24 @@ def test_a_run_directory_report(tmp_path):
     for name in ("front.csv", "designs.csv"):
         table = pd.read_csv(run_dir / name)
         assert table["genome"].map(type).eq(str).all()
-        assert {d: genome_from_csv(g) for d, g in zip(table["design"], table["genome"],
-                                                       strict=True)} == {
-            d: stored[d] for d in table["design"]}
+        assert {
+            d: genome_from_csv(g) for d, g in zip(table["design"], table["genome"], strict=True)
+        } == {d: stored[d] for d in table["design"]}
 
 
 def test_a_report_without_the_normalised_table(tmp_path):
-    with Store.create(tmp_path / STORE_NAME, kind="search", problem="p", objectives=("a", "b"),
-                      seed=1, config={"problem": {"name": "p"}}, executor={}) as store:
+    with Store.create(
+        tmp_path / STORE_NAME,
+        kind="search",
+        problem="p",
+        objectives=("a", "b"),
+        seed=1,
+        config={"problem": {"name": "p"}},
+        executor={},
+    ) as store:
         for key, a, b in ((b"x", -1.0, 2.0), (b"y", -2.0, 3.0), (b"z", -0.5, 1.0)):
             store.add_record(Record(key, (True,), True, None, {"a": a, "b": b}), 1)
-        store.finish("completed", "done", generations=1, n_eval=3, unique_designs=3,
-                     invalid={})
+        store.finish("completed", "done", generations=1, n_eval=3, unique_designs=3, invalid={})
     text = write_run_report(tmp_path).read_text()
     assert "maximum over the valid designs is not positive" in text
     assert not list(tmp_path.glob("*.png"))

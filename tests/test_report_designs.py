@@ -14,11 +14,17 @@ from grammar_evo.search.store import STORE_NAME, Store
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
-    config = ge.parse_config({
-        "name": "pictures", "seed": 2, "output": str(tmp_path_factory.mktemp("run")),
-        "problem": {"name": "toy", "params": {"teeth": 3, "reject_faces": 3}},
-        "executor": {"kind": "serial"}, "algorithm": {"pop_size": 6},
-        "termination": {"generations": 3}})
+    config = ge.parse_config(
+        {
+            "name": "pictures",
+            "seed": 2,
+            "output": str(tmp_path_factory.mktemp("run")),
+            "problem": {"name": "toy", "params": {"teeth": 3, "reject_faces": 3}},
+            "executor": {"kind": "serial"},
+            "algorithm": {"pop_size": 6},
+            "termination": {"generations": 3},
+        }
+    )
     return ge.run_search(config).run_dir
 
 
@@ -46,13 +52,18 @@ def test_pareto_designs_by_default_and_every_design_on_request(run_dir, capsys):
 @pytest.mark.slow
 @pytest.mark.slow
 def test_a_problem_not_registered_here_gives_no_pictures_but_the_explorer(tmp_path):
-    with Store.create(tmp_path / STORE_NAME, kind="search", problem="elsewhere",
-                      objectives=("a", "b"), seed=1,
-                      config={"problem": {"name": "elsewhere"}}, executor={}) as store:
+    with Store.create(
+        tmp_path / STORE_NAME,
+        kind="search",
+        problem="elsewhere",
+        objectives=("a", "b"),
+        seed=1,
+        config={"problem": {"name": "elsewhere"}},
+        executor={},
+    ) as store:
         for key, a, b in ((b"x", 1.0, 2.0), (b"y", 2.0, 1.0)):
             store.add_record(Record(key, (True,), True, None, {"a": a, "b": b}), 1)
-        store.finish("completed", "done", generations=1, n_eval=2, unique_designs=2,
-                     invalid={})
+        store.finish("completed", "done", generations=1, n_eval=2, unique_designs=2, invalid={})
     text = write_run_report(tmp_path).read_text()
     assert "No pictures of the designs: the run's problem cannot be built here" in text
     assert "'elsewhere'" in text and not (tmp_path / "designs").exists()

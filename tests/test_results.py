@@ -16,10 +16,17 @@ from grammar_evo.search.store import STORE_NAME, Store
 
 @pytest.fixture(scope="module")
 def toy_run(tmp_path_factory):
-    config = ge.parse_config({
-        "name": "pd", "seed": 3, "output": str(tmp_path_factory.mktemp("run")),
-        "problem": {"name": "toy", "params": {"teeth": 3}}, "executor": {"kind": "serial"},
-        "algorithm": {"pop_size": 6}, "termination": {"generations": 3}})
+    config = ge.parse_config(
+        {
+            "name": "pd",
+            "seed": 3,
+            "output": str(tmp_path_factory.mktemp("run")),
+            "problem": {"name": "toy", "params": {"teeth": 3}},
+            "executor": {"kind": "serial"},
+            "algorithm": {"pop_size": 6},
+            "termination": {"generations": 3},
+        }
+    )
     return ge.run_search(config).run_dir
 
 
@@ -47,30 +54,49 @@ def test_the_front_is_the_non_dominated_valid_designs(toy_run):
     run = ge.load_run(toy_run)
     valid = run.designs[run.designs["valid"]]
     F = valid[run.objectives].to_numpy()
-    front = {d for d, f in zip(valid["design"], F, strict=True)
-             if not any(np.all(g <= f) and np.any(g < f) for g in F)}
+    front = {
+        d
+        for d, f in zip(valid["design"], F, strict=True)
+        if not any(np.all(g <= f) and np.any(g < f) for g in F)
+    }
     assert set(run.front["design"]) == front and len(run.front) == len(front)
 
 
 def test_other_metrics_get_columns_of_their_own(tmp_path):
-    with Store.create(tmp_path / STORE_NAME, kind="search", problem="p", objectives=("a",),
-                      seed=1, config={}, executor={}) as store:
-        store.add_record(Record(b"x", (False, True), True, None,
-                                {"a": 1.0, "mass": 2.5, "generation": 7.0}), 1)
-        store.finish("completed", "done", generations=1, n_eval=1, unique_designs=1,
-                     invalid={})
+    with Store.create(
+        tmp_path / STORE_NAME,
+        kind="search",
+        problem="p",
+        objectives=("a",),
+        seed=1,
+        config={},
+        executor={},
+    ) as store:
+        store.add_record(
+            Record(b"x", (False, True), True, None, {"a": 1.0, "mass": 2.5, "generation": 7.0}), 1
+        )
+        store.finish("completed", "done", generations=1, n_eval=1, unique_designs=1, invalid={})
     designs = ge.load_run(tmp_path).designs
     row = designs.iloc[0]
     assert (row["a"], row["mass"], row["metric_generation"], row["generation"]) == (
-        1.0, 2.5, 7.0, 1)
+        1.0,
+        2.5,
+        7.0,
+        1,
+    )
     assert row["genome"] == "01" and row["key"] == b"x".hex()
     with pytest.raises(ge.ConfigError, match="no results store"):
         ge.load_run(tmp_path / "absent")
 
 
 def test_csv_genome_cells_read_back_as_text(tmp_path):
-    table = pd.DataFrame({"genome": ["001011", "110000"], "population_genomes": [
-        ["0011", "0101"], None], "n": [1, 2]})
+    table = pd.DataFrame(
+        {
+            "genome": ["001011", "110000"],
+            "population_genomes": [["0011", "0101"], None],
+            "n": [1, 2],
+        }
+    )
     csv_table(table).to_csv(tmp_path / "t.csv", index=False)
     back = pd.read_csv(tmp_path / "t.csv")
     assert list(back["genome"]) == ["g001011", "g110000"]

@@ -40,14 +40,21 @@ kind = "{executor}"
 
 def write_config(tmp_path, name, output, delay=0.05, generations=8, executor="serial"):
     path = tmp_path / f"{name}.toml"
-    path.write_text(CONFIG.format(output=output, delay=delay, generations=generations,
-                                  executor=executor))
+    path.write_text(
+        CONFIG.format(output=output, delay=delay, generations=generations, executor=executor)
+    )
     return path
 
 
 def cli(*args, **kwargs):
-    return subprocess.run([sys.executable, "-m", "grammar_evo.cli", *map(str, args)],
-                          cwd=ROOT, capture_output=True, text=True, timeout=120, **kwargs)
+    return subprocess.run(
+        [sys.executable, "-m", "grammar_evo.cli", *map(str, args)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        **kwargs,
+    )
 
 
 def stored_designs(db: Path) -> int:
@@ -72,9 +79,13 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
     # the first GATE evaluations complete and every later one blocks, so the kill comes with
     # exactly GATE designs committed and the run unable to finish, however slow the machine;
     # a session of its own, so that SIGKILL takes the worker processes down too, like a crash
-    proc = subprocess.Popen([sys.executable, str(ROOT / "tests" / "gated_run.py"), str(killed),
-                             str(gate), str(GATE)], cwd=ROOT, start_new_session=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [sys.executable, str(ROOT / "tests" / "gated_run.py"), str(killed), str(gate), str(GATE)],
+        cwd=ROOT,
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     deadline = time.monotonic() + 120  # a safety net only: the wait ends on the count
     while stored_designs(db) < GATE and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
@@ -92,8 +103,9 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
 
     resumed = cli("run", killed, "--resume", "--quiet")
     assert resumed.returncode == 0, resumed.stderr
-    calls, reused = map(int, re.search(r"(\d+) evaluated in this session, (\d+) reused",
-                                       resumed.stdout).groups())
+    calls, reused = map(
+        int, re.search(r"(\d+) evaluated in this session, (\d+) reused", resumed.stdout).groups()
+    )
     # every committed evaluation is reused; only the rest is computed
     assert reused == GATE
     run_search(load_config(write_config(tmp_path, "reference", "reference", delay=0)))
@@ -142,9 +154,12 @@ def test_resume_refuses_to_shorten_a_run_and_leaves_it_as_it_was(tmp_path):
     db = tmp_path / "long" / STORE_NAME
     before = db.read_bytes()
     for shorter in (TerminationConfig(generations=3), TerminationConfig(unique_evaluations=2)):
-        with pytest.raises(ConfigError, match=r"cannot resume .* the run would stop at "
-                           r"generation \d, but the store holds 5 generations .* a run cannot "
-                           "be shortened"):
+        with pytest.raises(
+            ConfigError,
+            match=r"cannot resume .* the run would stop at "
+            r"generation \d, but the store holds 5 generations .* a run cannot "
+            "be shortened",
+        ):
             run_search(replace(config, termination=shorter), resume=True)
     assert db.read_bytes() == before
     run = read_table(tmp_path / "long", "run").iloc[0]
@@ -179,8 +194,10 @@ def test_a_killed_run_resumed_with_an_earlier_end_is_refused(tmp_path):
     with sqlite3.connect(tmp_path / "k" / STORE_NAME) as con:  # generation 2 never completed
         con.execute("DELETE FROM generations WHERE generation = 2")
         con.execute("UPDATE run SET status = 'running'")
-    with pytest.raises(ConfigError, match="the run would stop at generation 1, but the store "
-                       "holds 1 generations and"):
+    with pytest.raises(
+        ConfigError,
+        match="the run would stop at generation 1, but the store holds 1 generations and",
+    ):
         run_search(replace(config, termination=TerminationConfig(generations=1)), resume=True)
     r = run_search(config, resume=True)
     assert r.generations == 2 and r.status == "completed"

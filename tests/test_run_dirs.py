@@ -30,10 +30,18 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def toy_config(output, generations=3, **extra):
-    return parse_config({"name": "t", "seed": 1, "output": str(output),
-                         "problem": {"name": "toy", "params": {"teeth": 4}},
-                         "algorithm": {"pop_size": 6}, "termination": {"generations": generations},
-                         "executor": {"kind": "serial"}, **extra})
+    return parse_config(
+        {
+            "name": "t",
+            "seed": 1,
+            "output": str(output),
+            "problem": {"name": "toy", "params": {"teeth": 4}},
+            "algorithm": {"pop_size": 6},
+            "termination": {"generations": generations},
+            "executor": {"kind": "serial"},
+            **extra,
+        }
+    )
 
 
 def digest(path):
@@ -41,8 +49,13 @@ def digest(path):
 
 
 def cli(*args):
-    return subprocess.run([sys.executable, "-m", "grammar_evo.cli", *map(str, args), "--quiet"],
-                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "grammar_evo.cli", *map(str, args), "--quiet"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 # --- a report never replaces a file it did not write
@@ -62,15 +75,18 @@ def test_a_users_file_in_the_run_directory_survives(tmp_path, name):
     # refused before anything moved: no other report file appeared either (reading the store
     # leaves SQLite's -wal and -shm files)
     assert sorted(p.name for p in out.iterdir() if "sqlite-" not in p.name) == sorted(
-        [name, STORE_NAME, LOCK_NAME])
+        [name, STORE_NAME, LOCK_NAME]
+    )
 
 
 @pytest.mark.slow
 def test_the_cli_run_refuses_to_write_over_a_users_report(tmp_path):
     config = tmp_path / "c.toml"
-    config.write_text('name = "t"\nseed = 1\noutput = "run"\n[problem]\nname = "toy"\n'
-                      '[termination]\ngenerations = 2\n[algorithm]\npop_size = 6\n'
-                      '[executor]\nkind = "serial"\n')
+    config.write_text(
+        'name = "t"\nseed = 1\noutput = "run"\n[problem]\nname = "toy"\n'
+        "[termination]\ngenerations = 2\n[algorithm]\npop_size = 6\n"
+        '[executor]\nkind = "serial"\n'
+    )
     (tmp_path / "run").mkdir()
     report = tmp_path / "run" / "report.md"
     report.write_text("# my report\n")
@@ -139,8 +155,10 @@ def test_an_output_that_cannot_be_created(tmp_path, monkeypatch):
 def test_the_cli_refuses_the_config_folder_as_output(tmp_path, output):
     config = tmp_path / "c.toml"
     line = "" if output == "--output" else output + "\n"
-    config.write_text(f'name = "t"\nseed = 1\n{line}[problem]\nname = "toy"\n'
-                      '[termination]\ngenerations = 2\n[executor]\nkind = "serial"\n')
+    config.write_text(
+        f'name = "t"\nseed = 1\n{line}[problem]\nname = "toy"\n'
+        '[termination]\ngenerations = 2\n[executor]\nkind = "serial"\n'
+    )
     out = cli("run", config, *(["--output", tmp_path] if output == "--output" else []))
     assert out.returncode == 2 and "output" in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
@@ -156,8 +174,11 @@ def test_a_second_run_on_a_locked_directory_fails_fast_naming_the_holder(tmp_pat
     out.mkdir()
     config = toy_config(out)
     with RunLock(out):
-        with pytest.raises(ConfigError, match=rf"in use by process {os.getpid()} on host "
-                           rf"{socket.gethostname()}"):
+        with pytest.raises(
+            ConfigError,
+            match=rf"in use by process {os.getpid()} on host "
+            rf"{socket.gethostname()}",
+        ):
             run_search(config)
         with pytest.raises(ConfigError, match=f"in use by process {os.getpid()}"):
             run_search(config, resume=True)
@@ -175,9 +196,16 @@ def test_another_process_holding_the_lock_is_named(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
     holder = subprocess.Popen(
-        [sys.executable, "-c", "import sys, time; from grammar_evo.search.rundir import RunLock;"
-         f"RunLock({str(out)!r}).acquire(); print('locked', flush=True); time.sleep(60)"],
-        cwd=ROOT, stdout=subprocess.PIPE, text=True)
+        [
+            sys.executable,
+            "-c",
+            "import sys, time; from grammar_evo.search.rundir import RunLock;"
+            f"RunLock({str(out)!r}).acquire(); print('locked', flush=True); time.sleep(60)",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert holder.stdout.readline().strip() == "locked"
         with pytest.raises(ConfigError, match=rf"in use by process {holder.pid} on host"):
@@ -257,8 +285,9 @@ class BadValue:
 
 def test_a_run_that_fails_midway_is_recorded_as_failed(tmp_path):
     toy = get_problem("toy", teeth=4)
-    problem = DesignProblem("toy", toy.space, BadValue(toy.evaluator, tmp_path / "n"),
-                            toy.objectives)
+    problem = DesignProblem(
+        "toy", toy.space, BadValue(toy.evaluator, tmp_path / "n"), toy.objectives
+    )
     out = tmp_path / "run"
     with pytest.raises(TypeError):
         run_search(toy_config(out, generations=5), problem=problem)
@@ -274,8 +303,9 @@ def test_a_run_that_fails_midway_is_recorded_as_failed(tmp_path):
 @pytest.mark.slow
 def test_an_enumeration_that_fails_is_recorded_as_failed(tmp_path):
     toy = get_problem("toy", teeth=3)
-    problem = DesignProblem("toy", toy.space, BadValue(toy.evaluator, tmp_path / "n"),
-                            toy.objectives)
+    problem = DesignProblem(
+        "toy", toy.space, BadValue(toy.evaluator, tmp_path / "n"), toy.objectives
+    )
     config = toy_config(tmp_path / "out")
     with pytest.raises(TypeError):
         run_enumeration(config, problem=problem)

@@ -17,10 +17,17 @@ OBJECTIVES = ["faces", "singular", "inv_length"]
 
 
 def config(out):
-    return parse_config({
-        "name": "space", "seed": 1, "output": str(out), "problem": PROBLEM,
-        "algorithm": {"pop_size": 4}, "termination": {"generations": 2},
-        "executor": {"kind": "serial"}})
+    return parse_config(
+        {
+            "name": "space",
+            "seed": 1,
+            "output": str(out),
+            "problem": PROBLEM,
+            "algorithm": {"pop_size": 4},
+            "termination": {"generations": 2},
+            "executor": {"kind": "serial"},
+        }
+    )
 
 
 def summary(run_dir):
@@ -32,8 +39,11 @@ def non_dominated_keys(table):
     valid = table[table["valid"].astype(bool)]
     F = valid[OBJECTIVES].to_numpy(dtype=float)
     keys = key_strings(valid["key"])
-    return {k for k, f in zip(keys, F, strict=True)
-            if not any(np.all(g <= f) and np.any(g < f) for g in F)}
+    return {
+        k
+        for k, f in zip(keys, F, strict=True)
+        if not any(np.all(g <= f) and np.any(g < f) for g in F)
+    }
 
 
 @pytest.mark.slow

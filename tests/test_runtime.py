@@ -18,8 +18,9 @@ from pathlib import Path
 
 import pytest
 
-linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"),
-                                reason="reads /proc and glibc's heap")
+linux_only = pytest.mark.skipif(
+    not sys.platform.startswith("linux"), reason="reads /proc and glibc's heap"
+)
 
 # a 32 MB array is above glibc's largest default mmap threshold (32 MB on 64-bit systems), so
 # by default it gets a memory map of its own and leaves the heap as it was; kept in the heap,
@@ -72,8 +73,14 @@ def probe(script: str) -> dict:
     """The JSON that ``script`` (run after :data:`PROBES` in a fresh interpreter, without
     inherited BLAS thread settings) prints."""
     env = {k: v for k, v in os.environ.items() if k not in _THREAD_VARIABLES}
-    out = subprocess.run([sys.executable, "-c", PROBES + textwrap.dedent(script)],
-                         capture_output=True, text=True, check=True, timeout=120, env=env)
+    out = subprocess.run(
+        [sys.executable, "-c", PROBES + textwrap.dedent(script)],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=120,
+        env=env,
+    )
     return json.loads(out.stdout)
 
 
@@ -193,13 +200,17 @@ workers = 2
 def test_killing_a_run_ends_its_workers(tmp_path):
     config = tmp_path / "orphans.toml"
     config.write_text(TOY_RUN)
-    run = subprocess.Popen([sys.executable, "-m", "grammar_evo.cli", "run", str(config),
-                            "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    run = subprocess.Popen(
+        [sys.executable, "-m", "grammar_evo.cli", "run", str(config), "--quiet"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     workers: set[int] = set()
     try:
         # every evaluation sleeps 5 s, so the workers are busy when the run is killed
-        started = _wait_for(lambda: len(workers.update(_children(run.pid)) or workers) >= 2,
-                            timeout=60)
+        started = _wait_for(
+            lambda: len(workers.update(_children(run.pid)) or workers) >= 2, timeout=60
+        )
         assert started, f"no workers started: {run.stderr.read1().decode() if run.poll() else ''}"
         run.send_signal(signal.SIGKILL)
         run.wait(timeout=10)
@@ -228,8 +239,9 @@ time.sleep(60)
 @linux_only
 def test_the_watchdog_alone_ends_an_orphan():
     # without the kernel's signal (as off Linux), the watchdog thread must end the child
-    middle = subprocess.Popen([sys.executable, "-c", WATCHED_CHILD], stdout=subprocess.PIPE,
-                              text=True)
+    middle = subprocess.Popen(
+        [sys.executable, "-c", WATCHED_CHILD], stdout=subprocess.PIPE, text=True
+    )
     child = None
     try:
         child = int(middle.stdout.readline())

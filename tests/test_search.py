@@ -41,8 +41,7 @@ def toy_genomes(problem):
     by_key, by_reason = {}, {}
     for bits in product([False, True], repeat=problem.space.n_genes):
         d = decode(problem.space, bits)
-        (by_key.setdefault(d.key, []) if d.key else by_reason.setdefault(d.reason, [])).append(
-            bits)
+        (by_key.setdefault(d.key, []) if d.key else by_reason.setdefault(d.reason, [])).append(bits)
     return by_key, by_reason
 
 
@@ -90,8 +89,9 @@ def test_minimize_evaluates_each_design_once():
     p = DesignSearchProblem(problem)
     ops = make_operators(OperatorsConfig(), toy.space.n_genes)
     # pymoo's genome-based duplicate elimination: many genomes per design reach the problem
-    algorithm = NSGA2(pop_size=10, sampling=ops.sampling, crossover=ops.crossover,
-                      mutation=ops.mutation)
+    algorithm = NSGA2(
+        pop_size=10, sampling=ops.sampling, crossover=ops.crossover, mutation=ops.mutation
+    )
     res = minimize(p, algorithm, ("n_gen", 8), seed=3)
     assert len(counting.calls) == len(p.evaluations.cache) == p.evaluations.n_unique
     assert res.algorithm.evaluator.n_eval > len(counting.calls)
@@ -102,9 +102,13 @@ def test_minimize_with_key_duplicates_proposes_only_unseen_designs():
     toy = get_problem("toy", teeth=3)
     p = DesignSearchProblem(toy)
     ops = make_operators(OperatorsConfig(), toy.space.n_genes)
-    algorithm = NSGA2(pop_size=6, sampling=ops.sampling, crossover=ops.crossover,
-                      mutation=ops.mutation,
-                      eliminate_duplicates=KeyDuplicateElimination(p.evaluations))
+    algorithm = NSGA2(
+        pop_size=6,
+        sampling=ops.sampling,
+        crossover=ops.crossover,
+        mutation=ops.mutation,
+        eliminate_duplicates=KeyDuplicateElimination(p.evaluations),
+    )
     res = minimize(p, algorithm, ("n_gen", 3), seed=2)
     # every individual pymoo evaluated was a new design or a new invalid reason
     ev = p.evaluations
@@ -123,8 +127,9 @@ def test_key_duplicates():
     kept = KeyDuplicateElimination(evaluations).do(pop)
     assert kept.get("X").tolist() == [list(same[0]), list(reason_genomes[0]), list(other[0])]
     # against another population: same[1] is the design of same[0]
-    kept = KeyDuplicateElimination(evaluations).do(Population.new(X=np.array([same[1]])),
-                                                   Population.new(X=np.array([same[0]])))
+    kept = KeyDuplicateElimination(evaluations).do(
+        Population.new(X=np.array([same[1]])), Population.new(X=np.array([same[0]]))
+    )
     assert len(kept) == 0
     # once the run has evaluated a design, it is rejected, unless told otherwise
     evaluations.evaluate([same[2], reason_genomes[2]], generation=1)
@@ -136,8 +141,11 @@ def test_key_duplicates():
 def two_point(a, b, child):
     """Whether ``child`` is ``a`` with one contiguous segment of ``b``'s genes."""
     n = len(a)
-    return any(np.array_equal(child, np.r_[a[:i], b[i:j], a[j:]])
-               for i in range(n) for j in range(i, n + 1))
+    return any(
+        np.array_equal(child, np.r_[a[:i], b[i:j], a[j:]])
+        for i in range(n)
+        for j in range(i, n + 1)
+    )
 
 
 def half_uniform(a, b, child):
@@ -184,5 +192,6 @@ def test_mutation_probability_is_per_gene():
     p = DesignSearchProblem(get_problem("toy"))
     X = np.zeros((3, 10), dtype=bool)
     # every gene flips with probability 1
-    assert ops.mutation(p, Population.new(X=X), random_state=np.random.default_rng(1)).get(
-        "X").all()
+    assert (
+        ops.mutation(p, Population.new(X=X), random_state=np.random.default_rng(1)).get("X").all()
+    )

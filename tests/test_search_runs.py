@@ -19,21 +19,26 @@ from grammar_evo.search.store import read_table, store_contents
 
 
 def toy_config(tmp_path, params=None, algorithm=None, termination=None, seed=1, name="t"):
-    return parse_config({
-        "name": name, "seed": seed, "output": str(tmp_path / name),
-        "problem": {"name": "toy", "params": params if params is not None else {"teeth": 4}},
-        # MOEA/D's population is its reference directions
-        "algorithm": {**({} if (algorithm or {}).get("name") == "moead" else {"pop_size": 6}),
-                      **(algorithm or {})},
-        "termination": termination or {"generations": 5},
-        "executor": {"kind": "serial"},
-    })
+    return parse_config(
+        {
+            "name": name,
+            "seed": seed,
+            "output": str(tmp_path / name),
+            "problem": {"name": "toy", "params": params if params is not None else {"teeth": 4}},
+            # MOEA/D's population is its reference directions
+            "algorithm": {
+                **({} if (algorithm or {}).get("name") == "moead" else {"pop_size": 6}),
+                **(algorithm or {}),
+            },
+            "termination": termination or {"generations": 5},
+            "executor": {"kind": "serial"},
+        }
+    )
 
 
 def non_dominated(F):
     """Indices of the rows of F that no other row dominates (minimisation), by brute force."""
-    return [i for i, f in enumerate(F)
-            if not any(np.all(g <= f) and np.any(g < f) for g in F)]
+    return [i for i, f in enumerate(F) if not any(np.all(g <= f) and np.any(g < f) for g in F)]
 
 
 @pytest.mark.slow
@@ -95,12 +100,19 @@ def test_generations_and_their_record(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algorithm", [
-    {"name": "nsga2"}, {"name": "nsga3"}, {"name": "smsemoa"}, {"name": "random"},
-    {"name": "surrogate", "pool": 5, "n_initial": 6}, {"name": "moead", "ref_partitions": 3},
-    {"name": "nsga2", "duplicates": "genome"},
-    {"name": "nsga2", "duplicates": "none"},
-])
+@pytest.mark.parametrize(
+    "algorithm",
+    [
+        {"name": "nsga2"},
+        {"name": "nsga3"},
+        {"name": "smsemoa"},
+        {"name": "random"},
+        {"name": "surrogate", "pool": 5, "n_initial": 6},
+        {"name": "moead", "ref_partitions": 3},
+        {"name": "nsga2", "duplicates": "genome"},
+        {"name": "nsga2", "duplicates": "none"},
+    ],
+)
 def test_every_algorithm_runs(tmp_path, algorithm):
     if algorithm.get("duplicates") in ("genome", "none"):
         algorithm = {**algorithm, "reject_evaluated": False}
@@ -116,8 +128,9 @@ def test_every_algorithm_runs(tmp_path, algorithm):
 
 
 def test_random_search_proposes_only_unseen_designs(tmp_path):
-    r = run_search(toy_config(tmp_path, algorithm={"name": "random"},
-                              termination={"generations": 3}))
+    r = run_search(
+        toy_config(tmp_path, algorithm={"name": "random"}, termination={"generations": 3})
+    )
     reasons = read_table(r.run_dir, "genomes")["reason"].dropna().unique()
     # each offspring is a new design or the first genome of a new invalid reason
     assert r.n_eval == r.unique_designs + len(reasons)
@@ -139,8 +152,12 @@ class Fragile:
 def test_invalid_designs_never_end_a_run(tmp_path):
     toy = get_problem("toy", teeth=3, reject_faces=1)
     problem = DesignProblem("toy", toy.space, Fragile(toy.evaluator), toy.objectives)
-    r = run_search(toy_config(tmp_path, params={"teeth": 3, "reject_faces": 1},
-                              termination={"generations": 99}), problem=problem)
+    r = run_search(
+        toy_config(
+            tmp_path, params={"teeth": 3, "reject_faces": 1}, termination={"generations": 99}
+        ),
+        problem=problem,
+    )
     assert r.status == "exhausted" and r.unique_designs == 10
     designs = read_table(r.run_dir, "designs")
     invalid = designs[~designs["valid"]]
@@ -202,4 +219,5 @@ def test_a_run_ended_by_an_error_is_recorded_as_failed(tmp_path):
     r = run_search(config, resume=True)
     assert r.status == "completed" and r.reused == 4
     assert store_contents(config.output) == store_contents(
-        run_search(replace(config, output=tmp_path / "straight")).run_dir)
+        run_search(replace(config, output=tmp_path / "straight")).run_dir
+    )

@@ -18,7 +18,7 @@ from grammar_evo.mesh.quadmesh import QuadMesh
 from grammar_evo.spec import build_problem, parse_problem_spec, problem_of, spec_from_dict
 from grammar_evo.spec.meshes import counter_clockwise, plan_area
 
-PLUGIN = '''
+PLUGIN = """
 import math
 
 def counts(mesh, scale=1.0):
@@ -39,7 +39,7 @@ class Counter:
 
     def evaluate(self, mesh):
         return {"faces": mesh.n_faces + self.offset}
-'''
+"""
 
 
 @pytest.fixture
@@ -66,35 +66,42 @@ def error(data: dict, folder: Path) -> str:
     return str(info.value)
 
 
-@pytest.mark.parametrize("keys, expected", [
-    ({"supermesh": "missing.json"}, "[problem] supermesh: no such file"),
-    ({"supermesh": "grid.txt"}, "not a mesh file"),
-    ({"inputs": ["grid.json"]}, "exactly one of inputs"),
-    ({"evaluator": "frame"}, "[problem] evaluator must be one of"),
-    ({"target_faces": 0}, "[problem] target_faces must be an integer >= 1"),
-    ({"objectives": ["LP", "LP"]}, "[problem] objectives must be distinct"),
-    ({"colour": 1}, "[problem]: unknown key 'colour'"),
-    ({"boundary": {"kind": "ellipse"}}, "[problem.boundary] semi_axes is missing"),
-    ({"boundary": {"kind": "ellipse", "semi_axes": [1.0, -1.0]}}, "semi_axes must be positive"),
-    ({"boundary": {"kind": "circle", "radius": 2.0, "size": [1, 1]}}, "unknown key 'size'"),
-    ({"surface": {"kind": "pillow"}}, "[problem.surface] kind must be one of fdm"),
-    ({"surface": {"rise": 2.0, "force_density": 1.0}}, "either rise"),
-    ({"structure": {"supports": "corners"}}, "supports must be 'boundary' for the gridshell"),
-    ({"structure": {"point_loads": [[0, 0, 1]]}}, "takes only an area load"),
-    ({"structure": {"sections": {"interior": [100.0, 60.0]}}}, "applies only to the pillow"),
-    ({"evaluator": "pillow", "structure": {"sections": {"interior": [100.0, 60.0]}}},
-     "[problem.structure] sections.interior needs D > 0 and 0 < t <= D/2"),
-    ({"evaluator": "pillow", "structure": {"point_loads": [[0, 0, 1], [1, 1, 1]]}},
-     "takes one point load"),
-    ({"evaluator": "pillow", "structure": {"material": "wood"}}, "material must be one of"),
-    ({"structure": {"area_load": math.nan}}, "must be a finite number"),
-    ({"symmetry": {"mirrors": [[0, 0]]}}, "[problem.symmetry] mirrors[0] must be a non-zero"),
-    ({"symmetry": {"rotations": [1]}}, "rotations must be orders"),
-    ({"groups": [[0], []]}, "[problem] groups must be a non-empty list"),
-    ({"groups": [[0]], "symmetry": {"mirrors": ["x"]}}, "either groups or [problem.symmetry]"),
-    ({"evaluator_params": {"a": 1}}, "evaluator_params applies only to a plug-in"),
-    ({"choose": "first"}, "choose applies only with inputs"),
-])
+@pytest.mark.parametrize(
+    "keys, expected",
+    [
+        ({"supermesh": "missing.json"}, "[problem] supermesh: no such file"),
+        ({"supermesh": "grid.txt"}, "not a mesh file"),
+        ({"inputs": ["grid.json"]}, "exactly one of inputs"),
+        ({"evaluator": "frame"}, "[problem] evaluator must be one of"),
+        ({"target_faces": 0}, "[problem] target_faces must be an integer >= 1"),
+        ({"objectives": ["LP", "LP"]}, "[problem] objectives must be distinct"),
+        ({"colour": 1}, "[problem]: unknown key 'colour'"),
+        ({"boundary": {"kind": "ellipse"}}, "[problem.boundary] semi_axes is missing"),
+        ({"boundary": {"kind": "ellipse", "semi_axes": [1.0, -1.0]}}, "semi_axes must be positive"),
+        ({"boundary": {"kind": "circle", "radius": 2.0, "size": [1, 1]}}, "unknown key 'size'"),
+        ({"surface": {"kind": "pillow"}}, "[problem.surface] kind must be one of fdm"),
+        ({"surface": {"rise": 2.0, "force_density": 1.0}}, "either rise"),
+        ({"structure": {"supports": "corners"}}, "supports must be 'boundary' for the gridshell"),
+        ({"structure": {"point_loads": [[0, 0, 1]]}}, "takes only an area load"),
+        ({"structure": {"sections": {"interior": [100.0, 60.0]}}}, "applies only to the pillow"),
+        (
+            {"evaluator": "pillow", "structure": {"sections": {"interior": [100.0, 60.0]}}},
+            "[problem.structure] sections.interior needs D > 0 and 0 < t <= D/2",
+        ),
+        (
+            {"evaluator": "pillow", "structure": {"point_loads": [[0, 0, 1], [1, 1, 1]]}},
+            "takes one point load",
+        ),
+        ({"evaluator": "pillow", "structure": {"material": "wood"}}, "material must be one of"),
+        ({"structure": {"area_load": math.nan}}, "must be a finite number"),
+        ({"symmetry": {"mirrors": [[0, 0]]}}, "[problem.symmetry] mirrors[0] must be a non-zero"),
+        ({"symmetry": {"rotations": [1]}}, "rotations must be orders"),
+        ({"groups": [[0], []]}, "[problem] groups must be a non-empty list"),
+        ({"groups": [[0]], "symmetry": {"mirrors": ["x"]}}, "either groups or [problem.symmetry]"),
+        ({"evaluator_params": {"a": 1}}, "evaluator_params applies only to a plug-in"),
+        ({"choose": "first"}, "choose applies only with inputs"),
+    ],
+)
 def test_bad_keys_name_the_key(folder, keys, expected):
     assert expected in error(problem(folder, **keys), folder)
 
@@ -108,14 +115,16 @@ def test_params_do_not_go_with_a_spec(folder):
 def test_paths_are_read_from_the_config_file(folder):
     (folder / "runs").mkdir()
     path = folder / "runs" / "mine.toml"
-    path.write_text(textwrap.dedent("""
+    path.write_text(
+        textwrap.dedent("""
         [problem]
         name = "mine"
         inputs = ["../grid.json", "../grid.obj"]
         evaluator = "gridshell"
         [termination]
         generations = 1
-    """))
+    """)
+    )
     spec = load_config(path).problem.spec
     assert [Path(f.path) for f in spec.inputs] == [folder / "grid.json", folder / "grid.obj"]
     assert spec.inputs[0].sha256 != spec.inputs[1].sha256  # the bytes of each file
@@ -130,11 +139,18 @@ def test_a_file_that_is_not_a_quad_mesh_is_named(folder):
 
 def test_stored_spec_round_trips(folder):
     from dataclasses import asdict
-    spec = parse_problem_spec({**problem(folder, symmetry={"mirrors": ["x", [1.0, 1.0]]},
-                                         structure={"area_load": 2.0})["problem"]},
-                              base=folder)
+
+    spec = parse_problem_spec(
+        {
+            **problem(
+                folder, symmetry={"mirrors": ["x", [1.0, 1.0]]}, structure={"area_load": 2.0}
+            )["problem"]
+        },
+        base=folder,
+    )
     # what a store keeps: JSON of asdict (tuples become lists)
     import json
+
     assert spec_from_dict(json.loads(json.dumps(asdict(spec)))) == spec
 
 
@@ -151,19 +167,27 @@ def test_boundary_that_does_not_fit_the_plan(folder):
     # from (3, 2) to the ellipse (brute force over a million points of it)
     t = np.linspace(0, 2 * np.pi, 1_000_001)
     gap = np.hypot(3 * np.cos(t) - 3, 2 * np.sin(t) - 2).min()
-    data = problem(folder, boundary={"kind": "ellipse", "semi_axes": [3.0, 2.0],
-                                     "fit_tolerance": 0.1})
-    with pytest.raises(ConfigError, match=r"\[problem.boundary\].*does not fit the stated "
-                                          rf"plan.*lies {gap:.3g} off"):
+    data = problem(
+        folder, boundary={"kind": "ellipse", "semi_axes": [3.0, 2.0], "fit_tolerance": 0.1}
+    )
+    with pytest.raises(
+        ConfigError,
+        match=r"\[problem.boundary\].*does not fit the stated "
+        rf"plan.*lies {gap:.3g} off",
+    ):
         problem_of(parse_config(data, base=folder).problem)
     data["problem"]["boundary"]["fit_tolerance"] = 1.0
     problem_of(parse_config(data, base=folder).problem)  # within a metre it fits
 
 
 def test_rectangle_boundary_fits_and_configures_the_gridshell(folder):
-    data = problem(folder, boundary={"kind": "rectangle", "size": [6.0, 4.0]},
-                   structure={"area_load": 0.5}, surface={"force_density": 2.0},
-                   target_faces=24)
+    data = problem(
+        folder,
+        boundary={"kind": "rectangle", "size": [6.0, 4.0]},
+        structure={"area_load": 0.5},
+        surface={"force_density": 2.0},
+        target_faces=24,
+    )
     built = problem_of(parse_config(data, base=folder).problem)
     cfg = built.evaluator.config
     assert (cfg.load, cfg.force_density, cfg.rise, cfg.target_faces) == (0.5, 2.0, None, 24)
@@ -176,11 +200,16 @@ def test_symmetry_groups_and_a_symmetry_that_does_not_map(folder):
     data = problem(folder, symmetry={"mirrors": ["x", "y"]})
     built = problem_of(parse_config(data, base=folder).problem)
     mesh = built.space.supermesh
-    centre = [np.mean([(mesh.vertices[a, :2] + mesh.vertices[b, :2]) / 2 for a, b in s.rungs],
-                      axis=0) for s in mesh.strips]
-    orbit = [frozenset(t for t in range(mesh.n_strips)
-                       if np.allclose(np.abs(centre[t]), np.abs(centre[s]))) for s in
-             range(mesh.n_strips)]
+    centre = [
+        np.mean([(mesh.vertices[a, :2] + mesh.vertices[b, :2]) / 2 for a, b in s.rungs], axis=0)
+        for s in mesh.strips
+    ]
+    orbit = [
+        frozenset(
+            t for t in range(mesh.n_strips) if np.allclose(np.abs(centre[t]), np.abs(centre[s]))
+        )
+        for s in range(mesh.n_strips)
+    ]
     assert built.space.groups == tuple(sorted({tuple(sorted(o)) for o in orbit}))
     assert len(built.space.groups) == 3
     bad = problem(folder, symmetry={"rotations": [4]})
@@ -224,11 +253,14 @@ def test_plugin_nan_on_some_designs_makes_them_invalid(folder):
     assert math.isnan(evaluation.metrics["faces"])
 
 
-@pytest.mark.parametrize("name, expected", [
-    ("boom", "fails on the supermesh: RuntimeError: kaput"),
-    ("text", "not a mapping of metrics"),
-    ("nothing", "has no 'nothing'"),
-])
+@pytest.mark.parametrize(
+    "name, expected",
+    [
+        ("boom", "fails on the supermesh: RuntimeError: kaput"),
+        ("text", "not a mapping of metrics"),
+        ("nothing", "has no 'nothing'"),
+    ],
+)
 def test_plugin_failing_on_the_supermesh_is_refused_before_the_run(folder, name, expected):
     with pytest.raises(ConfigError, match=r"\[problem\] evaluator") as info:
         plugin(folder, name)
@@ -237,8 +269,9 @@ def test_plugin_failing_on_the_supermesh_is_refused_before_the_run(folder, name,
 
 def test_plugin_module_that_does_not_import(folder):
     with pytest.raises(ConfigError, match=r"cannot import 'no_such_module_here'"):
-        problem_of(parse_config(problem(folder, evaluator="no_such_module_here:f"),
-                                base=folder).problem)
+        problem_of(
+            parse_config(problem(folder, evaluator="no_such_module_here:f"), base=folder).problem
+        )
 
 
 def test_plugin_by_entry_point_name_missing(folder):
@@ -249,6 +282,7 @@ def test_plugin_by_entry_point_name_missing(folder):
 
 def test_plugin_evaluator_pickles_without_its_function(folder):
     import pickle
+
     built = plugin(folder, "counts")
     copy = pickle.loads(pickle.dumps(built.evaluator))
     assert copy.evaluate(grid(1, 1)).metrics["faces"] == 1.0
@@ -272,11 +306,14 @@ def test_union_is_kept_and_damaged_entries_are_ignored(folder, monkeypatch):
     from grammar_evo.spec.union_cache import entry_path
 
     monkeypatch.setenv("GRAMMAR_EVO_CACHE", str(folder / "cache"))
-    for name, mesh in (("a.json", grid(3, 1, size=(6.0, 4.0))),
-                       ("b.json", grid(2, 2, size=(6.0, 4.0)))):
+    for name, mesh in (
+        ("a.json", grid(3, 1, size=(6.0, 4.0))),
+        ("b.json", grid(2, 2, size=(6.0, 4.0))),
+    ):
         write_compas_json(mesh, folder / name)
-    spec = parse_problem_spec({"name": "u", "inputs": ["a.json", "b.json"],
-                               "evaluator": "spec_plugin_mod:counts"}, folder)
+    spec = parse_problem_spec(
+        {"name": "u", "inputs": ["a.json", "b.json"], "evaluator": "spec_plugin_mod:counts"}, folder
+    )
     first = build_problem(spec)
     path = entry_path(spec)
     assert path.is_file()
@@ -286,10 +323,17 @@ def test_union_is_kept_and_damaged_entries_are_ignored(folder, monkeypatch):
     assert again.info == first.info
     path.write_text("{ damaged")
     assert build_problem(spec).space.supermesh.faces == first.space.supermesh.faces
-    assert path.read_text().startswith("{\"mesh\"")  # replaced by a good entry
+    assert path.read_text().startswith('{"mesh"')  # replaced by a good entry
     # another choice is another entry
-    other = parse_problem_spec({"name": "u", "inputs": ["a.json", "b.json"], "choose": "first",
-                                "evaluator": "spec_plugin_mod:counts"}, folder)
+    other = parse_problem_spec(
+        {
+            "name": "u",
+            "inputs": ["a.json", "b.json"],
+            "choose": "first",
+            "evaluator": "spec_plugin_mod:counts",
+        },
+        folder,
+    )
     assert entry_path(other) != path
     monkeypatch.setenv("GRAMMAR_EVO_CACHE", "off")
     assert entry_path(spec) is None
@@ -302,17 +346,26 @@ def test_a_run_stores_how_its_problem_was_built(folder, monkeypatch):
     monkeypatch.setenv("GRAMMAR_EVO_CACHE", "off")
     for name, mesh in (("a.json", grid(3, 1)), ("b.json", grid(2, 2))):
         write_compas_json(mesh, folder / name)
-    data = {"output": str(folder / "out"), "executor": {"kind": "serial"},
-            "algorithm": {"pop_size": 4}, "termination": {"generations": 2},
-            "problem": {"name": "u", "inputs": ["a.json", "b.json"],
-                        "evaluator": "spec_plugin_mod:counts"}}
+    data = {
+        "output": str(folder / "out"),
+        "executor": {"kind": "serial"},
+        "algorithm": {"pop_size": 4},
+        "termination": {"generations": 2},
+        "problem": {
+            "name": "u",
+            "inputs": ["a.json", "b.json"],
+            "evaluator": "spec_plugin_mod:counts",
+        },
+    }
     result = run_search(parse_config(data, base=folder))
     with Store.open(store_path(result.run_dir), readonly=True) as store:
         stored = store.run_info()["config"]
     assert stored["problem_info"]["supermesh_index"] == 0
     assert stored["problem_info"]["supermeshes"] == 1
-    assert [Path(f["path"]).name for f in stored["problem"]["spec"]["inputs"]] == ["a.json",
-                                                                                    "b.json"]
+    assert [Path(f["path"]).name for f in stored["problem"]["spec"]["inputs"]] == [
+        "a.json",
+        "b.json",
+    ]
     # resuming the same config finds the same problem
     again = run_search(parse_config(data, base=folder), resume=True)
     assert again.unique_designs >= result.unique_designs  # resumed, not refused
@@ -323,9 +376,13 @@ def test_rotation_symmetry_groups(tmp_path):
     # columns, two rows) onto the next, so all four are one gene
     g = grid(2, 2, size=(4.0, 4.0))
     write_compas_json(g.with_vertices(g.vertices - [2.0, 2.0, 0.0]), tmp_path / "g.json")
-    section = {"name": "r", "supermesh": "g.json", "evaluator": "gridshell",
-               "boundary": {"kind": "rectangle", "size": [4.0, 4.0]},
-               "symmetry": {"rotations": [4]}}
+    section = {
+        "name": "r",
+        "supermesh": "g.json",
+        "evaluator": "gridshell",
+        "boundary": {"kind": "rectangle", "size": [4.0, 4.0]},
+        "symmetry": {"rotations": [4]},
+    }
     assert build_problem(parse_problem_spec(section, tmp_path)).space.groups == ((0, 1, 2, 3),)
     # a half turn only swaps the two columns and the two rows
     section["symmetry"] = {"rotations": [2]}

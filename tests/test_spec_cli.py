@@ -152,8 +152,10 @@ def test_union_without_a_common_submesh_says_why(tmp_path, capsys):
     write_compas_json(grid(1, 1), tmp_path / "quad.json")
     write_compas_json(pole_disc(3), tmp_path / "disc.json")
     out = tmp_path / "u"
-    assert main(["union", str(tmp_path / "quad.json"), str(tmp_path / "disc.json"),
-                 "-o", str(out)]) == 0
+    assert (
+        main(["union", str(tmp_path / "quad.json"), str(tmp_path / "disc.json"), "-o", str(out)])
+        == 0
+    )
     assert "the inputs have no common submesh" in capsys.readouterr().out
     listing = json.loads((out / "union.json").read_text())
     assert listing["supermeshes"] == [] and listing["why_none"]

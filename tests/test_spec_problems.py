@@ -80,8 +80,7 @@ def test_courtyard_problem_has_a_hole_and_keeps_it(courtyard):
     # deleting every strip with a rung on the opening collapses its edges: the opening is
     # gone, and as the paper says a design whose number of boundaries changes is invalid
     hole = set(holes[0])
-    ending = {s for s, strip in enumerate(mesh.strips)
-              if any(set(r) <= hole for r in strip.rungs)}
+    ending = {s for s, strip in enumerate(mesh.strips) if any(set(r) <= hole for r in strip.rungs)}
     genome = tuple(not set(g) & ending for g in problem.space.groups)
     assert decode(problem.space, genome).reason == "the number of boundaries changes"
     # one of them alone keeps the opening (and the design is valid)
@@ -97,12 +96,20 @@ def test_british_museum_meshes_through_a_config(tmp_path):
     stored invalid with their reason, none lost."""
     from grammar_evo.search.runner import run_search
 
-    data = {"name": "bm", "output": str(tmp_path / "out"),
-            "problem": {"name": "british_museum", "inputs": [str(BM_POLES)],
-                        "evaluator": "gridshell", "target_faces": 60,
-                        "boundary": {"kind": "mesh"}},
-            "algorithm": {"pop_size": 4}, "termination": {"generations": 2},
-            "executor": {"kind": "serial"}}
+    data = {
+        "name": "bm",
+        "output": str(tmp_path / "out"),
+        "problem": {
+            "name": "british_museum",
+            "inputs": [str(BM_POLES)],
+            "evaluator": "gridshell",
+            "target_faces": 60,
+            "boundary": {"kind": "mesh"},
+        },
+        "algorithm": {"pop_size": 4},
+        "termination": {"generations": 2},
+        "executor": {"kind": "serial"},
+    }
     config = parse_config(data)
     problem = problem_of(config.problem)
     assert problem.space.supermesh.n_boundaries == 2
@@ -116,11 +123,20 @@ def test_british_museum_meshes_through_a_config(tmp_path):
 
 @needs_shared
 def test_british_museum_union_says_why_there_is_none():
-    data = {"problem": {"name": "bm", "inputs": [str(BM), str(BM_POLES)],
-                        "evaluator": "gridshell", "boundary": {"kind": "mesh"}},
-            "termination": {"generations": 1}}
-    with pytest.raises(ConfigError, match=r"\[problem\] inputs have no union supermesh: "
-                                          r"submesh 0: strip \d+ of input 1 cannot be added"):
+    data = {
+        "problem": {
+            "name": "bm",
+            "inputs": [str(BM), str(BM_POLES)],
+            "evaluator": "gridshell",
+            "boundary": {"kind": "mesh"},
+        },
+        "termination": {"generations": 1},
+    }
+    with pytest.raises(
+        ConfigError,
+        match=r"\[problem\] inputs have no union supermesh: "
+        r"submesh 0: strip \d+ of input 1 cannot be added",
+    ):
         problem_of(parse_config(data).problem)
 
 

@@ -27,14 +27,28 @@ from grammar_evo.search.store import (
 
 
 def new_store(path, objectives=("a", "b")):
-    return Store.create(path / STORE_NAME, kind="search", problem="toy", objectives=objectives,
-                        seed=7, config={"name": "x"}, executor={"kind": "serial"})
+    return Store.create(
+        path / STORE_NAME,
+        kind="search",
+        problem="toy",
+        objectives=objectives,
+        seed=7,
+        config={"name": "x"},
+        executor={"kind": "serial"},
+    )
 
 
 def record(key=b"k1", valid=True, a=1.5, b=-2.0):
-    return Record(key, (True, False, True), valid, None if valid else "too big",
-                  {"a": a, "b": b, "extra": 3.0} if valid else {},
-                  {"coarse_faces": 4}, 0.25, {"total": 0.25})
+    return Record(
+        key,
+        (True, False, True),
+        valid,
+        None if valid else "too big",
+        {"a": a, "b": b, "extra": 3.0} if valid else {},
+        {"coarse_faces": 4},
+        0.25,
+        {"total": 0.25},
+    )
 
 
 def test_run_row(tmp_path):
@@ -86,8 +100,12 @@ def test_a_schema_1_store_gets_its_eval_order(tmp_path):
     with Store.open(tmp_path) as store:  # opening (to resume) adds the column
         store.add_record(record(b"w"), 2)
     df = read_table(tmp_path, "designs")
-    assert dict(zip(df["key"], df["eval_order"], strict=True)) == {b"z": 1, b"x": 2, b"y": 3,
-                                                                    b"w": 4}
+    assert dict(zip(df["key"], df["eval_order"], strict=True)) == {
+        b"z": 1,
+        b"x": 2,
+        b"y": 3,
+        b"w": 4,
+    }
     assert read_table(tmp_path, "run").loc[0, "schema"] == 2
 
 
@@ -101,17 +119,27 @@ def test_each_record_is_committed_at_once(tmp_path):
 
 
 def test_genomes_and_generations(tmp_path):
-    row = {"generation": 1, "offspring": 4, "n_eval": 4, "unique_designs": 2,
-           "valid_designs": 1, "front_size": 1, "population": ["d1", None],
-           "population_genomes": ["10", "01"], "front": ["d1"], "ideal": [1.0, 2.0],
-           "nadir": [1.0, 2.0]}
+    row = {
+        "generation": 1,
+        "offspring": 4,
+        "n_eval": 4,
+        "unique_designs": 2,
+        "valid_designs": 1,
+        "front_size": 1,
+        "population": ["d1", None],
+        "population_genomes": ["10", "01"],
+        "front": ["d1"],
+        "ideal": [1.0, 2.0],
+        "nadir": [1.0, 2.0],
+    }
     with new_store(tmp_path) as store:
         store.add_genomes([("10", "d1", b"k", None, 1), ("01", None, None, "empty", 1)])
         store.add_genomes([("10", "d9", b"z", None, 4)])  # the first sighting stays
         store.add_generation(row)
         assert store.generation(1) == row and store.generation(2) is None
-        store.finish("completed", "done", generations=1, n_eval=4, unique_designs=2,
-                     invalid={"empty": 1})
+        store.finish(
+            "completed", "done", generations=1, n_eval=4, unique_designs=2, invalid={"empty": 1}
+        )
     genomes = read_table(tmp_path, "genomes")
     assert genomes["genome"].tolist() == ["01", "10"]
     assert genomes.set_index("genome").loc["10", "design"] == "d1"
@@ -134,11 +162,16 @@ def test_contents_ignore_timings(tmp_path):
     for name, seconds in (("one", 0.1), ("two", 9.0)):
         (tmp_path / name).mkdir()
         with new_store(tmp_path / name) as store:
-            store.add_record(Record(b"k", (True,), True, None, {"a": 1.0, "b": 2.0}, {},
-                                    seconds, {"total": seconds}), 1)
+            store.add_record(
+                Record(
+                    b"k", (True,), True, None, {"a": 1.0, "b": 2.0}, {}, seconds, {"total": seconds}
+                ),
+                1,
+            )
             # an invalid design's metrics are NaN: equal contents all the same
-            store.add_record(Record(b"n", (False,), False, "bad", {"a": float("nan")}, {},
-                                    seconds), 1)
+            store.add_record(
+                Record(b"n", (False,), False, "bad", {"a": float("nan")}, {}, seconds), 1
+            )
     assert store_contents(tmp_path / "one") == store_contents(tmp_path / "two")
     with Store.open(tmp_path / "two") as store:
         store.add_record(record(b"other"), 1)
@@ -164,8 +197,13 @@ def test_errors(tmp_path):
 
 def cli(*args):
     quiet = ["--quiet"] if args[0] == "run" else []
-    return subprocess.run([sys.executable, "-m", "grammar_evo.cli", *map(str, args), *quiet],
-                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "grammar_evo.cli", *map(str, args), *quiet],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 @settings(max_examples=50, deadline=None)
@@ -219,8 +257,9 @@ def corrupt_index(db):
     """Damage the designs' key index only: reading the table still works, SQLite's integrity
     check does not pass."""
     with closing(sqlite3.connect(db)) as con:
-        root = con.execute("SELECT rootpage FROM sqlite_master "
-                           "WHERE name = 'sqlite_autoindex_designs_1'").fetchone()[0]
+        root = con.execute(
+            "SELECT rootpage FROM sqlite_master WHERE name = 'sqlite_autoindex_designs_1'"
+        ).fetchone()[0]
         page = con.execute("PRAGMA page_size").fetchone()[0]
         assert len(con.execute("SELECT * FROM designs").fetchall()) > 0
     with db.open("r+b") as f:
@@ -236,6 +275,7 @@ def sql(*statements):
             for statement in statements:
                 con.execute(statement)
             con.commit()
+
     return damage
 
 
@@ -248,8 +288,10 @@ DAMAGES = {
     "no run row": (sql("DELETE FROM run"), "its run table has 0 rows, not 1"),
     "run JSON": (sql("UPDATE run SET config = '{broken'"), "run.config holds '{broken'"),
     "designs JSON": (sql("UPDATE designs SET metrics = 'nan]'"), "designs.metrics"),
-    "objective column": (sql("ALTER TABLE designs DROP COLUMN faces"),
-                         "table 'designs' lacks the columns faces"),
+    "objective column": (
+        sql("ALTER TABLE designs DROP COLUMN faces"),
+        "table 'designs' lacks the columns faces",
+    ),
 }
 
 
@@ -319,9 +361,11 @@ def test_a_read_only_store_is_read_but_not_resumed(tmp_path, read_only):
         Store.open(run_dir)
     out = cli("run", config, "--resume")
     assert out.returncode == 2
-    assert out.stderr.strip() == (f"grammar-evo: error: {db} is read-only: resuming writes to "
-                                  "the store; make it writable, or copy the run directory and "
-                                  "resume the copy")
+    assert out.stderr.strip() == (
+        f"grammar-evo: error: {db} is read-only: resuming writes to "
+        "the store; make it writable, or copy the run directory and "
+        "resume the copy"
+    )
     assert db.read_bytes() == before
 
 

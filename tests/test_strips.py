@@ -28,7 +28,7 @@ def test_rungs_are_edges_with_consistent_sides():
     assert len(column0.rungs) == 2
     for s in g.strips:
         left, right = s.sides
-        for (a, b) in s.rungs:
+        for a, b in s.rungs:
             assert (min(a, b), max(a, b)) in g.edges
         assert set(left).isdisjoint(right)
     row = max(g.strips, key=lambda s: len(s.faces))

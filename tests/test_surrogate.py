@@ -31,18 +31,26 @@ class TestQuadraticModel:
 
         def truth(b, c):
             b = b.astype(float)
-            pairs = sum((i + 1) * 0.1 * b[:, i] * b[:, j]
-                        for i, j in combinations(range(n_bits), 2))
-            return np.column_stack([
-                3.0 + b @ np.arange(n_bits) + pairs + 0.5 * c[:, 0] - 0.02 * c[:, 1] * c[:, 2],
-                -1.0 + 2.0 * b[:, 0] * b[:, 5] + 0.01 * c[:, 0] ** 2,
-            ])
+            pairs = sum(
+                (i + 1) * 0.1 * b[:, i] * b[:, j] for i, j in combinations(range(n_bits), 2)
+            )
+            return np.column_stack(
+                [
+                    3.0 + b @ np.arange(n_bits) + pairs + 0.5 * c[:, 0] - 0.02 * c[:, 1] * c[:, 2],
+                    -1.0 + 2.0 * b[:, 0] * b[:, 5] + 0.01 * c[:, 0] ** 2,
+                ]
+            )
 
         seen, new = slice(0, 150), slice(150, None)
-        model = QuadraticModel(n_bits).fit(bits[seen], counts[seen],
-                                           truth(bits[seen], counts[seen]))
-        np.testing.assert_allclose(model.predict(bits[new], counts[new]),
-                                   truth(bits[new], counts[new]), rtol=1e-8, atol=1e-8)
+        model = QuadraticModel(n_bits).fit(
+            bits[seen], counts[seen], truth(bits[seen], counts[seen])
+        )
+        np.testing.assert_allclose(
+            model.predict(bits[new], counts[new]),
+            truth(bits[new], counts[new]),
+            rtol=1e-8,
+            atol=1e-8,
+        )
 
     def test_constant_counts_and_predicting_unfitted(self):
         model = QuadraticModel(2)
@@ -85,12 +93,17 @@ class CountingEvaluator:
 
 
 def toy_config(tmp_path, algorithm, termination, name="s"):
-    return parse_config({
-        "name": name, "seed": 3, "output": str(tmp_path / name),
-        "problem": {"name": "toy", "params": {"teeth": 5}},
-        "algorithm": algorithm, "termination": termination,
-        "executor": {"kind": "serial"},
-    })
+    return parse_config(
+        {
+            "name": name,
+            "seed": 3,
+            "output": str(tmp_path / name),
+            "problem": {"name": "toy", "params": {"teeth": 5}},
+            "algorithm": algorithm,
+            "termination": termination,
+            "executor": {"kind": "serial"},
+        }
+    )
 
 
 class TestRuns:
@@ -114,5 +127,4 @@ class TestRuns:
         with pytest.raises(ConfigError, match="pool applies only to surrogate"):
             toy_config(tmp_path, {"name": "nsga2", "pool": 5}, {"generations": 2})
         with pytest.raises(ConfigError, match="n_initial must be an integer >= 2"):
-            toy_config(tmp_path, {"name": "surrogate", "n_initial": 1},
-                               {"generations": 2})
+            toy_config(tmp_path, {"name": "surrogate", "n_initial": 1}, {"generations": 2})

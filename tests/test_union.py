@@ -23,8 +23,11 @@ def _assert_contains_inputs(sm, inputs):
         assert distance(sm.mesh, m).distance == sm.mesh.n_strips - m.n_strips == len(others)
 
 
-@pytest.mark.parametrize("mesh", [grid(2, 3), pole_disc(4), l_shape(), plus_shape(),
-                                  cases.table1_b()[1]], ids=["grid", "disc", "L", "plus", "b"])
+@pytest.mark.parametrize(
+    "mesh",
+    [grid(2, 3), pole_disc(4), l_shape(), plus_shape(), cases.table1_b()[1]],
+    ids=["grid", "disc", "L", "plus", "b"],
+)
 def test_union_of_a_mesh_with_itself_is_itself(mesh):
     u = union([mesh, relabelled(mesh, 5)])
     (sm,) = u.supermeshes
@@ -32,11 +35,15 @@ def test_union_of_a_mesh_with_itself_is_itself(mesh):
     assert sm.provenance == (COMMON,) * mesh.n_strips and sm.dissimilar == ()
 
 
-@pytest.mark.parametrize(("mesh", "polyedge"), [
-    (grid(2, 2), (0, 1, 2)),  # along the boundary: a new strip outside
-    (grid(2, 2), (1, 4, 7)),  # across the middle: a third column
-    (pole_disc(4), (1, 0, 3)),  # through the pole: two new pseudo-quad ends
-], ids=["outside", "middle", "pole"])
+@pytest.mark.parametrize(
+    ("mesh", "polyedge"),
+    [
+        (grid(2, 2), (0, 1, 2)),  # along the boundary: a new strip outside
+        (grid(2, 2), (1, 4, 7)),  # across the middle: a third column
+        (pole_disc(4), (1, 0, 3)),  # through the pole: two new pseudo-quad ends
+    ],
+    ids=["outside", "middle", "pole"],
+)
 def test_union_with_the_mesh_plus_one_strip_is_the_mesh_plus_one_strip(mesh, polyedge):
     bigger = add_strip(mesh, polyedge).mesh
     assert bigger.n_strips == mesh.n_strips + 1

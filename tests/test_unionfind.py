@@ -10,8 +10,14 @@ from hypothesis import strategies as st
 from grammar_evo.mesh.unionfind import least_members
 
 
-@given(st.integers(1, 40).flatmap(lambda n: st.tuples(
-    st.just(n), st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=60))))
+@given(
+    st.integers(1, 40).flatmap(
+        lambda n: st.tuples(
+            st.just(n),
+            st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=60),
+        )
+    )
+)
 def test_classes_are_the_components_named_by_their_least_member(case):
     n, pairs = case
     graph = nx.Graph()

@@ -33,15 +33,20 @@ def bench_coarse() -> list[str]:
     cases = {
         f"add_strip boundary to boundary {across}": (lambda: add_strip(mesh, across), TARGET),
         f"add_strip closed interior loop ({len(loop) - 1} edges)": (
-            lambda: add_strip(mesh, loop), TARGET),
+            lambda: add_strip(mesh, loop),
+            TARGET,
+        ),
         f"add_strip ring along the outer boundary ({len(ring) - 1} edges)": (
-            lambda: add_strip(mesh, ring), TARGET),
+            lambda: add_strip(mesh, ring),
+            TARGET,
+        ),
         f"add_strip to a pole {to_pole}": (lambda: add_strip(mesh, to_pole), TARGET),
         "update_polyedge over that addition (crossing it)": (
-            lambda: update_polyedge(crossing, added), None),
+            lambda: update_polyedge(crossing, added),
+            None,
+        ),
         "update_polyedge over a deletion": (lambda: update_polyedge(crossing, deletion), None),
-        "add_strips of three polyedges": (
-            lambda: add_strips(mesh, [across, loop, crossing]), None),
+        "add_strips of three polyedges": (lambda: add_strips(mesh, [across, loop, crossing]), None),
     }
     for label, (fn, target) in cases.items():
         lines.append(report("  " + label, median_seconds(fn, 300), target))
@@ -57,9 +62,11 @@ def bench_dense() -> list[str]:
     lines = [f"dense_quad_mesh_british_museum: {mesh}, {mesh.n_strips} strips"]
     cases = {
         f"add_strip along the side of the longest strip ({len(path) - 1} edges)": (
-            lambda: add_strip(mesh, path)),
+            lambda: add_strip(mesh, path)
+        ),
         "update_polyedge of that polyedge over its own addition": (
-            lambda: update_polyedge(path, added)),
+            lambda: update_polyedge(path, added)
+        ),
     }
     for label, fn in cases.items():
         lines.append(report("  " + label, median_seconds(fn, 30)))

@@ -38,12 +38,17 @@ PROBLEMS = (("gridshell", {}), ("pillow", {}), ("scale", {"g": 12}))
 def tighter(evaluator, factor: float = 10.0):
     """The same evaluator with every solver tolerance divided by ``factor``."""
     cfg = evaluator.config
-    changes = {"relax": dataclasses.replace(cfg.relax, tolerance=cfg.relax.tolerance / factor,
-                                            iterations=cfg.relax.iterations * 2)}
+    changes = {
+        "relax": dataclasses.replace(
+            cfg.relax, tolerance=cfg.relax.tolerance / factor, iterations=cfg.relax.iterations * 2
+        )
+    }
     if hasattr(cfg, "planarise"):
         changes["planarise"] = dataclasses.replace(
-            cfg.planarise, step_tolerance=cfg.planarise.step_tolerance / factor,
-            iterations=cfg.planarise.iterations * 2)
+            cfg.planarise,
+            step_tolerance=cfg.planarise.step_tolerance / factor,
+            iterations=cfg.planarise.iterations * 2,
+        )
     if hasattr(cfg, "analysis_tol"):
         changes["analysis_tol"] = cfg.analysis_tol / factor
         changes["analysis_max_iter"] = cfg.analysis_max_iter * 2
@@ -64,14 +69,13 @@ def spread(values: list[float]) -> float:
 def swaps(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int]]:
     """Pairs of designs (indices) ordered one way by ``a`` and the other by ``b``."""
     n = len(a)
-    return [(i, j) for i in range(n) for j in range(i + 1, n)
-            if (a[i] - a[j]) * (b[i] - b[j]) < 0]
+    return [(i, j) for i in range(n) for j in range(i + 1, n) if (a[i] - a[j]) * (b[i] - b[j]) < 0]
 
 
 def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> None:
     problem = get_problem(name, **params)
     space, evaluator = problem.space, problem.evaluator
-    total = 2 ** space.n_genes
+    total = 2**space.n_genes
     indices = list(range(total))
     if total > n_genomes:
         indices = sorted(random.Random(seed).sample(indices, n_genomes))
@@ -81,8 +85,10 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
         if design.valid and len(by_key[design.key]) < n_pairs:
             by_key[design.key].append(design)
     metrics = evaluator.metric_names
-    print(f"\n{problem.name}: {len(indices)} of {total} genomes, {len(by_key)} designs, "
-          f"metrics {', '.join(metrics)}")
+    print(
+        f"\n{problem.name}: {len(indices)} of {total} genomes, {len(by_key)} designs, "
+        f"metrics {', '.join(metrics)}"
+    )
     same: dict[str, float] = dict.fromkeys(metrics, 0.0)
     every: dict[str, float] = dict.fromkeys(metrics, 0.0)
     n_same = n_all = 0
@@ -102,9 +108,12 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
             continue
         n_all += 1
         first = placement(good[0][0].mesh)
-        identical = [e for d, e in good
-                     if placement(d.mesh).shape == first.shape
-                     and np.allclose(placement(d.mesh), first, atol=1e-9)]
+        identical = [
+            e
+            for d, e in good
+            if placement(d.mesh).shape == first.shape
+            and np.allclose(placement(d.mesh), first, atol=1e-9)
+        ]
         for m in metrics:
             every[m] = max(every[m], spread([e.metrics[m] for _, e in good]))
             if len(identical) >= 2:
@@ -112,12 +121,17 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
         n_same += len(identical) >= 2
     print(f"  invalid evaluations: {dict(invalid) or 'none'}")
     if "W" in metrics:
-        print(f"  designs with warp left above the planarisation tolerance: {warped} of "
-              f"{len(reps)}")
-    print(f"  largest spread within a design, {n_same} designs with identical placements: "
-          + ", ".join(f"{m} {same[m]:.1e}" for m in metrics))
-    print(f"  largest spread within a design, {n_all} designs with several genomes: "
-          + ", ".join(f"{m} {every[m]:.1e}" for m in metrics))
+        print(
+            f"  designs with warp left above the planarisation tolerance: {warped} of {len(reps)}"
+        )
+    print(
+        f"  largest spread within a design, {n_same} designs with identical placements: "
+        + ", ".join(f"{m} {same[m]:.1e}" for m in metrics)
+    )
+    print(
+        f"  largest spread within a design, {n_all} designs with several genomes: "
+        + ", ".join(f"{m} {every[m]:.1e}" for m in metrics)
+    )
     tight = tighter(evaluator)
     tight_evals = [tight.evaluate(d.mesh) for d, _ in reps]
     keep = [k for k, e in enumerate(tight_evals) if e.valid]
@@ -127,14 +141,20 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
         tau = kendalltau(a, b).statistic if len(keep) > 1 else 1.0
         change = float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300))) if keep else 0.0
         swapped = swaps(a, b)
-        print(f"  {m}: Kendall tau against a 10x tighter solver {tau:.6f}, largest relative "
-              f"change {change:.1e}, swaps {swapped if swapped else 'none'}")
+        print(
+            f"  {m}: Kendall tau against a 10x tighter solver {tau:.6f}, largest relative "
+            f"change {change:.1e}, swaps {swapped if swapped else 'none'}"
+        )
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--genomes", type=int, default=256,
-                        help="genomes decoded per problem (a random sample beyond that)")
+    parser.add_argument(
+        "--genomes",
+        type=int,
+        default=256,
+        help="genomes decoded per problem (a random sample beyond that)",
+    )
     parser.add_argument("--pairs", type=int, default=3, help="genomes evaluated per design")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--only", choices=[p for p, _ in PROBLEMS], default=None)

@@ -27,8 +27,13 @@ from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import decode
 
 TARGET_SHARE = 0.2
-PROBLEMS = (("scale", {"g": 8}), ("scale", {"g": 20}), ("scale", {"g": 32}),
-            ("gridshell", {}), ("pillow", {}))
+PROBLEMS = (
+    ("scale", {"g": 8}),
+    ("scale", {"g": 20}),
+    ("scale", {"g": 32}),
+    ("gridshell", {}),
+    ("pillow", {}),
+)
 
 
 def _best_seconds(fn, repeats: int) -> tuple[float, object]:
@@ -42,12 +47,12 @@ def _best_seconds(fn, repeats: int) -> tuple[float, object]:
     return best, out
 
 
-def bench_problem(problem: DesignProblem, n_genomes: int, n_designs: int, repeats: int,
-                  rng: np.random.Generator) -> list[str]:
+def bench_problem(
+    problem: DesignProblem, n_genomes: int, n_designs: int, repeats: int, rng: np.random.Generator
+) -> list[str]:
     """Report lines for one problem: decode medians, evaluation median and decode share."""
     space = problem.space
-    genomes = [tuple(bool(b) for b in rng.integers(0, 2, space.n_genes))
-               for _ in range(n_genomes)]
+    genomes = [tuple(bool(b) for b in rng.integers(0, 2, space.n_genes)) for _ in range(n_genomes)]
     decode(space, genomes[0])  # warm-up (imports, supermesh caches)
     all_times, valid_times, valid = [], [], []
     for genome in genomes:
@@ -56,8 +61,10 @@ def bench_problem(problem: DesignProblem, n_genomes: int, n_designs: int, repeat
         if design.valid:
             valid_times.append(seconds)
             valid.append(design)
-    lines = [f"{problem.name}: {space.supermesh}, {space.supermesh.n_strips} strips, "
-             f"{space.n_genes} genes, {len(valid)}/{n_genomes} random genomes valid"]
+    lines = [
+        f"{problem.name}: {space.supermesh}, {space.supermesh.n_strips} strips, "
+        f"{space.n_genes} genes, {len(valid)}/{n_genomes} random genomes valid"
+    ]
     lines.append(report("  decode + key, all genomes", statistics.median(all_times)))
     if not valid:
         lines.append("  no valid design drawn: no evaluation to compare with")
@@ -67,15 +74,18 @@ def bench_problem(problem: DesignProblem, n_genomes: int, n_designs: int, repeat
     evaluations = []
     for design in valid[:n_designs]:
         problem.evaluator.evaluate(design.mesh)  # warm-up
-        evaluations.append(_best_seconds(lambda d=design: problem.evaluator.evaluate(d.mesh),
-                                         repeats)[0])
+        evaluations.append(
+            _best_seconds(lambda d=design: problem.evaluator.evaluate(d.mesh), repeats)[0]
+        )
     evaluation = statistics.median(evaluations)
     lines.append(report(f"  evaluation, {len(evaluations)} valid designs", evaluation))
     share = decode_valid / evaluation
     verdict = "ok" if share <= TARGET_SHARE else "MISSED"
-    lines.append(f"  {'decode share of an evaluation':<46s} {share * 100:9.1f} %"
-                 f"    target {TARGET_SHARE * 100:.0f} %, ratio {share / TARGET_SHARE:5.2f} "
-                 f"{verdict}")
+    lines.append(
+        f"  {'decode share of an evaluation':<46s} {share * 100:9.1f} %"
+        f"    target {TARGET_SHARE * 100:.0f} %, ratio {share / TARGET_SHARE:5.2f} "
+        f"{verdict}"
+    )
     return lines
 
 
@@ -83,15 +93,20 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--genomes", type=int, default=60, help="random genomes per problem")
     parser.add_argument("--designs", type=int, default=4, help="valid designs evaluated")
-    parser.add_argument("--repeats", type=int, default=5,
-                        help="calls per genome and per design, the least time kept")
+    parser.add_argument(
+        "--repeats",
+        type=int,
+        default=5,
+        help="calls per genome and per design, the least time kept",
+    )
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
     tune_process()  # as in a search worker
     rng = np.random.default_rng(args.seed)
     for name, params in PROBLEMS:
-        lines = bench_problem(get_problem(name, **params), args.genomes, args.designs,
-                              args.repeats, rng)
+        lines = bench_problem(
+            get_problem(name, **params), args.genomes, args.designs, args.repeats, rng
+        )
         print("\n".join(lines), flush=True)
     return 0
 

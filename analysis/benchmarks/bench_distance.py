@@ -56,27 +56,29 @@ def run(repeat: int, plain_repeat: int) -> list[dict]:
     rows = []
     for name, paper in sorted(cases.PAPER_TABLE1.items()):
         m1, m2 = getattr(cases, f"table1_{name}")()
-        t_fast, w_fast, fast = _median_time(lambda a=m1, b=m2: distance(a, b), repeat,
-                                            cold=True)
-        t_plain, w_plain, plain = _median_time(lambda a=m1, b=m2: distance(a, b, fast=False),
-                                               plain_repeat, cold=False)
+        t_fast, w_fast, fast = _median_time(lambda a=m1, b=m2: distance(a, b), repeat, cold=True)
+        t_plain, w_plain, plain = _median_time(
+            lambda a=m1, b=m2: distance(a, b, fast=False), plain_repeat, cold=False
+        )
         assert (fast.distance, fast.n0, fast.k) == (plain.distance, plain.n0, plain.k)
-        rows.append(dict(
-            case=f"10({name})",
-            config=(fast.n1, fast.n2, fast.n0, fast.k, fast.distance, fast.n_matches),
-            classes=len(fast.submeshes),
-            paper_s=paper["time"],
-            plain_s=t_plain,
-            fast_s=t_fast,
-            plain_wall=w_plain,
-            fast_wall=w_fast,
-            x_paper=paper["time"] / t_fast,
-            x_plain=t_plain / t_fast,
-            paper_checks=paper["checks"],
-            plain_checks=plain.n_checks,
-            fast_checks=fast.n_checks,
-            pairs=fast.n_candidate_pairs,
-        ))
+        rows.append(
+            dict(
+                case=f"10({name})",
+                config=(fast.n1, fast.n2, fast.n0, fast.k, fast.distance, fast.n_matches),
+                classes=len(fast.submeshes),
+                paper_s=paper["time"],
+                plain_s=t_plain,
+                fast_s=t_fast,
+                plain_wall=w_plain,
+                fast_wall=w_fast,
+                x_paper=paper["time"] / t_fast,
+                x_plain=t_plain / t_fast,
+                paper_checks=paper["checks"],
+                plain_checks=plain.n_checks,
+                fast_checks=fast.n_checks,
+                pairs=fast.n_candidate_pairs,
+            )
+        )
     return rows
 
 
@@ -86,24 +88,29 @@ def limited_grids(seconds: float) -> str:
     reports = []
     start = time.perf_counter()
     try:
-        result = distance(grid(10, 10), grid(3, 7), max_seconds=seconds,
-                          progress=reports.append)
+        result = distance(grid(10, 10), grid(3, 7), max_seconds=seconds, progress=reports.append)
     except SearchLimitError as err:
         stopped = time.perf_counter() - start
         over = stopped / seconds - 1
-        return (f"10 × 10 vs 3 × 7 grids, max_seconds={seconds:g}: stopped after "
-                f"{stopped:.2f} s ({over:+.0%} over the limit, target ≤ +10 %), level "
-                f"{err.level}, {err.nodes} nodes, {len(reports)} progress reports; distance "
-                f"between {err.lower_bound} and {err.upper_bound}")
-    return (f"10 × 10 vs 3 × 7 grids: finished within {seconds:g} s "
-            f"({time.perf_counter() - start:.2f} s): distance {result.distance}")
+        return (
+            f"10 × 10 vs 3 × 7 grids, max_seconds={seconds:g}: stopped after "
+            f"{stopped:.2f} s ({over:+.0%} over the limit, target ≤ +10 %), level "
+            f"{err.level}, {err.nodes} nodes, {len(reports)} progress reports; distance "
+            f"between {err.lower_bound} and {err.upper_bound}"
+        )
+    return (
+        f"10 × 10 vs 3 × 7 grids: finished within {seconds:g} s "
+        f"({time.perf_counter() - start:.2f} s): distance {result.distance}"
+    )
 
 
 def markdown(rows: list[dict]) -> str:
     """Return the rows as a markdown table."""
-    head = ("| case | (n1,n2,n0,k,d,#sub) | classes | paper s | plain s | fast s | ×paper | "
-            "×plain | wall plain / fast s | paper checks | plain VF2 | fast keys | "
-            "pairs plain / fast |")
+    head = (
+        "| case | (n1,n2,n0,k,d,#sub) | classes | paper s | plain s | fast s | ×paper | "
+        "×plain | wall plain / fast s | paper checks | plain VF2 | fast keys | "
+        "pairs plain / fast |"
+    )
     lines = [head, "|" + "---|" * 13]
     for r in rows:
         n0 = "–" if r["config"][2] is None else r["config"][2]
@@ -122,16 +129,22 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=15, help="runs of the fast search")
     parser.add_argument("--plain-repeat", type=int, default=3, help="runs of the plain search")
-    parser.add_argument("--grid-limit", type=float, default=5.0,
-                        help="time limit (s) of the 10 × 10 vs 3 × 7 grid distance")
+    parser.add_argument(
+        "--grid-limit",
+        type=float,
+        default=5.0,
+        help="time limit (s) of the 10 × 10 vs 3 × 7 grid distance",
+    )
     args = parser.parse_args(argv)
     rows = run(args.repeat, args.plain_repeat)
     print(markdown(rows))
     print(f"\nload average (1, 5, 15 min): {os.getloadavg()}, {os.cpu_count()} CPUs")
     worst = min(r["x_paper"] for r in rows)
     e = next(r for r in rows if r["case"] == "10(e)")
-    print(f"slowest speed-up over the paper: {worst:.0f}x (target 100x); "
-          f"10(e): {e['fast_s']:.4f} s (target < 0.1 s)")
+    print(
+        f"slowest speed-up over the paper: {worst:.0f}x (target 100x); "
+        f"10(e): {e['fast_s']:.4f} s (target < 0.1 s)"
+    )
     print(limited_grids(args.grid_limit))
     return 0
 

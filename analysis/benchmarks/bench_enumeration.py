@@ -35,7 +35,7 @@ def bench(name: str, workers: int) -> list[str]:
     stages = ", ".join(f"{k} {v:.2f} s" for k, v in result.timings.items())
     verdict = "ok" if total <= TARGET_SECONDS else "MISSED"
     return [
-        f"## {name}: {2 ** problem.space.n_genes} genomes, {len(result.table)} unique designs",
+        f"## {name}: {2**problem.space.n_genes} genomes, {len(result.table)} unique designs",
         "",
         f"enumeration {total:.2f} s on {workers} workers ({stages}); target "
         f"{TARGET_SECONDS:.0f} s, ratio {total / TARGET_SECONDS:.2f} {verdict}",

@@ -60,18 +60,24 @@ def designs() -> dict[str, tuple[Evaluator, dict[str, QuadMesh]]]:
     """The evaluators (paper defaults, 500 faces) and the designs each is timed on."""
     design_a, design_b = pillow_inputs()
     return {
-        "gridshell": (GridshellEvaluator(), {
-            "supermesh": gridshell_supermesh()[0],
-            "initial quad": initial_quad(),
-            "grid 3x3": _centred(grid(3, 3, (15.0, 10.0))),
-            "pole disc 6": _disc(6, 4.0, 0.3),
-        }),
-        "pillow": (PillowEvaluator(pillow_config(centre=(0.0, 0.0))), {
-            "design A (centre pole)": design_a,
-            "design B (corner poles)": design_b,
-            "grid 2x2": _centred(grid(2, 2, (10.0, 10.0))),
-            "pole disc 4": _disc(4, 4.0, np.pi / 4),
-        }),
+        "gridshell": (
+            GridshellEvaluator(),
+            {
+                "supermesh": gridshell_supermesh()[0],
+                "initial quad": initial_quad(),
+                "grid 3x3": _centred(grid(3, 3, (15.0, 10.0))),
+                "pole disc 6": _disc(6, 4.0, 0.3),
+            },
+        ),
+        "pillow": (
+            PillowEvaluator(pillow_config(centre=(0.0, 0.0))),
+            {
+                "design A (centre pole)": design_a,
+                "design B (corner poles)": design_b,
+                "grid 2x2": _centred(grid(2, 2, (10.0, 10.0))),
+                "pole disc 4": _disc(4, 4.0, np.pi / 4),
+            },
+        ),
     }
 
 
@@ -83,8 +89,9 @@ def _reference_kernel() -> None:
     dpbtrf(ab, lower=0, overwrite_ab=1)
 
 
-def stage_medians(evaluator: Evaluator, meshes: dict[str, QuadMesh], repeats: int
-                  ) -> dict[str, dict[str, float]]:
+def stage_medians(
+    evaluator: Evaluator, meshes: dict[str, QuadMesh], repeats: int
+) -> dict[str, dict[str, float]]:
     """Per design, the median wall seconds of each stage and of the total over ``repeats``
     evaluations, and the median process CPU seconds of an evaluation as ``"cpu"``.
 
@@ -110,26 +117,35 @@ def stage_medians(evaluator: Evaluator, meshes: dict[str, QuadMesh], repeats: in
         invalid = [e.reason for e in evaluations if not e.valid]
         if invalid:
             raise SystemExit(f"benchmark design {name!r} is invalid: {invalid[0]}")
-        medians = {stage: statistics.median(e.timings[stage] for e in evaluations)
-                   for stage in evaluations[0].timings}
+        medians = {
+            stage: statistics.median(e.timings[stage] for e in evaluations)
+            for stage in evaluations[0].timings
+        }
         medians["cpu"] = statistics.median(cpu[name])
         out[name] = medians
-    out["reference kernel"] = {"total": statistics.median(reference),
-                               "cpu": statistics.median(reference_cpu)}
+    out["reference kernel"] = {
+        "total": statistics.median(reference),
+        "cpu": statistics.median(reference_cpu),
+    }
     return out
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=20)
-    parser.add_argument("--default-allocator", action="store_true",
-                        help="leave glibc's allocator as it is (search workers tune it)")
+    parser.add_argument(
+        "--default-allocator",
+        action="store_true",
+        help="leave glibc's allocator as it is (search workers tune it)",
+    )
     args = parser.parse_args(argv)
     tuned = tune_process(allocator=not args.default_allocator)
     print(f"allocator keeps freed memory, as in a search worker: {tuned}")
     for kind, (evaluator, meshes) in designs().items():
-        print(f"{kind} ({', '.join(evaluator.metric_names)}), target "
-              f"{TARGETS[kind] * 1e3:.0f} ms per evaluation")
+        print(
+            f"{kind} ({', '.join(evaluator.metric_names)}), target "
+            f"{TARGETS[kind] * 1e3:.0f} ms per evaluation"
+        )
         before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
         results = stage_medians(evaluator, meshes, args.repeats)
         faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
@@ -140,23 +156,34 @@ def main(argv: list[str] | None = None) -> None:
         # CPU time shrugs off the other processes' turns but not their cache and memory
         # traffic: the kernel's CPU time measures that slowdown
         cpu_slowdown = reference["cpu"] / QUIET_KERNEL
-        print(f"  reference kernel: {kernel * 1e3:.2f} ms ({QUIET_KERNEL * 1e3:.1f} ms on a quiet "
-              f"machine: this run's machine was {slowdown:.2f}x as slow)")
+        print(
+            f"  reference kernel: {kernel * 1e3:.2f} ms ({QUIET_KERNEL * 1e3:.1f} ms on a quiet "
+            f"machine: this run's machine was {slowdown:.2f}x as slow)"
+        )
         for name, medians in results.items():
             mesh = meshes[name]
             evaluation = evaluator.evaluate(mesh)
             faces = evaluation.dense.n_faces
-            print(report(f"  {name} ({mesh.n_faces} coarse, {faces} dense faces)",
-                         medians["total"], TARGETS[kind])
-                  + f"   (quiet-machine ratio {medians['total'] / slowdown / TARGETS[kind]:.2f})")
-            stages = "  ".join(f"{s} {t * 1e3:.2f}" for s, t in medians.items()
-                               if s not in ("total", "cpu"))
-            print(f"      stages (ms): {stages}   | cpu time {medians['cpu'] * 1e3:.2f} (quiet-"
-                  f"machine ratio {medians['cpu'] / cpu_slowdown / TARGETS[kind]:.2f})")
-            solvers = {k: evaluation.info[k] for k in ("relax_iterations",
-                                                       "planarise_iterations",
-                                                       "analysis_iterations")
-                       if k in evaluation.info}
+            print(
+                report(
+                    f"  {name} ({mesh.n_faces} coarse, {faces} dense faces)",
+                    medians["total"],
+                    TARGETS[kind],
+                )
+                + f"   (quiet-machine ratio {medians['total'] / slowdown / TARGETS[kind]:.2f})"
+            )
+            stages = "  ".join(
+                f"{s} {t * 1e3:.2f}" for s, t in medians.items() if s not in ("total", "cpu")
+            )
+            print(
+                f"      stages (ms): {stages}   | cpu time {medians['cpu'] * 1e3:.2f} (quiet-"
+                f"machine ratio {medians['cpu'] / cpu_slowdown / TARGETS[kind]:.2f})"
+            )
+            solvers = {
+                k: evaluation.info[k]
+                for k in ("relax_iterations", "planarise_iterations", "analysis_iterations")
+                if k in evaluation.info
+            }
             print(f"      solver iterations: {solvers}")
 
 

@@ -46,26 +46,34 @@ def gridshell(span: float = 10.0, rise: float = 2.0) -> tuple[FrameModel, np.nda
     z = rise * (1 - (2 * x / span - 1) ** 2) * (1 - (2 * y / span - 1) ** 2)
     nodes = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
     ids = np.arange(N_GRID * N_GRID).reshape(N_GRID, N_GRID)
-    elements = np.vstack([
-        np.column_stack([ids[:-1, :].ravel(), ids[1:, :].ravel()]),
-        np.column_stack([ids[:, :-1].ravel(), ids[:, 1:].ravel()]),
-    ])
+    elements = np.vstack(
+        [
+            np.column_stack([ids[:-1, :].ravel(), ids[1:, :].ravel()]),
+            np.column_stack([ids[:, :-1].ravel(), ids[:, 1:].ravel()]),
+        ]
+    )
     on_edge = np.zeros((N_GRID, N_GRID), dtype=bool)
     on_edge[[0, -1], :] = on_edge[:, [0, -1]] = True
     on_edge = on_edge.ravel()
     boundary_bar = on_edge[elements[:, 0]] & on_edge[elements[:, 1]]
     corners = [ids[0, 0], ids[0, -1], ids[-1, 0], ids[-1, -1]]
     model = FrameModel.from_sections(
-        nodes, elements, support_mask(len(nodes), pinned=corners),
-        [CHS_114_3X4, CHS_457_2X6_3], boundary_bar.astype(np.int64))
+        nodes,
+        elements,
+        support_mask(len(nodes), pinned=corners),
+        [CHS_114_3X4, CHS_457_2X6_3],
+        boundary_bar.astype(np.int64),
+    )
     h = span / (N_GRID - 1)
     weight = np.ones(N_GRID)
     weight[[0, -1]] = 0.5
     areas = (h * h * np.outer(weight, weight)).ravel()
-    loads = np.stack([
-        surface_load(areas, 2e3),
-        point_load(len(nodes), int(ids[N_GRID // 2, N_GRID // 2]), (0.0, 0.0, -100e3)),
-    ])
+    loads = np.stack(
+        [
+            surface_load(areas, 2e3),
+            point_load(len(nodes), int(ids[N_GRID // 2, N_GRID // 2]), (0.0, 0.0, -100e3)),
+        ]
+    )
     return model, loads
 
 
@@ -92,45 +100,64 @@ def main(argv: list[str] | None = None) -> None:
     asm = assemble(model)
     chol = factorise(asm)
     k_csc = asm.stiffness
-    lu = spla.splu(k_csc, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                   options={"SymmetricMode": True})
+    lu = spla.splu(
+        k_csc, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+    )
     rhs = loads.reshape(2, -1)[:, asm.free].T
     linear = analyse(model, loads)
     second = analyse(model, loads, second_order=True)
 
-    rows = median_times({
-        "assembly (element matrices, DOF maps)": lambda: assemble(model),
-        "  COO -> CSC reduced matrix (not on the solver path)":
-            lambda: dataclasses.replace(asm).stiffness,
-        "factorisation (node RCM + banded Cholesky)": lambda: factorise(asm),
-        "  of which: unsupported-part check (node graph)": lambda: unheld_part(
-            model.n_nodes, model.elements, model.supports.any(axis=1)),
-        "  alternative: splu MMD_AT_PLUS_A on the CSC": lambda: spla.splu(
-            k_csc, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-            options={"SymmetricMode": True}),
-        "linear solve, 2 load cases (banded)": lambda: chol.solve(rhs),
-        "  alternative: splu solve, 2 load cases": lambda: lu.solve(rhs),
-        "  alternative: spsolve (factorises), 2 load cases": lambda: spla.spsolve(k_csc, rhs),
-        "analyse, first order, 2 load cases": lambda: analyse(model, loads),
-        "analyse, second order, 2 load cases": lambda: analyse(model, loads, second_order=True),
-    }, args.repeats)
+    rows = median_times(
+        {
+            "assembly (element matrices, DOF maps)": lambda: assemble(model),
+            "  COO -> CSC reduced matrix (not on the solver path)": lambda: (
+                dataclasses.replace(asm).stiffness
+            ),
+            "factorisation (node RCM + banded Cholesky)": lambda: factorise(asm),
+            "  of which: unsupported-part check (node graph)": lambda: unheld_part(
+                model.n_nodes, model.elements, model.supports.any(axis=1)
+            ),
+            "  alternative: splu MMD_AT_PLUS_A on the CSC": lambda: spla.splu(
+                k_csc,
+                permc_spec="MMD_AT_PLUS_A",
+                diag_pivot_thresh=0.0,
+                options={"SymmetricMode": True},
+            ),
+            "linear solve, 2 load cases (banded)": lambda: chol.solve(rhs),
+            "  alternative: splu solve, 2 load cases": lambda: lu.solve(rhs),
+            "  alternative: spsolve (factorises), 2 load cases": lambda: spla.spsolve(k_csc, rhs),
+            "analyse, first order, 2 load cases": lambda: analyse(model, loads),
+            "analyse, second order, 2 load cases": lambda: analyse(model, loads, second_order=True),
+        },
+        args.repeats,
+    )
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
-    print(f"gridshell {args.span:g} m x {args.span:g} m, rise {args.rise:g} m: "
-          f"{model.n_nodes} nodes, {model.n_elements} bars, {k_csc.shape[0]} free DOFs, "
-          f"bandwidth {chol.bandwidth}; {os.cpu_count()} CPUs, load average {load}")
-    print(f"second order: {second.iterations.tolist()} back-substitutions, converged "
-          f"{second.converged.tolist()}; max |u| first/second order "
-          f"{np.abs(linear.displacements[..., :3]).max() * 1e3:.1f}/"
-          f"{np.abs(second.displacements[..., :3]).max() * 1e3:.1f} mm")
-    print(f"medians of {args.repeats} round-robin runs; budget for the frame part "
-          f"{FRAME_BUDGET_S * 1e3:.0f} ms")
+    print(
+        f"gridshell {args.span:g} m x {args.span:g} m, rise {args.rise:g} m: "
+        f"{model.n_nodes} nodes, {model.n_elements} bars, {k_csc.shape[0]} free DOFs, "
+        f"bandwidth {chol.bandwidth}; {os.cpu_count()} CPUs, load average {load}"
+    )
+    print(
+        f"second order: {second.iterations.tolist()} back-substitutions, converged "
+        f"{second.converged.tolist()}; max |u| first/second order "
+        f"{np.abs(linear.displacements[..., :3]).max() * 1e3:.1f}/"
+        f"{np.abs(second.displacements[..., :3]).max() * 1e3:.1f} mm"
+    )
+    print(
+        f"medians of {args.repeats} round-robin runs; budget for the frame part "
+        f"{FRAME_BUDGET_S * 1e3:.0f} ms"
+    )
     for name, seconds in rows.items():
         print(f"{name:<54s} {seconds * 1e3:8.2f} ms  {seconds / FRAME_BUDGET_S:5.2f} x budget")
-    first, total = rows["analyse, first order, 2 load cases"], rows[
-        "analyse, second order, 2 load cases"]
+    first, total = (
+        rows["analyse, first order, 2 load cases"],
+        rows["analyse, second order, 2 load cases"],
+    )
     print(f"{'second-order iteration alone (difference)':<54s} {(total - first) * 1e3:8.2f} ms")
-    banded = (rows["factorisation (node RCM + banded Cholesky)"]
-              + rows["linear solve, 2 load cases (banded)"])
+    banded = (
+        rows["factorisation (node RCM + banded Cholesky)"]
+        + rows["linear solve, 2 load cases (banded)"]
+    )
     spsolve = rows["  alternative: spsolve (factorises), 2 load cases"]
     print(f"spsolve / (banded factorise + solve): {spsolve / banded:.2f}")
 

@@ -48,8 +48,9 @@ def evaluate_genomes(problem, sample: int | None, seed: int = 0) -> list[tuple]:
         if design.key is None:
             continue
         record = task(int(i))
-        metrics = (np.array([record.metrics[m] for m in sorted(record.metrics)])
-                   if record.valid else None)
+        metrics = (
+            np.array([record.metrics[m] for m in sorted(record.metrics)]) if record.valid else None
+        )
         rows.append((int(i), design.key, design.topology, metrics))
     return rows
 
@@ -71,10 +72,15 @@ def grouping(rows: list[tuple], column: int) -> dict[str, float]:
     spreads = [spread([r[3] for r in g if r[3] is not None]) for g in groups.values()]
     mixed = sum(len({r[3] is None for r in g}) > 1 for g in groups.values())
     sizes = [len(g) for g in groups.values()]
-    return {"keys": len(groups), "multi": sum(s > 1 for s in sizes),
-            "mean_genomes": float(np.mean(sizes)), "max_genomes": max(sizes),
-            "spread_keys": sum(s > TOL for s in spreads), "max_spread": max(spreads),
-            "mixed_validity": mixed}
+    return {
+        "keys": len(groups),
+        "multi": sum(s > 1 for s in sizes),
+        "mean_genomes": float(np.mean(sizes)),
+        "max_genomes": max(sizes),
+        "spread_keys": sum(s > TOL for s in spreads),
+        "max_spread": max(spreads),
+        "mixed_validity": mixed,
+    }
 
 
 def over_split(rows: list[tuple]) -> int:
@@ -88,7 +94,7 @@ def over_split(rows: list[tuple]) -> int:
     scale = np.maximum(np.abs(values).max(0), FLOOR)
     pairs = 0
     for i in range(len(keys)):
-        close = np.all(np.abs(values[i + 1:] - values[i]) <= TOL * scale, axis=1)
+        close = np.all(np.abs(values[i + 1 :] - values[i]) <= TOL * scale, axis=1)
         pairs += int(close.sum())
     return pairs
 
@@ -100,25 +106,38 @@ def bench(name: str, sample: int | None) -> list[str]:
     seconds = time.perf_counter() - t0
     topo, design = grouping(rows, 2), grouping(rows, 1)
     placement = sum(len({r[1] for r in rows if r[2] == t}) > 1 for t in {r[2] for r in rows})
-    lines = [f"## {name}: {len(rows)} valid genomes evaluated ({seconds:.0f} s)", "",
-             "| key | keys | keys of several genomes | genomes per key (mean, max) | "
-             f"keys spread > {TOL:g} | max spread | mixed validity |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        f"## {name}: {len(rows)} valid genomes evaluated ({seconds:.0f} s)",
+        "",
+        "| key | keys | keys of several genomes | genomes per key (mean, max) | "
+        f"keys spread > {TOL:g} | max spread | mixed validity |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for label, g in (("topology (paper)", topo), ("design", design)):
-        lines.append(f"| {label} | {g['keys']} | {g['multi']} | {g['mean_genomes']:.1f}, "
-                     f"{g['max_genomes']} | {g['spread_keys']} | {g['max_spread']:.2e} | "
-                     f"{g['mixed_validity']} |")
-    lines += ["", f"topology keys holding several design keys (placement): {placement}; "
-              f"pairs of design keys with metrics equal to {TOL:g} (over-split): "
-              f"{over_split(rows)}", ""]
+        lines.append(
+            f"| {label} | {g['keys']} | {g['multi']} | {g['mean_genomes']:.1f}, "
+            f"{g['max_genomes']} | {g['spread_keys']} | {g['max_spread']:.2e} | "
+            f"{g['mixed_validity']} |"
+        )
+    lines += [
+        "",
+        f"topology keys holding several design keys (placement): {placement}; "
+        f"pairs of design keys with metrics equal to {TOL:g} (over-split): "
+        f"{over_split(rows)}",
+        "",
+    ]
     return lines
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--problems", default="pillow,gridshell,scale8")
-    parser.add_argument("--sample", type=int, default=None,
-                        help="evaluate this many genomes per problem (default: all)")
+    parser.add_argument(
+        "--sample",
+        type=int,
+        default=None,
+        help="evaluate this many genomes per problem (default: all)",
+    )
     args = parser.parse_args(argv)
     tune_process()
     for name in args.problems.split(","):

@@ -42,12 +42,19 @@ def ellipse_space() -> DesignSpace:
 
     a, b = SEMI_AXES
     mesh, _ = gridshell_supermesh()
-    ring = AddStrip(tuple((sx * a * 0.72, sy * b * 0.72) for sx, sy in
-                          ((-1, -1), (1, -1), (1, 1), (-1, 1))),
-                    along_boundary=True, closed=True, label="ring")
-    poles = AddStrips((AddStrip(((-5.3, -3.5), (-2.0, -1.3)), pole_end=True),
-                       AddStrip(((5.3, -3.5), (2.0, -1.3)), pole_end=True)),
-                      label="pole-ended strips")
+    ring = AddStrip(
+        tuple((sx * a * 0.72, sy * b * 0.72) for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))),
+        along_boundary=True,
+        closed=True,
+        label="ring",
+    )
+    poles = AddStrips(
+        (
+            AddStrip(((-5.3, -3.5), (-2.0, -1.3)), pole_end=True),
+            AddStrip(((5.3, -3.5), (2.0, -1.3)), pole_end=True),
+        ),
+        label="pole-ended strips",
+    )
     grown, _ = apply_rules(mesh, (ring, poles), parametric_ellipse(a, b))
     return DesignSpace(grown, strip_groups(grown, [mirror("y")], tolerance=0.05))
 
@@ -79,10 +86,12 @@ def bench(name: str, sample: int | None, executor) -> list[str]:
     rate = rejected / max(len(results), 1)
     verdict = "ok" if rate <= TARGET else "MISSED"
     of = "" if len(results) == len(found.genomes) else f" (a sample of {len(results)})"
-    lines = [f"## {name}: {2 ** prob.space.n_genes} genomes, {len(found.genomes)} valid "
-             f"designs{of}, {found.n_topologies} topologies ({seconds:.0f} s)",
-             f"rejected by the geometry: {rejected} of {len(results)} = {100 * rate:.1f} % "
-             f"(target {100 * TARGET:.0f} %: {verdict})"]
+    lines = [
+        f"## {name}: {2**prob.space.n_genes} genomes, {len(found.genomes)} valid "
+        f"designs{of}, {found.n_topologies} topologies ({seconds:.0f} s)",
+        f"rejected by the geometry: {rejected} of {len(results)} = {100 * rate:.1f} % "
+        f"(target {100 * TARGET:.0f} %: {verdict})",
+    ]
     lines += [f"  {code}: {n}" for code, n in classes.most_common()]
     return lines + [""]
 
@@ -90,8 +99,12 @@ def bench(name: str, sample: int | None, executor) -> list[str]:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--problems", default="pillow,gridshell,scale8,scale12,ellipse10")
-    parser.add_argument("--sample", type=int, default=None,
-                        help="evaluate at most this many designs per problem (default: all)")
+    parser.add_argument(
+        "--sample",
+        type=int,
+        default=None,
+        help="evaluate at most this many designs per problem (default: all)",
+    )
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
     tune_process()

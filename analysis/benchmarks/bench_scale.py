@@ -57,16 +57,20 @@ MAX_ENUMERATED_GENES = 20
 
 
 def config_for(g: int, workers: int, pop_size: int = 24):
-    return parse_config({
-        "name": f"scale{g}",
-        "seed": 1,
-        "output": str(ROOT / "runs" / "out" / f"scale{g}"),
-        "problem": {"name": "scale", "params": {"g": g}},
-        "algorithm": {"name": "nsga2", "pop_size": pop_size},
-        "operators": {"crossover": "uniform", "mutation": "bitflip"},
-        "termination": {"generations": 10_000},
-        "executor": {"kind": "process", "workers": workers},
-    }, ROOT, default_name=f"scale{g}")
+    return parse_config(
+        {
+            "name": f"scale{g}",
+            "seed": 1,
+            "output": str(ROOT / "runs" / "out" / f"scale{g}"),
+            "problem": {"name": "scale", "params": {"g": g}},
+            "algorithm": {"name": "nsga2", "pop_size": pop_size},
+            "operators": {"crossover": "uniform", "mutation": "bitflip"},
+            "termination": {"generations": 10_000},
+            "executor": {"kind": "process", "workers": workers},
+        },
+        ROOT,
+        default_name=f"scale{g}",
+    )
 
 
 def exact_reference(g: int, config, objectives) -> tuple[pd.DataFrame, set[bytes], float]:
@@ -97,12 +101,19 @@ class _Record:
 
 def searched(config, problem, records, algorithm, seed, budget, out: Path) -> dict:
     """One search served from ``records``; the keys it evaluated, its time, its count."""
-    lookup = DesignProblem(problem.name, problem.space,
-                           Lookup(records, problem.evaluator.descriptors), problem.objectives)
+    lookup = DesignProblem(
+        problem.name,
+        problem.space,
+        Lookup(records, problem.evaluator.descriptors),
+        problem.objectives,
+    )
     shutil.rmtree(out, ignore_errors=True)  # a served search is cheap: always start afresh
-    cfg = replace(config, algorithm=algorithm,
-                  termination=TerminationConfig(generations=10_000, unique_evaluations=budget),
-                  output=out)
+    cfg = replace(
+        config,
+        algorithm=algorithm,
+        termination=TerminationConfig(generations=10_000, unique_evaluations=budget),
+        output=out,
+    )
     t0 = time.perf_counter()
     run_search(cfg, seed, executor=SerialExecutor(), problem=lookup)
     driver = time.perf_counter() - t0
@@ -111,15 +122,19 @@ def searched(config, problem, records, algorithm, seed, budget, out: Path) -> di
     if "eval_order" in designs:
         designs = designs.sort_values("eval_order")
     keys = list(designs["key"])[:budget]
-    return {"keys": keys, "unique": len(keys),
-            "seconds": driver + sum(records[k].seconds for k in keys)}
+    return {
+        "keys": keys,
+        "unique": len(keys),
+        "seconds": driver + sum(records[k].seconds for k in keys),
+    }
 
 
 def indicators(keys, records, exact, objectives) -> tuple[float, float]:
     exact_F = np.array([list(records[k].metrics.values()) for k in exact])
     found = [k for k in keys if records[k].valid]
-    found_F = np.array([list(records[k].metrics.values()) for k in found]).reshape(-1,
-                                                                                   len(objectives))
+    found_F = np.array([list(records[k].metrics.values()) for k in found]).reshape(
+        -1, len(objectives)
+    )
     return recall(found, exact), hypervolume_ratio(found_F, exact_F)
 
 
@@ -134,23 +149,37 @@ def enumerated_row(g: int, seeds: int, share: float, workers: int) -> dict:
     pop = max(4, min(24, budget // 4))
     rows = {}
     # the surrogate refits every generation: small generations, a large screened pool
-    methods = (("nsga2", AlgorithmConfig(name="nsga2", pop_size=pop)),
-               ("surrogate", AlgorithmConfig(name="surrogate", pop_size=max(4, min(12, pop)),
-                                             pool=40)),
-               ("random", AlgorithmConfig(name="random", pop_size=pop)))
+    methods = (
+        ("nsga2", AlgorithmConfig(name="nsga2", pop_size=pop)),
+        ("surrogate", AlgorithmConfig(name="surrogate", pop_size=max(4, min(12, pop)), pool=40)),
+        ("random", AlgorithmConfig(name="random", pop_size=pop)),
+    )
     for label, algorithm in methods:
         runs = []
         for seed in range(1, seeds + 1):
-            r = searched(config, problem, records, algorithm, seed, budget,
-                         ROOT / "runs" / "out" / f"scale{g}" / f"{label}-{seed}")
+            r = searched(
+                config,
+                problem,
+                records,
+                algorithm,
+                seed,
+                budget,
+                ROOT / "runs" / "out" / f"scale{g}" / f"{label}-{seed}",
+            )
             rec, hv = indicators(r["keys"], records, exact, problem.objectives)
-            runs.append({"recall": rec, "hv": hv, "unique": r["unique"],
-                         "seconds": r["seconds"]})
+            runs.append({"recall": rec, "hv": hv, "unique": r["unique"], "seconds": r["seconds"]})
         rows[label] = {k: statistics.median(x[k] for x in runs) for k in runs[0]}
-    return {"g": g, "genomes": 2**g, "designs": len(designs), "valid": n_valid,
-            "front": len(exact), "budget": budget, "enumeration_s": enum_seconds,
-            "peak_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-            **{f"{m}_{k}": v for m, d in rows.items() for k, v in d.items()}}
+    return {
+        "g": g,
+        "genomes": 2**g,
+        "designs": len(designs),
+        "valid": n_valid,
+        "front": len(exact),
+        "budget": budget,
+        "enumeration_s": enum_seconds,
+        "peak_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        **{f"{m}_{k}": v for m, d in rows.items() for k, v in d.items()},
+    }
 
 
 def budget_rows(g: int, budgets: list[int], workers: int) -> list[dict]:
@@ -159,8 +188,9 @@ def budget_rows(g: int, budgets: list[int], workers: int) -> list[dict]:
     problem = get_problem("scale", g=g)
     out, previous, fronts = [], set(), []
     for budget in budgets:
-        cfg = replace(config, termination=TerminationConfig(generations=10_000,
-                                                            unique_evaluations=budget))
+        cfg = replace(
+            config, termination=TerminationConfig(generations=10_000, unique_evaluations=budget)
+        )
         t0 = time.perf_counter()
         run_search(cfg, 1, resume=True)
         seconds = time.perf_counter() - t0
@@ -169,8 +199,16 @@ def budget_rows(g: int, budgets: list[int], workers: int) -> list[dict]:
         mask = non_dominated_mask(valid[list(problem.objectives)].to_numpy(dtype=float))
         front = set(valid["key"][mask])
         fronts.append(valid[mask][list(problem.objectives)].to_numpy(dtype=float))
-        out.append({"g": g, "budget": budget, "unique": len(designs), "front": len(front),
-                    "new_front_designs": len(front - previous), "seconds": seconds})
+        out.append(
+            {
+                "g": g,
+                "budget": budget,
+                "unique": len(designs),
+                "front": len(front),
+                "new_front_designs": len(front - previous),
+                "seconds": seconds,
+            }
+        )
         previous = front
     union = np.vstack(fronts)
     union = union[non_dominated_mask(union)]
@@ -199,8 +237,12 @@ def decode_share(g: int, samples: int = 30) -> dict:
         problem.evaluator.evaluate(d.mesh)
         t_eval.append(time.perf_counter() - t0)
     dec, ev = statistics.median(t_decode), statistics.median(t_eval)
-    return {"g": g, "decode_ms": dec * 1e3, "evaluate_ms": ev * 1e3,
-            "decode_share": dec / (dec + ev)}
+    return {
+        "g": g,
+        "decode_ms": dec * 1e3,
+        "evaluate_ms": ev * 1e3,
+        "decode_share": dec / (dec + ev),
+    }
 
 
 def main() -> int:
@@ -216,20 +258,35 @@ def main() -> int:
     lines = ["# Beyond enumeration: the scalable pillow family", ""]
     enumerated = [int(g) for g in args.g.split(",") if g]
     if enumerated:
-        rows = [enumerated_row(g, args.seeds, args.budget_share, args.workers)
-                for g in enumerated if g <= MAX_ENUMERATED_GENES]
-        lines += [f"## Enumerated members ({args.seeds} seeds, medians; budget = "
-                  f"{args.budget_share:.0%} of the valid unique designs)", "",
-                  pd.DataFrame(rows).round(4).to_markdown(index=False), ""]
+        rows = [
+            enumerated_row(g, args.seeds, args.budget_share, args.workers)
+            for g in enumerated
+            if g <= MAX_ENUMERATED_GENES
+        ]
+        lines += [
+            f"## Enumerated members ({args.seeds} seeds, medians; budget = "
+            f"{args.budget_share:.0%} of the valid unique designs)",
+            "",
+            pd.DataFrame(rows).round(4).to_markdown(index=False),
+            "",
+        ]
     large = [int(g) for g in args.large.split(",") if g]
     if large:
         budgets = [int(b) for b in args.budgets.split(",")]
         rows = [r for g in large for r in budget_rows(g, budgets, args.workers)]
-        lines += ["## Members too large to enumerate (NSGA-II, seed 1, real evaluations)", "",
-                  pd.DataFrame(rows).round(4).to_markdown(index=False), ""]
+        lines += [
+            "## Members too large to enumerate (NSGA-II, seed 1, real evaluations)",
+            "",
+            pd.DataFrame(rows).round(4).to_markdown(index=False),
+            "",
+        ]
     share = decode_share(32)
-    lines += ["## Decode + key against evaluation at g = 32 (medians)", "",
-              pd.DataFrame([share]).round(4).to_markdown(index=False), ""]
+    lines += [
+        "## Decode + key against evaluation at g = 32 (medians)",
+        "",
+        pd.DataFrame([share]).round(4).to_markdown(index=False),
+        "",
+    ]
     text = "\n".join(lines)
     print(text)
     (ROOT / "analysis" / "scale_results.md").write_text(text + "\n")

@@ -55,8 +55,9 @@ from grammar_evo.search.store import store_contents
 RUNS = Path(__file__).resolve().parents[2] / "runs"
 METHODS = {
     "grammar_evo NSGA-II (keys)": AlgorithmConfig(name="nsga2"),
-    "pymoo NSGA-II (genomes)": AlgorithmConfig(name="nsga2", duplicates="genome",
-                                               reject_evaluated=False),
+    "pymoo NSGA-II (genomes)": AlgorithmConfig(
+        name="nsga2", duplicates="genome", reject_evaluated=False
+    ),
     "random search": AlgorithmConfig(name="random"),
 }
 
@@ -110,8 +111,9 @@ def enumerate_problem(problem: DesignProblem, workers: int):
 
 def _same(a: dict, b: dict) -> bool:
     """Equal metrics, NaN (an invalid design's) equal to NaN."""
-    return a.keys() == b.keys() and np.array_equal([a[k] for k in a], [b[k] for k in a],
-                                                    equal_nan=True)
+    return a.keys() == b.keys() and np.array_equal(
+        [a[k] for k in a], [b[k] for k in a], equal_nan=True
+    )
 
 
 def exact_front(records, objectives) -> set[bytes]:
@@ -122,19 +124,33 @@ def exact_front(records, objectives) -> set[bytes]:
 
 def search_to_front(config, problem, records, front, algorithm, seed, out: Path):
     lookup = DesignProblem(problem.name, problem.space, Lookup(records), problem.objectives)
-    cfg = replace(config, algorithm=replace(algorithm, pop_size=config.algorithm.pop_size),
-                  termination=TerminationConfig(generations=500), output=out)
+    cfg = replace(
+        config,
+        algorithm=replace(algorithm, pop_size=config.algorithm.pop_size),
+        termination=TerminationConfig(generations=500),
+        output=out,
+    )
     t0 = time.perf_counter()
-    r = run_search(cfg, seed, executor=SerialExecutor(), problem=lookup,
-                   extra_termination=(FrontRecovered(front),))
+    r = run_search(
+        cfg,
+        seed,
+        executor=SerialExecutor(),
+        problem=lookup,
+        extra_termination=(FrontRecovered(front),),
+    )
     driver = time.perf_counter() - t0
     keys = [k for k in records if records[k].design in _designs(out)]
     unique_seconds = sum(records[k].seconds for k in keys)
     mean = statistics.fmean(rec.seconds for rec in records.values())
     recovered = front <= set(keys)
-    return {"recovered": recovered, "unique": r.unique_designs, "n_eval": r.n_eval,
-            "generations": r.generations, "seconds_cached": driver + unique_seconds,
-            "seconds_uncached": driver + r.n_eval * mean}
+    return {
+        "recovered": recovered,
+        "unique": r.unique_designs,
+        "n_eval": r.n_eval,
+        "generations": r.generations,
+        "seconds_cached": driver + unique_seconds,
+        "seconds_uncached": driver + r.n_eval * mean,
+    }
 
 
 def _designs(run_dir: Path) -> set[str]:
@@ -146,8 +162,11 @@ def _designs(run_dir: Path) -> set[str]:
 def live_speedup(config, tmp: Path) -> dict:
     out = {}
     for workers in (1, 2):
-        cfg = replace(config, output=tmp / f"live-{workers}",
-                      executor=ExecutorConfig("process", workers, None))
+        cfg = replace(
+            config,
+            output=tmp / f"live-{workers}",
+            executor=ExecutorConfig("process", workers, None),
+        )
         t0 = time.perf_counter()
         with ProcessExecutor(workers) as ex:
             r = run_search(cfg, executor=ex)
@@ -186,30 +205,41 @@ def bench(name: str, seeds: int, tmp: Path) -> list[str]:
     records2, t2 = enumerate_problem(problem, 2)
     same = all(_same(records[k].metrics, records2[k].metrics) for k in records)
     front = exact_front(records, problem.objectives)
-    lines = [f"## {name}: {problem.space.n_genes} genes, {len(records)} designs, exact front "
-             f"{len(front)} designs",
-             "",
-             f"Enumeration evaluation: {t1:.2f} s on 1 worker, {t2:.2f} s on 2 "
-             f"(speed-up {t1 / t2:.2f}); metrics {'identical' if same else 'DIFFERENT'}.",
-             "",
-             f"Recovering the exact front over {seeds} seeds (median (min–max)):",
-             "",
-             "| method | recovered | unique evaluations | pymoo n_eval | generations | "
-             "s, with cache | s, pymoo alone |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        f"## {name}: {problem.space.n_genes} genes, {len(records)} designs, exact front "
+        f"{len(front)} designs",
+        "",
+        f"Enumeration evaluation: {t1:.2f} s on 1 worker, {t2:.2f} s on 2 "
+        f"(speed-up {t1 / t2:.2f}); metrics {'identical' if same else 'DIFFERENT'}.",
+        "",
+        f"Recovering the exact front over {seeds} seeds (median (min–max)):",
+        "",
+        "| method | recovered | unique evaluations | pymoo n_eval | generations | "
+        "s, with cache | s, pymoo alone |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for label, algorithm in METHODS.items():
-        rows = [search_to_front(config, problem, records, front, algorithm, seed,
-                                tmp / f"{name}-{label[:6]}-{seed}")
-                for seed in range(1, seeds + 1)]
-        lines.append(f"| {label} | {sum(r['recovered'] for r in rows)}/{seeds} | "
-                     f"{median_row(rows, 'unique')} | {median_row(rows, 'n_eval')} | "
-                     f"{median_row(rows, 'generations')} | {median_row(rows, 'seconds_cached')}"
-                     f" | {median_row(rows, 'seconds_uncached')} |")
+        rows = [
+            search_to_front(
+                config, problem, records, front, algorithm, seed, tmp / f"{name}-{label[:6]}-{seed}"
+            )
+            for seed in range(1, seeds + 1)
+        ]
+        lines.append(
+            f"| {label} | {sum(r['recovered'] for r in rows)}/{seeds} | "
+            f"{median_row(rows, 'unique')} | {median_row(rows, 'n_eval')} | "
+            f"{median_row(rows, 'generations')} | {median_row(rows, 'seconds_cached')}"
+            f" | {median_row(rows, 'seconds_uncached')} |"
+        )
     live = live_speedup(config, tmp / name)
-    lines += ["", f"Live search (config `runs/{name}.toml`, seed {config.seeds[0]}, "
-              f"{live['unique']} unique designs): {live['t1']:.2f} s on 1 worker, "
-              f"{live['t2']:.2f} s on 2 (speed-up {live['t1'] / live['t2']:.2f}); stores "
-              f"{'identical' if live['identical'] else 'DIFFERENT'}.", ""]
+    lines += [
+        "",
+        f"Live search (config `runs/{name}.toml`, seed {config.seeds[0]}, "
+        f"{live['unique']} unique designs): {live['t1']:.2f} s on 1 worker, "
+        f"{live['t2']:.2f} s on 2 (speed-up {live['t1'] / live['t2']:.2f}); stores "
+        f"{'identical' if live['identical'] else 'DIFFERENT'}.",
+        "",
+    ]
     return lines
 
 

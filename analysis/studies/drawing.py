@@ -16,8 +16,18 @@ from matplotlib.collections import LineCollection  # noqa: E402
 
 from grammar_evo.mesh.quadmesh import QuadMesh  # noqa: E402
 
-GROUP_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#17becf",
-                 "#bcbd22", "#7f7f7f", "#e377c2", "#d62728")
+GROUP_COLOURS = (
+    "#1f77b4",
+    "#ff7f0e",
+    "#2ca02c",
+    "#9467bd",
+    "#8c564b",
+    "#17becf",
+    "#bcbd22",
+    "#7f7f7f",
+    "#e377c2",
+    "#d62728",
+)
 
 
 def strip_polyline(mesh: QuadMesh, s: int) -> np.ndarray:
@@ -37,8 +47,9 @@ def strip_polyline(mesh: QuadMesh, s: int) -> np.ndarray:
     return np.array(points)
 
 
-def draw_strips(ax, mesh: QuadMesh, groups: Sequence[Sequence[int]], title: str = "",
-                labels: bool = True) -> None:
+def draw_strips(
+    ax, mesh: QuadMesh, groups: Sequence[Sequence[int]], title: str = "", labels: bool = True
+) -> None:
     """Draw ``mesh`` in plan on ``ax`` with its strips coloured by group."""
     xy = mesh.vertices[:, :2]
     inner = [xy[[u, v]] for u, v in mesh.edges if (u, v) not in mesh.boundary_edges]
@@ -51,17 +62,31 @@ def draw_strips(ax, mesh: QuadMesh, groups: Sequence[Sequence[int]], title: str 
             line = strip_polyline(mesh, s)
             # a small offset per strip keeps overlapping strips apart
             jitter = 0.06 * (k - (len(members) - 1) / 2)
-            ax.plot(line[:, 0] + jitter, line[:, 1] + jitter, color=colour, lw=2.2, alpha=0.85,
-                    label=f"group {g}" if k == 0 else None)
+            ax.plot(
+                line[:, 0] + jitter,
+                line[:, 1] + jitter,
+                color=colour,
+                lw=2.2,
+                alpha=0.85,
+                label=f"group {g}" if k == 0 else None,
+            )
             if labels:
                 mid = line[len(line) // 2]
-                ax.text(mid[0], mid[1], str(s), fontsize=6, color=colour,
-                        ha="center", va="center",
-                        bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none"})
+                ax.text(
+                    mid[0],
+                    mid[1],
+                    str(s),
+                    fontsize=6,
+                    color=colour,
+                    ha="center",
+                    va="center",
+                    bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none"},
+                )
     sing = list(mesh.singularities)
     if sing:
-        ax.scatter(xy[sing, 0], xy[sing, 1], s=22, c="#e377c2", zorder=4, edgecolors="k",
-                   linewidths=0.4)
+        ax.scatter(
+            xy[sing, 0], xy[sing, 1], s=22, c="#e377c2", zorder=4, edgecolors="k", linewidths=0.4
+        )
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.axis("off")
@@ -69,8 +94,9 @@ def draw_strips(ax, mesh: QuadMesh, groups: Sequence[Sequence[int]], title: str 
         ax.set_title(title, fontsize=8)
 
 
-def save_strip_figure(mesh: QuadMesh, groups: Sequence[Sequence[int]], path: str | Path,
-                      title: str = "") -> Path:
+def save_strip_figure(
+    mesh: QuadMesh, groups: Sequence[Sequence[int]], path: str | Path, title: str = ""
+) -> Path:
     """Draw one mesh with its strip groups and a legend; write a PNG at ``path``."""
     fig, ax = plt.subplots(figsize=(6.0, 4.6))
     draw_strips(ax, mesh, groups, title)
@@ -82,13 +108,11 @@ def save_strip_figure(mesh: QuadMesh, groups: Sequence[Sequence[int]], path: str
     return path
 
 
-def draw_meshes(meshes: Sequence[tuple[str, QuadMesh]], path: str | Path,
-                columns: int = 8) -> Path:
+def draw_meshes(meshes: Sequence[tuple[str, QuadMesh]], path: str | Path, columns: int = 8) -> Path:
     """A sheet of small plan drawings (coarse edges, boundary red, singularities pink)."""
     n = len(meshes)
     rows = max(1, -(-n // columns))
-    fig, axes = plt.subplots(rows, columns, figsize=(columns * 1.8, rows * 1.5),
-                             squeeze=False)
+    fig, axes = plt.subplots(rows, columns, figsize=(columns * 1.8, rows * 1.5), squeeze=False)
     for ax in axes.flat:
         ax.axis("off")
     for ax, (title, mesh) in zip(axes.flat, meshes, strict=False):

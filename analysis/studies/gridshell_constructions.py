@@ -62,7 +62,7 @@ def fronts(evaluations: list, objectives) -> tuple[int, int, int]:
 def design_classes(space, genomes=None) -> dict:
     """The raw decodings and the designs of each rule: rule → {key: (genomes, mesh)}; over
     every genome of ``space`` or the given genome indices."""
-    indices = range(2 ** space.n_genes) if genomes is None else genomes
+    indices = range(2**space.n_genes) if genomes is None else genomes
     raws = [decode_raw(space, i) for i in indices]
     valid = [r for r in raws if r.mesh is not None]
     iso: dict[bytes, tuple[list[int], object]] = {}
@@ -79,8 +79,14 @@ def design_classes(space, genomes=None) -> dict:
     genomes, meshes = enumerated_classes(valid)
     enumerated = {k: (g, meshes[k]) for k, g in genomes.items()}
     invalid = Counter(r.reason for r in raws if r.mesh is None)
-    return {"raws": raws, "invalid": invalid, "isomorphism": iso, "full": full,
-            "enumerated": enumerated, "reduced_of": reduced_of}
+    return {
+        "raws": raws,
+        "invalid": invalid,
+        "isomorphism": iso,
+        "full": full,
+        "enumerated": enumerated,
+        "reduced_of": reduced_of,
+    }
 
 
 def study(name: str, reject_concave: bool | None = None) -> dict:
@@ -98,10 +104,13 @@ def count_rules(problem, genomes=None) -> dict:
     (or of the given genomes) under each rule of :data:`RULES`."""
     space = problem.space
     classes = design_classes(space, genomes)
-    n_genomes = 2 ** space.n_genes if genomes is None else len(genomes)
-    row = {"strips": space.supermesh.n_strips,
-           "groups": "+".join(str(len(g)) for g in space.groups),
-           "genomes": n_genomes, "invalid": sum(classes["invalid"].values())}
+    n_genomes = 2**space.n_genes if genomes is None else len(genomes)
+    row = {
+        "strips": space.supermesh.n_strips,
+        "groups": "+".join(str(len(g)) for g in space.groups),
+        "genomes": n_genomes,
+        "invalid": sum(classes["invalid"].values()),
+    }
     cache: dict[bytes, object] = {}
     row["isomorphism_designs"] = len(classes["isomorphism"])
     # designs are evaluated under the two density rules only: without a density rule the
@@ -125,9 +134,11 @@ def count_rules(problem, genomes=None) -> dict:
 
 def distance_to_paper(row: dict, rule: str = "full") -> float:
     """Sum of relative differences from the paper's 26 / 5 / 14."""
-    return (abs(row[f"{rule}_designs"] - PAPER["designs"]) / PAPER["designs"]
-            + abs(row[f"{rule}_pareto"] - PAPER["pareto"]) / PAPER["pareto"]
-            + abs(row[f"{rule}_alpha"] - PAPER["alpha_pareto"]) / PAPER["alpha_pareto"])
+    return (
+        abs(row[f"{rule}_designs"] - PAPER["designs"]) / PAPER["designs"]
+        + abs(row[f"{rule}_pareto"] - PAPER["pareto"]) / PAPER["pareto"]
+        + abs(row[f"{rule}_alpha"] - PAPER["alpha_pareto"]) / PAPER["alpha_pareto"]
+    )
 
 
 def redrawn(mesh):
@@ -142,12 +153,19 @@ def redrawn(mesh):
 def draw(name: str, row: dict, out: Path = FIGURES) -> list[Path]:
     """The supermesh with its groups, and the designs of the full rule."""
     space = row["_problem"].space
-    files = [save_strip_figure(space.supermesh, space.groups, out / f"gridshell_{name}.png",
-                               f"{name}: {space.supermesh.n_strips} strips, groups "
-                               f"{row['groups']}")]
+    files = [
+        save_strip_figure(
+            space.supermesh,
+            space.groups,
+            out / f"gridshell_{name}.png",
+            f"{name}: {space.supermesh.n_strips} strips, groups {row['groups']}",
+        )
+    ]
     designs = row["_classes"]["full"]
-    items = [(f"{min(g)}: {len(g)} genomes", redrawn(m)) for g, m in
-             sorted(designs.values(), key=lambda gm: min(gm[0]))]
+    items = [
+        (f"{min(g)}: {len(g)} genomes", redrawn(m))
+        for g, m in sorted(designs.values(), key=lambda gm: min(gm[0]))
+    ]
     files.append(draw_meshes(items, out / f"gridshell_{name}_designs.png"))
     return files
 
@@ -191,17 +209,19 @@ def density_table(row: dict) -> pd.DataFrame:
         if r.mesh is None:
             entry.update({"valid": False, "note": r.reason})
         else:
-            entry.update({
-                "valid": True,
-                "strips": r.mesh.n_strips,
-                "singular": len(r.mesh.singularities),
-                "iso class": iso_rep[r.key],
-                "density strips": density_groups(space, r),
-                "reduced strips": classes["full"][classes["reduced_of"][r.key]][1].n_strips,
-                "full design": full_rep[classes["reduced_of"][r.key]],
-                "enumerated design": enum_rep[i],
-                "note": "",
-            })
+            entry.update(
+                {
+                    "valid": True,
+                    "strips": r.mesh.n_strips,
+                    "singular": len(r.mesh.singularities),
+                    "iso class": iso_rep[r.key],
+                    "density strips": density_groups(space, r),
+                    "reduced strips": classes["full"][classes["reduced_of"][r.key]][1].n_strips,
+                    "full design": full_rep[classes["reduced_of"][r.key]],
+                    "enumerated design": enum_rep[i],
+                    "note": "",
+                }
+            )
         rows.append(entry)
     return pd.DataFrame(rows)
 
@@ -222,9 +242,12 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--density", help="print the design-by-design table of a construction")
     parser.add_argument("--no-draw", action="store_true")
-    parser.add_argument("--concave", choices=("keep", "reject"),
-                        help="evaluate designs whose relaxed plan has a concave face, or reject "
-                             "them (default: as the registered gridshell)")
+    parser.add_argument(
+        "--concave",
+        choices=("keep", "reject"),
+        help="evaluate designs whose relaxed plan has a concave face, or reject "
+        "them (default: as the registered gridshell)",
+    )
     args = parser.parse_args(argv)
     rows = []
     for name in CONSTRUCTIONS:

@@ -101,15 +101,20 @@ def counts(moves: Sequence[Move]) -> dict | None:
     if space.supermesh.n_strips != 10 or len(sizes) != 6:
         return None
     raw, reduced, invalid = set(), set(), 0
-    for i in range(2 ** space.n_genes):
+    for i in range(2**space.n_genes):
         r = decode_raw(space, i)
         if r.mesh is None:
             invalid += 1
             continue
         raw.add(r.key)
         reduced.add(decode(space, i).key)
-    return {"moves": " ".join(m.name for m in moves), "groups": "+".join(map(str, sizes)),
-            "invalid": invalid, "isomorphism": len(raw), "full": len(reduced)}
+    return {
+        "moves": " ".join(m.name for m in moves),
+        "groups": "+".join(map(str, sizes)),
+        "invalid": invalid,
+        "isomorphism": len(raw),
+        "full": len(reduced),
+    }
 
 
 def sequences(family: str):
@@ -117,8 +122,7 @@ def sequences(family: str):
     if family == "pairs":
         yield from (list(c) for c in itertools.combinations(PAIRS, 4))
     elif family == "arcs":
-        yield from (list(c) for c in itertools.combinations(PAIRS + ARCS, 4)
-                    if set(c) & set(ARCS))
+        yield from (list(c) for c in itertools.combinations(PAIRS + ARCS, 4) if set(c) & set(ARCS))
     elif family == "mixed":
         for a, b in itertools.permutations(SINGLES, 2):
             for p in PAIRS:
@@ -134,14 +138,14 @@ def sequences(family: str):
                     yield [a, b, p, q]
     elif family == "ring_sweep":
         # around the 26-design supermeshes of "rings": ring size, half strips' start and end
-        for r, c, r2 in itertools.product((0.6, 0.65, 0.7, 0.75, 0.8), (0.25, 0.35, 0.45),
-                                          (0.2, 0.3, 0.4)):
+        for r, c, r2 in itertools.product(
+            (0.6, 0.65, 0.7, 0.75, 0.8), (0.25, 0.35, 0.45), (0.2, 0.3, 0.4)
+        ):
             yield [cols(0.35), outer_ring(), inner_ring(r), half_cols(c, r2)]
             yield [outer_ring(), cols(0.35), inner_ring(r), half_rows(c - 0.05, r2)]
             yield [outer_ring(), rows(0.35), inner_ring(r), half_cols(c, r2)]
     else:
-        raise ValueError(f"family must be pairs, arcs, mixed, rings or ring_sweep, "
-                         f"got {family!r}")
+        raise ValueError(f"family must be pairs, arcs, mixed, rings or ring_sweep, got {family!r}")
 
 
 def main(argv=None) -> int:
@@ -149,15 +153,21 @@ def main(argv=None) -> int:
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("family", choices=("pairs", "arcs", "mixed", "rings", "ring_sweep"))
-    parser.add_argument("--permute-top", type=int, default=0,
-                        help="also try every order of the K best sequences")
-    parser.add_argument("--evaluate", type=int, metavar="MIN", default=None,
-                        help="evaluate each distinct supermesh with at least MIN designs "
-                             "(gridshell evaluator, shipped settings) and print its fronts")
+    parser.add_argument(
+        "--permute-top", type=int, default=0, help="also try every order of the K best sequences"
+    )
+    parser.add_argument(
+        "--evaluate",
+        type=int,
+        metavar="MIN",
+        default=None,
+        help="evaluate each distinct supermesh with at least MIN designs "
+        "(gridshell evaluator, shipped settings) and print its fronts",
+    )
     args = parser.parse_args(argv)
     rows_ = [c for c in map(counts, sequences(args.family)) if c]
     if args.permute_top:
-        best = sorted(rows_, key=lambda r: -r["full"])[:args.permute_top]
+        best = sorted(rows_, key=lambda r: -r["full"])[: args.permute_top]
         for r in best:
             names = r["moves"].split()
             for order in itertools.permutations(names):
@@ -192,11 +202,18 @@ def evaluate_best(table, least: int):
         if key in seen:
             continue
         seen.add(key)
-        c = count_rules(DesignProblem("gridshell", space_of(mesh), evaluator,
-                                      ("LP", "C", "D", "S")))
-        rows_.append({"moves": moves, "designs": c["full_designs"],
-                      "eval_invalid": c["full_eval_invalid"], "pareto": c["full_pareto"],
-                      "alpha_pareto": c["full_alpha"]})
+        c = count_rules(
+            DesignProblem("gridshell", space_of(mesh), evaluator, ("LP", "C", "D", "S"))
+        )
+        rows_.append(
+            {
+                "moves": moves,
+                "designs": c["full_designs"],
+                "eval_invalid": c["full_eval_invalid"],
+                "pareto": c["full_pareto"],
+                "alpha_pareto": c["full_alpha"],
+            }
+        )
     return pd.DataFrame(rows_)
 
 

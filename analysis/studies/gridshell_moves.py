@@ -70,14 +70,15 @@ def nearest_interior(mesh: QuadMesh, p) -> int | None:
     return inner[int(np.argmin([np.linalg.norm(xy[v] - np.asarray(p)) for v in inner]))]
 
 
-def edge_path(mesh: QuadMesh, a: int, b: int, penalty=lambda mid: 0.0,
-              boundary_only: bool = False) -> tuple[int, ...]:
+def edge_path(
+    mesh: QuadMesh, a: int, b: int, penalty=lambda mid: 0.0, boundary_only: bool = False
+) -> tuple[int, ...]:
     """Shortest edge path from ``a`` to ``b``: length × (1 + penalty at the edge's middle),
     boundary edges five times dearer unless the path is restricted to them."""
     xy = mesh.vertices[:, :2]
     g = nx.Graph()
     on_boundary = mesh.boundary_edges
-    for u, v in (on_boundary if boundary_only else mesh.edges):
+    for u, v in on_boundary if boundary_only else mesh.edges:
         weight = float(np.linalg.norm(xy[u] - xy[v])) * (1 + penalty((xy[u] + xy[v]) / 2))
         if not boundary_only and (u, v) in on_boundary:
             weight *= 5.0
@@ -125,6 +126,7 @@ def outer_ring() -> Move:
     def make(mesh):
         loop = max(mesh.boundaries, key=len)
         return [(*loop, loop[0])]
+
     return Move("outer_ring", make)
 
 
@@ -132,6 +134,7 @@ def inner_ring(r: float) -> Move:
     def make(mesh):
         loop = region_loop(mesh, lambda p: (p[0] / A) ** 2 + (p[1] / B) ** 2 < r * r)
         return [loop] if loop else None
+
     return Move(f"inner_ring({r})", make)
 
 
@@ -139,14 +142,18 @@ def end_rings(x0: float) -> Move:
     def make(mesh):
         loops = [region_loop(mesh, lambda p, s=s: s * p[0] / A > x0) for s in SIGNS]
         return None if None in loops else loops
+
     return Move(f"end_rings({x0})", make)
 
 
 def side_rings(y0: float) -> Move:
     def make(mesh):
-        loops = [region_loop(mesh, lambda p, s=s: s * p[1] / B > y0 and abs(p[0] / A) < 0.5)
-                 for s in SIGNS]
+        loops = [
+            region_loop(mesh, lambda p, s=s: s * p[1] / B > y0 and abs(p[0] / A) < 0.5)
+            for s in SIGNS
+        ]
         return None if None in loops else loops
+
     return Move(f"side_rings({y0})", make)
 
 
@@ -159,6 +166,7 @@ def cols(c: float) -> Move:
             b = boundary_vertex_at(mesh, _angle((x, yb)))
             out.append(edge_path(mesh, a, b, lambda m, x=x: 3 * abs(m[0] - x) / A))
         return out
+
     return Move(f"cols({c})", make)
 
 
@@ -171,6 +179,7 @@ def rows(c: float) -> Move:
             b = boundary_vertex_at(mesh, _angle((xb, y)))
             out.append(edge_path(mesh, a, b, lambda m, y=y: 3 * abs(m[1] - y) / B))
         return out
+
     return Move(f"rows({c})", make)
 
 
@@ -188,6 +197,7 @@ def end_bands(theta: float) -> Move:
     def make(mesh):
         out = [_along_boundary(mesh, math.pi if s < 0 else 0.0, theta) for s in SIGNS]
         return None if None in out else out
+
     return Move(f"end_bands({theta})", make)
 
 
@@ -195,6 +205,7 @@ def side_bands(theta: float) -> Move:
     def make(mesh):
         out = [_along_boundary(mesh, s * math.pi / 2, theta) for s in SIGNS]
         return None if None in out else out
+
     return Move(f"side_bands({theta})", make)
 
 
@@ -202,13 +213,15 @@ def diag_poles(phi: float, r: float) -> Move:
     def make(mesh):
         out = []
         for sx, sy in itertools.product(SIGNS, SIGNS):
-            a = boundary_vertex_at(mesh, math.atan2(sy * math.sin(math.radians(phi)),
-                                                    sx * math.cos(math.radians(phi))))
+            a = boundary_vertex_at(
+                mesh, math.atan2(sy * math.sin(math.radians(phi)), sx * math.cos(math.radians(phi)))
+            )
             p = nearest_interior(mesh, (sx * r * A * 0.7, sy * r * B * 0.7))
             if p is None:
                 return None
             out.append(edge_path(mesh, a, p))
         return out
+
     return Move(f"diag_poles({phi},{r})", make)
 
 
@@ -223,6 +236,7 @@ def half_rows(c: float, r: float) -> Move:
                 return None
             out.append(edge_path(mesh, a, p, lambda m, y=y: 3 * abs(m[1] - y) / B))
         return out
+
     return Move(f"half_rows({c},{r})", make)
 
 
@@ -237,6 +251,7 @@ def half_cols(c: float, r: float) -> Move:
                 return None
             out.append(edge_path(mesh, a, p, lambda m, x=x: 3 * abs(m[0] - x) / A))
         return out
+
     return Move(f"half_cols({c},{r})", make)
 
 
@@ -249,8 +264,10 @@ def _arc(mesh, start, phi1: float, phi2: float, end):
     if b1 == b2:
         return None
     mid = boundary_vertex_at(mesh, (phi1 + phi2) / 2)
-    along = (edge_path(mesh, b1, mid, boundary_only=True)
-             + edge_path(mesh, mid, b2, boundary_only=True)[1:])
+    along = (
+        edge_path(mesh, b1, mid, boundary_only=True)
+        + edge_path(mesh, mid, b2, boundary_only=True)[1:]
+    )
     p = edge_path(mesh, a, b1) + along[1:] + edge_path(mesh, b2, b)[1:]
     return p if len(set(zip(p, p[1:], strict=False))) == len(p) - 1 else None
 
@@ -260,9 +277,17 @@ def end_arcs(r: float) -> Move:
         out = []
         for s in SIGNS:
             base = math.pi if s < 0 else 0.0
-            out.append(_arc(mesh, (s * r * A, 0.3 * B), base - s * math.radians(25),
-                            base + s * math.radians(25), (s * r * A, -0.3 * B)))
+            out.append(
+                _arc(
+                    mesh,
+                    (s * r * A, 0.3 * B),
+                    base - s * math.radians(25),
+                    base + s * math.radians(25),
+                    (s * r * A, -0.3 * B),
+                )
+            )
         return None if None in out else out
+
     return Move(f"end_arcs({r})", make)
 
 
@@ -271,25 +296,45 @@ def side_arcs(r: float) -> Move:
         out = []
         for s in SIGNS:
             base = s * math.pi / 2
-            out.append(_arc(mesh, (-0.35 * A, s * r * B), base + s * math.radians(35),
-                            base - s * math.radians(35), (0.35 * A, s * r * B)))
+            out.append(
+                _arc(
+                    mesh,
+                    (-0.35 * A, s * r * B),
+                    base + s * math.radians(35),
+                    base - s * math.radians(35),
+                    (0.35 * A, s * r * B),
+                )
+            )
         return None if None in out else out
+
     return Move(f"side_arcs({r})", make)
 
 
 def corner_bands(theta: float) -> Move:
     """Four bands along the boundary, one round each quadrant's 45° point, over ±θ."""
+
     def make(mesh):
         out = []
         for sx, sy in itertools.product(SIGNS, SIGNS):
             base = math.atan2(sy, sx)
             out.append(_along_boundary(mesh, base, theta))
         return None if None in out else out
+
     return Move(f"corner_bands({theta})", make)
 
 
-PAIRS = [cols(0.35), cols(0.6), rows(0.35), rows(0.6), end_bands(40), end_bands(70),
-         side_bands(40), side_bands(70), end_rings(0.45), side_rings(0.5)]
+PAIRS = [
+    cols(0.35),
+    cols(0.6),
+    rows(0.35),
+    rows(0.6),
+    end_bands(40),
+    end_bands(70),
+    side_bands(40),
+    side_bands(70),
+    end_rings(0.45),
+    side_rings(0.5),
+]
 ARCS = [end_arcs(0.35), side_arcs(0.35)]
 SINGLES = [outer_ring(), inner_ring(0.3), inner_ring(0.55)]
 QUADS = [diag_poles(55, 0.3), diag_poles(35, 0.3), half_rows(0.3, 0.3), half_cols(0.35, 0.3)]

@@ -62,9 +62,12 @@ def groupings(mesh) -> dict[str, tuple]:
     out = {name: (strip_groups(mesh, t, tolerance=0.05), None) for name, t in SYMMETRIES.items()}
     axes = out["D2: mirrors about the axes (shipped)"][0]
     d4 = out["D4: axes and diagonals"][0]
-    grid = next(g for g in d4 if len(g) == 4 and all(len(mesh.strips[s].ends) == 2 and
-                                                      "pole" not in mesh.strips[s].ends
-                                                      for s in g))
+    grid = next(
+        g
+        for g in d4
+        if len(g) == 4
+        and all(len(mesh.strips[s].ends) == 2 and "pole" not in mesh.strips[s].ends for s in g)
+    )
     radial = next(g for g in d4 if len(g) == 4 and g != grid)
     others = [g for g in axes if not set(g) & (set(grid) | set(radial))]
     merged = tuple(sorted([grid, radial, *others]))
@@ -85,7 +88,9 @@ def groupings(mesh) -> dict[str, tuple]:
     submesh = tuple(s for s, p in enumerate(provenance) if p is None)
     split = [tuple(g) for g in axes if not set(g) & set(submesh)]
     out["by input: submesh, then each input's strips by the axis mirrors"] = (
-        tuple(sorted([submesh, *split])), None)
+        tuple(sorted([submesh, *split])),
+        None,
+    )
     return out
 
 
@@ -98,18 +103,27 @@ def main(argv=None) -> int:
     rows = []
     for name, (groups, genomes) in groupings(mesh).items():
         n_genes = len(groups) if genomes is None else int(np.log2(len(genomes)))
-        row = {"grouping": name, "sizes": "+".join(str(len(g)) for g in groups),
-               "genes": n_genes}
+        row = {"grouping": name, "sizes": "+".join(str(len(g)) for g in groups), "genes": n_genes}
         if n_genes == 5:
-            problem = DesignProblem(base.name, DesignSpace(mesh, groups), base.evaluator,
-                                    base.objectives)
+            problem = DesignProblem(
+                base.name, DesignSpace(mesh, groups), base.evaluator, base.objectives
+            )
             counts = count_rules(problem, genomes)
-            row.update({k: v for k, v in counts.items()
-                        if not k.startswith("_") and k not in ("strips", "groups")})
+            row.update(
+                {
+                    k: v
+                    for k, v in counts.items()
+                    if not k.startswith("_") and k not in ("strips", "groups")
+                }
+            )
         rows.append(row)
         if not args.no_draw:
-            save_strip_figure(mesh, groups, FIGURES / f"pillow_{SLUGS[name]}.png",
-                              f"pillow, {name}: groups {row['sizes']}")
+            save_strip_figure(
+                mesh,
+                groups,
+                FIGURES / f"pillow_{SLUGS[name]}.png",
+                f"pillow, {name}: groups {row['sizes']}",
+            )
     pd.set_option("display.width", 250)
     print(pd.DataFrame(rows).to_string(index=False))
     return 0

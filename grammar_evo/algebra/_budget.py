@@ -73,8 +73,9 @@ class Budget:
 
     def snapshot(self) -> SearchProgress:
         """The current counts."""
-        return SearchProgress(self.level, self.n_levels, self.nodes, self.seconds,
-                              self.lower_bound, self.upper_bound)
+        return SearchProgress(
+            self.level, self.n_levels, self.nodes, self.seconds, self.lower_bound, self.upper_bound
+        )
 
     def report(self) -> None:
         """Call the progress callback, if any, with the current counts."""
@@ -92,5 +93,6 @@ class Budget:
             self.report()
 
     def _stop(self, reason: str) -> None:
-        raise SearchLimitError(reason, self.lower_bound, self.upper_bound, self.level,
-                               self.nodes, self.seconds)
+        raise SearchLimitError(
+            reason, self.lower_bound, self.upper_bound, self.level, self.nodes, self.seconds
+        )

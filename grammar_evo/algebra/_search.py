@@ -218,8 +218,7 @@ def _memoised(key: tuple, make):
     return hit
 
 
-def candidates(mesh: QuadMesh, size: int, budget: Budget | None = None
-               ) -> tuple[Candidate, ...]:
+def candidates(mesh: QuadMesh, size: int, budget: Budget | None = None) -> tuple[Candidate, ...]:
     """Return the sets of ``size`` strips of ``mesh`` whose deletion previews well, in
     lexicographic order (memoised). Every clean deletion of ``size`` strips is among them.
     Each set previewed is a unit of ``budget``; an enumeration cut short is not memoised.
@@ -261,8 +260,9 @@ def common_signatures(a, b) -> set:
     coarse = {c.coarse for c in a} & {c.coarse for c in b}
     if not coarse:
         return set()
-    return ({c.signature for c in a if c.coarse in coarse}
-            & {c.signature for c in b if c.coarse in coarse})
+    return {c.signature for c in a if c.coarse in coarse} & {
+        c.signature for c in b if c.coarse in coarse
+    }
 
 
 def clear_cache() -> None:
@@ -293,8 +293,9 @@ def group_by_key(
         If ``budget`` runs out.
     """
     tick = (budget or Budget()).tick
-    generators = _memoised(((mesh.faces, mesh.vertices.tobytes()), "symmetries"),
-                           lambda: strip_symmetries(mesh))
+    generators = _memoised(
+        ((mesh.faces, mesh.vertices.tobytes()), "symmetries"), lambda: strip_symmetries(mesh)
+    )
     index = {c.strips: c for c in cands}
     coarse = {w[:3] for w in wanted}
     done: set[tuple[int, ...]] = set()

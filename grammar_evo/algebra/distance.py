@@ -71,8 +71,7 @@ class SubmeshDeletion:
         """The deletion from the input: ``deletion.mesh`` is this record's own copy of the
         submesh (isomorphic to, not identical with, the other copies) and
         ``deletion.vertex_map`` maps the input's vertices into it."""
-        return self._built if self._built is not None else delete_strips(self.source,
-                                                                          self.strips)
+        return self._built if self._built is not None else delete_strips(self.source, self.strips)
 
     @cached_property
     def polyedges(self) -> dict[int, Polyedge]:
@@ -199,8 +198,10 @@ def _level_plain(big: QuadMesh, small: QuadMesh, k_big: int, k_small: int, budge
             else:
                 classes.append((d1.mesh, {d1.strips: d1}, {d2.strips: d2}))
     groups = [
-        ([SubmeshDeletion(big, d.strips, d) for d in r1.values()],
-         [SubmeshDeletion(small, d.strips, d) for d in r2.values()])
+        (
+            [SubmeshDeletion(big, d.strips, d) for d in r1.values()],
+            [SubmeshDeletion(small, d.strips, d) for d in r2.values()],
+        )
         for _, r1, r2 in classes
     ]
     return groups, checks, checks
@@ -260,10 +261,16 @@ def check_same_space(meshes) -> None:
             )
 
 
-def distance(a: QuadMesh, b: QuadMesh, fast: bool = True, *, max_nodes: int | None = None,
-             max_seconds: float | None = None,
-             progress: Callable[[SearchProgress], None] | None = None,
-             progress_every: int = 1000) -> DistanceResult:
+def distance(
+    a: QuadMesh,
+    b: QuadMesh,
+    fast: bool = True,
+    *,
+    max_nodes: int | None = None,
+    max_seconds: float | None = None,
+    progress: Callable[[SearchProgress], None] | None = None,
+    progress_every: int = 1000,
+) -> DistanceResult:
     """Return the topological distance between ``a`` and ``b`` with their submeshes.
 
     Parameters
@@ -308,8 +315,9 @@ def distance(a: QuadMesh, b: QuadMesh, fast: bool = True, *, max_nodes: int | No
     swapped = n1 < n2
     big, small = (b, a) if swapped else (a, b)
     nb, ns = big.n_strips, small.n_strips
-    budget = Budget(max_nodes, max_seconds, progress, progress_every, n_levels=ns,
-                    upper_bound=n1 + n2 - 2)
+    budget = Budget(
+        max_nodes, max_seconds, progress, progress_every, n_levels=ns, upper_bound=n1 + n2 - 2
+    )
     level = _level_fast if fast else _level_plain
     checks = pairs = 0
     for k in range(ns):
@@ -323,7 +331,14 @@ def distance(a: QuadMesh, b: QuadMesh, fast: bool = True, *, max_nodes: int | No
             if swapped:
                 groups = [(g_small, g_big) for g_big, g_small in groups]
             return DistanceResult(
-                nb - ns + 2 * k, k, n1, n2, ns - k, make_submeshes(groups), checks, pairs,
+                nb - ns + 2 * k,
+                k,
+                n1,
+                n2,
+                ns - k,
+                make_submeshes(groups),
+                checks,
+                pairs,
                 fast,
             )
     return DistanceResult(n1 + n2 - 2, ns, n1, n2, None, (), checks, pairs, fast)

@@ -96,9 +96,15 @@ def hybrids(meshes: Sequence[QuadMesh], fast: bool = True, max_orders: int = 24)
         if key in seen:
             continue
         seen.add(key)
-        row = dict(kind=kind, parent=parent, n_strips=mesh.n_strips,
-                   n_vertices=mesh.n_vertices, n_faces=mesh.n_faces, n_poles=len(mesh.poles),
-                   n_singularities=len(mesh.singularities))
+        row = dict(
+            kind=kind,
+            parent=parent,
+            n_strips=mesh.n_strips,
+            n_vertices=mesh.n_vertices,
+            n_faces=mesh.n_faces,
+            n_poles=len(mesh.poles),
+            n_singularities=len(mesh.singularities),
+        )
         for i, m in enumerate(meshes):
             d = distance(mesh, m, fast=fast).distance
             row[f"d_{i}"] = d
@@ -106,8 +112,15 @@ def hybrids(meshes: Sequence[QuadMesh], fast: bool = True, max_orders: int = 24)
         rows.append(row)
         kept.append(mesh)
         provenance.append(prov)
-    columns = ["kind", "parent", "n_strips", "n_vertices", "n_faces", "n_poles",
-               "n_singularities"] + [f"{c}_{i}" for i in range(len(meshes)) for c in "ds"]
+    columns = [
+        "kind",
+        "parent",
+        "n_strips",
+        "n_vertices",
+        "n_faces",
+        "n_poles",
+        "n_singularities",
+    ] + [f"{c}_{i}" for i in range(len(meshes)) for c in "ds"]
     import pandas as pd  # on first use: importing the library does not load pandas
 
     table = pd.DataFrame(rows, columns=columns)

@@ -120,8 +120,9 @@ def _mapped_options(
     return list(options.values())
 
 
-def _build(sub: Submesh, records: tuple[SubmeshDeletion, ...], items: tuple[Item, ...]
-           ) -> Supermesh | None:
+def _build(
+    sub: Submesh, records: tuple[SubmeshDeletion, ...], items: tuple[Item, ...]
+) -> Supermesh | None:
     """Add the polyedges to the base copy in the given order; None when one could not be
     added or the strips could not be traced."""
     base = records[0]
@@ -185,8 +186,9 @@ def supermeshes_of(
     tried = failed = 0
     for base in sub.records[0]:
         own = tuple((0, s, pe) for s, pe in sorted(base.polyedges.items()))
-        options = [_mapped_options(i, recs, base.mesh) for i, recs in enumerate(sub.records)
-                   if i > 0]
+        options = [
+            _mapped_options(i, recs, base.mesh) for i, recs in enumerate(sub.records) if i > 0
+        ]
         seen = set()
         for combo in product(*options):
             records = (base, *(rec for rec, _ in combo))

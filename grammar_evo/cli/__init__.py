@@ -34,8 +34,9 @@ def _config(args: argparse.Namespace):
     if getattr(args, "seed", None) is not None:
         check_seed(args.seed, "--seed")
         if len(config.seeds) > 1 and args.seed not in config.seeds:
-            raise ConfigError(f"--seed {args.seed} is not one of the config's seeds "
-                              f"{list(config.seeds)}")
+            raise ConfigError(
+                f"--seed {args.seed} is not one of the config's seeds {list(config.seeds)}"
+            )
         changes.update(seeds=(args.seed,), seed_dirs=len(config.seeds) > 1)
     if args.output is not None:
         changes["output"] = Path(args.output).resolve()
@@ -43,14 +44,18 @@ def _config(args: argparse.Namespace):
     check_workers(args.workers, "--workers")
     if args.scheduler is not None:
         # a Dask config's timeouts still hold
-        executor = dataclasses.replace(executor, kind="dask", workers=None,
-                                       scheduler=args.scheduler)
+        executor = dataclasses.replace(
+            executor, kind="dask", workers=None, scheduler=args.scheduler
+        )
     elif args.executor is not None or args.workers is not None:
         kind = args.executor or executor.kind
         if args.workers is not None and kind != "process":
             raise ConfigError(f"--workers applies only to the process executor, not {kind!r}")
-        workers = args.workers if args.workers is not None else (
-            executor.workers if kind == executor.kind else None)
+        workers = (
+            args.workers
+            if args.workers is not None
+            else (executor.workers if kind == executor.kind else None)
+        )
         scheduler = executor.scheduler if kind == executor.kind else None
         executor = ExecutorConfig(kind, workers, scheduler)
     config = dataclasses.replace(config, executor=executor, **changes)
@@ -71,12 +76,16 @@ def _run(args: argparse.Namespace) -> int:
     config = _config(args)
     for r in run_experiment(config, resume=args.resume, progress=_progress(args)):
         report = write_run_report(r.run_dir)
-        print(f"{config.name} (problem {config.problem.name}, seed {r.seed}): {r.status}, "
-              f"{r.stop_reason}")
+        print(
+            f"{config.name} (problem {config.problem.name}, seed {r.seed}): {r.status}, "
+            f"{r.stop_reason}"
+        )
         reused = f", {r.reused} reused from the store" if r.resumed else ""
-        print(f"  unique designs evaluated: {r.unique_designs} ({r.valid_designs} valid; "
-              f"{r.evaluator_calls} evaluated in this session{reused}; pymoo n_eval "
-              f"{r.n_eval}) in {r.generations} generations")
+        print(
+            f"  unique designs evaluated: {r.unique_designs} ({r.valid_designs} valid; "
+            f"{r.evaluator_calls} evaluated in this session{reused}; pymoo n_eval "
+            f"{r.n_eval}) in {r.generations} generations"
+        )
         print(f"  front: {len(r.front)} designs")
         print(f"  store:  {_shown(r.store)}")
         print(f"  report: {_shown(report)}")
@@ -88,14 +97,19 @@ def _enumerate(args: argparse.Namespace) -> int:
     from grammar_evo.search.enumeration import run_enumeration
 
     config = _config(args)
-    r = run_enumeration(config, resume=args.resume, progress=_progress(args),
-                        allow_large=args.allow_large)
+    r = run_enumeration(
+        config, resume=args.resume, progress=_progress(args), allow_large=args.allow_large
+    )
     tables = write_tables(r.run_dir)
     report = write_run_report(r.run_dir)
-    print(f"{config.name} (problem {config.problem.name}): enumerated {r.genomes} genomes, "
-          f"{r.designs} unique designs ({r.valid_designs} valid), front: {r.front} designs")
-    print(f"  invalid genomes: {sum(r.invalid.values())}"
-          + "".join(f"\n    {n:6d}  {reason}" for reason, n in sorted(r.invalid.items())))
+    print(
+        f"{config.name} (problem {config.problem.name}): enumerated {r.genomes} genomes, "
+        f"{r.designs} unique designs ({r.valid_designs} valid), front: {r.front} designs"
+    )
+    print(
+        f"  invalid genomes: {sum(r.invalid.values())}"
+        + "".join(f"\n    {n:6d}  {reason}" for reason, n in sorted(r.invalid.items()))
+    )
     print(f"  store:  {_shown(r.store)}")
     print(f"  report: {_shown(report)}")
     print(f"  tables: {', '.join(_shown(p) for p in tables)}")
@@ -111,17 +125,21 @@ def _compare(args: argparse.Namespace) -> int:
         raise ConfigError(f"--seeds must be at least 1, got {args.seeds}")
     seeds = None if args.seeds is None else range(1, args.seeds + 1)
     r = run_comparison(config, seeds, resume=args.resume, progress=_progress(args))
-    print(f"{config.name} (problem {config.problem.name}): {len(r.seeds)} seeds, "
-          f"{r.enumeration.designs} designs enumerated, budget {r.budget} unique evaluations")
+    print(
+        f"{config.name} (problem {config.problem.name}): {len(r.seeds)} seeds, "
+        f"{r.enumeration.designs} designs enumerated, budget {r.budget} unique evaluations"
+    )
     used: dict[str, list[int]] = {}
     for (method, _), run in r.runs.items():
         used.setdefault(method, []).append(run.unique_designs)
     used["enumeration"] = [r.enumeration.designs]
     for row in format_comparison(r.table).itertuples():
-        print(f"  {row.method}: recall {row.recall}, hv_ratio {row.hv_ratio}, full recall in "
-              f"{row.full_recall} of {row.runs} runs, unique evaluations to full recall "
-              f"{row.evals_to_recall}; unique evaluations used: median "
-              f"{statistics.median(used[row.method]):g}")
+        print(
+            f"  {row.method}: recall {row.recall}, hv_ratio {row.hv_ratio}, full recall in "
+            f"{row.full_recall} of {row.runs} runs, unique evaluations to full recall "
+            f"{row.evals_to_recall}; unique evaluations used: median "
+            f"{statistics.median(used[row.method]):g}"
+        )
     print(f"  report: {_shown(r.report.markdown)}, {_shown(r.report.html)}")
     return EXIT_OK
 
@@ -132,8 +150,11 @@ def _report(args: argparse.Namespace) -> int:
 
     run_dir = Path(args.run_dir)
     # a multi-seed output directory holds one run directory per seed
-    dirs = ([run_dir] if (run_dir / STORE_NAME).is_file() or not run_dir.is_dir()
-            else sorted(p.parent for p in run_dir.glob(f"*/{STORE_NAME}")) or [run_dir])
+    dirs = (
+        [run_dir]
+        if (run_dir / STORE_NAME).is_file() or not run_dir.is_dir()
+        else sorted(p.parent for p in run_dir.glob(f"*/{STORE_NAME}")) or [run_dir]
+    )
     for d in dirs:
         print(f"report: {_shown(write_run_report(d, all_designs=args.all_designs))}")
     return EXIT_OK
@@ -151,17 +172,29 @@ def _shown(path: Path | None) -> str:
 
 def _executor_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", help="a TOML experiment config (see runs/*.toml)")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the run stored in the output directory (reusing its "
-                   "evaluations) instead of refusing to overwrite it")
-    p.add_argument("--executor", choices=("serial", "process", "dask"),
-                   help="where evaluations run (default: the config's, else local processes)")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the run stored in the output directory (reusing its "
+        "evaluations) instead of refusing to overwrite it",
+    )
+    p.add_argument(
+        "--executor",
+        choices=("serial", "process", "dask"),
+        help="where evaluations run (default: the config's, else local processes)",
+    )
     p.add_argument("--workers", type=int, help="worker processes (default: one per core)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run evaluations on a Dask cluster, e.g. tcp://host:8786")
-    p.add_argument("--output", metavar="DIR",
-                   help="output directory, relative to the working directory (overrides the "
-                   "config's, which is relative to the config file)")
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run evaluations on a Dask cluster, e.g. tcp://host:8786",
+    )
+    p.add_argument(
+        "--output",
+        metavar="DIR",
+        help="output directory, relative to the working directory (overrides the "
+        "config's, which is relative to the config file)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
@@ -172,14 +205,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser(
-        "demo", help="print a mesh's strips, singularities and strip deletions",
+        "demo",
+        help="print a mesh's strips, singularities and strip deletions",
         description="Print a coarse mesh's strips, singularities and the effect of deleting "
         "each strip. Without MESH, a 3 x 2 grid.",
     )
     demo.add_argument("mesh", nargs="?", help="a COMPAS JSON mesh file (legacy or COMPAS 2)")
     demo.set_defaults(func=_demo)
     run = sub.add_parser(
-        "run", help="search a problem's design space (pymoo), storing every step",
+        "run",
+        help="search a problem's design space (pymoo), storing every step",
         description="Search the design space of the config's problem with its algorithm, "
         "seed by seed. Each run directory gets a SQLite store (every evaluation committed as "
         "it completes) and a report. A killed run continues with --resume and ends as an "
@@ -189,18 +224,23 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, help="run only this seed")
     run.set_defaults(func=_run)
     enum = sub.add_parser(
-        "enumerate", help="evaluate every design of the config's problem (the baseline)",
+        "enumerate",
+        help="evaluate every design of the config's problem (the baseline)",
         description="Decode every genome of the config's problem and evaluate each unique "
         "design once, into <output>/enumeration: the store, a report and the paper's tables "
         "(CSV and Markdown). Exit codes: 0 ok, 2 bad config or input.",
     )
     _executor_options(enum)
-    enum.add_argument("--allow-large", action="store_true",
-                      help="enumerate even past 2^24 genomes (refused otherwise: at about a "
-                      "millisecond a genome, 2^24 take hours)")
+    enum.add_argument(
+        "--allow-large",
+        action="store_true",
+        help="enumerate even past 2^24 genomes (refused otherwise: at about a "
+        "millisecond a genome, 2^24 take hours)",
+    )
     enum.set_defaults(func=_enumerate)
     compare = sub.add_parser(
-        "compare", help="compare the search over seeds with random search and the enumeration",
+        "compare",
+        help="compare the search over seeds with random search and the enumeration",
         description="Enumerate the config's problem (reusing <output>/enumeration), run its "
         "algorithm on every seed and random search with the same budget of unique "
         "evaluations (the algorithm's median, at most the config's unique_evaluations), "
@@ -210,22 +250,31 @@ def build_parser() -> argparse.ArgumentParser:
         "CSV, PNG and SVG). Exit codes: 0 ok, 2 bad config or input.",
     )
     _executor_options(compare)
-    compare.add_argument("--seeds", type=int, metavar="N",
-                         help="run seeds 1..N (default: the config's seeds if it lists "
-                         "several, else 10)")
+    compare.add_argument(
+        "--seeds",
+        type=int,
+        metavar="N",
+        help="run seeds 1..N (default: the config's seeds if it lists several, else 10)",
+    )
     compare.set_defaults(func=_compare)
     report = sub.add_parser(
-        "report", help="write the Markdown/HTML/CSV report of a run directory",
+        "report",
+        help="write the Markdown/HTML/CSV report of a run directory",
         description="Write report.md, a self-contained report.html, the tables as CSV "
         "(designs.csv, front.csv, generations.csv...) and the figures into RUN_DIR from its "
         "store, with indicators against the exact front when an enumeration of the same "
         "problem is stored beside it. Exit codes: 0 ok, 2 bad input.",
     )
-    report.add_argument("run_dir", help="a run directory (holding results.sqlite), or an "
-                        "output directory of several seeds' run directories")
-    report.add_argument("--all-designs", action="store_true",
-                        help="picture every design, each evaluated again (default: the "
-                        "Pareto designs)")
+    report.add_argument(
+        "run_dir",
+        help="a run directory (holding results.sqlite), or an "
+        "output directory of several seeds' run directories",
+    )
+    report.add_argument(
+        "--all-designs",
+        action="store_true",
+        help="picture every design, each evaluated again (default: the Pareto designs)",
+    )
     report.set_defaults(func=_report)
     for command in (union, problem, export):
         command.add_parser(sub)
@@ -254,4 +303,3 @@ def main(argv: list[str] | None = None) -> int:
         # the reader has gone: what is still buffered would fail again at exit
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_BROKEN_PIPE
-

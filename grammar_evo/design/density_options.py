@@ -79,8 +79,9 @@ def merge_into_enumerated(meshes: Mapping[bytes, QuadMesh]) -> dict[bytes, bytes
     """
     keys = sorted(meshes)
     index = {k: i for i, k in enumerate(keys)}
-    pairs = [(index[k], index[d]) for k in keys for d in density_descendants(meshes[k])
-             if d in index]
+    pairs = [
+        (index[k], index[d]) for k in keys for d in density_descendants(meshes[k]) if d in index
+    ]
     roots = least_members(len(keys), pairs)
     classes: dict[int, list[bytes]] = {}
     for k in keys:
@@ -92,8 +93,9 @@ def merge_into_enumerated(meshes: Mapping[bytes, QuadMesh]) -> dict[bytes, bytes
     return out
 
 
-def enumerated_classes(raw: Iterable[RawDesign]) -> tuple[dict[bytes, list[int]],
-                                                            dict[bytes, QuadMesh]]:
+def enumerated_classes(
+    raw: Iterable[RawDesign],
+) -> tuple[dict[bytes, list[int]], dict[bytes, QuadMesh]]:
     """Return the designs of an enumeration under the narrower rule: representative key →
     genome indices (sorted), and representative key → its (coarsest, unreduced) mesh."""
     valid = [r for r in raw if r.mesh is not None]
@@ -117,9 +119,11 @@ class EnumeratedDensity:
     def __call__(self, mesh: QuadMesh) -> QuadMesh:
         key = canonical_key(mesh)
         if key not in self.design_of:
-            raise ConfigError(f"density 'enumerated': a mesh of {mesh.n_faces} faces and "
-                              f"{mesh.n_strips} strips is not the decoding of a genome of the "
-                              "space it was built for")
+            raise ConfigError(
+                f"density 'enumerated': a mesh of {mesh.n_faces} faces and "
+                f"{mesh.n_strips} strips is not the decoding of a genome of the "
+                "space it was built for"
+            )
         return self.design_of[key]
 
 
@@ -137,8 +141,10 @@ def with_density(space: DesignSpace, rule: str) -> DesignSpace:
     if rule == "full":
         return replace(space, reduce=None)
     if space.n_genes > ENUMERATED_MAX_GENES:
-        raise ConfigError(f"density 'enumerated' decodes every genome: {space.n_genes} genes "
-                          f"exceed {ENUMERATED_MAX_GENES}")
+        raise ConfigError(
+            f"density 'enumerated' decodes every genome: {space.n_genes} genes "
+            f"exceed {ENUMERATED_MAX_GENES}"
+        )
     raws = [decode_raw(space, i) for i in range(2**space.n_genes)]
     valid = {r.key: r.mesh for r in raws if r.mesh is not None}
     rep = merge_into_enumerated(valid)

@@ -46,7 +46,9 @@ def mirror(axis: str | Sequence[float]) -> np.ndarray:
 
 
 def best_automorphism(
-    mesh: QuadMesh, transform: np.ndarray, center: Sequence[float] = (0.0, 0.0, 0.0),
+    mesh: QuadMesh,
+    transform: np.ndarray,
+    center: Sequence[float] = (0.0, 0.0, 0.0),
     limit: int = 10_000,
 ) -> tuple[dict[int, int], float]:
     """Return the automorphism of ``mesh`` closest to ``transform`` about ``center``, and its
@@ -61,8 +63,9 @@ def best_automorphism(
     target = (mesh.vertices - c) @ np.asarray(transform).T + c
     best: tuple[dict[int, int], float] | None = None
     for k, phi in enumerate(isomorphisms(mesh, mesh)):
-        idx = np.fromiter((phi[v] for v in range(mesh.n_vertices)), dtype=int,
-                          count=mesh.n_vertices)
+        idx = np.fromiter(
+            (phi[v] for v in range(mesh.n_vertices)), dtype=int, count=mesh.n_vertices
+        )
         err = float(np.linalg.norm(mesh.vertices[idx] - target, axis=1).mean())
         if best is None or err < best[1]:
             best = (phi, err)

@@ -47,8 +47,10 @@ def get_problem(name: str, **params) -> DesignProblem:
     """
     builders = problem_builders()
     if name not in builders:
-        raise ConfigError(f"problem must be one of {sorted(builders)}, got {name!r} (problems "
-                          f"register under the entry-point group {GROUP!r})")
+        raise ConfigError(
+            f"problem must be one of {sorted(builders)}, got {name!r} (problems "
+            f"register under the entry-point group {GROUP!r})"
+        )
     build = builders[name].load()
     try:
         return build(**params)

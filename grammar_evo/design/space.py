@@ -68,8 +68,9 @@ class DesignSpace:
 
     def cleared_strips(self, genome: Genome) -> tuple[int, ...]:
         """The supermesh strips deleted by ``genome`` (those of its cleared groups)."""
-        return tuple(sorted(s for bit, g in zip(genome, self.groups, strict=True) if not bit
-                            for s in g))
+        return tuple(
+            sorted(s for bit, g in zip(genome, self.groups, strict=True) if not bit for s in g)
+        )
 
 
 @dataclass(frozen=True)
@@ -145,8 +146,9 @@ def decode(space: DesignSpace, genome: Genome) -> Design:
         return Design(genome, None, None, reason)
     reduced = (space.reduce or reduce_density)(mesh)
     topology = canonical_key(reduced)
-    return Design(genome, reduced, _refined(space, reduced, topology), None, mesh.n_strips,
-                  topology)
+    return Design(
+        genome, reduced, _refined(space, reduced, topology), None, mesh.n_strips, topology
+    )
 
 
 def design_key(space: DesignSpace, mesh: QuadMesh) -> bytes:

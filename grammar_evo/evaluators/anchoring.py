@@ -66,9 +66,12 @@ def _candidates(points: np.ndarray, centre: np.ndarray) -> list[np.ndarray]:
     return out
 
 
-def problem_symmetries(boundary: BoundaryCurve, load_point: Sequence[float] | None = None,
-                       surface=None, support_points: Sequence[Sequence[float]] = ()
-                       ) -> tuple[tuple[int, ...], ...]:
+def problem_symmetries(
+    boundary: BoundaryCurve,
+    load_point: Sequence[float] | None = None,
+    surface=None,
+    support_points: Sequence[Sequence[float]] = (),
+) -> tuple[tuple[int, ...], ...]:
     """Return the permutations of the curve's corners (its :func:`features`) by the
     problem's plan symmetries.
 
@@ -114,8 +117,10 @@ def problem_symmetries(boundary: BoundaryCurve, load_point: Sequence[float] | No
             moved = (sp - centre) @ rot.T + centre
             if np.linalg.norm(moved[:, None] - sp[None], axis=2).min(axis=1).max() > tol:
                 continue
-        if grid is not None and np.abs(
-                surface.height((grid - centre) @ rot.T + centre) - heights).max() > h_tol:
+        if (
+            grid is not None
+            and np.abs(surface.height((grid - centre) @ rot.T + centre) - heights).max() > h_tol
+        ):
             continue
         found.add(perm)
         ordered.append(perm)
@@ -137,8 +142,9 @@ def features(boundary: BoundaryCurve) -> np.ndarray:
     return np.sort(boundary.project(ends))
 
 
-def corner_assignment(mesh: QuadMesh, boundary: BoundaryCurve,
-                      corner_vertices: Sequence[int] | None = None) -> tuple[int, ...]:
+def corner_assignment(
+    mesh: QuadMesh, boundary: BoundaryCurve, corner_vertices: Sequence[int] | None = None
+) -> tuple[int, ...]:
     """Return the coarse vertex the evaluator puts on each curve corner: the given
     ``corner_vertices``, or those :func:`grammar_evo.geometry.corners.assign_corners` picks
     on the outer loop (as :func:`grammar_evo.geometry.boundary.place_boundary` does); empty
@@ -185,9 +191,12 @@ class PlanAnchors:
             return None
         relax = getattr(config, "relax", None)
         fixed = getattr(relax, "corner_vertices", None)
-        symmetries = problem_symmetries(boundary, getattr(config, "load_point", None),
-                                        getattr(config, "surface", None),
-                                        getattr(config, "support_points", ()) or ())
+        symmetries = problem_symmetries(
+            boundary,
+            getattr(config, "load_point", None),
+            getattr(config, "surface", None),
+            getattr(config, "support_points", ()) or (),
+        )
         return cls(boundary, None if fixed is None else tuple(fixed), symmetries)
 
     def labellings(self, mesh: QuadMesh) -> np.ndarray:

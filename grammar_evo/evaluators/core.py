@@ -101,8 +101,14 @@ class Evaluator(ABC):
         stages.timings["total"] = time.perf_counter() - start
         valid = reason is None
         values = {n: float(metrics[n]) if valid else float("nan") for n in self.metric_names}
-        return Evaluation(metrics=values, valid=valid, reason=reason, timings=stages.timings,
-                          geometry=stages.geometry, info=stages.info)
+        return Evaluation(
+            metrics=values,
+            valid=valid,
+            reason=reason,
+            timings=stages.timings,
+            geometry=stages.geometry,
+            info=stages.info,
+        )
 
     def __call__(self, mesh: QuadMesh) -> Evaluation:
         return self.evaluate(mesh)

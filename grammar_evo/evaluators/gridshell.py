@@ -109,37 +109,50 @@ class GridshellEvaluator(Evaluator):
     """
 
     metric_names: ClassVar[tuple[str, ...]] = ("LP", "C", "D", "S", "W")
-    units: ClassVar[dict[str, str]] = {"LP": "force·m", "C": "-", "D": "m", "S": "-",
-                                       "W": "m"}
+    units: ClassVar[dict[str, str]] = {"LP": "force·m", "C": "-", "D": "m", "S": "-", "W": "m"}
 
     def __init__(self, config: GridshellConfig | None = None):
         super().__init__(config or GridshellConfig())
 
     def _do(self, mesh: QuadMesh, stages: Stages) -> dict[str, float]:
         cfg = self.config
-        plan = relaxed_plan(mesh, stages, target_faces=cfg.target_faces, boundary=cfg.boundary,
-                            relax_config=cfg.relax, pin=cfg.pin,
-                            reject_concave=cfg.reject_concave).mesh
+        plan = relaxed_plan(
+            mesh,
+            stages,
+            target_faces=cfg.target_faces,
+            boundary=cfg.boundary,
+            relax_config=cfg.relax,
+            pin=cfg.pin,
+            reject_concave=cfg.reject_concave,
+        ).mesh
         with stages.stage("fdm"):
             found, q = form_find(plan, cfg.load, cfg.rise, cfg.force_density)
         stages.keep("form_found", found.mesh)
         with stages.stage("planarise"):
             flat = planarise(found.mesh, cfg.planarise)
         stages.keep("planarised", flat.mesh)
-        stages.info.update(force_density=q, planarise_iterations=flat.iterations,
-                           planarity=flat.planarity,
-                           planarise_converged=flat.converged,
-                           fdm_residual=float(np.abs(found.residuals[~plan.boundary_mask])
-                                              .max(initial=0.0)))
+        stages.info.update(
+            force_density=q,
+            planarise_iterations=flat.iterations,
+            planarity=flat.planarity,
+            planarise_converged=flat.converged,
+            fdm_residual=float(np.abs(found.residuals[~plan.boundary_mask]).max(initial=0.0)),
+        )
         with stages.stage("metrics"):
             curved = panel_metrics(found.mesh.vertices, found.mesh.faces)
             panels = panel_metrics(flat.mesh.vertices, flat.mesh.faces)
-        return {"LP": found.load_path, "C": curved["C"], "D": flat.deviation, "S": panels["S"],
-                "W": flat.planarity}
+        return {
+            "LP": found.load_path,
+            "C": curved["C"],
+            "D": flat.deviation,
+            "S": panels["S"],
+            "W": flat.planarity,
+        }
 
 
-def form_find(plan: DenseMesh, load: float, rise: float | None, force_density_: float
-              ) -> tuple[FDMResult, float]:
+def form_find(
+    plan: DenseMesh, load: float, rise: float | None, force_density_: float
+) -> tuple[FDMResult, float]:
     """Return the FDM equilibrium of ``plan`` (boundary fixed) under ``load`` per m² of plan,
     and its uniform force density: the one that gives ``rise``, or ``force_density_``.
 
@@ -171,6 +184,10 @@ def form_find(plan: DenseMesh, load: float, rise: float | None, force_density_: 
     u, v = mesh.edges.T
     lengths = np.linalg.norm(mesh.vertices[v] - mesh.vertices[u], axis=1)
     forces = q * lengths
-    return FDMResult(mesh=mesh, forces=forces, lengths=lengths,
-                     residuals=unit.residuals * [q, q, 1.0],
-                     load_path=float(np.sum(forces * lengths))), q
+    return FDMResult(
+        mesh=mesh,
+        forces=forces,
+        lengths=lengths,
+        residuals=unit.residuals * [q, q, 1.0],
+        load_path=float(np.sum(forces * lengths)),
+    ), q

@@ -116,14 +116,19 @@ class PillowConfig:
         check_supports(self.supports, self.support_points)
 
 
-def pillow_config(span: float = 10.0, height: float = 2.0,
-                  centre: tuple[float, float] = (5.0, 5.0), **options) -> PillowConfig:
+def pillow_config(
+    span: float = 10.0, height: float = 2.0, centre: tuple[float, float] = (5.0, 5.0), **options
+) -> PillowConfig:
     """Return a :class:`PillowConfig` whose square boundary, pillow surface and point-load
     position share one square of side ``span`` about ``centre``; ``options`` set the other
     fields."""
     origin = (centre[0] - span / 2, centre[1] - span / 2)
-    return PillowConfig(boundary=square(span, origin), surface=pillow_patch(span, height, origin),
-                        load_point=(float(centre[0]), float(centre[1])), **options)
+    return PillowConfig(
+        boundary=square(span, origin),
+        surface=pillow_patch(span, height, origin),
+        load_point=(float(centre[0]), float(centre[1])),
+        **options,
+    )
 
 
 class PillowEvaluator(Evaluator):
@@ -148,31 +153,50 @@ class PillowEvaluator(Evaluator):
         cfg = self.config
         if cfg.supports == "corners" and cfg.boundary.corners.size == 0:
             raise InvalidDesign("the boundary curve has no corners to support the frame")
-        relaxed = relaxed_plan(mesh, stages, target_faces=cfg.target_faces,
-                               boundary=cfg.boundary, relax_config=cfg.relax, pin=cfg.pin,
-                               reject_concave=cfg.reject_concave, surface=cfg.surface)
+        relaxed = relaxed_plan(
+            mesh,
+            stages,
+            target_faces=cfg.target_faces,
+            boundary=cfg.boundary,
+            relax_config=cfg.relax,
+            pin=cfg.pin,
+            reject_concave=cfg.reject_concave,
+            surface=cfg.surface,
+        )
         lifted = relaxed.mesh
         stages.keep("lifted", lifted)
         with stages.stage("metrics"):
             disparity = edge_length_disparity(lifted.vertices, lifted.edges)
         with stages.stage("frame"):
-            supports = support_nodes(lifted, relaxed.corners, relaxed.loop, cfg.supports,
-                                     cfg.support_points)
+            supports = support_nodes(
+                lifted, relaxed.corners, relaxed.loop, cfg.supports, cfg.support_points
+            )
             model, loads, (nodes, shares) = self._frame(lifted, supports)
-            result = analyse(model, loads, second_order=cfg.second_order,
-                             tol=cfg.analysis_tol, max_iter=cfg.analysis_max_iter)
-        stages.info.update(supports=supports.tolist(), load_nodes=nodes.tolist(),
-                           load_shares=shares.tolist(),
-                           analysis_iterations=result.iterations.tolist())
+            result = analyse(
+                model,
+                loads,
+                second_order=cfg.second_order,
+                tol=cfg.analysis_tol,
+                max_iter=cfg.analysis_max_iter,
+            )
+        stages.info.update(
+            supports=supports.tolist(),
+            load_nodes=nodes.tolist(),
+            load_shares=shares.tolist(),
+            analysis_iterations=result.iterations.tolist(),
+        )
         if not np.all(result.converged):
             case = ("mesh load", "point load")[int(np.flatnonzero(~result.converged)[0])]
-            raise InvalidDesign(f"second-order analysis under the {case} did not converge in "
-                                f"{cfg.analysis_max_iter} iterations")
+            raise InvalidDesign(
+                f"second-order analysis under the {case} did not converge in "
+                f"{cfg.analysis_max_iter} iterations"
+            )
         e_m, e_p = (float(e) for e in result.strain_energy)
         return {"L": disparity, "E_M": e_m, "E_P": e_p}
 
-    def _frame(self, lifted, supports: np.ndarray
-               ) -> tuple[FrameModel, np.ndarray, tuple[np.ndarray, np.ndarray]]:
+    def _frame(
+        self, lifted, supports: np.ndarray
+    ) -> tuple[FrameModel, np.ndarray, tuple[np.ndarray, np.ndarray]]:
         """The frame model, its two load cases (2, n, 6) and the point load's nodes and
         shares."""
         cfg = self.config
@@ -180,8 +204,14 @@ class PillowEvaluator(Evaluator):
         section = np.zeros(lifted.n_edges, dtype=np.int64)
         section[lifted.boundary_edges] = 1
         model = FrameModel.from_sections(
-            lifted.vertices, lifted.edges, support_mask(n, pinned=supports),
-            (cfg.inner_section, cfg.boundary_section), section, cfg.material, shear=cfg.shear)
+            lifted.vertices,
+            lifted.edges,
+            support_mask(n, pinned=supports),
+            (cfg.inner_section, cfg.boundary_section),
+            section,
+            cfg.material,
+            shear=cfg.shear,
+        )
         loads = np.zeros((2, n, 6))
         loads[0, :, 2] = -cfg.surface_load * tributary_areas(lifted.vertices, lifted.faces)
         nodes, shares = point_load_shares(lifted, cfg.load_point)

@@ -25,9 +25,17 @@ def check_pin(pin: str) -> None:
         raise ValueError(f"pin must be one of {PIN_MODES}, got {pin!r}")
 
 
-def relaxed_plan(mesh: QuadMesh, stages: Stages, *, target_faces: int, boundary: BoundaryCurve,
-                 relax_config: RelaxConfig, pin: str, reject_concave: bool,
-                 surface: BezierPatch | None = None) -> RelaxResult:
+def relaxed_plan(
+    mesh: QuadMesh,
+    stages: Stages,
+    *,
+    target_faces: int,
+    boundary: BoundaryCurve,
+    relax_config: RelaxConfig,
+    pin: str,
+    reject_concave: bool,
+    surface: BezierPatch | None = None,
+) -> RelaxResult:
     """Densify ``mesh`` and relax it on ``boundary`` (on ``surface`` if given), recording the
     stages "densify" and "relax".
 
@@ -51,18 +59,27 @@ def relaxed_plan(mesh: QuadMesh, stages: Stages, *, target_faces: int, boundary:
             pinned = np.zeros(0, dtype=np.int64)
         result = relax(dense, boundary, relax_config, pinned=pinned, surface=surface)
     stages.keep("relaxed", result.mesh)
-    stages.info.update(density=dense.density, relax_iterations=result.iterations,
-                       relax_converged=result.converged, relax_residual=result.residual)
+    stages.info.update(
+        density=dense.density,
+        relax_iterations=result.iterations,
+        relax_converged=result.converged,
+        relax_residual=result.residual,
+    )
     if not result.converged:
         # no residual in the reason: it must read the same for every design it stops
-        raise InvalidDesign(f"relaxation did not reach its tolerance in "
-                            f"{relax_config.iterations} iterations")
+        raise InvalidDesign(
+            f"relaxation did not reach its tolerance in {relax_config.iterations} iterations"
+        )
     if result.inverted.size:
-        raise InvalidDesign(f"relaxation folded {result.inverted.size} faces (first: dense "
-                            f"face {int(result.inverted[0])} of coarse face "
-                            f"{int(dense.face_origin[result.inverted[0]])})")
+        raise InvalidDesign(
+            f"relaxation folded {result.inverted.size} faces (first: dense "
+            f"face {int(result.inverted[0])} of coarse face "
+            f"{int(dense.face_origin[result.inverted[0]])})"
+        )
     if reject_concave and result.concave.size:
-        raise InvalidDesign(f"relaxation left {result.concave.size} concave faces (first: "
-                            f"dense face {int(result.concave[0])} of coarse face "
-                            f"{int(dense.face_origin[result.concave[0]])})")
+        raise InvalidDesign(
+            f"relaxation left {result.concave.size} concave faces (first: "
+            f"dense face {int(result.concave[0])} of coarse face "
+            f"{int(dense.face_origin[result.concave[0]])})"
+        )
     return result

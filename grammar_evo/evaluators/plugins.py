@@ -41,18 +41,22 @@ def resolve(reference: str, where: str = "[problem] evaluator") -> Any:
     if not module:
         found = {ep.name: ep for ep in entry_points(group=GROUP)}
         if name not in found:
-            raise ConfigError(f"{where}: no evaluator {name!r} is registered under the "
-                              f"entry-point group {GROUP!r} (registered: {sorted(found)})")
+            raise ConfigError(
+                f"{where}: no evaluator {name!r} is registered under the "
+                f"entry-point group {GROUP!r} (registered: {sorted(found)})"
+            )
         try:
             return found[name].load()
         except Exception as err:  # a plug-in's import error is its own: report it, whatever
-            raise ConfigError(f"{where}: loading the plug-in {name!r} failed: "
-                              f"{type(err).__name__}: {err}") from err
+            raise ConfigError(
+                f"{where}: loading the plug-in {name!r} failed: {type(err).__name__}: {err}"
+            ) from err
     try:
         target = importlib.import_module(module)
     except Exception as err:  # an import error of the user's module, whatever it is
-        raise ConfigError(f"{where}: cannot import {module!r}: {type(err).__name__}: {err}"
-                          ) from err
+        raise ConfigError(
+            f"{where}: cannot import {module!r}: {type(err).__name__}: {err}"
+        ) from err
     obj = target
     for part in name.split("."):
         if not hasattr(obj, part):
@@ -75,8 +79,13 @@ class PluginEvaluator:
     first evaluation of the problem's supermesh returned (see :func:`probe`).
     """
 
-    def __init__(self, reference: str, params: Mapping | None = None,
-                 metric_names: tuple[str, ...] = (), target_faces: int | None = None):
+    def __init__(
+        self,
+        reference: str,
+        params: Mapping | None = None,
+        metric_names: tuple[str, ...] = (),
+        target_faces: int | None = None,
+    ):
         self.config = _Config(reference, dict(params or {}), target_faces)
         self.metric_names = tuple(metric_names)
         self._call: Callable[[QuadMesh], Any] | None = None
@@ -95,15 +104,19 @@ class PluginEvaluator:
                 try:
                     instance = obj(**params)
                 except Exception as err:  # the user's constructor: report whatever it raised
-                    raise ConfigError(f"[problem] evaluator {self.config.reference!r}: "
-                                      f"{obj.__name__}(**evaluator_params) raised "
-                                      f"{type(err).__name__}: {err}") from err
+                    raise ConfigError(
+                        f"[problem] evaluator {self.config.reference!r}: "
+                        f"{obj.__name__}(**evaluator_params) raised "
+                        f"{type(err).__name__}: {err}"
+                    ) from err
                 self._call = instance.evaluate if hasattr(instance, "evaluate") else instance
             elif callable(obj):
                 self._call = lambda mesh: obj(mesh, **params)
             else:
-                raise ConfigError(f"[problem] evaluator {self.config.reference!r} is neither a "
-                                  f"class nor a function, got {type(obj).__name__}")
+                raise ConfigError(
+                    f"[problem] evaluator {self.config.reference!r} is neither a "
+                    f"class nor a function, got {type(obj).__name__}"
+                )
         return self._call
 
     def raw(self, mesh: QuadMesh) -> dict[str, float]:
@@ -145,16 +158,19 @@ class PluginEvaluator:
             metrics = self.raw(mesh)
             missing = [n for n in self.metric_names if n not in metrics]
             if missing:
-                reason = (f"evaluator: no metric {missing[0]!r} (returned "
-                          f"{sorted(metrics)})")
+                reason = f"evaluator: no metric {missing[0]!r} (returned {sorted(metrics)})"
         except ConfigError:
             raise
         except Exception as err:  # the user's code: any failure marks this design invalid
             reason = f"evaluator: {type(err).__name__}: {err}"
         valid = reason is None
         values = {n: metrics[n] if valid else math.nan for n in self.metric_names}
-        return Evaluation(metrics=values, valid=valid, reason=reason,
-                          timings={"total": time.perf_counter() - start})
+        return Evaluation(
+            metrics=values,
+            valid=valid,
+            reason=reason,
+            timings={"total": time.perf_counter() - start},
+        )
 
     def __call__(self, mesh: QuadMesh) -> Evaluation:
         return self.evaluate(mesh)
@@ -167,8 +183,9 @@ class PluginEvaluator:
         return f"PluginEvaluator({self.config.reference!r})"
 
 
-def probe(reference: str, params: Mapping | None, mesh: QuadMesh,
-          target_faces: int | None = None) -> PluginEvaluator:
+def probe(
+    reference: str, params: Mapping | None, mesh: QuadMesh, target_faces: int | None = None
+) -> PluginEvaluator:
     """Build the plug-in evaluator and learn its metric names from one evaluation of ``mesh``
     (the problem's supermesh), before any run starts.
 
@@ -184,8 +201,9 @@ def probe(reference: str, params: Mapping | None, mesh: QuadMesh,
     except ConfigError:
         raise
     except Exception as err:  # the user's code, on the supermesh: refuse before the run
-        raise ConfigError(f"[problem] evaluator {reference!r} fails on the supermesh: "
-                          f"{type(err).__name__}: {err}") from err
+        raise ConfigError(
+            f"[problem] evaluator {reference!r} fails on the supermesh: {type(err).__name__}: {err}"
+        ) from err
     if not metrics:
         raise ConfigError(f"[problem] evaluator {reference!r} returned no metric")
     return PluginEvaluator(reference, params, tuple(metrics), target_faces)

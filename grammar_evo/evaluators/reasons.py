@@ -21,7 +21,7 @@ REASON_CLASSES: dict[str, str] = {
     "place-order": "the coarse boundary vertices are not in order along the boundary",
     "place-other": "the boundary cannot be put on the curve",
     "relax-folded": "the relaxed pattern folds over itself (an inverted face): no surface "
-                    "can be built on it",
+    "can be built on it",
     "relax-concave": "the relaxed pattern keeps concave quads (rejected by reject_concave)",
     "relax-budget": "the relaxation did not reach its tolerance within its budget",
     "relax-singular": "the relaxation's equations are singular",

@@ -51,8 +51,17 @@ class Evaluation:
     def __reduce__(self):
         # mapping proxies do not pickle: rebuild from plain dicts (evaluations come back
         # from worker processes)
-        return (Evaluation, (dict(self.metrics), self.valid, self.reason, dict(self.timings),
-                             dict(self.geometry), dict(self.info)))
+        return (
+            Evaluation,
+            (
+                dict(self.metrics),
+                self.valid,
+                self.reason,
+                dict(self.timings),
+                dict(self.geometry),
+                dict(self.info),
+            ),
+        )
 
     @property
     def reason_class(self) -> str | None:

@@ -22,8 +22,13 @@ def check_supports(mode: str, points: Sequence[Sequence[float]]) -> None:
         raise ValueError("support_points go with supports = 'points' (at least one)")
 
 
-def support_nodes(mesh: DenseMesh, corners: np.ndarray, outer: np.ndarray, mode: str,
-                  points: Sequence[Sequence[float]] = ()) -> np.ndarray:
+def support_nodes(
+    mesh: DenseMesh,
+    corners: np.ndarray,
+    outer: np.ndarray,
+    mode: str,
+    points: Sequence[Sequence[float]] = (),
+) -> np.ndarray:
     """The supported nodes of ``mesh``, sorted.
 
     Parameters
@@ -42,8 +47,9 @@ def support_nodes(mesh: DenseMesh, corners: np.ndarray, outer: np.ndarray, mode:
     if mode == "loops":
         return np.asarray(mesh.boundary_vertices, dtype=np.int64)
     xy = mesh.vertices[:, :2]
-    nodes = [int(np.argmin(np.linalg.norm(xy - np.asarray(p, dtype=float), axis=1)))
-             for p in points]
+    nodes = [
+        int(np.argmin(np.linalg.norm(xy - np.asarray(p, dtype=float), axis=1))) for p in points
+    ]
     if len(set(nodes)) < len(nodes):
         raise InvalidDesign(f"two support points have the same nearest node {nodes}")
     return np.array(sorted(nodes), dtype=np.int64)

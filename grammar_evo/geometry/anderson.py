@@ -38,7 +38,7 @@ class AndersonMixer:
         df = f[1:] - f[:-1]
         # least squares min |f_k - dfᵀ γ| by its (tiny, regularised) normal equations
         gram = df @ df.T
-        gram.flat[::gram.shape[0] + 1] += 1e-12 * np.trace(gram) + 1e-300
+        gram.flat[:: gram.shape[0] + 1] += 1e-12 * np.trace(gram) + 1e-300
         gamma = np.linalg.solve(gram, df @ f[-1])
         gs = np.array(self._g)
         mixed = g - gamma @ (gs[1:] - gs[:-1])

@@ -36,8 +36,11 @@ def _half_cross(xyz: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, ...]:
     f0, f1, f2, f3 = faces[:, 0], faces[:, 1], faces[:, 2], faces[:, 3]
     d1 = [xyz[f2, k] - xyz[f0, k] for k in range(3)]
     d2 = [xyz[f3, k] - xyz[f1, k] for k in range(3)]
-    return (0.5 * (d1[1] * d2[2] - d1[2] * d2[1]), 0.5 * (d1[2] * d2[0] - d1[0] * d2[2]),
-            0.5 * (d1[0] * d2[1] - d1[1] * d2[0]))
+    return (
+        0.5 * (d1[1] * d2[2] - d1[2] * d2[1]),
+        0.5 * (d1[2] * d2[0] - d1[0] * d2[2]),
+        0.5 * (d1[0] * d2[1] - d1[1] * d2[0]),
+    )
 
 
 def tributary_areas(xyz: np.ndarray, faces: np.ndarray, projected: bool = False) -> np.ndarray:

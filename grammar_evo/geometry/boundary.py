@@ -37,8 +37,13 @@ def outer_loop(mesh: DenseMesh) -> np.ndarray:
     return loop if area > 0 else loop[::-1].copy()
 
 
-def _assign_corners(mesh: DenseMesh, curve: BoundaryCurve, loop: np.ndarray, coarse: np.ndarray,
-                    corner_vertices: Sequence[int] | None) -> np.ndarray:
+def _assign_corners(
+    mesh: DenseMesh,
+    curve: BoundaryCurve,
+    loop: np.ndarray,
+    coarse: np.ndarray,
+    corner_vertices: Sequence[int] | None,
+) -> np.ndarray:
     """Positions in ``coarse`` (indices into ``loop``) of the vertices put on the corners."""
     corners = curve.corners
     if corners.size == 0:
@@ -46,24 +51,27 @@ def _assign_corners(mesh: DenseMesh, curve: BoundaryCurve, loop: np.ndarray, coa
     dense_ids = loop[coarse]
     if corner_vertices is not None:
         if len(corner_vertices) != corners.size:
-            raise GeometryError(f"{len(corner_vertices)} corner vertices given for a curve with "
-                                f"{corners.size} corners")
+            raise GeometryError(
+                f"{len(corner_vertices)} corner vertices given for a curve with "
+                f"{corners.size} corners"
+            )
         where = {int(v): i for i, v in enumerate(dense_ids)}
         chosen = []
         for v in corner_vertices:
             dv = int(mesh.coarse_vertices[v]) if 0 <= v < mesh.coarse_vertices.size else -1
             if dv not in where:
-                raise GeometryError(f"corner vertex {v} is not a coarse vertex of the outer "
-                                    "boundary")
+                raise GeometryError(
+                    f"corner vertex {v} is not a coarse vertex of the outer boundary"
+                )
             chosen.append(where[dv])
         return np.array(chosen, dtype=np.int64)
     # the closest coarse vertices, or distinct ones in order where two corners share one
     return assign_corners(mesh.vertices[dense_ids, :2], curve.point(corners))
 
 
-def place_boundary(mesh: DenseMesh, curve: BoundaryCurve,
-                   corner_vertices: Sequence[int] | None = None
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def place_boundary(
+    mesh: DenseMesh, curve: BoundaryCurve, corner_vertices: Sequence[int] | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Place the outer boundary loop on ``curve``.
 
     Returns
@@ -103,20 +111,24 @@ def place_boundary(mesh: DenseMesh, curve: BoundaryCurve,
     if np.any(gaps <= 1e-9 * length):
         i = int(np.flatnonzero(gaps <= 1e-9 * length)[0])
         a, b = loop[coarse[i]], loop[coarse[(i + 1) % coarse.size]]
-        raise GeometryError(f"coarse boundary vertices {a} and {b} land on the same point of "
-                            "the boundary curve")
+        raise GeometryError(
+            f"coarse boundary vertices {a} and {b} land on the same point of the boundary curve"
+        )
     winding = gaps.sum() / length
     if abs(winding - 1.0) > 1e-6:
-        raise GeometryError(f"the coarse boundary vertices wind {winding:.0f} times around the "
-                            "boundary curve: they are not in order along it")
+        raise GeometryError(
+            f"the coarse boundary vertices wind {winding:.0f} times around the "
+            "boundary curve: they are not in order along it"
+        )
     knots = np.concatenate([[s[0]], s[0] + np.cumsum(gaps)])
     ends = np.append(coarse, loop.size)
     params = np.interp(np.arange(loop.size), ends, knots)
     return loop, params, corner_ids
 
 
-def slide_bounds(params: np.ndarray, anchors: np.ndarray, length: float
-                  ) -> tuple[np.ndarray, np.ndarray]:
+def slide_bounds(
+    params: np.ndarray, anchors: np.ndarray, length: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Arc-length bounds of each loop vertex between the anchors before and after it."""
     n = params.size
     if not anchors.any():

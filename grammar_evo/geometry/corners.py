@@ -39,9 +39,11 @@ def assign_corners(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """
     n, k = len(points), len(corners)
     if n < k:
-        raise GeometryError(f"the outer boundary has {n} coarse vertices for the {k} corners "
-                            "of the boundary curve: fewer vertices than supports")
-    dist = np.sum((points[None, :, :] - corners[:, None, :]) ** 2, axis=2)   # (k, n)
+        raise GeometryError(
+            f"the outer boundary has {n} coarse vertices for the {k} corners "
+            "of the boundary curve: fewer vertices than supports"
+        )
+    dist = np.sum((points[None, :, :] - corners[:, None, :]) ** 2, axis=2)  # (k, n)
     nearest = dist.argmin(axis=1)
     if np.unique(nearest).size == k:
         return nearest

@@ -61,8 +61,9 @@ class Ellipse(BoundaryCurve):
 
     def __post_init__(self) -> None:
         if not (self.a > 0 and self.b > 0 and np.isfinite(self.a) and np.isfinite(self.b)):
-            raise ConfigError(f"Ellipse semi-axes must be finite and positive, got a={self.a}, "
-                              f"b={self.b}")
+            raise ConfigError(
+                f"Ellipse semi-axes must be finite and positive, got a={self.a}, b={self.b}"
+            )
         object.__setattr__(self, "centre", (float(self.centre[0]), float(self.centre[1])))
         angles = np.linspace(0.0, 2 * np.pi, _ELLIPSE_SAMPLES + 1)
         # arc length by Simpson's rule on each sample interval (speed at the midpoints)
@@ -70,8 +71,9 @@ class Ellipse(BoundaryCurve):
         speed = np.hypot(self.a * np.sin(angles), self.b * np.cos(angles))
         speed_mid = np.hypot(self.a * np.sin(mid), self.b * np.cos(mid))
         step = np.diff(angles)
-        lengths = np.concatenate([[0.0], np.cumsum(step / 6 * (speed[:-1] + 4 * speed_mid
-                                                               + speed[1:]))])
+        lengths = np.concatenate(
+            [[0.0], np.cumsum(step / 6 * (speed[:-1] + 4 * speed_mid + speed[1:]))]
+        )
         object.__setattr__(self, "_angles", angles)
         object.__setattr__(self, "_lengths", lengths)
 
@@ -84,8 +86,9 @@ class Ellipse(BoundaryCurve):
 
     def point(self, s: np.ndarray) -> np.ndarray:
         t = self._angle(s)
-        return np.column_stack([self.centre[0] + self.a * np.cos(t),
-                                self.centre[1] + self.b * np.sin(t)])
+        return np.column_stack(
+            [self.centre[0] + self.a * np.cos(t), self.centre[1] + self.b * np.sin(t)]
+        )
 
     def tangent(self, s: np.ndarray) -> np.ndarray:
         t = self._angle(s)
@@ -99,15 +102,20 @@ class Ellipse(BoundaryCurve):
         # nearest point and not on another stationary one (the farthest, for a point near
         # the centre)
         samples = np.linspace(0.0, 2 * np.pi, 256, endpoint=False)
-        dist = ((a * np.cos(samples)[None] - p[:, :1]) ** 2
-                + (b * np.sin(samples)[None] - p[:, 1:]) ** 2)
+        dist = (a * np.cos(samples)[None] - p[:, :1]) ** 2 + (
+            b * np.sin(samples)[None] - p[:, 1:]
+        ) ** 2
         t = samples[np.argmin(dist, axis=1)]
         for _ in range(30):
             c, s = np.cos(t), np.sin(t)
             # d/dt of |P(t) - p|² / 2 and its derivative
             g = (a * c - p[:, 0]) * (-a * s) + (b * s - p[:, 1]) * (b * c)
-            h = (a * s) ** 2 + (b * c) ** 2 + (a * c - p[:, 0]) * (-a * c) \
+            h = (
+                (a * s) ** 2
+                + (b * c) ** 2
+                + (a * c - p[:, 0]) * (-a * c)
                 + (b * s - p[:, 1]) * (-b * s)
+            )
             step = np.where(h > 0, g / np.where(h > 0, h, 1.0), 0.1 * np.sign(g))
             t = t - np.clip(step, -0.5, 0.5)
             if np.max(np.abs(step)) < 1e-13:
@@ -151,8 +159,14 @@ class Polygon(BoundaryCurve):
         if area <= 0:
             raise ConfigError("Polygon points must run counter-clockwise")
         before = np.roll(seg, 1, axis=0)
-        turn = np.degrees(np.abs(np.arctan2(before[:, 0] * seg[:, 1] - before[:, 1] * seg[:, 0],
-                                            np.sum(before * seg, axis=1))))
+        turn = np.degrees(
+            np.abs(
+                np.arctan2(
+                    before[:, 0] * seg[:, 1] - before[:, 1] * seg[:, 0],
+                    np.sum(before * seg, axis=1),
+                )
+            )
+        )
         lengths = np.concatenate([[0.0], np.cumsum(seg_len)])
         object.__setattr__(self, "_xy", np.vstack([xy, xy[:1]]))
         object.__setattr__(self, "_lengths", lengths)
@@ -168,8 +182,12 @@ class Polygon(BoundaryCurve):
 
     def point(self, s: np.ndarray) -> np.ndarray:
         s = np.mod(s, self.length)
-        return np.column_stack([np.interp(s, self._lengths, self._xy[:, 0]),
-                                np.interp(s, self._lengths, self._xy[:, 1])])
+        return np.column_stack(
+            [
+                np.interp(s, self._lengths, self._xy[:, 0]),
+                np.interp(s, self._lengths, self._xy[:, 1]),
+            ]
+        )
 
     def tangent(self, s: np.ndarray) -> np.ndarray:
         s = np.mod(s, self.length)

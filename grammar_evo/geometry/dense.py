@@ -24,8 +24,17 @@ from grammar_evo.linalg.ordering import rcm_order
 from grammar_evo.mesh.quadmesh import successor_loops
 
 _TOPOLOGY_CACHES = (
-    "is_triangle", "corner_count", "edges", "edge_faces", "boundary_edges", "boundary_loops",
-    "boundary_vertices", "boundary_mask", "incidence", "centroid_operator", "vertex_order",
+    "is_triangle",
+    "corner_count",
+    "edges",
+    "edge_faces",
+    "boundary_edges",
+    "boundary_loops",
+    "boundary_vertices",
+    "boundary_mask",
+    "incidence",
+    "centroid_operator",
+    "vertex_order",
 )
 
 
@@ -66,9 +75,7 @@ class DenseMesh:
     faces: np.ndarray
     coarse_vertices: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     coarse_edges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
-    coarse_edge_paths: np.ndarray = field(
-        default_factory=lambda: np.zeros((0, 1), dtype=np.int64)
-    )
+    coarse_edge_paths: np.ndarray = field(default_factory=lambda: np.zeros((0, 1), dtype=np.int64))
     face_origin: np.ndarray | None = None
     density: int = 0
 
@@ -86,15 +93,19 @@ class DenseMesh:
             raise MeshError(f"dense faces must have shape (F, 4), got {faces.shape}")
         bad = np.flatnonzero(((faces < 0) | (faces >= len(xyz))).any(axis=1))
         if bad.size:
-            raise MeshError(f"dense face {bad[0]} {faces[bad[0]].tolist()} has a vertex index "
-                            f"out of range ({len(xyz)} vertices)")
+            raise MeshError(
+                f"dense face {bad[0]} {faces[bad[0]].tolist()} has a vertex index "
+                f"out of range ({len(xyz)} vertices)"
+            )
         s = np.sort(faces, axis=1)
         distinct = 1 + (np.diff(s, axis=1) != 0).sum(axis=1)
         tri = faces[:, 2] == faces[:, 3]
         bad = np.flatnonzero((distinct < 3) | (tri & (distinct != 3)) | (~tri & (distinct != 4)))
         if bad.size:
-            raise MeshError(f"dense face {bad[0]} {faces[bad[0]].tolist()} is neither a quad nor "
-                            "a triangle (a, b, c, c)")
+            raise MeshError(
+                f"dense face {bad[0]} {faces[bad[0]].tolist()} is neither a quad nor "
+                "a triangle (a, b, c, c)"
+            )
         origin = self.face_origin
         origin = np.full(len(faces), -1, dtype=np.int64) if origin is None else np.array(origin)
         if origin.shape != (len(faces),):
@@ -103,12 +114,12 @@ class DenseMesh:
         object.__setattr__(self, "faces", _readonly(faces))
         object.__setattr__(self, "face_origin", _readonly(origin.astype(np.int64)))
         for name in ("coarse_vertices", "coarse_edges", "coarse_edge_paths"):
-            object.__setattr__(self, name, _readonly(np.array(getattr(self, name),
-                                                              dtype=np.int64)))
+            object.__setattr__(self, name, _readonly(np.array(getattr(self, name), dtype=np.int64)))
 
     @classmethod
-    def from_polygons(cls, vertices: np.ndarray | Sequence, polygons: Sequence[Sequence[int]]
-                      ) -> DenseMesh:
+    def from_polygons(
+        cls, vertices: np.ndarray | Sequence, polygons: Sequence[Sequence[int]]
+    ) -> DenseMesh:
         """Build a dense mesh from faces given as 3- or 4-sequences.
 
         Raises
@@ -185,8 +196,10 @@ class DenseMesh:
         slot = index * 2 + side
         bad = np.flatnonzero(np.bincount(slot, minlength=2 * self.n_edges) > 1)
         if bad.size:
-            raise MeshError(f"dense edge {self.edges[bad[0] // 2].tolist()} is run in the same "
-                            "direction by two faces (inconsistent orientation or non-manifold)")
+            raise MeshError(
+                f"dense edge {self.edges[bad[0] // 2].tolist()} is run in the same "
+                "direction by two faces (inconsistent orientation or non-manifold)"
+            )
         out = np.full((self.n_edges, 2), -1, dtype=np.int64)
         out[index, side] = face
         return _readonly(out)
@@ -253,8 +266,10 @@ class DenseMesh:
     # ------------------------------------------------------------------ values
     def polygons(self) -> list[tuple[int, ...]]:
         """Faces as tuples of their distinct corners (3 or 4)."""
-        return [tuple(f[:3]) if t else tuple(f) for f, t in
-                zip(self.faces.tolist(), self.is_triangle.tolist(), strict=True)]
+        return [
+            tuple(f[:3]) if t else tuple(f)
+            for f, t in zip(self.faces.tolist(), self.is_triangle.tolist(), strict=True)
+        ]
 
     def with_vertices(self, vertices: np.ndarray) -> DenseMesh:
         """Return the same mesh with other vertex positions (topology caches carried over).
@@ -271,8 +286,14 @@ class DenseMesh:
         if bad.size:
             raise MeshError(f"dense vertex {bad[0]} has a non-finite position {xyz[bad[0]]}")
         new = object.__new__(DenseMesh)
-        for name in ("faces", "coarse_vertices", "coarse_edges", "coarse_edge_paths",
-                     "face_origin", "density"):
+        for name in (
+            "faces",
+            "coarse_vertices",
+            "coarse_edges",
+            "coarse_edge_paths",
+            "face_origin",
+            "density",
+        ):
             object.__setattr__(new, name, getattr(self, name))
         object.__setattr__(new, "vertices", _readonly(xyz))
         for name in (*_TOPOLOGY_CACHES, "_halfedges", "_corner_pairs"):
@@ -288,5 +309,7 @@ class DenseMesh:
                 value.setflags(write=False)
 
     def __repr__(self) -> str:
-        return (f"DenseMesh({self.n_vertices} vertices, {self.n_faces} faces, "
-                f"{int(self.is_triangle.sum())} triangles, density {self.density})")
+        return (
+            f"DenseMesh({self.n_vertices} vertices, {self.n_faces} faces, "
+            f"{int(self.is_triangle.sum())} triangles, density {self.density})"
+        )

@@ -61,8 +61,9 @@ def densify(mesh: QuadMesh, density: int) -> DenseMesh:
     paths[:, 0], paths[:, d] = edges[:, 0], edges[:, 1]
     paths[:, 1:d] = nc + np.arange(m * (d - 1)).reshape(m, d - 1)
     t = np.arange(1, d) / d
-    edge_xyz = xyz[edges[:, 0], None] + t[None, :, None] * (xyz[edges[:, 1]] - xyz[edges[:, 0]])[
-        :, None]
+    edge_xyz = (
+        xyz[edges[:, 0], None] + t[None, :, None] * (xyz[edges[:, 1]] - xyz[edges[:, 0]])[:, None]
+    )
 
     # the path along each side (x -> y) of each face; a pole side (p, p) stays at p
     x, y = faces, np.roll(faces, -1, axis=1)
@@ -76,7 +77,8 @@ def densify(mesh: QuadMesh, density: int) -> DenseMesh:
     grid = np.empty((n_faces, d + 1, d + 1), dtype=np.int64)
     first_inner = nc + m * (d - 1)
     grid[:, 1:d, 1:d] = first_inner + np.arange(n_faces * (d - 1) ** 2).reshape(
-        n_faces, d - 1, d - 1)
+        n_faces, d - 1, d - 1
+    )
     grid[:, :, 0] = sides[:, 0]
     grid[:, d, :] = sides[:, 1]
     grid[:, :, d] = sides[:, 2, ::-1]
@@ -85,12 +87,17 @@ def densify(mesh: QuadMesh, density: int) -> DenseMesh:
     s = np.arange(1, d) / d
     si, tj = s[:, None, None], s[None, :, None]
     c = xyz[faces]  # (F, 4, 3)
-    inner_xyz = ((1 - si) * (1 - tj) * c[:, None, None, 0] + si * (1 - tj) * c[:, None, None, 1]
-                 + si * tj * c[:, None, None, 2] + (1 - si) * tj * c[:, None, None, 3])
+    inner_xyz = (
+        (1 - si) * (1 - tj) * c[:, None, None, 0]
+        + si * (1 - tj) * c[:, None, None, 1]
+        + si * tj * c[:, None, None, 2]
+        + (1 - si) * tj * c[:, None, None, 3]
+    )
 
     vertices = np.concatenate([xyz, edge_xyz.reshape(-1, 3), inner_xyz.reshape(-1, 3)])
-    dense_faces = np.stack([grid[:, :-1, :-1], grid[:, 1:, :-1], grid[:, 1:, 1:],
-                            grid[:, :-1, 1:]], axis=-1).reshape(-1, 4)
+    dense_faces = np.stack(
+        [grid[:, :-1, :-1], grid[:, 1:, :-1], grid[:, 1:, 1:], grid[:, :-1, 1:]], axis=-1
+    ).reshape(-1, 4)
     return DenseMesh(
         vertices=vertices,
         faces=dense_faces,

@@ -48,8 +48,9 @@ class FDMResult:
     load_path: float
 
 
-def force_density(mesh: DenseMesh, fixed: np.ndarray, q: float | np.ndarray,
-                  loads: np.ndarray) -> FDMResult:
+def force_density(
+    mesh: DenseMesh, fixed: np.ndarray, q: float | np.ndarray, loads: np.ndarray
+) -> FDMResult:
     """Return the equilibrium of ``mesh`` with vertices ``fixed`` held, force densities ``q``
     on its edges and nodal ``loads``.
 
@@ -78,8 +79,10 @@ def force_density(mesh: DenseMesh, fixed: np.ndarray, q: float | np.ndarray,
     q = np.broadcast_to(np.asarray(q, dtype=float), (edges.shape[0],))
     bad = np.flatnonzero(~(np.isfinite(q) & (q > 0)))
     if bad.size:
-        raise ValueError(f"edge {bad[0]} {edges[bad[0]].tolist()} has force density "
-                         f"{q[bad[0]]}: force densities must be positive")
+        raise ValueError(
+            f"edge {bad[0]} {edges[bad[0]].tolist()} has force density "
+            f"{q[bad[0]]}: force densities must be positive"
+        )
     loads = np.asarray(loads, dtype=float)
     if loads.shape != (n, 3):
         raise ValueError(f"loads must have shape ({n}, 3), got {loads.shape}")
@@ -100,9 +103,11 @@ def force_density(mesh: DenseMesh, fixed: np.ndarray, q: float | np.ndarray,
         loose = unheld_part(n, edges, mask)
         if loose.size:
             size = "1 vertex" if loose.size == 1 else f"{loose.size} vertices"
-            raise GeometryError(f"force density equations are singular: free vertex "
-                                f"{loose[0]} is in a connected part of {size} joined to no "
-                                f"fixed vertex")
+            raise GeometryError(
+                f"force density equations are singular: free vertex "
+                f"{loose[0]} is in a connected part of {size} joined to no "
+                f"fixed vertex"
+            )
         index = np.full(n, -1, dtype=np.int64)
         index[free] = np.arange(free.size)
         rows = np.concatenate([u, v, u, v])
@@ -115,8 +120,9 @@ def force_density(mesh: DenseMesh, fixed: np.ndarray, q: float | np.ndarray,
         try:
             factor = pattern.factorise(values[keep])
         except SingularMatrixError as err:
-            raise GeometryError(f"force density equations are singular at free vertex "
-                                f"{free[err.index]} ({err})") from err
+            raise GeometryError(
+                f"force density equations are singular at free vertex {free[err.index]} ({err})"
+            ) from err
         # the fixed vertices' pull on the free ones moves to the right-hand side
         coupled = (index[rows] >= 0) & (index[cols] < 0)
         rhs = np.take(loads, free, 0)
@@ -131,5 +137,10 @@ def force_density(mesh: DenseMesh, fixed: np.ndarray, q: float | np.ndarray,
     for k in range(3):
         residuals[:, k] += np.bincount(u, pull[:, k], n) - np.bincount(v, pull[:, k], n)
     forces = q * lengths
-    return FDMResult(mesh=mesh.with_vertices(xyz), forces=forces, lengths=lengths,
-                     residuals=residuals, load_path=float(np.sum(np.abs(forces) * lengths)))
+    return FDMResult(
+        mesh=mesh.with_vertices(xyz),
+        forces=forces,
+        lengths=lengths,
+        residuals=residuals,
+        load_path=float(np.sum(np.abs(forces) * lengths)),
+    )

@@ -17,8 +17,9 @@ from grammar_evo.geometry.dense import DenseMesh
 _NEWTON_STEPS = 30
 
 
-def bilinear_parameters(corners: np.ndarray, point: np.ndarray, tol: float = 1e-13
-                        ) -> np.ndarray | None:
+def bilinear_parameters(
+    corners: np.ndarray, point: np.ndarray, tol: float = 1e-13
+) -> np.ndarray | None:
     """Parameters ``(s, t)`` with ``x(s, t) = point`` for the bilinear map of the plan quad
     ``corners`` (4, 2), ``x(s, t) = (1-s)(1-t) c0 + s(1-t) c1 + s t c2 + (1-s) t c3``;
     None if Newton's method does not converge from the centre."""
@@ -44,8 +45,9 @@ def bilinear_weights(s: float, t: float) -> np.ndarray:
     return np.array([(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t])
 
 
-def point_load_shares(mesh: DenseMesh, point: tuple[float, float] | np.ndarray,
-                      tol: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+def point_load_shares(
+    mesh: DenseMesh, point: tuple[float, float] | np.ndarray, tol: float = 1e-9
+) -> tuple[np.ndarray, np.ndarray]:
     """Return ``(nodes, weights)``: the nodes sharing a vertical load at plan ``point`` and
     their shares (adding up to 1), from the first face whose plan contains it.
 
@@ -60,8 +62,9 @@ def point_load_shares(mesh: DenseMesh, point: tuple[float, float] | np.ndarray,
     p = np.asarray(point, dtype=float).reshape(2)
     corners = mesh.vertices[mesh.faces, :2]  # (F, 4, 2)
     margin = tol * float(np.ptp(mesh.vertices[:, :2], axis=0).max(initial=1.0))
-    inside = np.all((corners.min(axis=1) - margin <= p) & (p <= corners.max(axis=1) + margin),
-                    axis=1)
+    inside = np.all(
+        (corners.min(axis=1) - margin <= p) & (p <= corners.max(axis=1) + margin), axis=1
+    )
     for f in np.flatnonzero(inside):
         if mesh.is_triangle[f]:
             a, b, c = corners[f, :3]

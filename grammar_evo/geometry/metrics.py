@@ -38,8 +38,9 @@ def face_curvatures(xyz: np.ndarray, faces: np.ndarray) -> np.ndarray:
     parallel = n_len <= 1e-12 * l1 * l2
     # parallel diagonals (a degenerate quad): the distance between the parallel lines
     across = np.linalg.norm(np.cross(offset, d1), axis=1) / np.where(l1 > 0, l1, 1.0)
-    dl = np.where(parallel, across,
-                  np.abs(np.sum(offset * n, axis=1)) / np.where(parallel, 1.0, n_len))
+    dl = np.where(
+        parallel, across, np.abs(np.sum(offset * n, axis=1)) / np.where(parallel, 1.0, n_len)
+    )
     total = l1 + l2
     c = 2.0 * dl / np.where(total > 0, total, 1.0)
     return np.where(faces[:, 2] == faces[:, 3], 0.0, c)
@@ -89,8 +90,10 @@ def area_weighted_mean(values: np.ndarray, areas: np.ndarray) -> float:
 def panel_metrics(xyz: np.ndarray, faces: np.ndarray) -> dict[str, float]:
     """Area-weighted mean curvature ``C`` and skewness ``S`` of the faces."""
     areas = face_areas(np.asarray(xyz, dtype=float), faces)
-    return {"C": area_weighted_mean(face_curvatures(xyz, faces), areas),
-            "S": area_weighted_mean(face_skewnesses(xyz, faces), areas)}
+    return {
+        "C": area_weighted_mean(face_curvatures(xyz, faces), areas),
+        "S": area_weighted_mean(face_skewnesses(xyz, faces), areas),
+    }
 
 
 def edge_lengths(xyz: np.ndarray, edges: np.ndarray) -> np.ndarray:

@@ -105,8 +105,14 @@ class PlanariseResult:
     deviation: float
 
 
-def smallest_eigenvectors(sxx: np.ndarray, sxy: np.ndarray, sxz: np.ndarray, syy: np.ndarray,
-                          syz: np.ndarray, szz: np.ndarray) -> tuple[np.ndarray, ...]:
+def smallest_eigenvectors(
+    sxx: np.ndarray,
+    sxy: np.ndarray,
+    sxz: np.ndarray,
+    syy: np.ndarray,
+    syz: np.ndarray,
+    szz: np.ndarray,
+) -> tuple[np.ndarray, ...]:
     """Unit eigenvectors ``(x, y, z)`` of the smallest eigenvalues of symmetric 3 × 3 matrices
     given by their six distinct entries (arrays of one shape).
 
@@ -125,27 +131,42 @@ def smallest_eigenvectors(sxx: np.ndarray, sxy: np.ndarray, sxz: np.ndarray, syy
     # cross products are parallel to the eigenvector; the largest is the most accurate
     best = (sxy * syz - sxz * d, sxz * sxy - a * syz, a * d - sxy * sxy)
     best_norm = best[0] ** 2 + best[1] ** 2 + best[2] ** 2
-    for other in ((sxy * f - sxz * syz, sxz * sxz - a * f, a * syz - sxy * sxz),
-                  (d * f - syz * syz, syz * sxz - sxy * f, sxy * syz - d * sxz)):
+    for other in (
+        (sxy * f - sxz * syz, sxz * sxz - a * f, a * syz - sxy * sxz),
+        (d * f - syz * syz, syz * sxz - sxy * f, sxy * syz - d * sxz),
+    ):
         norm = other[0] ** 2 + other[1] ** 2 + other[2] ** 2
         take = norm > best_norm
         best = tuple(np.where(take, o, b) for o, b in zip(other, best, strict=True))
         best_norm = np.where(take, norm, best_norm)
-    scale = np.maximum(np.maximum(np.abs(sxx), np.abs(syy)), np.abs(szz)) + np.abs(sxy) \
-        + np.abs(sxz) + np.abs(syz)
+    scale = (
+        np.maximum(np.maximum(np.abs(sxx), np.abs(syy)), np.abs(szz))
+        + np.abs(sxy)
+        + np.abs(sxz)
+        + np.abs(syz)
+    )
     # a repeated smallest eigenvalue leaves every cross product at rounding level
     degenerate = best_norm <= (1e-12 * scale * scale) ** 2
     inv = 1.0 / np.sqrt(np.where(degenerate, 1.0, best_norm))
-    return (np.where(degenerate, 0.0, best[0] * inv), np.where(degenerate, 0.0, best[1] * inv),
-            np.where(degenerate, 1.0, best[2] * inv))
+    return (
+        np.where(degenerate, 0.0, best[0] * inv),
+        np.where(degenerate, 0.0, best[1] * inv),
+        np.where(degenerate, 1.0, best[2] * inv),
+    )
 
 
 def _fit(px: np.ndarray, py: np.ndarray, pz: np.ndarray) -> tuple[np.ndarray, ...]:
     """Centred coordinates (4, k) and unit normals of the least-squares planes of the
     quadruples whose coordinates are the columns of ``px, py, pz`` (4, k)."""
     dx, dy, dz = px - 0.25 * _sum4(px), py - 0.25 * _sum4(py), pz - 0.25 * _sum4(pz)
-    nx, ny, nz = smallest_eigenvectors(_sum4(dx * dx), _sum4(dx * dy), _sum4(dx * dz),
-                                       _sum4(dy * dy), _sum4(dy * dz), _sum4(dz * dz))
+    nx, ny, nz = smallest_eigenvectors(
+        _sum4(dx * dx),
+        _sum4(dx * dy),
+        _sum4(dx * dz),
+        _sum4(dy * dy),
+        _sum4(dy * dz),
+        _sum4(dz * dz),
+    )
     return dx, dy, dz, nx, ny, nz
 
 
@@ -196,8 +217,7 @@ class _Constraints:
         group_size = np.repeat(size, size)
         # every ordered pair of incidences at one vertex: incidence i with each of its group
         left = np.repeat(np.arange(vertex.size), group_size)
-        offset = np.arange(left.size) - np.repeat(np.cumsum(group_size) - group_size,
-                                                  group_size)
+        offset = np.arange(left.size) - np.repeat(np.cumsum(group_size) - group_size, group_size)
         right = np.repeat(first, size)[left] + offset
         m = active.size
         rows, cols = index[face[left]], index[face[right]]
@@ -212,8 +232,9 @@ class _Constraints:
         self.inv_weight = 1.0 / weight[vertex[left]]
         self.diagonal = np.flatnonzero(left == right)
         self.row = index[face]
-        self.pattern = BandedPattern(m, np.r_[rows, np.arange(m)], np.r_[cols, np.arange(m)],
-                                     order=order)
+        self.pattern = BandedPattern(
+            m, np.r_[rows, np.arange(m)], np.r_[cols, np.arange(m)], order=order
+        )
         self.moved, self.first = vertex[first], first
         self.inv_moved_weight = 1.0 / weight[self.moved]
 
@@ -245,10 +266,13 @@ class _Constraints:
         c, grads = self.gradients(y_t)
         g = np.take(grads, self.slot, axis=1)  # (3, i): the gradient at each incidence
         gap = np.take(start_t - y_t, self.vertex, axis=1)
-        rhs = c[self.active] + np.bincount(self.row, np.einsum("ij,ij->j", g, gap),
-                                           self.active.size)
-        coupling = np.einsum("ij,ij->j", np.take(g, self.left, axis=1),
-                             np.take(g, self.right, axis=1)) * self.inv_weight
+        rhs = c[self.active] + np.bincount(
+            self.row, np.einsum("ij,ij->j", g, gap), self.active.size
+        )
+        coupling = (
+            np.einsum("ij,ij->j", np.take(g, self.left, axis=1), np.take(g, self.right, axis=1))
+            * self.inv_weight
+        )
         m = self.active.size
         # a small ridge keeps dependent or unmeetable constraints from blowing the step up
         ridge = np.full(m, 1e-12 * (coupling[self.diagonal].sum() / m if m else 1.0) + 1e-300)
@@ -260,8 +284,9 @@ class _Constraints:
         return out
 
 
-def planarise(mesh: DenseMesh, config: PlanariseConfig = PlanariseConfig(),
-              fixed: np.ndarray | None = None) -> PlanariseResult:
+def planarise(
+    mesh: DenseMesh, config: PlanariseConfig = PlanariseConfig(), fixed: np.ndarray | None = None
+) -> PlanariseResult:
     """Return the nearest mesh to ``mesh`` whose quads are planar (see the module docstring).
 
     The Gauss–Newton iterates are Anderson-mixed (the plain iteration contracts by about
@@ -313,6 +338,10 @@ def planarise(mesh: DenseMesh, config: PlanariseConfig = PlanariseConfig(),
         y = np.ascontiguousarray(y_t.T)
     warp = float(quad_warps(y, quads).max(initial=0.0))
     move = np.linalg.norm(y - start, axis=1)
-    return PlanariseResult(mesh=mesh.with_vertices(y), iterations=done, planarity=warp,
-                           converged=warp <= config.tolerance,
-                           deviation=float(move.mean()) if n else 0.0)
+    return PlanariseResult(
+        mesh=mesh.with_vertices(y),
+        iterations=done,
+        planarity=warp,
+        converged=warp <= config.tolerance,
+        deviation=float(move.mean()) if n else 0.0,
+    )

@@ -133,8 +133,9 @@ class RelaxResult:
     concave: np.ndarray
 
 
-def orientation_defects(xy: np.ndarray, mesh: DenseMesh, tol: float = 1e-6
-                        ) -> tuple[np.ndarray, np.ndarray]:
+def orientation_defects(
+    xy: np.ndarray, mesh: DenseMesh, tol: float = 1e-6
+) -> tuple[np.ndarray, np.ndarray]:
     """Return ``(inverted, concave)`` face indices of a counter-clockwise plan mesh.
 
     A face is inverted when its signed area is at most ``tol`` × the mean face area or one of
@@ -157,8 +158,13 @@ def orientation_defects(xy: np.ndarray, mesh: DenseMesh, tol: float = 1e-6
     return np.flatnonzero(inverted), np.flatnonzero(reflex & ~inverted)
 
 
-def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConfig(),
-          pinned: Sequence[int] = (), surface: BezierPatch | None = None) -> RelaxResult:
+def relax(
+    mesh: DenseMesh,
+    curve: BoundaryCurve,
+    config: RelaxConfig = RelaxConfig(),
+    pinned: Sequence[int] = (),
+    surface: BezierPatch | None = None,
+) -> RelaxResult:
     """Return the relaxation of ``mesh`` with its outer boundary sliding on ``curve``, in plan
     or, given ``surface``, on that surface.
 
@@ -185,8 +191,9 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
     pinned = np.asarray(pinned, dtype=np.int64).reshape(-1)
     on_loop = np.isin(pinned, loop)
     if not on_loop.all():
-        raise GeometryError(f"pinned vertex {int(pinned[~on_loop][0])} is not on the outer "
-                            "boundary")
+        raise GeometryError(
+            f"pinned vertex {int(pinned[~on_loop][0])} is not on the outer boundary"
+        )
     anchors = np.isin(loop, np.concatenate([corner_ids, pinned]))
     slide = ~anchors
     lo, hi = slide_bounds(params, anchors, curve.length)
@@ -198,8 +205,8 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
 
     def unpack(z: np.ndarray) -> np.ndarray:
         out = xy.copy()
-        out[system.free] = z[:2 * nf].reshape(nf, 2)
-        out[system.sliding] = curve.point(z[2 * nf:])
+        out[system.free] = z[: 2 * nf].reshape(nf, 2)
+        out[system.sliding] = curve.point(z[2 * nf :])
         return out
 
     def lift(at: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
@@ -219,7 +226,7 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
         at = unpack(z)
         points, slopes = lift(at)
         w = system.weights(points)
-        s = z[2 * nf:]
+        s = z[2 * nf :]
         tangents = curve.tangent(s)
         gradient = system.plan_gradient(points, w, slopes)
         if refresh:
@@ -249,17 +256,24 @@ def relax(mesh: DenseMesh, curve: BoundaryCurve, config: RelaxConfig = RelaxConf
             best = min(best, residual)
             g = z + config.damping * (g - z)
             z = mixer.mix(z, g)
-            z[2 * nf:] = np.clip(z[2 * nf:], lo, hi)
+            z[2 * nf :] = np.clip(z[2 * nf :], lo, hi)
     except np.linalg.LinAlgError as err:
         raise GeometryError(f"the smoothing equations are singular: {err}") from err
     xy = unpack(z)
     params = params.copy()
-    params[slide] = z[2 * nf:]
+    params[slide] = z[2 * nf :]
     height = np.zeros(len(xy)) if surface is None else surface.height(surface.clamp(xy))
     relaxed = mesh.with_vertices(np.column_stack([xy, height]))
     inverted, concave = orientation_defects(xy, relaxed)
-    return RelaxResult(mesh=relaxed, iterations=done, converged=residual <= stop,
-                       residual=residual, loop=loop, params=params, corners=corner_ids,
-                       pinned=loop[anchors],
-                       inverted=inverted, concave=concave)
-
+    return RelaxResult(
+        mesh=relaxed,
+        iterations=done,
+        converged=residual <= stop,
+        residual=residual,
+        loop=loop,
+        params=params,
+        corners=corner_ids,
+        pinned=loop[anchors],
+        inverted=inverted,
+        concave=concave,
+    )

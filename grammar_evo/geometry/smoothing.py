@@ -78,8 +78,9 @@ class SmoothingSystem:
         self._ff = ff
         order = mesh.vertex_order
         order = free_index[order[free_index[order] >= 0]]
-        self.pattern = BandedPattern(self.free.size, free_index[va[ff]], free_index[vb[ff]],
-                                     order=order)
+        self.pattern = BandedPattern(
+            self.free.size, free_index[va[ff]], free_index[vb[ff]], order=order
+        )
         ss = np.flatnonzero((slide_index[va] >= 0) & (slide_index[vb] >= 0))
         self._ss = ss
         self._ss_a, self._ss_b = slide_index[va[ss]], slide_index[vb[ss]]
@@ -110,8 +111,9 @@ class SmoothingSystem:
             out[:, k] = np.bincount(a, d, n) - np.bincount(b, d, n)
         return out
 
-    def plan_gradient(self, points: np.ndarray, weights: np.ndarray,
-                      slopes: np.ndarray | None) -> np.ndarray:
+    def plan_gradient(
+        self, points: np.ndarray, weights: np.ndarray, slopes: np.ndarray | None
+    ) -> np.ndarray:
         """``∂E/∂(x, y)`` (n, 2): of plan points, or of points (n, 3) on a height field with
         ``slopes`` (n, 2) ``(∂z/∂x, ∂z/∂y)``."""
         g = self.gradient(points, weights)
@@ -146,11 +148,12 @@ class SmoothingSystem:
         schur -= half.T @ half
         schur *= tangents @ tangents.T
         # a loop that nothing pins may turn as a whole: keep that mode determined
-        schur.flat[::ns + 1] += 1e-10 * np.abs(schur.diagonal()).max(initial=0.0)
+        schur.flat[:: ns + 1] += 1e-10 * np.abs(schur.diagonal()).max(initial=0.0)
         return half, cho_factor(schur, check_finite=False)
 
-    def coupled_step(self, gradient: np.ndarray, tangents: np.ndarray, interior, coupled
-                     ) -> tuple[np.ndarray, np.ndarray]:
+    def coupled_step(
+        self, gradient: np.ndarray, tangents: np.ndarray, interior, coupled
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Moves (nf, 2) of the free vertices and shifts (ns,) of the sliding ones that zero
         the plan ``gradient`` (n, 2) of the joint equations (see :meth:`coupled_factor`)."""
         rhs = -np.take(gradient, self.free, 0)
@@ -160,8 +163,12 @@ class SmoothingSystem:
         # with A = RᵀR, the coupling enters as R⁻ᵀ L_fs (``half``): one solve split in two
         forward = interior.half_solve(rhs) if self.free.size else rhs
         pull = half.T @ forward
-        shift = cho_solve(schur, -np.sum(np.take(gradient, self.sliding, 0) * tangents, axis=1)
-                          - np.sum(pull * tangents, axis=1), check_finite=False)
+        shift = cho_solve(
+            schur,
+            -np.sum(np.take(gradient, self.sliding, 0) * tangents, axis=1)
+            - np.sum(pull * tangents, axis=1),
+            check_finite=False,
+        )
         if not self.free.size:
             return rhs, shift
         return interior.back_solve(forward - half @ (shift[:, None] * tangents)), shift

@@ -44,8 +44,9 @@ class BezierPatch:
     def __post_init__(self) -> None:
         net = np.array(self.control_z, dtype=float)
         if net.ndim != 2 or min(net.shape) < 2 or not np.isfinite(net).all():
-            raise ConfigError(f"control_z must be a table of at least 2 × 2 finite heights, "
-                              f"got shape {net.shape}")
+            raise ConfigError(
+                f"control_z must be a table of at least 2 × 2 finite heights, got shape {net.shape}"
+            )
         if not (self.size[0] > 0 and self.size[1] > 0):
             raise ConfigError(f"patch size must be positive, got {self.size}")
         object.__setattr__(self, "control_z", tuple(map(tuple, net.tolist())))
@@ -56,8 +57,10 @@ class BezierPatch:
     def parameters(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Parameters ``(u, v)`` in [0, 1] of plan points (n, 2)."""
         xy = np.asarray(xy, dtype=float)
-        return ((xy[:, 0] - self.origin[0]) / self.size[0],
-                (xy[:, 1] - self.origin[1]) / self.size[1])
+        return (
+            (xy[:, 0] - self.origin[0]) / self.size[0],
+            (xy[:, 1] - self.origin[1]) / self.size[1],
+        )
 
     def clamp(self, xy: np.ndarray) -> np.ndarray:
         """Plan points (n, 2) moved to the nearest point of the patch rectangle."""
@@ -76,11 +79,16 @@ class BezierPatch:
         outside = (u < -tol) | (u > 1 + tol) | (v < -tol) | (v > 1 + tol)
         if outside.any():
             i = int(np.flatnonzero(outside)[0])
-            raise GeometryError(f"plan point {i} {np.asarray(xy)[i].tolist()} lies outside "
-                                "the surface patch")
+            raise GeometryError(
+                f"plan point {i} {np.asarray(xy)[i].tolist()} lies outside the surface patch"
+            )
         u, v = np.clip(u, 0.0, 1.0), np.clip(v, 0.0, 1.0)
-        return np.einsum("ki,ij,kj->k", _bernstein(self._net.shape[0] - 1, u), self._net,
-                         _bernstein(self._net.shape[1] - 1, v))
+        return np.einsum(
+            "ki,ij,kj->k",
+            _bernstein(self._net.shape[0] - 1, u),
+            self._net,
+            _bernstein(self._net.shape[1] - 1, v),
+        )
 
     def slopes(self, xy: np.ndarray) -> np.ndarray:
         """Slopes ``(∂z/∂x, ∂z/∂y)`` (n, 2) at plan points (n, 2) (clamped to the patch).
@@ -148,8 +156,9 @@ def _basis_and_derivative(degree: int, t: np.ndarray) -> tuple[np.ndarray, np.nd
     return basis.T, degree * (lower[:-1] - lower[1:]).T
 
 
-def pillow_patch(span: float = 10.0, height: float = 2.0,
-                 origin: tuple[float, float] = (0.0, 0.0)) -> BezierPatch:
+def pillow_patch(
+    span: float = 10.0, height: float = 2.0, origin: tuple[float, float] = (0.0, 0.0)
+) -> BezierPatch:
     """Return the bicubic pillow over the square ``origin + [0, span]²``: corners at z = 0,
     centre at ``height``, the other twelve control points at ``16/15 × height``."""
     h = 16.0 / 15.0 * height

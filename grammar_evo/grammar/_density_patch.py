@@ -202,15 +202,24 @@ class WorkingMesh:
             return False
         old_boundary = {(u, w) for u in root if (w := self.next_boundary.get(u)) is not None}
         old_boundary |= {(u, v) for v in root if (u := self.prev_boundary.get(v)) is not None}
-        new_boundary = {(u, v) for u, v in runs
-                        if (v, u) not in runs and (u in classes or v in classes)}
+        new_boundary = {
+            (u, v) for u, v in runs if (v, u) not in runs and (u in classes or v in classes)
+        }
         loops = self._loops_changed(old_boundary, new_boundary)
         if loops is None:
             return None
         if loops:
             return GLOBAL
-        return Change(s, gone, tuple(sorted(rungs)), mapped, signatures, dead,
-                      tuple(sorted(old_boundary)), tuple(sorted(new_boundary)))
+        return Change(
+            s,
+            gone,
+            tuple(sorted(rungs)),
+            mapped,
+            signatures,
+            dead,
+            tuple(sorted(old_boundary)),
+            tuple(sorted(new_boundary)),
+        )
 
     def _new_signatures(self, root, gone, mapped):
         """New signature of each merged class with a face and each corner beside the strip
@@ -221,8 +230,10 @@ class WorkingMesh:
         members: dict[int, list[int]] = {}
         for v, r in root.items():
             members.setdefault(r, []).append(v)
-        around = [(c, set().union(*(self.vertex_faces[m] for m in group)) - gone)
-                  for c, group in members.items()]
+        around = [
+            (c, set().union(*(self.vertex_faces[m] for m in group)) - gone)
+            for c, group in members.items()
+        ]
         beside: dict[int, set[int]] = {}  # corner off the rungs -> its neighbours on them
         for f in mapped:
             c = _cycle(self.faces[f])
@@ -232,8 +243,11 @@ class WorkingMesh:
                     for y in (c[i - 1], c[(i + 1) % k]):
                         if y in root:
                             beside.setdefault(x, set()).add(y)
-        around += [(x, self.vertex_faces[x]) for x, ys in beside.items()
-                   if len({root[y] for y in ys}) < len(ys)]
+        around += [
+            (x, self.vertex_faces[x])
+            for x, ys in beside.items()
+            if len({root[y] for y in ys}) < len(ys)
+        ]
         out = {}
         for w, fs in around:
             if not fs:
@@ -353,8 +367,7 @@ class WorkingMesh:
                 continue
             ranks = (_rank(self.signatures[a]), _rank(self.signatures[b]))
             best = max(ranks)
-            members = [p for p, k in zip((self.positions[a], pb), ranks, strict=True)
-                       if k == best]
+            members = [p for p, k in zip((self.positions[a], pb), ranks, strict=True) if k == best]
             x = y = z = -0.0
             for px, py, pz in members:
                 x, y, z = x + px, y + py, z + pz

@@ -125,14 +125,14 @@ def add_strip(mesh: QuadMesh, polyedge: Sequence[int]) -> Addition:
     try:
         new_mesh = QuadMesh(xyz, faces)
     except MeshError as err:  # a gap in the case analysis of _split, never expected
-        raise PolyedgeError(f"adding a strip along {tuple(polyedge)} gave an invalid mesh: "
-                            f"{err}") from err
+        raise PolyedgeError(
+            f"adding a strip along {tuple(polyedge)} gave an invalid mesh: {err}"
+        ) from err
     return Addition(
         mesh=new_mesh,
         source=mesh,
         polyedge=tuple(int(v) for v in polyedge),
-        vertex_map={v: (v, *(i for i in ids[v] if i != v)) if v in ids else (v,)
-                    for v in range(n)},
+        vertex_map={v: (v, *(i for i in ids[v] if i != v)) if v in ids else (v,) for v in range(n)},
         origin=origin,
         new_faces=tuple(range(first_new, len(faces))),
         crossing=(first_new, direction),
@@ -152,8 +152,9 @@ def _copy_ids(n: int, splits: dict[int, _Split]) -> dict[int, tuple[int, ...]]:
     return out
 
 
-def _reattached_faces(mesh: QuadMesh, splits: dict[int, _Split],
-                      ids: dict[int, tuple[int, ...]]) -> list[tuple[int, ...]]:
+def _reattached_faces(
+    mesh: QuadMesh, splits: dict[int, _Split], ids: dict[int, tuple[int, ...]]
+) -> list[tuple[int, ...]]:
     """The old faces, each corner at a split vertex replaced by the copy of its region."""
     faces = list(mesh.faces)
     corners: dict[int, dict[int, int]] = {}  # face -> {old corner: new vertex}
@@ -167,8 +168,9 @@ def _reattached_faces(mesh: QuadMesh, splits: dict[int, _Split],
     return faces
 
 
-def _cut_sides(mesh: QuadMesh, splits: dict[int, _Split], ids: dict[int, tuple[int, ...]]
-               ) -> dict[int, dict[int, tuple[int, int]]]:
+def _cut_sides(
+    mesh: QuadMesh, splits: dict[int, _Split], ids: dict[int, tuple[int, ...]]
+) -> dict[int, dict[int, tuple[int, int]]]:
     """For each split vertex and each neighbour the polyedge runs to, the copies before and
     after that edge (counter-clockwise)."""
     out = {}
@@ -178,8 +180,9 @@ def _cut_sides(mesh: QuadMesh, splits: dict[int, _Split], ids: dict[int, tuple[i
     return out
 
 
-def _strip_quads(path: Sequence[int], sides: dict[int, dict[int, tuple[int, int]]]
-                 ) -> tuple[list[tuple[int, int, int, int]], int]:
+def _strip_quads(
+    path: Sequence[int], sides: dict[int, dict[int, tuple[int, int]]]
+) -> tuple[list[tuple[int, int, int, int]], int]:
     """The faces of the new strip, one per polyedge edge, and the direction in which the strip
     crosses the first: a pseudo-quad where an end vertex has a single copy (a pole end)."""
     quads = []
@@ -199,8 +202,9 @@ def _strip_quads(path: Sequence[int], sides: dict[int, dict[int, tuple[int, int]
     return quads, directions[0]
 
 
-def _copy_positions(mesh: QuadMesh, coords: list, v: int, visits, split: _Split,
-                    row: tuple[int, ...]) -> dict[int, object]:
+def _copy_positions(
+    mesh: QuadMesh, coords: list, v: int, visits, split: _Split, row: tuple[int, ...]
+) -> dict[int, object]:
     """Where the copies of ``v`` go (those that move): copies still on the boundary stay, to
     keep the outline, but where the strip ends on the boundary the two sides of its last rung
     slide apart along it (unless the strip lies outside there); copies now inside move into
@@ -224,8 +228,9 @@ def _copy_positions(mesh: QuadMesh, coords: list, v: int, visits, split: _Split,
     return out
 
 
-def _sector_positions(mesh: QuadMesh, coords: list, v: int, split: _Split
-                    ) -> dict[int, tuple[float, float, float]]:
+def _sector_positions(
+    mesh: QuadMesh, coords: list, v: int, split: _Split
+) -> dict[int, tuple[float, float, float]]:
     """Positions of the copies of ``v`` whose region is one sector of its fan: moved along the
     bisector of the sector in the tangent plane, so that rungs cross the polyedge however
     skewed the faces are, over a third of half the shortest edge of the sector (so thin faces
@@ -250,8 +255,10 @@ def _sector_positions(mesh: QuadMesh, coords: list, v: int, split: _Split
     e1 = (e1[0] / norm, e1[1] / norm, e1[2] / norm)
     e2 = (ny * e1[2] - nz * e1[1], nz * e1[0] - nx * e1[2], nx * e1[1] - ny * e1[0])
     tau = 2 * math.pi
-    psi = [math.atan2(x * e2[0] + y * e2[1] + z * e2[2], x * e1[0] + y * e1[1] + z * e1[2]) % tau
-           for x, y, z in spokes]
+    psi = [
+        math.atan2(x * e2[0] + y * e2[1] + z * e2[2], x * e1[0] + y * e1[1] + z * e1[2]) % tau
+        for x, y, z in spokes
+    ]
     lengths = [math.sqrt(x * x + y * y + z * z) for x, y, z in spokes]
     cuts = split.cuts
     r = len(cuts)
@@ -273,11 +280,15 @@ def _sector_positions(mesh: QuadMesh, coords: list, v: int, split: _Split
         a = angle(start)
         mid = a + ((angle(end) - a) % tau) / 2
         width = (end - start) % (2 * k)
-        size = 0.5 * OFFSET * min(lengths[j] for j in range(k) if (2 * j - start) % (2 * k)
-                                  <= width)
+        size = (
+            0.5 * OFFSET * min(lengths[j] for j in range(k) if (2 * j - start) % (2 * k) <= width)
+        )
         c, s = size * math.cos(mid), size * math.sin(mid)
-        out[region] = (px + c * e1[0] + s * e2[0], py + c * e1[1] + s * e2[1],
-                       pz + c * e1[2] + s * e2[2])
+        out[region] = (
+            px + c * e1[0] + s * e2[0],
+            py + c * e1[1] + s * e2[1],
+            pz + c * e1[2] + s * e2[2],
+        )
     return out
 
 
@@ -300,8 +311,10 @@ def _split(valence: int, on_boundary: bool, visits) -> _Split:
     :func:`grammar_evo.mesh.polyedges.vertex_chords`): the arcs between consecutive cuts that
     no chord separates form one region."""
     gap = 2 * valence - 1
-    cuts = sorted({gap if s == GAP else s for _, cut in visits for s in cut}
-                  | ({gap} if on_boundary else set()))
+    cuts = sorted(
+        {gap if s == GAP else s for _, cut in visits for s in cut}
+        | ({gap} if on_boundary else set())
+    )
     pairs, crossing_arcs = _joined_arcs(cuts, gap, on_boundary, visits)
     classes = least_members(len(cuts), pairs)
     number = {c: k for k, c in enumerate(sorted(set(classes)))}
@@ -309,8 +322,9 @@ def _split(valence: int, on_boundary: bool, visits) -> _Split:
     return _regions(cuts, region, valence, on_boundary, crossing_arcs)
 
 
-def _joined_arcs(cuts: list[int], gap: int, on_boundary: bool, visits
-                 ) -> tuple[list[tuple[int, int]], list[tuple[int, int, int, int]]]:
+def _joined_arcs(
+    cuts: list[int], gap: int, on_boundary: bool, visits
+) -> tuple[list[tuple[int, int]], list[tuple[int, int, int, int]]]:
     """The pairs of arcs (arc i runs from cut i) in one region, and the four arcs, counter-
     clockwise, around each crossing of two chords."""
     r = len(cuts)
@@ -332,8 +346,12 @@ def _joined_arcs(cuts: list[int], gap: int, on_boundary: bool, visits
             x2, y2 = full[crossed[i]]
             if not (x2 - x) % (gap + 1) < (y - x) % (gap + 1):
                 x2, y2 = y2, x2  # so that x, x2, y, y2 run counter-clockwise
-            pairs += [(before(x), after[y2]), (after[x], before(x2)), (after[x2], before(y)),
-                      (after[y], before(y2))]
+            pairs += [
+                (before(x), after[y2]),
+                (after[x], before(x2)),
+                (after[x2], before(y)),
+                (after[y], before(y2)),
+            ]
             crossing_arcs.append((before(x), after[x], after[x2], after[y]))
     return pairs, crossing_arcs
 
@@ -348,8 +366,13 @@ def _crossed(chords: list[tuple[int, ...]]) -> dict[int, int]:
     return out
 
 
-def _regions(cuts: list[int], region: list[int], valence: int, on_boundary: bool,
-             crossing_arcs: list[tuple[int, int, int, int]]) -> _Split:
+def _regions(
+    cuts: list[int],
+    region: list[int],
+    valence: int,
+    on_boundary: bool,
+    crossing_arcs: list[tuple[int, int, int, int]],
+) -> _Split:
     """The split of a fan whose arcs lie in the given regions."""
     r = len(cuts)
     n_regions = max(region) + 1
@@ -378,8 +401,7 @@ def _regions(cuts: list[int], region: list[int], valence: int, on_boundary: bool
         region_rims=region_rims,
         face_region=face_region,
         # neighbour slots are even, the gap is odd; arc i starts at cut i
-        cut_sides={s: (region[(i - 1) % r], region[i]) for i, s in enumerate(cuts)
-                   if s % 2 == 0},
+        cut_sides={s: (region[(i - 1) % r], region[i]) for i, s in enumerate(cuts) if s % 2 == 0},
         crossings=[tuple(region[a] for a in q) for q in crossing_arcs],  # type: ignore[misc]
         primary=max(range(n_regions), key=lambda k: (len(region_faces[k]), -k)),
     )

@@ -107,9 +107,14 @@ class Deletion:
             if len(set(path)) == 1:
                 out[s] = (path[0],)
                 continue
-            marks = (False, False) if closed else tuple(
-                end == POLE and v is not None
-                for end, v in zip(self.ends[s], (kept[0], kept[-1]), strict=True))
+            marks = (
+                (False, False)
+                if closed
+                else tuple(
+                    end == POLE and v is not None
+                    for end, v in zip(self.ends[s], (kept[0], kept[-1]), strict=True)
+                )
+            )
             out[s] = PolyedgeParts(tuple(path), closed, marks).encode()  # type: ignore[arg-type]
         return out
 
@@ -144,11 +149,14 @@ class Deletion:
             raise PolyedgeError(
                 f"deleting strips {sorted(self.strips)} (collateral {sorted(self.collateral)}) "
                 "is not undone by one addition: only the deletion of one strip with no "
-                "collateral deletion is")
+                "collateral deletion is"
+            )
         (s,) = self.strips
         if self.boundaries_changed or self.euler_changed:
-            raise PolyedgeError(f"deleting strip {s} changed the boundaries or the Euler "
-                                "characteristic: an addition does not change them back")
+            raise PolyedgeError(
+                f"deleting strip {s} changed the boundaries or the Euler "
+                "characteristic: an addition does not change them back"
+            )
         _check_addable(self.source, s)
         return polyedges[s]
 
@@ -162,15 +170,19 @@ def _check_addable(mesh: QuadMesh, s: int) -> None:
     for f, d in zip(strip.faces, strip.directions, strict=True):
         face = mesh.faces[f]
         if d == 1 and face[2] == face[3]:
-            raise PolyedgeError(f"strip {s} turns around the pole {face[2]} in face {f}: an "
-                                "addition does not make a strip turn")
+            raise PolyedgeError(
+                f"strip {s} turns around the pole {face[2]} in face {f}: an "
+                "addition does not make a strip turn"
+            )
         for pos in (d + 1, (d + 3) % 4):
             edge = frozenset((face[pos], face[(pos + 1) % 4]))
             if len(edge) == 2 and edge not in rung_edges:
                 other = sides.setdefault(edge, f)
                 if other != f:
-                    raise PolyedgeError(f"strip {s} runs along itself: its faces {other} and "
-                                        f"{f} share the side edge {tuple(sorted(edge))}")
+                    raise PolyedgeError(
+                        f"strip {s} runs along itself: its faces {other} and "
+                        f"{f} share the side edge {tuple(sorted(edge))}"
+                    )
 
 
 def _collapse_face(f: tuple[int, ...]) -> tuple[int, int, int, int] | None:
@@ -241,16 +253,18 @@ def delete_strips(mesh: QuadMesh, strips: Iterable[int]) -> Deletion:
     crossed = set(chain.from_iterable(map(structure.face_strips.__getitem__, face_map)))
     collateral = frozenset(range(len(structure.strips))) - crossed - deleted
 
-    corners = np.fromiter(chain.from_iterable(new_faces), dtype=np.int64,
-                          count=4 * len(new_faces)).reshape(-1, 4)
+    corners = np.fromiter(
+        chain.from_iterable(new_faces), dtype=np.int64, count=4 * len(new_faces)
+    ).reshape(-1, 4)
     used = np.zeros(mesh.n_vertices, dtype=bool)
     used[corners] = True
     index = np.cumsum(used) - 1
     faces = tuple(map(tuple, index[corners].tolist()))
     root_array = np.array(root)
     alive = used[root_array]
-    vertex_map = dict(zip(np.flatnonzero(alive).tolist(), index[root_array[alive]].tolist(),
-                          strict=True))
+    vertex_map = dict(
+        zip(np.flatnonzero(alive).tolist(), index[root_array[alive]].tolist(), strict=True)
+    )
     xyz = _merged_positions(mesh, root, rungs, used, index)
 
     reason = None
@@ -280,8 +294,13 @@ def delete_strips(mesh: QuadMesh, strips: Iterable[int]) -> Deletion:
     )
 
 
-def _merged_positions(mesh: QuadMesh, root: list[int], rungs: list[tuple[int, int]],
-                      used: np.ndarray, index: np.ndarray) -> np.ndarray:
+def _merged_positions(
+    mesh: QuadMesh,
+    root: list[int],
+    rungs: list[tuple[int, int]],
+    used: np.ndarray,
+    index: np.ndarray,
+) -> np.ndarray:
     """Place each merged vertex at the mean of its members of highest priority (boundary
     corners, then boundary vertices, then interior singularities, then the others), so that
     boundary corners and the boundary keep their shape; a vertex merged with no other stays."""
@@ -292,12 +311,12 @@ def _merged_positions(mesh: QuadMesh, root: list[int], rungs: list[tuple[int, in
     merged = [r for r, group in groups.items() if len(group) > 1]
     bnd, valence, singular = mesh.boundary_vertices, mesh.valences, set(mesh.singularities)
     rows, sizes, chosen = [], [], []
-    for r, alive, row in zip(merged, used[merged].tolist(), index[merged].tolist(),
-                             strict=True):
+    for r, alive, row in zip(merged, used[merged].tolist(), index[merged].tolist(), strict=True):
         if alive:
             group = groups[r]
-            rank = [(3 if valence[v] != 3 else 2) if v in bnd else int(v in singular)
-                    for v in group]
+            rank = [
+                (3 if valence[v] != 3 else 2) if v in bnd else int(v in singular) for v in group
+            ]
             best = max(rank)
             members = [v for v, k in zip(group, rank, strict=True) if k == best]
             rows.append(row)

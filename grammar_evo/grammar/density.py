@@ -114,8 +114,12 @@ def _groups_keep_signatures(mesh: QuadMesh, root: dict[int, int]) -> bool:
     return all(len({root.get(y, y) for y in nbrs(x)}) == len(nbrs(x)) for x in beside)
 
 
-def _merged_signatures_kept(mesh: QuadMesh, root: dict[int, int], faces: set[int],
-                            mapped: dict[int, tuple[int, int, int, int]]) -> bool:
+def _merged_signatures_kept(
+    mesh: QuadMesh,
+    root: dict[int, int],
+    faces: set[int],
+    mapped: dict[int, tuple[int, int, int, int]],
+) -> bool:
     """Whether deleting the strip of ``faces`` (rung vertices merging as in ``root``, kept
     faces with a rung corner ``mapped`` to merged vertices) keeps every singular vertex,
     computed from the merged faces themselves. False only when the deletion is not density
@@ -170,7 +174,8 @@ def _merged_signatures_kept(mesh: QuadMesh, root: dict[int, int], faces: set[int
 def density_strips(mesh: QuadMesh) -> tuple[int, ...]:
     """Return the strips of ``mesh`` that are density only."""
     return tuple(
-        s for s in range(mesh.n_strips)
+        s
+        for s in range(mesh.n_strips)
         if _may_be_density(mesh, s) and is_density_deletion(mesh, delete_strips(mesh, [s]))
     )
 
@@ -231,8 +236,14 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
                 queued, far = set(rank), set()
             else:
                 rank = {moved[t]: r for t, r in rank.items() if t != s}
-                near = work.near({deletion.vertex_map[v] for rung in deletion.rungs[t]
-                                  for v in rung if v in deletion.vertex_map})
+                near = work.near(
+                    {
+                        deletion.vertex_map[v]
+                        for rung in deletion.rungs[t]
+                        for v in rung
+                        if v in deletion.vertex_map
+                    }
+                )
                 queued = {moved[t] for t in queued | far} | near
                 far = set()
             heap = sorted((rank[t], t) for t in queued)
@@ -248,8 +259,9 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
     return work.mesh()
 
 
-def _carried(current: QuadMesh, deletion: Deletion, work: WorkingMesh,
-             s: int) -> dict[int, int] | None:
+def _carried(
+    current: QuadMesh, deletion: Deletion, work: WorkingMesh, s: int
+) -> dict[int, int] | None:
     """Each strip of ``work`` but ``s`` → its strip in the result of ``deletion`` (of strip
     ``s``, made on ``current``, the mesh of ``work``), or None unless that is one to one onto
     the new strips."""

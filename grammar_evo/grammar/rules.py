@@ -127,8 +127,9 @@ def strip_through(mesh: QuadMesh, rule: DeleteStrip) -> int:
     return mesh.strips.face_strips[face][best[1]]
 
 
-def apply_rules(mesh: QuadMesh, rules: Sequence[Rule], curve: Curve,
-                anchors_of=None) -> tuple[QuadMesh, list[tuple[int, ...]]]:
+def apply_rules(
+    mesh: QuadMesh, rules: Sequence[Rule], curve: Curve, anchors_of=None
+) -> tuple[QuadMesh, list[tuple[int, ...]]]:
     """Apply rules in order, redrawing on ``curve`` after each; return the mesh and the
     polyedge (or deleted strip) of each rule.
 
@@ -152,8 +153,10 @@ def apply_rules(mesh: QuadMesh, rules: Sequence[Rule], curve: Curve,
             strip = strip_through(mesh, rule)
             deletion = delete_strips(mesh, [strip])
             if not deletion.keeps_topology:
-                raise PolyedgeError(f"rule {rule.label!r}: deleting strip {strip} is invalid "
-                                    f"({deletion.reason or 'topology changes'})")
+                raise PolyedgeError(
+                    f"rule {rule.label!r}: deleting strip {strip} is invalid "
+                    f"({deletion.reason or 'topology changes'})"
+                )
             mesh = deletion.mesh
             record.append((strip,))
         mesh = embed_on_curve(mesh, curve, anchors_of(mesh) if anchors_of else None)

@@ -96,13 +96,17 @@ def _after_addition(parts: PolyedgeParts, add: Addition, polyedge) -> Polyedge:
         return (cs[0],)
     for a, b in pairwise(path):
         if b not in add.source.vertex_neighbours(a):
-            raise PolyedgeError(f"polyedge {tuple(polyedge)}: ({a}, {b}) is not an edge of the "
-                                "mesh the strip was added to")
+            raise PolyedgeError(
+                f"polyedge {tuple(polyedge)}: ({a}, {b}) is not an edge of the "
+                "mesh the strip was added to"
+            )
     found = _shortest_track(parts, polyedge_ends(add.source, polyedge), add)
     if found is None:
         # it would have to cross the new strip twice through the same rung
-        raise PolyedgeError(f"polyedge {tuple(polyedge)} has no continuous copy keeping its "
-                            "end conditions without using a rung of the new strip twice")
+        raise PolyedgeError(
+            f"polyedge {tuple(polyedge)} has no continuous copy keeping its "
+            "end conditions without using a rung of the new strip twice"
+        )
     return PolyedgeParts(found, parts.closed, parts.pole_marks).encode()
 
 
@@ -146,16 +150,19 @@ def _shortest_track(parts: PolyedgeParts, ends: tuple[str, ...], add: Addition):
         inner, pen, outer = cost
         if i == last and (c == c0 if closed else end_ok(c, ends[1])):
             extra = 0 if closed else penalty(c, along, ends[1])
-            heappush(heap, ((inner, pen + extra, outer), next(tick), i + 1, c, c0, used, node,
-                            along))
+            heappush(
+                heap, ((inner, pen + extra, outer), next(tick), i + 1, c, c0, used, node, along)
+            )
         around = mesh.vertex_neighbours(c)
         if i < last:
             for c2 in copies[path[i + 1]]:
                 if c2 in around:
                     b = ((c, c2) if c < c2 else (c2, c)) in bnd_edges
                     extra = penalty(c0, b, ends[0]) if i == 0 and not closed else 0
-                    heappush(heap, ((inner, pen + extra, outer), next(tick), i + 1, c2, c0, used,
-                                    node, b))
+                    heappush(
+                        heap,
+                        ((inner, pen + extra, outer), next(tick), i + 1, c2, c0, used, node, b),
+                    )
         at_end = not closed and (i == 0 or i == last)
         for c2 in copies[path[i]]:
             if c2 != c and c2 in around:
@@ -235,8 +242,11 @@ def add_strips(
             raise PolyedgeError(f"polyedge {i}: {err}") from err
         current.append(parts.encode())
         n_edges.append(parts.n_edges)
-    order = sorted(range(len(current)), key=lambda i: -n_edges[i]) if longest_first else list(
-        range(len(current)))
+    order = (
+        sorted(range(len(current)), key=lambda i: -n_edges[i])
+        if longest_first
+        else list(range(len(current)))
+    )
     steps: list[Addition] = []
     used: list[Polyedge | None] = [None] * len(current)
     crossing: dict[int, tuple[int, int]] = {}
@@ -261,14 +271,15 @@ def add_strips(
         steps.append(step)
         crossing[i] = step.crossing
         now = step.mesh
-        for j in order[k + 1:]:
+        for j in order[k + 1 :]:
             if j not in lost:
                 try:
                     current[j] = update_polyedge(current[j], step)
                 except PolyedgeError as err:
                     lost[j] = f"after adding polyedge {i}: {err}"
-        vertex_map = {v: tuple(c2 for c in cs for c2 in step.vertex_map[c])
-                      for v, cs in vertex_map.items()}
+        vertex_map = {
+            v: tuple(c2 for c in cs for c2 in step.vertex_map[c]) for v, cs in vertex_map.items()
+        }
     face_strips = now.strips.face_strips
     return StripAdditions(
         mesh=now,
@@ -276,8 +287,10 @@ def add_strips(
         steps=tuple(steps),
         order=tuple(order),
         polyedges=tuple(used),  # type: ignore[arg-type]
-        strips=tuple(face_strips[crossing[i][0]][crossing[i][1]] if i in crossing else None
-                     for i in range(len(current))),
+        strips=tuple(
+            face_strips[crossing[i][0]][crossing[i][1]] if i in crossing else None
+            for i in range(len(current))
+        ),
         skipped=skipped,
         vertex_map=vertex_map,
     )

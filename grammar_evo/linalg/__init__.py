@@ -22,8 +22,19 @@ from grammar_evo.linalg.ordering import (
 )
 
 __all__ = [
-    "PIVOT_TOL", "BandedCholesky", "BandedPattern", "BorderedOrder", "SingularMatrixError",
-    "adjacency", "bandwidth", "bordered_order", "dof_order", "factorise_elements",
-    "pseudo_peripheral_node", "rcm_order", "reverse_cuthill_mckee", "unheld_part",
+    "PIVOT_TOL",
+    "BandedCholesky",
+    "BandedPattern",
+    "BorderedOrder",
+    "SingularMatrixError",
+    "adjacency",
+    "bandwidth",
+    "bordered_order",
+    "dof_order",
+    "factorise_elements",
+    "pseudo_peripheral_node",
+    "rcm_order",
+    "reverse_cuthill_mckee",
+    "unheld_part",
     "zigzag_order",
 ]

@@ -106,12 +106,16 @@ class BandedCholesky:
             for batch in np.array_split(by_start, min(groups, by_start.size)):
                 start = int(first[batch[0]])
                 if start < nb:
-                    z[start:, batch], _ = dtbtrs(self.factor[:, start:], scaled[start:nb, batch],
-                                                 uplo="U", trans="T", overwrite_b=1)
+                    z[start:, batch], _ = dtbtrs(
+                        self.factor[:, start:],
+                        scaled[start:nb, batch],
+                        uplo="U",
+                        trans="T",
+                        overwrite_b=1,
+                    )
         if self.n_border == 0:
             return z
-        tail, _ = dtrtrs(self.border, scaled[nb:] - self.coupling.T @ z, trans=1,
-                         overwrite_b=1)
+        tail, _ = dtrtrs(self.border, scaled[nb:] - self.coupling.T @ z, trans=1, overwrite_b=1)
         return np.vstack([z, tail])
 
     def back_solve(self, half: np.ndarray) -> np.ndarray:
@@ -145,8 +149,7 @@ class BandedCholesky:
             z = head = scaled[:nb]
             if nb:
                 z, _ = dtbtrs(self.factor, z, uplo="U", trans="T", overwrite_b=1)
-            tail, _ = dtrtrs(self.border, scaled[nb:] - self.coupling.T @ z, trans=1,
-                             overwrite_b=1)
+            tail, _ = dtrtrs(self.border, scaled[nb:] - self.coupling.T @ z, trans=1, overwrite_b=1)
             tail, _ = dtrtrs(self.border, tail, overwrite_b=1)
             if nb:
                 head, _ = dtbtrs(self.factor, z - self.coupling @ tail, uplo="U", overwrite_b=1)
@@ -160,8 +163,9 @@ def _check_pivots(pivots: np.ndarray, order: np.ndarray) -> None:
     # NaN fails the test too
     if not (pivots >= PIVOT_TOL).all():
         small = np.flatnonzero(~(pivots >= PIVOT_TOL))[0]
-        raise SingularMatrixError(f"scaled pivot {pivots[small]:.3g} below {PIVOT_TOL:g}",
-                                  int(order[small]))
+        raise SingularMatrixError(
+            f"scaled pivot {pivots[small]:.3g} below {PIVOT_TOL:g}", int(order[small])
+        )
 
 
 class BandedPattern:
@@ -182,8 +186,14 @@ class BandedPattern:
         How many of the last unknowns of ``order`` form the dense border.
     """
 
-    def __init__(self, n: int, rows: np.ndarray, cols: np.ndarray,
-                 order: np.ndarray | None = None, n_border: int = 0):
+    def __init__(
+        self,
+        n: int,
+        rows: np.ndarray,
+        cols: np.ndarray,
+        order: np.ndarray | None = None,
+        n_border: int = 0,
+    ):
         rows = np.asarray(rows, dtype=np.int64)
         cols = np.asarray(cols, dtype=np.int64)
         order = rcm_order(n, rows, cols) if order is None else np.asarray(order, np.int64)
@@ -192,12 +202,14 @@ class BandedPattern:
         a, b = position[rows], position[cols]
         take = np.flatnonzero(a <= b)
         # a pattern given in its upper triangle only (None) reads every value as it comes
-        self._lay_out(order, n_border, None if take.size == a.size else take, a[take],
-                      b[take], None)
+        self._lay_out(
+            order, n_border, None if take.size == a.size else take, a[take], b[take], None
+        )
 
     @classmethod
-    def from_elements(cls, unknowns: np.ndarray, order: np.ndarray, n_border: int = 0
-                      ) -> BandedPattern:
+    def from_elements(
+        cls, unknowns: np.ndarray, order: np.ndarray, n_border: int = 0
+    ) -> BandedPattern:
         """Return the pattern of ``Σ_e Pₑᵀ kₑ Pₑ`` for element matrices ``kₑ`` (d, d) on the
         unknowns ``unknowns[e]`` (−1 for an eliminated DOF); :meth:`factorise` then takes the
         element matrices' upper triangles, ``matrices[:, i, j]`` for ``(i, j)`` of
@@ -215,12 +227,20 @@ class BandedPattern:
         weight = np.where(twice, 2.0, 1.0) if twice.any() else None
         a, b = a[keep], b[keep]
         pattern = cls.__new__(cls)
-        pattern._lay_out(order, n_border, np.flatnonzero(keep), np.minimum(a, b),
-                         np.maximum(a, b), weight)
+        pattern._lay_out(
+            order, n_border, np.flatnonzero(keep), np.minimum(a, b), np.maximum(a, b), weight
+        )
         return pattern
 
-    def _lay_out(self, order: np.ndarray, n_border: int, take: np.ndarray | None,
-                 rows: np.ndarray, cols: np.ndarray, weight: np.ndarray | None) -> None:
+    def _lay_out(
+        self,
+        order: np.ndarray,
+        n_border: int,
+        take: np.ndarray | None,
+        rows: np.ndarray,
+        cols: np.ndarray,
+        weight: np.ndarray | None,
+    ) -> None:
         # rows <= cols are positions in elimination order, the upper triangle of P A Pᵀ
         n = order.size
         nb = n - n_border
@@ -269,8 +289,9 @@ class BandedPattern:
         diag = np.bincount(self._diagonal_row, values[self._diagonal], minlength=n)
         if not (diag > 0).all():
             bad = np.flatnonzero(~(diag > 0))[0]
-            raise SingularMatrixError(f"diagonal entry {diag[bad]:.3g} is not positive",
-                                      int(order[bad]))
+            raise SingularMatrixError(
+                f"diagonal entry {diag[bad]:.3g} is not positive", int(order[bad])
+            )
         scale = 1.0 / np.sqrt(diag)
         values = values * scale[self._rows] * scale[self._cols]
         band = values if self._band is None else values[self._band]
@@ -283,8 +304,9 @@ class BandedPattern:
         nk = self.n_border
         coupling, border = np.zeros((nb, nk)), np.zeros((nk, nk))
         if nk:
-            coupling = np.bincount(self._coupling_slot, values[self._coupling],
-                                   minlength=nb * nk).reshape(nb, nk)
+            coupling = np.bincount(
+                self._coupling_slot, values[self._coupling], minlength=nb * nk
+            ).reshape(nb, nk)
             if nb:
                 coupling, _ = dtbtrs(factor, coupling, uplo="U", trans="T", overwrite_b=1)
             # dpotrf reads the upper triangle only, which is all the entries hold
@@ -292,19 +314,22 @@ class BandedPattern:
             schur = schur.reshape(nk, nk) - coupling.T @ coupling
             border, info = dpotrf(schur, lower=0, clean=1, overwrite_a=1)
             if info > 0:
-                raise SingularMatrixError("matrix is not positive definite",
-                                          int(order[nb + info - 1]))
+                raise SingularMatrixError(
+                    "matrix is not positive definite", int(order[nb + info - 1])
+                )
             _check_pivots(np.diag(border) ** 2, order[nb:])
         unknown_scale = np.empty(n)
         unknown_scale[order] = scale
         for array in (unknown_scale, factor, coupling, border):
             array.setflags(write=False)
-        return BandedCholesky(order=order, scale=unknown_scale, factor=factor,
-                              coupling=coupling, border=border)
+        return BandedCholesky(
+            order=order, scale=unknown_scale, factor=factor, coupling=coupling, border=border
+        )
 
 
-def factorise_elements(matrices: np.ndarray, unknowns: np.ndarray, order: np.ndarray,
-                       n_border: int = 0) -> BandedCholesky:
+def factorise_elements(
+    matrices: np.ndarray, unknowns: np.ndarray, order: np.ndarray, n_border: int = 0
+) -> BandedCholesky:
     """Assemble and factorise ``A = Σ_e Pₑᵀ kₑ Pₑ`` in bordered-band form.
 
     Parameters

@@ -33,8 +33,7 @@ def unheld_part(n: int, edges: np.ndarray, held: np.ndarray) -> np.ndarray:
     """
     held = np.asarray(held)
     if held.shape != (n,) or held.dtype != bool:
-        raise ValueError(f"held must be a bool mask of shape ({n},), got {held.dtype} "
-                         f"{held.shape}")
+        raise ValueError(f"held must be a bool mask of shape ({n},), got {held.dtype} {held.shape}")
     edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
     if edges.size and (edges.min() < 0 or edges.max() >= n):
         bad = np.flatnonzero(((edges < 0) | (edges >= n)).any(axis=1))[0]

@@ -81,8 +81,7 @@ def reverse_cuthill_mckee(graph: sp.csr_matrix) -> np.ndarray:
             continue
         start = int(members[np.argmin(degree[members])])
         root = pseudo_peripheral_node(graph, start)
-        parts.append(breadth_first_order(graph, root, directed=False,
-                                         return_predecessors=False))
+        parts.append(breadth_first_order(graph, root, directed=False, return_predecessors=False))
     order = np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
     return order[::-1].astype(np.int64)
 
@@ -148,7 +147,7 @@ def bordered_order(n: int, edges: np.ndarray) -> BorderedOrder:
     band = reverse_cuthill_mckee(adjacency(n, inner))
     band = band[~is_hub[band]]
     b0, b, h = bandwidth(plain, edges), bandwidth(band, inner), hubs.size
-    if n * b * b + 2 * n * b * h + h ** 3 / 3 < n * b0 * b0:
+    if n * b * b + 2 * n * b * h + h**3 / 3 < n * b0 * b0:
         return BorderedOrder(band, hubs)
     return BorderedOrder(plain, np.zeros(0, dtype=np.int64))
 

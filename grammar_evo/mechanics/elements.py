@@ -54,16 +54,24 @@ def _fill_symmetric(values: dict[tuple[int, int], np.ndarray], m: int) -> np.nda
     return k
 
 
-def _bending(EI: np.ndarray, L: np.ndarray, phi: np.ndarray
-             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _bending(
+    EI: np.ndarray, L: np.ndarray, phi: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The four bending stiffness terms of one plane, with shear parameter ``phi`` (0: none)."""
     c = EI / (1.0 + phi)
     return 12 * c / L**3, 6 * c / L**2, (4 + phi) * c / L, (2 - phi) * c / L
 
 
 def local_stiffness(
-    E: np.ndarray, G: np.ndarray, A: np.ndarray, Iy: np.ndarray, Iz: np.ndarray, J: np.ndarray,
-    length: np.ndarray, Asy: np.ndarray | None = None, Asz: np.ndarray | None = None,
+    E: np.ndarray,
+    G: np.ndarray,
+    A: np.ndarray,
+    Iy: np.ndarray,
+    Iz: np.ndarray,
+    J: np.ndarray,
+    length: np.ndarray,
+    Asy: np.ndarray | None = None,
+    Asz: np.ndarray | None = None,
 ) -> np.ndarray:
     """Local elastic stiffness matrices, shape (m, 12, 12), of prismatic beams.
 
@@ -79,16 +87,34 @@ def local_stiffness(
     z12, z6, z4, z2 = _bending(E * Iz, L, phi_y)
     y12, y6, y4, y2 = _bending(E * Iy, L, phi_z)
     values = {
-        (0, 0): ea, (6, 6): ea, (0, 6): -ea,
-        (3, 3): gj, (9, 9): gj, (3, 9): -gj,
+        (0, 0): ea,
+        (6, 6): ea,
+        (0, 6): -ea,
+        (3, 3): gj,
+        (9, 9): gj,
+        (3, 9): -gj,
         # bending in the local x-y plane: uy with rz
-        (1, 1): z12, (7, 7): z12, (1, 7): -z12,
-        (1, 5): z6, (1, 11): z6, (5, 7): -z6, (7, 11): -z6,
-        (5, 5): z4, (11, 11): z4, (5, 11): z2,
+        (1, 1): z12,
+        (7, 7): z12,
+        (1, 7): -z12,
+        (1, 5): z6,
+        (1, 11): z6,
+        (5, 7): -z6,
+        (7, 11): -z6,
+        (5, 5): z4,
+        (11, 11): z4,
+        (5, 11): z2,
         # bending in the local x-z plane: uz with ry (opposite sign coupling)
-        (2, 2): y12, (8, 8): y12, (2, 8): -y12,
-        (2, 4): -y6, (2, 10): -y6, (4, 8): y6, (8, 10): y6,
-        (4, 4): y4, (10, 10): y4, (4, 10): y2,
+        (2, 2): y12,
+        (8, 8): y12,
+        (2, 8): -y12,
+        (2, 4): -y6,
+        (2, 10): -y6,
+        (4, 8): y6,
+        (8, 10): y6,
+        (4, 4): y4,
+        (10, 10): y4,
+        (4, 10): y2,
     }
     return _fill_symmetric(values, L.shape[0])
 
@@ -107,14 +133,32 @@ def local_geometric_stiffness(
     a, b, c, d = 1.2 * inv, 0.1 * np.ones_like(L), 2.0 * L / 15.0, -L / 30.0
     tor = (Iy + Iz) / A * inv
     values = {
-        (0, 0): inv, (6, 6): inv, (0, 6): -inv,
-        (3, 3): tor, (9, 9): tor, (3, 9): -tor,
-        (1, 1): a, (7, 7): a, (1, 7): -a,
-        (1, 5): b, (1, 11): b, (5, 7): -b, (7, 11): -b,
-        (5, 5): c, (11, 11): c, (5, 11): d,
-        (2, 2): a, (8, 8): a, (2, 8): -a,
-        (2, 4): -b, (2, 10): -b, (4, 8): b, (8, 10): b,
-        (4, 4): c, (10, 10): c, (4, 10): d,
+        (0, 0): inv,
+        (6, 6): inv,
+        (0, 6): -inv,
+        (3, 3): tor,
+        (9, 9): tor,
+        (3, 9): -tor,
+        (1, 1): a,
+        (7, 7): a,
+        (1, 7): -a,
+        (1, 5): b,
+        (1, 11): b,
+        (5, 7): -b,
+        (7, 11): -b,
+        (5, 5): c,
+        (11, 11): c,
+        (5, 11): d,
+        (2, 2): a,
+        (8, 8): a,
+        (2, 8): -a,
+        (2, 4): -b,
+        (2, 10): -b,
+        (4, 8): b,
+        (8, 10): b,
+        (4, 4): c,
+        (10, 10): c,
+        (4, 10): d,
     }
     return _fill_symmetric(values, L.shape[0])
 
@@ -123,6 +167,6 @@ def to_global(k_local: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     """Rotate stacked local 12×12 matrices to global axes: ``Tᵀ k T``, ``T = diag(R, R, R, R)``."""
     t = np.zeros(k_local.shape)
     for b in range(4):
-        t[:, 3 * b:3 * b + 3, 3 * b:3 * b + 3] = rotation
+        t[:, 3 * b : 3 * b + 3, 3 * b : 3 * b + 3] = rotation
     # batched 12×12 matmuls beat a blockwise einsum by ~3x at m ≈ 1000
     return np.swapaxes(t, 1, 2) @ k_local @ t

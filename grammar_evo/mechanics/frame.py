@@ -32,8 +32,18 @@ from grammar_evo.mechanics.model import (
 from grammar_evo.mechanics.second_order import ElementOperators, solve_second_order
 
 __all__ = [
-    "DOF_NAMES", "AnalysisError", "Assembly", "FrameModel", "FrameModelError", "FrameResult",
-    "analyse", "assemble", "factorise", "point_load", "support_mask", "surface_load",
+    "DOF_NAMES",
+    "AnalysisError",
+    "Assembly",
+    "FrameModel",
+    "FrameModelError",
+    "FrameResult",
+    "analyse",
+    "assemble",
+    "factorise",
+    "point_load",
+    "support_mask",
+    "surface_load",
 ]
 
 _LINEAR_RESIDUAL_TOL = 1e-6
@@ -82,8 +92,10 @@ class Assembly:
         rows = np.broadcast_to(self.element_reduced[:, :, None], (m, 12, 12))
         cols = np.broadcast_to(self.element_reduced[:, None, :], (m, 12, 12))
         keep = (rows >= 0) & (cols >= 0)
-        return sp.coo_matrix((self.element_stiffness[keep], (rows[keep], cols[keep])),
-                             shape=(self.n_free, self.n_free)).tocsc()
+        return sp.coo_matrix(
+            (self.element_stiffness[keep], (rows[keep], cols[keep])),
+            shape=(self.n_free, self.n_free),
+        ).tocsc()
 
 
 def assemble(model: FrameModel) -> Assembly:
@@ -91,15 +103,21 @@ def assemble(model: FrameModel) -> Assembly:
     m = model.n_elements
     start, end = model.nodes[model.elements[:, 0]], model.nodes[model.elements[:, 1]]
     lengths, rotations = local_axes(start, end)
-    k_local = local_stiffness(model.E, model.G, model.A, model.Iy, model.Iz, model.J, lengths,
-                              model.Asy, model.Asz)
+    k_local = local_stiffness(
+        model.E, model.G, model.A, model.Iy, model.Iz, model.J, lengths, model.Asy, model.Asz
+    )
     dofs = (6 * model.elements[:, :, None] + np.arange(6)).reshape(m, 12)
     free = ~model.supports.reshape(-1)
     reduced = np.full(free.size, -1)
     reduced[free] = np.arange(np.count_nonzero(free))
-    arrays = dict(free=free, element_dofs=dofs, element_reduced=reduced[dofs],
-                  element_stiffness=to_global(k_local, rotations), lengths=lengths,
-                  rotations=rotations)
+    arrays = dict(
+        free=free,
+        element_dofs=dofs,
+        element_reduced=reduced[dofs],
+        element_stiffness=to_global(k_local, rotations),
+        lengths=lengths,
+        rotations=rotations,
+    )
     for array in arrays.values():
         array.setflags(write=False)
     return Assembly(model=model, **arrays)
@@ -123,18 +141,22 @@ def factorise(assembly: Assembly, nodes: BorderedOrder | None = None) -> BandedC
     loose = unheld_part(model.n_nodes, model.elements, model.supports.any(axis=1))
     if loose.size:
         size = "1 node" if loose.size == 1 else f"{loose.size} nodes"
-        raise AnalysisError(f"mechanism: stiffness matrix is singular: the part of the frame "
-                            f"with node {loose[0]} ({size}) has no support")
+        raise AnalysisError(
+            f"mechanism: stiffness matrix is singular: the part of the frame "
+            f"with node {loose[0]} ({size}) has no support"
+        )
     if nodes is None:
         nodes = bordered_order(model.n_nodes, model.elements)
     order, n_border = dof_order(nodes, assembly.free)
     try:
-        return factorise_elements(assembly.element_stiffness, assembly.element_reduced, order,
-                                  n_border)
+        return factorise_elements(
+            assembly.element_stiffness, assembly.element_reduced, order, n_border
+        )
     except SingularMatrixError as exc:
         node, dof = divmod(int(np.flatnonzero(assembly.free)[exc.index]), 6)
-        raise AnalysisError(f"mechanism: stiffness matrix is singular ({exc} at node {node} "
-                            f"{DOF_NAMES[dof]})") from exc
+        raise AnalysisError(
+            f"mechanism: stiffness matrix is singular ({exc} at node {node} {DOF_NAMES[dof]})"
+        ) from exc
 
 
 @dataclass(frozen=True, eq=False)
@@ -174,8 +196,7 @@ def _load_cases(model: FrameModel, loads: np.ndarray) -> np.ndarray:
     bad = np.argwhere(~np.isfinite(f))
     if bad.size:
         case, node, dof = bad[0]
-        raise FrameModelError(f"load case {case}: non-finite load at node {node} "
-                              f"{DOF_NAMES[dof]}")
+        raise FrameModelError(f"load case {case}: non-finite load at node {node} {DOF_NAMES[dof]}")
     return f.reshape(f.shape[0], -1)
 
 
@@ -183,22 +204,32 @@ def _operators(assembly: Assembly, second_order: bool) -> ElementOperators:
     model = assembly.model
     geometric = None
     if second_order:
-        geometric = to_global(local_geometric_stiffness(model.A, model.Iy, model.Iz,
-                                                        assembly.lengths), assembly.rotations)
-    return ElementOperators(assembly.element_reduced, assembly.n_free,
-                            assembly.element_stiffness, geometric,
-                            assembly.rotations[:, 0, :], assembly.lengths, model.E * model.A)
+        geometric = to_global(
+            local_geometric_stiffness(model.A, model.Iy, model.Iz, assembly.lengths),
+            assembly.rotations,
+        )
+    return ElementOperators(
+        assembly.element_reduced,
+        assembly.n_free,
+        assembly.element_stiffness,
+        geometric,
+        assembly.rotations[:, 0, :],
+        assembly.lengths,
+        model.E * model.A,
+    )
 
 
-def _check_linear(ops: ElementOperators, chol: BandedCholesky, rhs: np.ndarray,
-                  u: np.ndarray) -> None:
+def _check_linear(
+    ops: ElementOperators, chol: BandedCholesky, rhs: np.ndarray, u: np.ndarray
+) -> None:
     # A rigid-body mode can survive the pivot test only as huge, inaccurate displacements,
     # which the unit-scaled residual exposes.
     error = np.linalg.norm(chol.scale[:, None] * (rhs - ops.stiffness(u)), axis=0)
     reference = np.linalg.norm(chol.scale[:, None] * rhs, axis=0)
     if not np.isfinite(u).all() or np.any(error > _LINEAR_RESIDUAL_TOL * reference):
-        raise AnalysisError("mechanism: stiffness matrix is singular (linear solve residual "
-                            "too large)")
+        raise AnalysisError(
+            "mechanism: stiffness matrix is singular (linear solve residual too large)"
+        )
 
 
 def analyse(
@@ -277,13 +308,18 @@ def analyse(
         if second_order:
             for c in range(n_cases):
                 u_red[:, c], iterations[c], converged[c] = solve_second_order(
-                    ops, chol.solve, rhs[:, c], u_red[:, c], tol, max_iter, update_axial, c)
+                    ops, chol.solve, rhs[:, c], u_red[:, c], tol, max_iter, update_axial, c
+                )
         u[:, asm.free] = u_red.T
     u_local = np.moveaxis(u[:, asm.element_dofs], 0, -1)
     axial_forces = ops.axial_forces(u_local, geometric=second_order).T
     energy = 0.5 * np.sum(f * u, axis=1)
     for array in (u, axial_forces, energy, iterations, converged):
         array.setflags(write=False)
-    return FrameResult(displacements=u.reshape(n_cases, model.n_nodes, 6),
-                       axial_forces=axial_forces, strain_energy=energy, iterations=iterations,
-                       converged=converged)
+    return FrameResult(
+        displacements=u.reshape(n_cases, model.n_nodes, 6),
+        axial_forces=axial_forces,
+        strain_energy=energy,
+        iterations=iterations,
+        converged=converged,
+    )

@@ -71,8 +71,9 @@ class FrameModel:
         elements = elements.astype(np.int64)
         bad = np.flatnonzero(((elements < 0) | (elements >= n)).any(axis=1))
         if bad.size:
-            raise FrameModelError(f"element {bad[0]} references node(s) {elements[bad[0]]} "
-                                  f"outside 0..{n - 1}")
+            raise FrameModelError(
+                f"element {bad[0]} references node(s) {elements[bad[0]]} outside 0..{n - 1}"
+            )
         lengths = np.linalg.norm(nodes[elements[:, 1]] - nodes[elements[:, 0]], axis=1)
         extent = max(1.0, float(np.ptp(nodes, axis=0).max())) if n else 1.0
         bad = np.flatnonzero(lengths <= 1e-12 * extent)
@@ -87,19 +88,23 @@ class FrameModel:
         for name in (*_PROPERTIES, *shear):
             raw = np.asarray(getattr(self, name), dtype=float)
             if raw.ndim > 1 or (raw.ndim == 1 and raw.shape[0] != m):
-                raise FrameModelError(f"{name} must be a scalar or have shape ({m},), "
-                                      f"got {raw.shape}")
+                raise FrameModelError(
+                    f"{name} must be a scalar or have shape ({m},), got {raw.shape}"
+                )
             values = np.array(np.broadcast_to(raw, (m,)))
             bad = np.flatnonzero(~(np.isfinite(values) & (values > 0)))
             if bad.size:
-                raise FrameModelError(f"element {bad[0]}: {name} must be finite and positive, "
-                                      f"got {values[bad[0]]}")
+                raise FrameModelError(
+                    f"element {bad[0]}: {name} must be finite and positive, got {values[bad[0]]}"
+                )
             object.__setattr__(self, name, _readonly(values))
 
         supports = np.array(self.supports)
         if supports.shape != (n, 6) or supports.dtype != bool:
-            raise FrameModelError(f"supports must be a bool array of shape ({n}, 6), "
-                                  f"got {supports.dtype} {supports.shape}")
+            raise FrameModelError(
+                f"supports must be a bool array of shape ({n}, 6), "
+                f"got {supports.dtype} {supports.shape}"
+            )
         object.__setattr__(self, "nodes", _readonly(nodes))
         object.__setattr__(self, "elements", _readonly(elements))
         object.__setattr__(self, "supports", _readonly(supports))
@@ -127,24 +132,38 @@ class FrameModel:
         index = np.asarray(section_index)
         m = len(np.asarray(elements).reshape(-1, 2))
         if index.shape != (m,) or not np.issubdtype(index.dtype, np.integer):
-            raise FrameModelError(f"section_index must be {m} integers, got {index.dtype} "
-                                  f"{index.shape}")
+            raise FrameModelError(
+                f"section_index must be {m} integers, got {index.dtype} {index.shape}"
+            )
         bad = np.flatnonzero((index < 0) | (index >= len(sections)))
         if bad.size:
-            raise FrameModelError(f"element {bad[0]} uses section {index[bad[0]]}, but only "
-                                  f"{len(sections)} sections are given")
+            raise FrameModelError(
+                f"element {bad[0]} uses section {index[bad[0]]}, but only "
+                f"{len(sections)} sections are given"
+            )
         table = np.array([[s.A, s.Iy, s.Iz, s.J] for s in sections]).reshape(-1, 4)[index]
         areas = {}
         if shear:
             lacking = [i for i, s in enumerate(sections) if s.Asy is None or s.Asz is None]
             if lacking:
-                raise FrameModelError(f"section {lacking[0]} has no shear areas (Asy, Asz) "
-                                      "for an analysis with shear deformation")
+                raise FrameModelError(
+                    f"section {lacking[0]} has no shear areas (Asy, Asz) "
+                    "for an analysis with shear deformation"
+                )
             both = np.array([[s.Asy, s.Asz] for s in sections]).reshape(-1, 2)[index]
             areas = {"Asy": both[:, 0], "Asz": both[:, 1]}
-        return cls(nodes=nodes, elements=elements, supports=supports, E=material.E,
-                   G=material.G, A=table[:, 0], Iy=table[:, 1], Iz=table[:, 2], J=table[:, 3],
-                   **areas)
+        return cls(
+            nodes=nodes,
+            elements=elements,
+            supports=supports,
+            E=material.E,
+            G=material.G,
+            A=table[:, 0],
+            Iy=table[:, 1],
+            Iz=table[:, 2],
+            J=table[:, 3],
+            **areas,
+        )
 
     @property
     def n_nodes(self) -> int:
@@ -163,8 +182,9 @@ def support_mask(n_nodes: int, pinned: Sequence[int] = (), fixed: Sequence[int] 
     return mask
 
 
-def surface_load(node_areas: np.ndarray, pressure: float,
-                 direction: Sequence[float] = (0.0, 0.0, -1.0)) -> np.ndarray:
+def surface_load(
+    node_areas: np.ndarray, pressure: float, direction: Sequence[float] = (0.0, 0.0, -1.0)
+) -> np.ndarray:
     """Nodal forces (n, 6) of a uniform surface load lumped to tributary areas.
 
     Parameters
@@ -183,8 +203,9 @@ def surface_load(node_areas: np.ndarray, pressure: float,
     return loads
 
 
-def point_load(n_nodes: int, node: int, force: Sequence[float],
-               moment: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
+def point_load(
+    n_nodes: int, node: int, force: Sequence[float], moment: Sequence[float] = (0.0, 0.0, 0.0)
+) -> np.ndarray:
     """Nodal load array (n, 6) with a single force (N) and moment (N·m) at ``node``."""
     loads = np.zeros((n_nodes, 6))
     loads[node, :3] = force

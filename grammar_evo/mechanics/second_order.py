@@ -52,9 +52,16 @@ class ElementOperators:
         Lengths and ``EA``.
     """
 
-    def __init__(self, element_reduced: np.ndarray, n_free: int, stiffness: np.ndarray,
-                 geometric: np.ndarray | None, axis: np.ndarray, lengths: np.ndarray,
-                 axial_rigidity: np.ndarray):
+    def __init__(
+        self,
+        element_reduced: np.ndarray,
+        n_free: int,
+        stiffness: np.ndarray,
+        geometric: np.ndarray | None,
+        axis: np.ndarray,
+        lengths: np.ndarray,
+        axial_rigidity: np.ndarray,
+    ):
         self.n_free = n_free
         # fixed DOFs gather from / scatter to a trailing dummy slot
         self.slots = np.where(element_reduced >= 0, element_reduced, self.n_free)
@@ -73,8 +80,13 @@ class ElementOperators:
     def scatter(self, local: np.ndarray) -> np.ndarray:
         """Assemble element vectors (m, 12, k) into reduced vectors (n_free, k)."""
         flat = self.slots.ravel()
-        return np.stack([np.bincount(flat, local[:, :, c].ravel(), minlength=self.n_free + 1)
-                         for c in range(local.shape[2])], axis=1)[:-1]
+        return np.stack(
+            [
+                np.bincount(flat, local[:, :, c].ravel(), minlength=self.n_free + 1)
+                for c in range(local.shape[2])
+            ],
+            axis=1,
+        )[:-1]
 
     def axial_forces(self, local: np.ndarray, geometric: bool = False) -> np.ndarray:
         """Axial forces (m, k), tension positive, of element displacements (m, 12, k).
@@ -114,8 +126,14 @@ def _anderson(inputs: list[np.ndarray], outputs: list[np.ndarray]) -> np.ndarray
 
 
 def solve_second_order(
-    ops: ElementOperators, solve: Callable[[np.ndarray], np.ndarray], f: np.ndarray,
-    u_lin: np.ndarray, tol: float, max_iter: int, update_axial: bool, case: int = 0,
+    ops: ElementOperators,
+    solve: Callable[[np.ndarray], np.ndarray],
+    f: np.ndarray,
+    u_lin: np.ndarray,
+    tol: float,
+    max_iter: int,
+    update_axial: bool,
+    case: int = 0,
 ) -> tuple[np.ndarray, int, bool]:
     """Second-order displacements of one load case.
 
@@ -167,8 +185,10 @@ def solve_second_order(
     p = z
     while True:
         if not np.isfinite(error):
-            raise AnalysisError(f"load case {case}: second-order iteration diverged after "
-                                f"{count} iterations: non-finite residual")
+            raise AnalysisError(
+                f"load case {case}: second-order iteration diverged after "
+                f"{count} iterations: non-finite residual"
+            )
         if current and error <= tol:
             return u[:, 0], count, True
         if count >= max_iter:
@@ -178,9 +198,11 @@ def solve_second_order(
         curvature = float(p[:, 0] @ q[:, 0])
         if not curvature > 0.0:
             if not extrapolated:
-                raise AnalysisError(f"load case {case}: second-order iteration diverged after "
-                                    f"{count} iterations: load above the buckling load "
-                                    "(K + Kg(N) is not positive definite)")
+                raise AnalysisError(
+                    f"load case {case}: second-order iteration diverged after "
+                    f"{count} iterations: load above the buckling load "
+                    "(K + Kg(N) is not positive definite)"
+                )
             # the extrapolated forces overshot: return to plain updates from here on
             new_forces = ops.axial_forces(u_local, geometric=True)
             r, z, rz, error = refreeze(r, forces, new_forces)

@@ -23,8 +23,9 @@ class Material:
 
     def __post_init__(self) -> None:
         if not (self.E > 0 and self.G > 0 and math.isfinite(self.E) and math.isfinite(self.G)):
-            raise ValueError(f"Material moduli must be finite and positive, got E={self.E}, "
-                             f"G={self.G}")
+            raise ValueError(
+                f"Material moduli must be finite and positive, got E={self.E}, G={self.G}"
+            )
 
 
 @dataclass(frozen=True)

@@ -78,8 +78,9 @@ def largest_loop(vertices: np.ndarray, loops: Sequence[Sequence[int]]) -> tuple[
     areas = []
     for loop in loops:
         p = vertices[list(loop), :2]
-        areas.append(0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1)
-                                        - np.roll(p[:, 0], -1) * p[:, 1])))
+        areas.append(
+            0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
+        )
     best = max(range(len(loops)), key=lambda i: abs(areas[i]))
     return best, areas[best]
 
@@ -95,8 +96,9 @@ def outer_boundary(mesh: QuadMesh) -> tuple[int, ...]:
     return mesh.boundaries[largest_loop(mesh.vertices, mesh.boundaries)[0]]
 
 
-def boundary_parameters(mesh: QuadMesh, loop: tuple[int, ...],
-                        anchors: Mapping[int, float] | None = None) -> np.ndarray:
+def boundary_parameters(
+    mesh: QuadMesh, loop: tuple[int, ...], anchors: Mapping[int, float] | None = None
+) -> np.ndarray:
     """Curve parameters of the loop's vertices: evenly spaced between anchors, or (without
     anchors) evenly spaced with the offset that best matches the vertices' current angles."""
     n = len(loop)
@@ -119,8 +121,9 @@ def boundary_parameters(mesh: QuadMesh, loop: tuple[int, ...],
     return params
 
 
-def embed_on_curve(mesh: QuadMesh, curve: Curve,
-                   anchors: Mapping[int, float] | None = None) -> QuadMesh:
+def embed_on_curve(
+    mesh: QuadMesh, curve: Curve, anchors: Mapping[int, float] | None = None
+) -> QuadMesh:
     """Return ``mesh`` with its outer boundary on ``curve`` and interior vertices at the mean
     of their neighbours (z = 0)."""
     loop = outer_boundary(mesh)

@@ -38,20 +38,33 @@ def _kind(value: Any) -> str:
         return f"the number {value}" if len(str(value)) < 40 else "a number"
     if isinstance(value, str):
         return f"the string {value!r}"
-    return "a list" if isinstance(value, list) else (
-        "an object" if isinstance(value, Mapping) else type(value).__name__)
+    return (
+        "a list"
+        if isinstance(value, list)
+        else ("an object" if isinstance(value, Mapping) else type(value).__name__)
+    )
 
 
-def _located(err: MeshError, face: Callable[[int], str | None],
-             vertex: Callable[[int], str | None], numbering: str) -> str:
+def _located(
+    err: MeshError,
+    face: Callable[[int], str | None],
+    vertex: Callable[[int], str | None],
+    numbering: str,
+) -> str:
     """The message of a mesh error with where in the file its faces and vertices are."""
     message = str(err)
     notes = []
     for match in _FACES.finditer(message):
-        notes += [f"face {i} is {face(int(i))}" for i in re.findall(r"\d+", match[1])[:4]
-                  if face(int(i)) is not None]
-    notes += [f"vertex {i} is {vertex(int(i))}" for i in _VERTICES.findall(message)
-              if vertex(int(i)) is not None]
+        notes += [
+            f"face {i} is {face(int(i))}"
+            for i in re.findall(r"\d+", match[1])[:4]
+            if face(int(i)) is not None
+        ]
+    notes += [
+        f"vertex {i} is {vertex(int(i))}"
+        for i in _VERTICES.findall(message)
+        if vertex(int(i)) is not None
+    ]
     return f"{message} ({'; '.join([*dict.fromkeys(notes), numbering])})"
 
 
@@ -77,8 +90,9 @@ def _table(data: Mapping, name: str, what: str, source: str) -> Mapping:
         raise MeshError(f"{source}: no '{name}' table in the COMPAS mesh data")
     table = data[name]
     if not isinstance(table, Mapping):
-        raise MeshError(f"{source}: the '{name}' table must be an object mapping {what}, got "
-                        f"{_kind(table)}")
+        raise MeshError(
+            f"{source}: the '{name}' table must be an object mapping {what}, got {_kind(table)}"
+        )
     return table
 
 
@@ -108,22 +122,27 @@ def mesh_from_compas_data(data: Any, source: str = "<data>") -> QuadMesh:
     if isinstance(data.get("data"), Mapping):
         data = data["data"]
     elif "dtype" in data or ("data" in data and "vertex" not in data):
-        raise MeshError(f"{source}: 'data' must be an object holding the mesh's tables, got "
-                        f"{_kind(data.get('data'))}")
+        raise MeshError(
+            f"{source}: 'data' must be an object holding the mesh's tables, got "
+            f"{_kind(data.get('data'))}"
+        )
     vertex = _table(data, "vertex", "vertex keys to {x, y, z}", source)
     face = _table(data, "face", "face keys to lists of vertex keys", source)
     defaults = data.get("default_vertex_attributes") or {}
     if not isinstance(defaults, Mapping):
-        raise MeshError(f"{source}: 'default_vertex_attributes' must be an object, got "
-                        f"{_kind(defaults)}")
+        raise MeshError(
+            f"{source}: 'default_vertex_attributes' must be an object, got {_kind(defaults)}"
+        )
     vkeys = _sorted_keys(vertex)
     index = {str(k): i for i, k in enumerate(vkeys)}
     vertices = []
     for k in vkeys:
         attr = vertex[k]
         if not isinstance(attr, Mapping):
-            raise MeshError(f"{source}: vertex '{k}' has no valid x, y, z: it is {_kind(attr)}, "
-                            "not an object of coordinates")
+            raise MeshError(
+                f"{source}: vertex '{k}' has no valid x, y, z: it is {_kind(attr)}, "
+                "not an object of coordinates"
+            )
         vertices.append(tuple(_coordinate(attr, defaults, a, k, source) for a in "xyz"))
     for name, table in (("vertex", vertex), ("face", face)):
         if not table:
@@ -133,8 +152,9 @@ def mesh_from_compas_data(data: Any, source: str = "<data>") -> QuadMesh:
     for k in fkeys:
         corners = face[k]
         if not isinstance(corners, list):
-            raise MeshError(f"{source}: face '{k}' must be a list of vertex keys, got "
-                            f"{_kind(corners)}")
+            raise MeshError(
+                f"{source}: face '{k}' must be a list of vertex keys, got {_kind(corners)}"
+            )
         row = []
         for v in corners:
             v = _vertex_key(v, f"{source}: face '{k}' has")
@@ -149,8 +169,10 @@ def mesh_from_compas_data(data: Any, source: str = "<data>") -> QuadMesh:
         raise MeshError(f"{source}: 'attributes' must be an object, got {_kind(attributes)}")
     poles = attributes.get("face_pole") or {}
     if not isinstance(poles, Mapping):
-        raise MeshError(f"{source}: attributes 'face_pole' must be an object mapping face keys "
-                        f"to pole vertex keys, got {_kind(poles)}")
+        raise MeshError(
+            f"{source}: attributes 'face_pole' must be an object mapping face keys "
+            f"to pole vertex keys, got {_kind(poles)}"
+        )
     for fk, pk in poles.items():
         if str(fk) not in face_index:
             raise MeshError(f"{source}: face_pole names unknown face '{fk}'")
@@ -161,9 +183,12 @@ def mesh_from_compas_data(data: Any, source: str = "<data>") -> QuadMesh:
     try:
         return QuadMesh.from_triangles(vertices, faces, face_pole)
     except MeshError as err:
-        message = _located(err, lambda i: f"key '{fkeys[i]}'" if i < len(fkeys) else None,
-                           lambda i: f"key '{vkeys[i]}'" if i < len(vkeys) else None,
-                           "faces and vertices are numbered in key order")
+        message = _located(
+            err,
+            lambda i: f"key '{fkeys[i]}'" if i < len(fkeys) else None,
+            lambda i: f"key '{vkeys[i]}'" if i < len(vkeys) else None,
+            "faces and vertices are numbered in key order",
+        )
         raise MeshError(f"{source}: {message}") from err
 
 
@@ -177,8 +202,10 @@ def _read_text(path: Path) -> str:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as err:
         line = raw.count(b"\n", 0, err.start) + 1
-        raise MeshError(f"{path}: not UTF-8 text: byte {raw[err.start]:#04x} on line {line} "
-                        f"(offset {err.start}); save the file as UTF-8") from err
+        raise MeshError(
+            f"{path}: not UTF-8 text: byte {raw[err.start]:#04x} on line {line} "
+            f"(offset {err.start}); save the file as UTF-8"
+        ) from err
 
 
 def read_compas_json(path: str | Path) -> QuadMesh:
@@ -330,8 +357,9 @@ def read_obj(path: str | Path) -> QuadMesh:
         elif words[0] == "f":
             faces.append(([_obj_reference(w, len(vertices), where) for w in words[1:]], number))
         else:
-            raise MeshError(f"{where}: unsupported OBJ statement {words[0]!r} (a coarse mesh "
-                            "has v and f lines)")
+            raise MeshError(
+                f"{where}: unsupported OBJ statement {words[0]!r} (a coarse mesh has v and f lines)"
+            )
     return _obj_mesh(path, vertices, faces, poles)
 
 
@@ -341,8 +369,7 @@ def _obj_vertex(words: list[str], where: str) -> tuple[float, ...]:
     try:
         xyz = tuple(float(w) for w in words)
     except ValueError as err:
-        raise MeshError(f"{where}: a coordinate of {' '.join(words)!r} is not a number"
-                        ) from err
+        raise MeshError(f"{where}: a coordinate of {' '.join(words)!r} is not a number") from err
     if not all(math.isfinite(c) for c in xyz):
         raise MeshError(f"{where}: coordinates {' '.join(words)} are not all finite")
     return xyz
@@ -356,22 +383,28 @@ def _obj_reference(word: str, n_defined: int, where: str) -> int:
     except ValueError as err:
         raise MeshError(f"{where}: vertex reference {word!r} is not an integer") from err
     if ref == 0:
-        raise MeshError(f"{where}: vertex reference 0: OBJ counts vertices from 1 (or back "
-                        "from -1)")
+        raise MeshError(
+            f"{where}: vertex reference 0: OBJ counts vertices from 1 (or back from -1)"
+        )
     if ref < 0 and n_defined + ref < 0:
-        raise MeshError(f"{where}: relative vertex reference {ref} goes before the first "
-                        f"vertex ({n_defined} defined so far)")
+        raise MeshError(
+            f"{where}: relative vertex reference {ref} goes before the first "
+            f"vertex ({n_defined} defined so far)"
+        )
     return ref - 1 if ref > 0 else n_defined + ref
 
 
-def _obj_mesh(path: Path, vertices: list, faces: list[tuple[list[int], int]],
-              poles: dict[int, int]) -> QuadMesh:
+def _obj_mesh(
+    path: Path, vertices: list, faces: list[tuple[list[int], int]], poles: dict[int, int]
+) -> QuadMesh:
     """The mesh of an OBJ file's parsed vertices, faces (with their lines) and poles."""
     n = len(vertices)
     for pole, number in poles.items():
         if not 0 <= pole < n:
-            raise MeshError(f"{path}, line {number}: pole {pole + 1} is no vertex (the file "
-                            f"has {n}, numbered from 1)")
+            raise MeshError(
+                f"{path}, line {number}: pole {pole + 1} is no vertex (the file "
+                f"has {n}, numbered from 1)"
+            )
     quads = []
     used = set()
     for corners, number in faces:
@@ -383,21 +416,29 @@ def _obj_mesh(path: Path, vertices: list, faces: list[tuple[list[int], int]],
             used.add(corners[2])
             corners = [*corners, corners[2]]
         elif len(corners) == 3:
-            raise MeshError(f"{where}: a triangle; a coarse quad mesh has quads, and "
-                            "pseudo-quads written as triangles whose last vertex a "
-                            "'# pole N' comment declares")
+            raise MeshError(
+                f"{where}: a triangle; a coarse quad mesh has quads, and "
+                "pseudo-quads written as triangles whose last vertex a "
+                "'# pole N' comment declares"
+            )
         elif len(corners) != 4:
-            raise MeshError(f"{where}: a face of {len(corners)} vertices; a coarse quad mesh "
-                            "has quads (4)")
+            raise MeshError(
+                f"{where}: a face of {len(corners)} vertices; a coarse quad mesh has quads (4)"
+            )
         quads.append(corners)
     unused = sorted(set(poles) - used)
     if unused:
-        raise MeshError(f"{path}, line {poles[unused[0]]}: pole {unused[0] + 1} ends no "
-                        "triangle (a pole is the last vertex of a pseudo-quad's triangle)")
+        raise MeshError(
+            f"{path}, line {poles[unused[0]]}: pole {unused[0] + 1} ends no "
+            "triangle (a pole is the last vertex of a pseudo-quad's triangle)"
+        )
     try:
         return QuadMesh(vertices, quads)
     except MeshError as err:
-        message = _located(err, lambda i: f"on line {faces[i][1]}" if i < len(faces) else None,
-                           lambda i: f"OBJ vertex {i + 1}" if i < n else None,
-                           "faces and vertices are numbered from 0 in file order")
+        message = _located(
+            err,
+            lambda i: f"on line {faces[i][1]}" if i < len(faces) else None,
+            lambda i: f"OBJ vertex {i + 1}" if i < n else None,
+            "faces and vertices are numbered from 0 in file order",
+        )
         raise MeshError(f"{path}: {message}") from err

@@ -89,8 +89,10 @@ def _vertex_colours(mesh: QuadMesh, labels: np.ndarray | None) -> list[int]:
         return (pole * _POLE).tolist()
     lab = np.asarray(labels)
     if lab.shape != (n,) or lab.dtype.kind not in "iub":
-        raise ValueError(f"vertex labels must be {n} integers (one per vertex), got shape "
-                         f"{lab.shape} of {lab.dtype}")
+        raise ValueError(
+            f"vertex labels must be {n} integers (one per vertex), got shape "
+            f"{lab.shape} of {lab.dtype}"
+        )
     if lab.size and (lab.min() < 0 or lab.max() > _MAX_LABEL):
         v = int(np.flatnonzero((lab < 0) | (lab > _MAX_LABEL))[0])
         raise ValueError(f"vertex {v} has label {int(lab[v])}, outside 0..{_MAX_LABEL}")
@@ -98,14 +100,15 @@ def _vertex_colours(mesh: QuadMesh, labels: np.ndarray | None) -> list[int]:
     return np.where(lab == 0, pole * _POLE, 3 + 2 * (lab - 1) + pole).tolist()
 
 
-def _coloured_graph(mesh: QuadMesh, labels: np.ndarray | None = None
-                    ) -> tuple[int, list[tuple[int, int]], list[int]]:
+def _coloured_graph(
+    mesh: QuadMesh, labels: np.ndarray | None = None
+) -> tuple[int, list[tuple[int, int]], list[int]]:
     n = mesh.n_vertices
     colours = _vertex_colours(mesh, labels)
     bnd = mesh.boundary_edges
     edges = []
     extra = n
-    for (u, v) in mesh.edges:
+    for u, v in mesh.edges:
         if (u, v) in bnd:
             edges.append((u, extra))
             edges.append((extra, v))
@@ -161,8 +164,11 @@ def canonical_key(mesh: QuadMesh, labels: np.ndarray | None = None) -> bytes:
     relabelled[perm] = np.asarray(colours, dtype=np.int64)
     header = np.array([n, len(edges)], dtype=np.int64)
     return b"".join(
-        (header.tobytes(), relabelled.astype(np.int8).tobytes(),
-         e[order].astype(np.int32).tobytes())
+        (
+            header.tobytes(),
+            relabelled.astype(np.int8).tobytes(),
+            e[order].astype(np.int32).tobytes(),
+        )
     )
 
 

@@ -87,7 +87,7 @@ def parse_polyedge(polyedge: Sequence[int]) -> PolyedgeParts:
         return PolyedgeParts((p[0],), False, (False, False))
     start = p[0] == p[1]
     end = p[-1] == p[-2]
-    core = p[int(start): len(p) - int(end)]
+    core = p[int(start) : len(p) - int(end)]
     closed = not (start or end) and core[0] == core[-1]
     return PolyedgeParts(core, closed, (start, end))
 
@@ -169,11 +169,15 @@ def checked_chords(
     parts = check_path(mesh, polyedge)
     p = parts.path
     if len(p) == 1:
-        raise PolyedgeError(f"polyedge {tuple(polyedge)} is the single vertex {p[0]}: there is "
-                            "no edge to add a strip along")
+        raise PolyedgeError(
+            f"polyedge {tuple(polyedge)} is the single vertex {p[0]}: there is "
+            "no edge to add a strip along"
+        )
     if not parts.closed and len(p) == 2 and _ends(mesh, parts) == (POLE, POLE):
-        raise PolyedgeError(f"polyedge {tuple(polyedge)} is one edge with pole ends at both "
-                            "ends: the strip would be a single face with two corners")
+        raise PolyedgeError(
+            f"polyedge {tuple(polyedge)} is one edge with pole ends at both "
+            "ends: the strip would be a single face with two corners"
+        )
     return parts, vertex_chords(mesh, parts, polyedge)
 
 
@@ -195,21 +199,26 @@ def check_path(
     n = mesh.n_vertices
     for v in p:
         if not 0 <= v < n:
-            raise PolyedgeError(f"polyedge {tuple(polyedge)}: vertex {v} is not in the mesh "
-                                f"({n} vertices)")
+            raise PolyedgeError(
+                f"polyedge {tuple(polyedge)}: vertex {v} is not in the mesh ({n} vertices)"
+            )
     he = mesh.halfedges
     used: dict[tuple[int, int], int] = {}
     for i, (a, b) in enumerate(pairwise(p)):
         if a == b:
-            raise PolyedgeError(f"polyedge {tuple(polyedge)}: vertex {a} is repeated at step {i} "
-                                "(a vertex is doubled only at an open end, to mark a pole)")
+            raise PolyedgeError(
+                f"polyedge {tuple(polyedge)}: vertex {a} is repeated at step {i} "
+                "(a vertex is doubled only at an open end, to mark a pole)"
+            )
         if (a, b) not in he and (b, a) not in he:
-            raise PolyedgeError(f"polyedge {tuple(polyedge)}: step {i} ({a}, {b}) is not along a "
-                                "mesh edge")
+            raise PolyedgeError(
+                f"polyedge {tuple(polyedge)}: step {i} ({a}, {b}) is not along a mesh edge"
+            )
         key = (a, b) if a < b else (b, a)
         if key in used and not repeated_edges:
-            raise PolyedgeError(f"polyedge {tuple(polyedge)} uses edge {key} twice (steps "
-                                f"{used[key]} and {i})")
+            raise PolyedgeError(
+                f"polyedge {tuple(polyedge)} uses edge {key} twice (steps {used[key]} and {i})"
+            )
         used[key] = i
     return parts
 
@@ -245,8 +254,9 @@ def vertex_chords(
         m = len(p) - 1
         for i in range(m):
             v = p[i]
-            chords.setdefault(v, []).append((PASS, (slot(v, p[i - 1 if i else m - 1]),
-                                                    slot(v, p[i + 1]))))
+            chords.setdefault(v, []).append(
+                (PASS, (slot(v, p[i - 1 if i else m - 1]), slot(v, p[i + 1])))
+            )
     else:
         for i in range(1, len(p) - 1):
             v = p[i]
@@ -264,8 +274,10 @@ def _check_crossings(v: int, visits, gap_slot: int, polyedge) -> None:
     full = [_positions(cut, gap_slot) for kind, cut in visits if kind != POLE]
     for i, c in enumerate(full):
         if sum(chords_cross(c, d) for j, d in enumerate(full) if j != i) > 1:
-            raise PolyedgeError(f"polyedge {tuple(polyedge)} crosses itself more than once at "
-                                f"vertex {v}: only one crossing per vertex is supported")
+            raise PolyedgeError(
+                f"polyedge {tuple(polyedge)} crosses itself more than once at "
+                f"vertex {v}: only one crossing per vertex is supported"
+            )
 
 
 def _positions(cut: tuple[int, ...], gap_slot: int) -> tuple[int, int]:

@@ -224,8 +224,13 @@ class QuadMesh:
 
         Degenerate pole edges ``(p, p)`` are not half-edges.
         """
-        return dict(zip(self._directed(self._topology.ids),
-                        [divmod(h, 4) for h in self._topology.ids.tolist()], strict=True))
+        return dict(
+            zip(
+                self._directed(self._topology.ids),
+                [divmod(h, 4) for h in self._topology.ids.tolist()],
+                strict=True,
+            )
+        )
 
     @cached_property
     def _prev_corner(self) -> dict[Edge, int]:

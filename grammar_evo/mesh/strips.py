@@ -157,7 +157,8 @@ def find_strips(mesh: QuadMesh) -> StripStructure:
                 ends: tuple[str, ...] = ()
             else:
                 back, back_directions, back_rungs, start_end = _walk(
-                    faces, twin, f0, d + 2, (f0, d))
+                    faces, twin, f0, d + 2, (f0, d)
+                )
                 crossed = back[:0:-1] + crossed
                 directions = back_directions[:0:-1] + directions
                 rungs = [(b, a) for (a, b) in reversed(back_rungs)] + rungs
@@ -165,12 +166,19 @@ def find_strips(mesh: QuadMesh) -> StripStructure:
             index = len(strips)
             for f, direction in zip(crossed, directions, strict=True):
                 owner[2 * f + direction] = index
-            strips.append(Strip(faces=tuple(crossed), directions=tuple(directions),
-                                rungs=tuple(rungs), closed=end is None, ends=ends))
+            strips.append(
+                Strip(
+                    faces=tuple(crossed),
+                    directions=tuple(directions),
+                    rungs=tuple(rungs),
+                    closed=end is None,
+                    ends=ends,
+                )
+            )
     face_strips = tuple(zip(owner[0::2], owner[1::2], strict=True))
     edge_strip: dict[Edge, int] = {}
     for s, strip in enumerate(strips):
-        for (a, b) in strip.rungs:
+        for a, b in strip.rungs:
             if a != b:
                 edge_strip[(a, b) if a < b else (b, a)] = s
     return StripStructure(tuple(strips), face_strips, edge_strip)

@@ -59,7 +59,7 @@ def _walks_cover(t: Topology, m: int) -> bool:
     seen, todo = {0}, [0]
     while todo:
         f = todo.pop()
-        for g in twin[4 * f: 4 * f + 4]:
+        for g in twin[4 * f : 4 * f + 4]:
             if g >= 0 and g >> 2 not in seen:
                 seen.add(g >> 2)
                 todo.append(g >> 2)
@@ -117,8 +117,7 @@ def half_edges(faces: Sequence[Face], n: int) -> Topology:
         seen: set[int] = set()
         for u in src[boundary].tolist():
             if u in seen:
-                raise MeshError(f"vertex {u} is non-manifold: several fans of faces meet "
-                                "there")
+                raise MeshError(f"vertex {u} is non-manifold: several fans of faces meet there")
             seen.add(u)
     degree = np.bincount(src[ids], minlength=n)
     # a fan starts at its boundary half-edge, or else at the vertex's first half-edge
@@ -145,9 +144,12 @@ def _raise_edge_defect(faces: Sequence[Face]) -> None:
             if (u, v) in seen:
                 if len(undirected[key]) > 2:
                     raise MeshError(f"edge {key} is shared by faces {tuple(undirected[key])}")
-                raise MeshError(f"inconsistent orientation: faces {seen[(u, v)]} and {fi} "
-                                f"both run along edge {u}->{v}")
+                raise MeshError(
+                    f"inconsistent orientation: faces {seen[(u, v)]} and {fi} "
+                    f"both run along edge {u}->{v}"
+                )
             seen[(u, v)] = fi
+
 
 def _check_fans(t: Topology, n: int) -> None:
     """Raise for the first vertex with no face or whose faces are not one fan.
@@ -176,8 +178,11 @@ def _check_fans(t: Topology, n: int) -> None:
             raise MeshError(f"vertex {v} belongs to no face")
         fan = int(sizes[label[t.start[v]]])
         if fan != t.degree[v]:
-            raise MeshError(f"vertex {v} is non-manifold: {t.degree[v]} faces touch it but "
-                            f"only {fan} form a fan")
+            raise MeshError(
+                f"vertex {v} is non-manifold: {t.degree[v]} faces touch it but "
+                f"only {fan} form a fan"
+            )
+
 
 def _check_connected(t: Topology, m: int) -> None:
     """Raise if the faces are not connected through edges.

@@ -16,8 +16,22 @@ from grammar_evo.search.runner import SearchResult, run_experiment, run_search
 from grammar_evo.search.termination import UniqueEvaluations, make_termination
 
 __all__ = [
-    "INVALID_OBJECTIVE", "Decoded", "DesignSearchProblem", "EnumerationResult",
-    "Evaluations", "KeyDuplicateElimination", "Operators", "RandomSearch",
-    "Record", "RecordTask", "SearchResult", "UniqueEvaluations", "make_algorithm", "make_operators",
-    "make_termination", "run_enumeration", "run_experiment", "run_search",
+    "INVALID_OBJECTIVE",
+    "Decoded",
+    "DesignSearchProblem",
+    "EnumerationResult",
+    "Evaluations",
+    "KeyDuplicateElimination",
+    "Operators",
+    "RandomSearch",
+    "Record",
+    "RecordTask",
+    "SearchResult",
+    "UniqueEvaluations",
+    "make_algorithm",
+    "make_operators",
+    "make_termination",
+    "run_enumeration",
+    "run_experiment",
+    "run_search",
 ]

@@ -35,8 +35,14 @@ class RandomSearch(Algorithm):
     design.
     """
 
-    def __init__(self, pop_size: int, sampling, eliminate_duplicates: DuplicateElimination,
-                 n_max_iterations: int = 100, **kwargs):
+    def __init__(
+        self,
+        pop_size: int,
+        sampling,
+        eliminate_duplicates: DuplicateElimination,
+        n_max_iterations: int = 100,
+        **kwargs,
+    ):
         super().__init__(**kwargs)
         self.pop_size = pop_size
         self.sampling = sampling
@@ -46,8 +52,9 @@ class RandomSearch(Algorithm):
     def _sample(self) -> Population | None:
         off = Population.empty()
         for _ in range(self.n_max_iterations):
-            new = self.sampling(self.problem, self.pop_size - len(off),
-                                random_state=self.random_state)
+            new = self.sampling(
+                self.problem, self.pop_size - len(off), random_state=self.random_state
+            )
             new = self.eliminate_duplicates.do(new, off)
             off = Population.merge(off, new[: self.pop_size - len(off)])
             if len(off) >= self.pop_size:
@@ -95,8 +102,9 @@ def handles_constraints(config: AlgorithmConfig) -> bool:
     return config.name not in _UNCONSTRAINED
 
 
-def make_algorithm(config: AlgorithmConfig, operators: Operators,
-                   problem: DesignSearchProblem) -> Algorithm:
+def make_algorithm(
+    config: AlgorithmConfig, operators: Operators, problem: DesignSearchProblem
+) -> Algorithm:
     """Return the pymoo algorithm of ``config`` for ``problem``.
 
     MOEA/D is pymoo's ``ParallelMOEAD`` (one batch of offspring per generation, so that it can
@@ -108,36 +116,66 @@ def make_algorithm(config: AlgorithmConfig, operators: Operators,
     ConfigError
         If the name is unknown, or MOEA/D is given a constrained problem.
     """
-    ops = {"sampling": operators.sampling, "crossover": operators.crossover,
-           "mutation": operators.mutation}
+    ops = {
+        "sampling": operators.sampling,
+        "crossover": operators.crossover,
+        "mutation": operators.mutation,
+    }
     n_obj = problem.n_obj
     if config.name in ("nsga3", "moead"):
         partitions = config.ref_partitions or default_partitions(n_obj, config.pop_size)
         ref_dirs = get_reference_directions("das-dennis", n_obj, n_partitions=partitions)
     if config.name == "nsga2":
-        return NSGA2(pop_size=config.pop_size, n_offsprings=config.n_offsprings,
-                     eliminate_duplicates=_duplicates(config, problem), **ops)
+        return NSGA2(
+            pop_size=config.pop_size,
+            n_offsprings=config.n_offsprings,
+            eliminate_duplicates=_duplicates(config, problem),
+            **ops,
+        )
     if config.name == "nsga3":
-        return NSGA3(ref_dirs, pop_size=config.pop_size, n_offsprings=config.n_offsprings,
-                     eliminate_duplicates=_duplicates(config, problem), **ops)
+        return NSGA3(
+            ref_dirs,
+            pop_size=config.pop_size,
+            n_offsprings=config.n_offsprings,
+            eliminate_duplicates=_duplicates(config, problem),
+            **ops,
+        )
     if config.name == "smsemoa":
-        return SMSEMOA(pop_size=config.pop_size, n_offsprings=config.n_offsprings,
-                       eliminate_duplicates=_duplicates(config, problem), **ops)
+        return SMSEMOA(
+            pop_size=config.pop_size,
+            n_offsprings=config.n_offsprings,
+            eliminate_duplicates=_duplicates(config, problem),
+            **ops,
+        )
     if config.name == "moead":
         if problem.constrained:
-            raise ConfigError("algorithm moead needs an unconstrained problem "
-                              "(DesignSearchProblem(..., constrained=handles_constraints("
-                              "config)))")
-        return ParallelMOEAD(ref_dirs, n_neighbors=min(config.n_neighbors, len(ref_dirs)),
-                             prob_neighbor_mating=config.prob_neighbor_mating, **ops)
+            raise ConfigError(
+                "algorithm moead needs an unconstrained problem "
+                "(DesignSearchProblem(..., constrained=handles_constraints("
+                "config)))"
+            )
+        return ParallelMOEAD(
+            ref_dirs,
+            n_neighbors=min(config.n_neighbors, len(ref_dirs)),
+            prob_neighbor_mating=config.prob_neighbor_mating,
+            **ops,
+        )
     if config.name == "surrogate":
-        return SurrogateSearch(config.pop_size, operators.sampling, operators.crossover,
-                               operators.mutation,
-                               KeyDuplicateElimination(problem.evaluations, True),
-                               problem.evaluations, pool=config.pool,
-                               n_initial=config.n_initial)
+        return SurrogateSearch(
+            config.pop_size,
+            operators.sampling,
+            operators.crossover,
+            operators.mutation,
+            KeyDuplicateElimination(problem.evaluations, True),
+            problem.evaluations,
+            pool=config.pool,
+            n_initial=config.n_initial,
+        )
     if config.name == "random":
-        return RandomSearch(config.pop_size, operators.sampling,
-                            KeyDuplicateElimination(problem.evaluations, True))
-    raise ConfigError(f"[algorithm] name must be one of nsga2, nsga3, smsemoa, moead, "
-                      f"surrogate, random, got {config.name!r}")
+        return RandomSearch(
+            config.pop_size, operators.sampling, KeyDuplicateElimination(problem.evaluations, True)
+        )
+    raise ConfigError(
+        f"[algorithm] name must be one of nsga2, nsga3, smsemoa, moead, "
+        f"surrogate, random, got {config.name!r}"
+    )

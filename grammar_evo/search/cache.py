@@ -51,9 +51,13 @@ class Evaluations:
         ``on_record(record, generation)`` is called for each new evaluation as it completes.
     """
 
-    def __init__(self, problem: DesignProblem, executor: Executor | None = None,
-                 cache: Mapping[bytes, Record] | None = None,
-                 on_record: Callable[[Record, int], None] | None = None):
+    def __init__(
+        self,
+        problem: DesignProblem,
+        executor: Executor | None = None,
+        cache: Mapping[bytes, Record] | None = None,
+        on_record: Callable[[Record, int], None] | None = None,
+    ):
         self.problem = problem
         self.executor = executor or SerialExecutor()
         self.cache: dict[bytes, Record] = dict(cache or {})
@@ -141,7 +145,8 @@ class Evaluations:
             if record.key != todo[i][0]:
                 raise RuntimeError(
                     f"a worker decoded genome {indices[i]} to another design key than this "
-                    "process: do the workers run the same grammar_evo and igraph versions?")
+                    "process: do the workers run the same grammar_evo and igraph versions?"
+                )
             self.cache[record.key] = record
             self.n_calls += 1
             if self.on_record is not None:

@@ -91,8 +91,9 @@ def genome_indices(n_genes: int, start: int = 0) -> Iterator[int]:
     yield from range(start, 2**n_genes)
 
 
-def decode_all(space: DesignSpace, executor: Executor | None = None,
-               chunk_size: int = 64) -> UniqueDesigns:
+def decode_all(
+    space: DesignSpace, executor: Executor | None = None, chunk_size: int = 64
+) -> UniqueDesigns:
     """Decode every genome of ``space``; return the unique designs and invalid counts."""
     executor = executor or SerialExecutor()
     found = UniqueDesigns()
@@ -110,8 +111,9 @@ def _batches(indices: Iterator[int], chunk_size: int, chunks_per_batch: int):
     return chunks(chunks(indices, chunk_size), chunks_per_batch)
 
 
-def evaluate_designs(space: DesignSpace, evaluator: Any, found: UniqueDesigns,
-                     executor: Executor | None = None) -> list[tuple[Any, Any, float]]:
+def evaluate_designs(
+    space: DesignSpace, evaluator: Any, found: UniqueDesigns, executor: Executor | None = None
+) -> list[tuple[Any, Any, float]]:
     """Evaluate each unique design once; return (design, evaluation, seconds) in genome order."""
     executor = executor or SerialExecutor()
     reps = found.representatives()

@@ -41,8 +41,7 @@ class KeyDuplicateElimination(DuplicateElimination):
             # within ``pop``: the first of equal designs is kept, as pymoo does
             first: set = set()
             for i, identity in enumerate(ids):
-                if identity in first or (self.reject_evaluated
-                                         and self.evaluations.seen(identity)):
+                if identity in first or (self.reject_evaluated and self.evaluations.seen(identity)):
                     is_duplicate[i] = True
                 first.add(identity)
         else:

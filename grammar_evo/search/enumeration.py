@@ -51,11 +51,15 @@ def enumeration_dir(config: ExperimentConfig) -> Path:
     return config.output / ENUMERATION_DIR
 
 
-def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
-                    executor: Executor | None = None,
-                    progress: Progress | None = None,
-                    problem: DesignProblem | None = None,
-                    allow_large: bool = False) -> EnumerationResult:
+def run_enumeration(
+    config: ExperimentConfig,
+    *,
+    resume: bool = False,
+    executor: Executor | None = None,
+    progress: Progress | None = None,
+    problem: DesignProblem | None = None,
+    allow_large: bool = False,
+) -> EnumerationResult:
     """Enumerate a problem into ``<output>/enumeration`` of ``config``.
 
     ``problem`` defaults to the registered problem the config's ``[problem]`` names.
@@ -91,7 +95,8 @@ def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
             f"problem {config.problem.name!r} has 2^{n_genes} = {2**n_genes:,} genomes, more "
             f"than 2^{LARGE_ENUMERATION_GENES}: decoding them all takes about {hours:,.0f} "
             "hours at a millisecond each; pass --allow-large (allow_large=True) to enumerate "
-            "anyway")
+            "anyway"
+        )
     check_output(config.output, config.source)
     run_dir = enumeration_dir(config)
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -111,19 +116,34 @@ def run_enumeration(config: ExperimentConfig, *, resume: bool = False,
     valid = designs["valid"].to_numpy(dtype=bool)
     F = designs.loc[valid, list(problem.objectives)].to_numpy(dtype=float)
     return EnumerationResult(
-        run_dir=run_dir, store=path, genomes=2**problem.space.n_genes,
-        designs=len(designs), valid_designs=int(valid.sum()), evaluator_calls=calls,
-        front=int(non_dominated_mask(F).sum()) if len(F) else 0, invalid=dict(invalid))
+        run_dir=run_dir,
+        store=path,
+        genomes=2**problem.space.n_genes,
+        designs=len(designs),
+        valid_designs=int(valid.sum()),
+        evaluator_calls=calls,
+        front=int(non_dominated_mask(F).sum()) if len(F) else 0,
+        invalid=dict(invalid),
+    )
 
 
 def _open_store(config: ExperimentConfig, problem, path: Path, resume: bool) -> Store:
-    info = {"name": config.name, "problem": config.search_dict()["problem"],
-            **built_from(config, problem)}
+    info = {
+        "name": config.name,
+        "problem": config.search_dict()["problem"],
+        **built_from(config, problem),
+    }
     discard_partial(path)
     if not (resume and path.exists()):
-        return Store.create(path, kind="enumeration", problem=config.problem.name,
-                            objectives=problem.objectives, seed=None, config=info,
-                            executor=asdict(config.executor))
+        return Store.create(
+            path,
+            kind="enumeration",
+            problem=config.problem.name,
+            objectives=problem.objectives,
+            seed=None,
+            config=info,
+            executor=asdict(config.executor),
+        )
     store = Store.open(path)
     if store.run_info()["config"] != info:
         store.close()
@@ -132,8 +152,9 @@ def _open_store(config: ExperimentConfig, problem, path: Path, resume: bool) -> 
     return store
 
 
-def _enumerate(config, problem, store: Store, executor: Executor,
-               progress: Progress) -> tuple[int, Counter]:
+def _enumerate(
+    config, problem, store: Store, executor: Executor, progress: Progress
+) -> tuple[int, Counter]:
     """Decode, evaluate and store every design; return the evaluator calls and the invalid
     genomes by reason."""
     found = decode_all(problem.space, executor)
@@ -147,12 +168,21 @@ def _enumerate(config, problem, store: Store, executor: Executor,
 
     evaluations = Evaluations(problem, executor, store.records(), on_record)
     evaluations.evaluate_keys([(k, as_genome(i, n)) for k, i in reps], 0)
-    store.add_genomes((genome_string(as_genome(i, n)), evaluations.cache[k].design, k, None, 0)
-                      for k, genomes in found.genomes.items() for i in genomes)
+    store.add_genomes(
+        (genome_string(as_genome(i, n)), evaluations.cache[k].design, k, None, 0)
+        for k, genomes in found.genomes.items()
+        for i in genomes
+    )
     invalid = Counter(found.invalid)
     for k, genomes in found.genomes.items():
         if not evaluations.cache[k].valid:
             invalid[evaluations.cache[k].reason] += len(genomes)
-    store.finish("completed", "every genome enumerated", generations=0, n_eval=len(reps),
-                 unique_designs=len(reps), invalid=invalid)
+    store.finish(
+        "completed",
+        "every genome enumerated",
+        generations=0,
+        n_eval=len(reps),
+        unique_designs=len(reps),
+        invalid=invalid,
+    )
     return evaluations.n_calls, invalid

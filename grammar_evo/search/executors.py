@@ -89,9 +89,12 @@ class ProcessExecutor(Executor):
             # the kernel's signal follows the thread that starts the workers: only the main
             # thread is sure to live as long as the pool
             kernel_signal = threading.current_thread() is threading.main_thread()
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context,
-                                             initializer=_worker_setup,
-                                             initargs=(parent, kernel_signal))
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers,
+                mp_context=context,
+                initializer=_worker_setup,
+                initargs=(parent, kernel_signal),
+            )
         return self._pool
 
     def _do(self, fn, items):
@@ -163,12 +166,19 @@ class DaskExecutor(Executor):
     bounds how long a task map waits while the cluster has no worker at all.
     """
 
-    def __init__(self, address: str | None = None, client: Any = None, *,
-                 timeout: float = CONNECT_TIMEOUT, worker_timeout: float = WORKER_TIMEOUT):
+    def __init__(
+        self,
+        address: str | None = None,
+        client: Any = None,
+        *,
+        timeout: float = CONNECT_TIMEOUT,
+        worker_timeout: float = WORKER_TIMEOUT,
+    ):
         for key, value in (("timeout", timeout), ("worker_timeout", worker_timeout)):
             if not value > 0:
-                raise ConfigError(f"executor {key} must be a positive number of seconds, "
-                                  f"got {value!r}")
+                raise ConfigError(
+                    f"executor {key} must be a positive number of seconds, got {value!r}"
+                )
         self.worker_timeout = worker_timeout
         try:
             from distributed import Client
@@ -186,8 +196,10 @@ class DaskExecutor(Executor):
         try:
             self.client = Client(full, timeout=timeout)
         except OSError as err:  # distributed's connection timeout is an OSError too
-            raise ConfigError(f"cannot reach the Dask scheduler at {address!r} within "
-                              f"{timeout:g} s ([executor] timeout): {err}") from err
+            raise ConfigError(
+                f"cannot reach the Dask scheduler at {address!r} within "
+                f"{timeout:g} s ([executor] timeout): {err}"
+            ) from err
 
     def _do(self, fn, items):
         from distributed import as_completed
@@ -222,7 +234,8 @@ class DaskExecutor(Executor):
                 raise ExecutorError(
                     f"the Dask cluster at {self.client.scheduler.address} has had no worker "
                     f"for {self.worker_timeout:g} s ([executor] worker_timeout); "
-                    f"{completed.count()} of {len(futures)} tasks were unfinished")
+                    f"{completed.count()} of {len(futures)} tasks were unfinished"
+                )
 
     def _workers(self) -> int:
         """The number of workers in the cluster now (0 if the scheduler does not answer)."""
@@ -236,9 +249,14 @@ class DaskExecutor(Executor):
             self.client.close()
 
 
-def make_executor(kind: str = "process", workers: int | None = None,
-                  scheduler: str | None = None, *, timeout: float = CONNECT_TIMEOUT,
-                  worker_timeout: float = WORKER_TIMEOUT) -> Executor:
+def make_executor(
+    kind: str = "process",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    *,
+    timeout: float = CONNECT_TIMEOUT,
+    worker_timeout: float = WORKER_TIMEOUT,
+) -> Executor:
     """Return an executor by name: ``"serial"``, ``"process"`` or ``"dask"`` (the timeouts, in
     seconds, are the Dask executor's).
 

@@ -59,12 +59,17 @@ def find_design(run_dir: str | Path, design: str) -> dict:
         If the run stores no such design, or several match.
     """
     df = read_table(run_dir, "designs")
-    rows = [r for r in df.to_dict("records")
-            if design in (str(r.get("design")), r.get("genome"))
-            or (len(design) >= 8 and _hex(r.get("key")).startswith(design))]
+    rows = [
+        r
+        for r in df.to_dict("records")
+        if design in (str(r.get("design")), r.get("genome"))
+        or (len(design) >= 8 and _hex(r.get("key")).startswith(design))
+    ]
     if not rows:
-        raise ConfigError(f"no design {design!r} in {store_path(run_dir)} (give a design id "
-                          "from the report, or a genome of 0s and 1s)")
+        raise ConfigError(
+            f"no design {design!r} in {store_path(run_dir)} (give a design id "
+            "from the report, or a genome of 0s and 1s)"
+        )
     if len(rows) > 1:
         raise ConfigError(f"{len(rows)} designs match {design!r}: give more of its id")
     return rows[0]
@@ -76,15 +81,24 @@ def _hex(key) -> str:
 
 def _polygon_data(vertices: np.ndarray, polygons, name: str, attributes: dict) -> dict:
     """COMPAS 2 mesh data of a polygon mesh."""
-    return {"dtype": "compas.datastructures/Mesh", "data": {
-        "attributes": {"name": name, **attributes},
-        "default_vertex_attributes": {"x": 0.0, "y": 0.0, "z": 0.0},
-        "default_edge_attributes": {}, "default_face_attributes": {},
-        "vertex": {str(i): {"x": float(x), "y": float(y), "z": float(z)}
-                   for i, (x, y, z) in enumerate(vertices)},
-        "face": {str(i): [int(v) for v in p] for i, p in enumerate(polygons)},
-        "facedata": {str(i): {} for i in range(len(polygons))}, "edgedata": {},
-        "max_vertex": len(vertices) - 1, "max_face": len(polygons) - 1}}
+    return {
+        "dtype": "compas.datastructures/Mesh",
+        "data": {
+            "attributes": {"name": name, **attributes},
+            "default_vertex_attributes": {"x": 0.0, "y": 0.0, "z": 0.0},
+            "default_edge_attributes": {},
+            "default_face_attributes": {},
+            "vertex": {
+                str(i): {"x": float(x), "y": float(y), "z": float(z)}
+                for i, (x, y, z) in enumerate(vertices)
+            },
+            "face": {str(i): [int(v) for v in p] for i, p in enumerate(polygons)},
+            "facedata": {str(i): {} for i in range(len(polygons))},
+            "edgedata": {},
+            "max_vertex": len(vertices) - 1,
+            "max_face": len(polygons) - 1,
+        },
+    }
 
 
 def _obj_text(vertices: np.ndarray, polygons, header: list[str]) -> str:
@@ -94,8 +108,9 @@ def _obj_text(vertices: np.ndarray, polygons, header: list[str]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def export_design(run_dir: str | Path, design: str, fmt: str = "compas",
-                  out: str | Path | None = None) -> list[Path]:
+def export_design(
+    run_dir: str | Path, design: str, fmt: str = "compas", out: str | Path | None = None
+) -> list[Path]:
     """Write the coarse and the dense mesh of ``design`` into ``out`` (default
     ``run_dir/export``); return the files written.
 
@@ -109,8 +124,9 @@ def export_design(run_dir: str | Path, design: str, fmt: str = "compas",
         raise ConfigError(f"--format must be one of {', '.join(FORMATS)}, got {fmt!r}")
     row = find_design(run_dir, design)
     if not row.get("valid"):
-        raise ConfigError(f"design {design!r} is invalid ({row.get('reason')}): it has no "
-                          "geometry to export")
+        raise ConfigError(
+            f"design {design!r} is invalid ({row.get('reason')}): it has no geometry to export"
+        )
     problem = stored_problem(run_dir)
     decoded = decode(problem.space, parse_genome(row["genome"]))
     if not decoded.valid:
@@ -122,37 +138,58 @@ def export_design(run_dir: str | Path, design: str, fmt: str = "compas",
     stored = {k: row.get(k) for k in problem.objectives}
     for k, v in stored.items():
         if v is not None and not math.isclose(float(v), metrics[k], rel_tol=1e-6, abs_tol=1e-12):
-            raise ConfigError(f"design {design!r}: {k} evaluates to {metrics[k]:.6g} now, "
-                              f"{float(v):.6g} in the store: the evaluator has changed")
+            raise ConfigError(
+                f"design {design!r}: {k} evaluates to {metrics[k]:.6g} now, "
+                f"{float(v):.6g} in the store: the evaluator has changed"
+            )
     dense = evaluation.dense
     stage = next(reversed(evaluation.geometry)) if evaluation.geometry else "plan"
     coarse = decoded.mesh
     if dense is not None:
         coarse = coarse.with_vertices(np.asarray(dense.vertices)[dense.coarse_vertices])
     ident = str(row.get("design"))
-    attributes = {"design": ident, "genome": row["genome"], "problem": problem.name,
-                  "metrics": metrics, "objectives": list(problem.objectives), "stage": stage}
+    attributes = {
+        "design": ident,
+        "genome": row["genome"],
+        "problem": problem.name,
+        "metrics": metrics,
+        "objectives": list(problem.objectives),
+        "stage": stage,
+    }
     out = Path(out) if out is not None else Path(run_dir) / "export"
     out.mkdir(parents=True, exist_ok=True)
     written = []
     name = f"{problem.name} design {ident}"
-    header = [f"grammar_evo {name}, genome {row['genome']}",
-              *(f"metric {k} = {v!r}" for k, v in metrics.items())]
+    header = [
+        f"grammar_evo {name}, genome {row['genome']}",
+        *(f"metric {k} = {v!r}" for k, v in metrics.items()),
+    ]
     if fmt == "compas":
         data = mesh_to_compas_data(coarse, f"{name} (coarse)")
         data["data"]["attributes"].update(attributes)
         written.append(_write(out / f"{ident}_coarse.json", json.dumps(data, indent=1)))
     else:
-        written.append(_write(out / f"{ident}_coarse.obj",
-                              _obj_text(coarse.vertices, coarse.cycles, [*header, "coarse"])))
+        written.append(
+            _write(
+                out / f"{ident}_coarse.obj",
+                _obj_text(coarse.vertices, coarse.cycles, [*header, "coarse"]),
+            )
+        )
     # an evaluator of one's own may keep no dense geometry: then there is only the coarse mesh
     if dense is not None and fmt == "compas":
-        data = _polygon_data(dense.vertices, dense.polygons(), f"{name} (dense, {stage})",
-                             attributes)
+        data = _polygon_data(
+            dense.vertices, dense.polygons(), f"{name} (dense, {stage})", attributes
+        )
         written.append(_write(out / f"{ident}_dense.json", json.dumps(data, indent=1)))
     elif dense is not None:
-        written.append(_write(out / f"{ident}_dense.obj", _obj_text(
-            dense.vertices, dense.polygons(), [*header, f"dense, after the {stage} stage"])))
+        written.append(
+            _write(
+                out / f"{ident}_dense.obj",
+                _obj_text(
+                    dense.vertices, dense.polygons(), [*header, f"dense, after the {stage} stage"]
+                ),
+            )
+        )
     return written
 
 

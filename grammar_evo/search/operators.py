@@ -15,8 +15,11 @@ from pymoo.operators.sampling.rnd import BinaryRandomSampling
 from grammar_evo.config import CROSSOVERS, OperatorsConfig
 from grammar_evo.errors import ConfigError
 
-_CROSSOVERS = {"uniform": UniformCrossover, "two_point": TwoPointCrossover,
-               "hux": HalfUniformCrossover}
+_CROSSOVERS = {
+    "uniform": UniformCrossover,
+    "two_point": TwoPointCrossover,
+    "hux": HalfUniformCrossover,
+}
 
 
 @dataclass(frozen=True)
@@ -40,13 +43,17 @@ def make_operators(config: OperatorsConfig, n_genes: int) -> Operators:
     if config.sampling != "binary_random":
         raise ConfigError(f"[operators] sampling must be binary_random, got {config.sampling!r}")
     if config.crossover not in _CROSSOVERS:
-        raise ConfigError(f"[operators] crossover must be one of {', '.join(CROSSOVERS)}, "
-                          f"got {config.crossover!r}")
+        raise ConfigError(
+            f"[operators] crossover must be one of {', '.join(CROSSOVERS)}, "
+            f"got {config.crossover!r}"
+        )
     if config.mutation != "bitflip":
         raise ConfigError(f"[operators] mutation must be bitflip, got {config.mutation!r}")
     if config.crossover == "two_point" and n_genes < 3:
-        raise ConfigError(f"[operators] crossover two_point needs at least 3 genes, the design "
-                          f"space has {n_genes}")
+        raise ConfigError(
+            f"[operators] crossover two_point needs at least 3 genes, the design "
+            f"space has {n_genes}"
+        )
     prob_var = config.mutation_prob if config.mutation_prob is not None else 1.0 / n_genes
     return Operators(
         sampling=BinaryRandomSampling(),

@@ -34,7 +34,8 @@ def genomes_of(X) -> list[tuple[bool, ...]]:
                 f"design genomes are binary, got {X.dtype} values such as "
                 f"{X[~np.isin(X, (0, 1))][0]!r}: use binary operators "
                 "(grammar_evo.search.operators.make_operators), not pymoo's real-valued "
-                "defaults")
+                "defaults"
+            )
         X = X.astype(bool)
     return [tuple(row) for row in X.tolist()]
 
@@ -54,14 +55,24 @@ class DesignSearchProblem(Problem):
         Whether invalid designs are marked by a constraint (default) or by the penalty alone.
     """
 
-    def __init__(self, problem: DesignProblem, evaluations: Evaluations | None = None,
-                 constrained: bool = True):
+    def __init__(
+        self,
+        problem: DesignProblem,
+        evaluations: Evaluations | None = None,
+        constrained: bool = True,
+    ):
         self.design_problem = problem
         self.evaluations = evaluations or Evaluations(problem)
         self.constrained = constrained
-        super().__init__(n_var=problem.space.n_genes, n_obj=len(problem.objectives),
-                         n_ieq_constr=1 if constrained else 0, xl=0, xu=1, vtype=bool,
-                         requires_kwargs=True)
+        super().__init__(
+            n_var=problem.space.n_genes,
+            n_obj=len(problem.objectives),
+            n_ieq_constr=1 if constrained else 0,
+            xl=0,
+            xu=1,
+            vtype=bool,
+            requires_kwargs=True,
+        )
 
     def _evaluate(self, X, out, *args, algorithm=None, **kwargs):
         # the generation a design is first seen in is part of the run's record

@@ -11,8 +11,9 @@ from datetime import timedelta
 class Progress:
     """Receives a run's progress; this base class ignores it (quiet runs, tests)."""
 
-    def start(self, label: str, generations: int | None = None,
-              evaluations: int | None = None) -> None:
+    def start(
+        self, label: str, generations: int | None = None, evaluations: int | None = None
+    ) -> None:
         """A run starts; the totals are known when a termination sets them."""
 
     def evaluated(self) -> None:
@@ -35,10 +36,22 @@ class BarProgress(Progress):
         from tqdm import tqdm
 
         self.close()
-        self._gens = tqdm(total=generations, desc=f"{label} generations", unit="gen",
-                          file=sys.stderr, position=0, dynamic_ncols=True)
-        self._evals = tqdm(total=evaluations, desc=f"{label} evaluations", unit="eval",
-                           file=sys.stderr, position=1, dynamic_ncols=True)
+        self._gens = tqdm(
+            total=generations,
+            desc=f"{label} generations",
+            unit="gen",
+            file=sys.stderr,
+            position=0,
+            dynamic_ncols=True,
+        )
+        self._evals = tqdm(
+            total=evaluations,
+            desc=f"{label} evaluations",
+            unit="eval",
+            file=sys.stderr,
+            position=1,
+            dynamic_ncols=True,
+        )
         self._bars = [self._gens, self._evals]
 
     def evaluated(self):
@@ -80,8 +93,10 @@ class LogProgress(Progress):
             if tenth > self._logged_tenth:
                 self._logged_tenth = tenth
                 left = (self._evaluations - self._done) / self._rate()
-                self._write(f"{self._done}/{self._evaluations} evaluations; "
-                            f"{self._rate():.3g} evaluations/s; time left {_duration(left)}")
+                self._write(
+                    f"{self._done}/{self._evaluations} evaluations; "
+                    f"{self._rate():.3g} evaluations/s; time left {_duration(left)}"
+                )
 
     def _rate(self) -> float:
         return self._done / max(self._clock() - self._t0, 1e-9)
@@ -96,8 +111,10 @@ class LogProgress(Progress):
             estimates.append(max(self._evaluations - unique, 0) / self._rate())
         left = _duration(min(estimates)) if estimates else "unknown"
         of = f"/{self._generations}" if self._generations is not None else ""
-        self._write(f"generation {n}{of}: {unique} unique, {valid} valid, {front} front "
-                    f"designs; {self._done / elapsed:.3g} evaluations/s; time left {left}")
+        self._write(
+            f"generation {n}{of}: {unique} unique, {valid} valid, {front} front "
+            f"designs; {self._done / elapsed:.3g} evaluations/s; time left {left}"
+        )
 
     def _write(self, text: str) -> None:
         print(f"[{self._label}] {text}", file=sys.stderr, flush=True)

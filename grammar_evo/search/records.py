@@ -99,9 +99,12 @@ def geometry_summary(design: Design, evaluation: Any) -> dict[str, Any]:
     """
     mesh = design.mesh
     out: dict[str, Any] = {
-        "coarse_vertices": mesh.n_vertices, "coarse_faces": mesh.n_faces,
-        "coarse_strips": mesh.n_strips, "singularities": len(mesh.singularities),
-        "poles": len(mesh.poles), "coarse_bbox": _bbox(mesh.vertices),
+        "coarse_vertices": mesh.n_vertices,
+        "coarse_faces": mesh.n_faces,
+        "coarse_strips": mesh.n_strips,
+        "singularities": len(mesh.singularities),
+        "poles": len(mesh.poles),
+        "coarse_bbox": _bbox(mesh.vertices),
     }
     if design.topology is not None:
         # the isomorphism class alone (the paper's equality), beside the design key
@@ -153,18 +156,37 @@ class RecordTask:
         except Exception as err:  # noqa: BLE001 - an evaluator failure is a design's reason
             design = decode(self.space, as_genome(index, self.space.n_genes))
             if design.key is None:
-                raise ValueError(f"genome {genome_string(design.genome)} is invalid "
-                                 f"({design.reason}); only valid designs are evaluated") from err
+                raise ValueError(
+                    f"genome {genome_string(design.genome)} is invalid "
+                    f"({design.reason}); only valid designs are evaluated"
+                ) from err
             where = traceback.extract_tb(err.__traceback__)[-1]
-            reason = (f"evaluator raised {type(err).__name__}: {err} "
-                      f"({Path(where.filename).name}:{where.lineno})")
-            return Record(design.key, design.genome, False, reason, {},
-                          geometry_summary(design, None), time.perf_counter() - t0)
+            reason = (
+                f"evaluator raised {type(err).__name__}: {err} "
+                f"({Path(where.filename).name}:{where.lineno})"
+            )
+            return Record(
+                design.key,
+                design.genome,
+                False,
+                reason,
+                {},
+                geometry_summary(design, None),
+                time.perf_counter() - t0,
+            )
         metrics = {str(k): float(v) for k, v in evaluation.metrics.items()}
         reason = None if evaluation.valid else (evaluation.reason or "invalid (no reason given)")
         if reason is None:
             reason = check_objectives(metrics, self.objectives)
         stages = getattr(evaluation, "timings", None) or {}
         timings = {str(k): float(v) for k, v in stages.items()}
-        return Record(design.key, design.genome, reason is None, reason, metrics,
-                      geometry_summary(design, evaluation), seconds, timings)
+        return Record(
+            design.key,
+            design.genome,
+            reason is None,
+            reason,
+            metrics,
+            geometry_summary(design, evaluation),
+            seconds,
+            timings,
+        )

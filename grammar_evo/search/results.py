@@ -59,7 +59,8 @@ class RunTables:
 
 def _designs(table: pd.DataFrame, objectives: list[str]) -> pd.DataFrame:
     out = table.drop(columns=["metrics"]).assign(
-        key=[bytes(k).hex() for k in table["key"]], genome=table["genome"].astype(str))
+        key=[bytes(k).hex() for k in table["key"]], genome=table["genome"].astype(str)
+    )
     names = sorted({n for m in table["metrics"] for n in m} - set(objectives))
     for name in names:
         column = name if name not in out.columns else f"metric_{name}"
@@ -105,9 +106,11 @@ def load_run(path: str | Path) -> RunTables:
     objectives = list(run["objectives"])
     designs = _designs(read_table(path, "designs"), objectives)
     genomes = read_table(path, "genomes").assign(
-        key=lambda t: [None if k is None else bytes(k).hex() for k in t["key"]])
-    return RunTables(run, designs, _front(designs, objectives),
-                     read_table(path, "generations"), genomes)
+        key=lambda t: [None if k is None else bytes(k).hex() for k in t["key"]]
+    )
+    return RunTables(
+        run, designs, _front(designs, objectives), read_table(path, "generations"), genomes
+    )
 
 
 def genome_to_csv(genome: str) -> str:
@@ -125,7 +128,7 @@ def genome_from_csv(cell: str) -> str:
         If ``cell`` is not :data:`GENOME_PREFIX` followed by 0/1 genes.
     """
     text = str(cell)
-    genes = text[len(GENOME_PREFIX):]
+    genes = text[len(GENOME_PREFIX) :]
     if not text.startswith(GENOME_PREFIX) or not genes or set(genes) - {"0", "1"}:
         raise ValueError(f"{cell!r} is not a genome cell ({GENOME_PREFIX!r} and 0/1 genes)")
     return genes
@@ -137,10 +140,13 @@ def csv_table(table: pd.DataFrame) -> pd.DataFrame:
     changes = {}
     for name in _GENOME_COLUMNS:
         if name in table.columns:
-            changes[name] = [v if v is None or v != v else genome_to_csv(str(v))
-                             for v in table[name]]
+            changes[name] = [
+                v if v is None or v != v else genome_to_csv(str(v)) for v in table[name]
+            ]
     for name in _GENOME_LISTS:
         if name in table.columns:
-            changes[name] = [[genome_to_csv(str(g)) for g in v] if isinstance(v, list) else v
-                             for v in table[name]]
+            changes[name] = [
+                [genome_to_csv(str(g)) for g in v] if isinstance(v, list) else v
+                for v in table[name]
+            ]
     return table.assign(**changes) if changes else table

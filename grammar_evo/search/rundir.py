@@ -51,8 +51,10 @@ def check_output(run_dir: Path, config_file: Path | None = None) -> Path:
     if config_file is not None:
         folder = Path(config_file).resolve().parent
         if folder == path or path in folder.parents:
-            raise ConfigError(f"{where} holds the config file {config_file}: a run directory "
-                              "must be a folder of its own, e.g. output = \"out/<name>\"")
+            raise ConfigError(
+                f"{where} holds the config file {config_file}: a run directory "
+                'must be a folder of its own, e.g. output = "out/<name>"'
+            )
     for p in (path, *path.parents):
         if p.exists() and not p.is_dir():
             raise ConfigError(f"{where} cannot be a run directory: {p} is a file")
@@ -85,8 +87,9 @@ class RunLock:
         try:
             fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as err:
-            raise ConfigError(f"cannot lock the run directory: {self.path}: "
-                              f"{err.strerror or err}") from err
+            raise ConfigError(
+                f"cannot lock the run directory: {self.path}: {err.strerror or err}"
+            ) from err
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -95,11 +98,14 @@ class RunLock:
             raise ConfigError(
                 f"{self.path.parent} is in use by process {holder.get('pid', '?')} on host "
                 f"{holder.get('host', '?')} (lock {self.path}): wait for that run to end, or "
-                "choose another output directory") from None
+                "choose another output directory"
+            ) from None
         try:
             if os.fstat(fd).st_size and not _read_holder(fd):
-                raise ConfigError(f"{self.path} is not a grammar_evo lock file: move it away "
-                                  "or choose another output directory")
+                raise ConfigError(
+                    f"{self.path} is not a grammar_evo lock file: move it away "
+                    "or choose another output directory"
+                )
             os.ftruncate(fd, 0)
             os.pwrite(fd, json.dumps(holder_info()).encode(), 0)
         except BaseException:

@@ -109,10 +109,12 @@ class _Search:
     def __init__(self, ctx: SearchContext):
         self.ctx = ctx
         self.stored = ctx.store.records() if ctx.resumed else {}
-        self.evaluations = Evaluations(ctx.problem, ctx.executor, dict(self.stored),
-                                       self._on_record)
-        self.problem = DesignSearchProblem(ctx.problem, self.evaluations,
-                                           constrained=handles_constraints(ctx.config.algorithm))
+        self.evaluations = Evaluations(
+            ctx.problem, ctx.executor, dict(self.stored), self._on_record
+        )
+        self.problem = DesignSearchProblem(
+            ctx.problem, self.evaluations, constrained=handles_constraints(ctx.config.algorithm)
+        )
         operators = make_operators(ctx.config.operators, ctx.problem.space.n_genes)
         self.algorithm = make_algorithm(ctx.config.algorithm, operators, self.problem)
         self.termination = make_termination(ctx.config.termination, *ctx.extra_termination)
@@ -136,10 +138,14 @@ class _Search:
         """Record the end of the session; ``unique_designs`` counts the stored designs, which
         include those of an unfinished generation when an error ends the run."""
         self.begin_writing()
-        self.ctx.store.finish(status, stop, generations=self.completed,
-                              n_eval=self.algorithm.evaluator.n_eval,
-                              unique_designs=self.ctx.store.n_designs(),
-                              invalid=invalid_counts(self.evaluations))
+        self.ctx.store.finish(
+            status,
+            stop,
+            generations=self.completed,
+            n_eval=self.algorithm.evaluator.n_eval,
+            unique_designs=self.ctx.store.n_designs(),
+            invalid=invalid_counts(self.evaluations),
+        )
 
 
 def _check_resumable(store: Store, search: dict) -> None:
@@ -150,13 +156,16 @@ def _check_resumable(store: Store, search: dict) -> None:
     new = {k: v for k, v in search.items() if k != "termination"}
     for key in new:
         if old.get(key) != new[key]:
-            raise ConfigError(f"cannot resume {store.path}: its {key} is {old.get(key)!r}, the "
-                              f"config's is {new[key]!r} (only termination and executor may "
-                              "change on resume)")
+            raise ConfigError(
+                f"cannot resume {store.path}: its {key} is {old.get(key)!r}, the "
+                f"config's is {new[key]!r} (only termination and executor may "
+                "change on resume)"
+            )
 
 
-def _open_store(config: ExperimentConfig, run_dir: Path, search: dict,
-                objectives: tuple[str, ...], resume: bool) -> tuple[Store, bool]:
+def _open_store(
+    config: ExperimentConfig, run_dir: Path, search: dict, objectives: tuple[str, ...], resume: bool
+) -> tuple[Store, bool]:
     """The run's store (resumed, or created) and whether it was resumed; the caller holds the
     run directory's lock."""
     path = store_path(run_dir)
@@ -169,9 +178,15 @@ def _open_store(config: ExperimentConfig, run_dir: Path, search: dict,
             store.close()
             raise
         return store, True
-    return Store.create(path, kind="search", problem=config.problem.name,
-                        objectives=objectives, seed=search["seed"], config=search,
-                        executor=asdict(config.executor)), False
+    return Store.create(
+        path,
+        kind="search",
+        problem=config.problem.name,
+        objectives=objectives,
+        seed=search["seed"],
+        config=search,
+        executor=asdict(config.executor),
+    ), False
 
 
 def open_executor(config: ExperimentConfig) -> Executor:
@@ -184,16 +199,23 @@ def open_executor(config: ExperimentConfig) -> Executor:
     """
     e = config.executor
     try:
-        return make_executor(e.kind, e.workers, e.scheduler, timeout=e.timeout,
-                             worker_timeout=e.worker_timeout)
+        return make_executor(
+            e.kind, e.workers, e.scheduler, timeout=e.timeout, worker_timeout=e.worker_timeout
+        )
     except OSError as err:  # distributed raises OSError (or its TimeoutError) on connection
         raise ConfigError(f"cannot reach the Dask scheduler at {e.scheduler}: {err}") from err
 
 
-def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: bool = False,
-               executor: Executor | None = None, progress: Progress | None = None,
-               extra_termination: tuple[Termination, ...] = (),
-               problem: DesignProblem | None = None) -> SearchResult:
+def run_search(
+    config: ExperimentConfig,
+    seed: int | None = None,
+    *,
+    resume: bool = False,
+    executor: Executor | None = None,
+    progress: Progress | None = None,
+    extra_termination: tuple[Termination, ...] = (),
+    problem: DesignProblem | None = None,
+) -> SearchResult:
     """Run one seed of ``config``; store everything in its run directory, which no other
     process may use meanwhile (:class:`~grammar_evo.search.rundir.RunLock`).
 
@@ -249,12 +271,22 @@ def run_search(config: ExperimentConfig, seed: int | None = None, *, resume: boo
     run_dir.mkdir(parents=True, exist_ok=True)
     with RunLock(run_dir), executor_of(config, executor) as ex:
         search = {**config.search_dict(), "seed": seed, **built_from(config, problem)}
-        store, resumed = _open_store(config, run_dir, search, tuple(problem.objectives),
-                                     resume)
+        store, resumed = _open_store(config, run_dir, search, tuple(problem.objectives), resume)
         progress = progress or Progress()
         try:
-            return _search(SearchContext(config, seed, problem, store, ex, progress,
-                                         tuple(extra_termination), search, resumed))
+            return _search(
+                SearchContext(
+                    config,
+                    seed,
+                    problem,
+                    store,
+                    ex,
+                    progress,
+                    tuple(extra_termination),
+                    search,
+                    resumed,
+                )
+            )
         finally:
             progress.close()
             store.close()
@@ -275,8 +307,11 @@ def executor_of(config: ExperimentConfig, executor: Executor | None) -> Iterator
 
 def _search(ctx: SearchContext) -> SearchResult:
     s = _Search(ctx)
-    ctx.progress.start(f"{ctx.config.name} seed {ctx.seed}", ctx.config.termination.generations,
-                       ctx.config.termination.unique_evaluations)
+    ctx.progress.start(
+        f"{ctx.config.name} seed {ctx.seed}",
+        ctx.config.termination.generations,
+        ctx.config.termination.unique_evaluations,
+    )
     try:
         status, stop = _generations(s)
         _check_not_shortened(s)
@@ -295,9 +330,11 @@ def _generations(s: _Search) -> tuple[str, str]:
     while algorithm.has_next():
         pop = algorithm.ask()
         if pop is None or len(pop) == 0:
-            return "exhausted", (f"no unseen design left after {evaluations.n_unique} unique "
-                                 "designs: 100 rounds of mating (or sampling) found none, the "
-                                 "design space is exhausted")
+            return "exhausted", (
+                f"no unseen design left after {evaluations.n_unique} unique "
+                "designs: 100 rounds of mating (or sampling) found none, the "
+                "design space is exhausted"
+            )
         generation = algorithm.n_gen
         n_designs, n_genomes = len(evaluations.run_designs), len(evaluations.run_genomes)
         algorithm.evaluator.eval(s.problem, pop, algorithm=algorithm)
@@ -306,8 +343,9 @@ def _generations(s: _Search) -> tuple[str, str]:
         s.front.add([evaluations.cache[k] for k in new_keys], s.ctx.problem.objectives)
         _store_generation(s, generation, len(pop), list(evaluations.run_genomes)[n_genomes:])
         s.completed = generation
-        s.ctx.progress.generation(generation, evaluations.n_unique, s.front.n_valid,
-                                  len(s.front.ids))
+        s.ctx.progress.generation(
+            generation, evaluations.n_unique, s.front.n_valid, len(s.front.ids)
+        )
     return "completed", describe_stop(s.termination)
 
 
@@ -332,7 +370,8 @@ def _check_not_shortened(s: _Search) -> None:
         f" the run would stop at generation {s.completed}, but the store holds {last} "
         f"generations and {len(s.stored)} designs (its termination: {_terms(old)}); a run "
         "cannot be shortened: resume with a termination at least as long, or start a new run "
-        "directory")
+        "directory"
+    )
 
 
 def _terms(termination: dict) -> str:
@@ -357,11 +396,20 @@ def record_failure(store: Store, err: BaseException) -> None:
 def _result(s: _Search, status: str, stop: str) -> SearchResult:
     store, evaluations = s.ctx.store, s.evaluations
     return SearchResult(
-        run_dir=store.path.parent, store=store.path, seed=s.ctx.seed,
-        status=status, stop_reason=stop, generations=s.completed,
-        n_eval=s.algorithm.evaluator.n_eval, unique_designs=evaluations.n_unique,
-        valid_designs=s.front.n_valid, evaluator_calls=evaluations.n_calls,
-        reused=evaluations.n_reused, front=tuple(sorted(s.front.ids)), resumed=s.ctx.resumed)
+        run_dir=store.path.parent,
+        store=store.path,
+        seed=s.ctx.seed,
+        status=status,
+        stop_reason=stop,
+        generations=s.completed,
+        n_eval=s.algorithm.evaluator.n_eval,
+        unique_designs=evaluations.n_unique,
+        valid_designs=s.front.n_valid,
+        evaluator_calls=evaluations.n_calls,
+        reused=evaluations.n_reused,
+        front=tuple(sorted(s.front.ids)),
+        resumed=s.ctx.resumed,
+    )
 
 
 def _design_of(evaluations: Evaluations, genome) -> str | None:
@@ -381,9 +429,12 @@ def _store_generation(s: _Search, generation: int, offspring: int, new_genomes: 
     store, evaluations, front = s.ctx.store, s.evaluations, s.front
     population = genomes_of(s.algorithm.pop.get("X"))
     row = {
-        "generation": generation, "offspring": offspring,
-        "n_eval": s.algorithm.evaluator.n_eval, "unique_designs": evaluations.n_unique,
-        "valid_designs": front.n_valid, "front_size": len(front.ids),
+        "generation": generation,
+        "offspring": offspring,
+        "n_eval": s.algorithm.evaluator.n_eval,
+        "unique_designs": evaluations.n_unique,
+        "valid_designs": front.n_valid,
+        "front_size": len(front.ids),
         "population": [_design_of(evaluations, g) for g in population],
         "population_genomes": [genome_string(g) for g in population],
         "front": sorted(front.ids),
@@ -394,15 +445,23 @@ def _store_generation(s: _Search, generation: int, offspring: int, new_genomes: 
     if stored is None:
         s.begin_writing()
         store.add_genomes(
-            (genome_string(g), _design_of(evaluations, g), evaluations.decode(g).key,
-             evaluations.decode(g).reason, generation) for g in new_genomes)
+            (
+                genome_string(g),
+                _design_of(evaluations, g),
+                evaluations.decode(g).key,
+                evaluations.decode(g).reason,
+                generation,
+            )
+            for g in new_genomes
+        )
         store.add_generation(row)
     elif stored != row:
         changed = sorted(k for k in row if stored[k] != row[k])
         raise ConfigError(
             f"cannot resume {store.path}: replaying generation {generation} gives another "
             f"{', '.join(changed)} than stored (did the problem, its evaluator or a package "
-            "change?); start a new run directory")
+            "change?); start a new run directory"
+        )
 
 
 def invalid_counts(evaluations: Evaluations) -> Counter:
@@ -417,9 +476,13 @@ def invalid_counts(evaluations: Evaluations) -> Counter:
     return counts
 
 
-def run_experiment(config: ExperimentConfig, *, resume: bool = False,
-                   executor: Executor | None = None,
-                   progress: Progress | None = None) -> list[SearchResult]:
+def run_experiment(
+    config: ExperimentConfig,
+    *,
+    resume: bool = False,
+    executor: Executor | None = None,
+    progress: Progress | None = None,
+) -> list[SearchResult]:
     """Run every seed of ``config`` (one run directory each) on one executor; raises as
     :func:`run_search`.
 
@@ -433,5 +496,7 @@ def run_experiment(config: ExperimentConfig, *, resume: bool = False,
     [(1, 'seed-1'), (2, 'seed-2')]
     """
     with executor_of(config, executor) as ex:
-        return [run_search(config, seed, resume=resume, executor=ex, progress=progress)
-                for seed in config.seeds]
+        return [
+            run_search(config, seed, resume=resume, executor=ex, progress=progress)
+            for seed in config.seeds
+        ]

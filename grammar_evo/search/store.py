@@ -63,19 +63,43 @@ STORE_NAME = "results.sqlite"
 # 2: designs.eval_order (stores of schema 1 get it on open, from insertion order)
 SCHEMA_VERSION = 2
 TABLES = ("run", "designs", "genomes", "generations")
-_DESIGN_COLUMNS = ("key", "design", "genome", "valid", "reason", "metrics", "geometry",
-                   "generation", "seconds", "timings")
+_DESIGN_COLUMNS = (
+    "key",
+    "design",
+    "genome",
+    "valid",
+    "reason",
+    "metrics",
+    "geometry",
+    "generation",
+    "seconds",
+    "timings",
+)
 _JSON = {
     "run": ("objectives", "config", "executor", "versions", "invalid"),
     "designs": ("metrics", "geometry", "timings"),
     "genomes": (),
     "generations": ("population", "population_genomes", "front", "ideal", "nadir"),
 }
-_ORDER = {"run": "id", "designs": "generation, design", "genomes": "generation, genome",
-          "generations": "generation"}
-_GENERATION_COLUMNS = ("generation", "offspring", "n_eval", "unique_designs", "valid_designs",
-                       "front_size", "population", "population_genomes", "front", "ideal",
-                       "nadir")
+_ORDER = {
+    "run": "id",
+    "designs": "generation, design",
+    "genomes": "generation, genome",
+    "generations": "generation",
+}
+_GENERATION_COLUMNS = (
+    "generation",
+    "offspring",
+    "n_eval",
+    "unique_designs",
+    "valid_designs",
+    "front_size",
+    "population",
+    "population_genomes",
+    "front",
+    "ideal",
+    "nadir",
+)
 _PACKAGES = ("grammar_evo", "pymoo", "numpy", "scipy", "networkx", "igraph", "pandas")
 
 
@@ -104,8 +128,10 @@ def _objective_columns(objectives: Sequence[str]) -> list[str]:
     taken = (*_DESIGN_COLUMNS, "eval_order")
     for name in objectives:
         if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name) or name in taken:
-            raise ConfigError(f"objective name {name!r} cannot be a store column: it must be "
-                              f"an identifier other than {', '.join(taken)}")
+            raise ConfigError(
+                f"objective name {name!r} cannot be a store column: it must be "
+                f"an identifier other than {', '.join(taken)}"
+            )
     return list(objectives)
 
 
@@ -133,13 +159,17 @@ def _build(con: sqlite3.Connection, columns: list[str], row: tuple) -> None:
     con.execute(
         "INSERT INTO run (id, kind, problem, objectives, seed, config, executor, versions, "
         "started, sessions, status, invalid, schema) VALUES (1, ?, ?, ?, ?, ?, ?, ?, ?, 1, "
-        "'running', '{}', ?)", row)
+        "'running', '{}', ?)",
+        row,
+    )
 
 
-_REQUIRED = {"run": ("id", "kind", *_JSON["run"], "status", "sessions"),
-             "designs": _DESIGN_COLUMNS,
-             "genomes": ("genome", "design", "key", "reason", "generation"),
-             "generations": _GENERATION_COLUMNS}
+_REQUIRED = {
+    "run": ("id", "kind", *_JSON["run"], "status", "sessions"),
+    "designs": _DESIGN_COLUMNS,
+    "genomes": ("genome", "design", "key", "reason", "generation"),
+    "generations": _GENERATION_COLUMNS,
+}
 
 
 def _checked(con: sqlite3.Connection, path: Path) -> sqlite3.Connection:
@@ -157,16 +187,16 @@ def _checked(con: sqlite3.Connection, path: Path) -> sqlite3.Connection:
         rows = con.execute(f"SELECT {', '.join(_JSON['run'])} FROM run").fetchall()
         if len(rows) != 1:
             raise StoreError(f"{path} is damaged: its run table has {len(rows)} rows, not 1")
-        values = {n: loads(t, path, f"run.{n}") for n, t in zip(_JSON["run"], rows[0],
-                                                                  strict=True)}
+        values = {n: loads(t, path, f"run.{n}") for n, t in zip(_JSON["run"], rows[0], strict=True)}
         if not isinstance(values["objectives"], list):
             raise StoreError(f"{path} is damaged: run.objectives is not a list of names")
         check_tables(con, path, {"designs": [str(o) for o in values["objectives"]]})
         return con
     except sqlite3.DatabaseError as err:
         con.close()
-        raise StoreError(f"{path} is not a grammar_evo results store, or is damaged: "
-                         f"{err}") from err
+        raise StoreError(
+            f"{path} is not a grammar_evo results store, or is damaged: {err}"
+        ) from err
     except BaseException:
         con.close()
         raise
@@ -181,8 +211,17 @@ class Store:
         self.objectives = tuple(json.loads(self._one("SELECT objectives FROM run")))
 
     @classmethod
-    def create(cls, path: str | Path, *, kind: str, problem: str, objectives: Sequence[str],
-               seed: int | None, config: dict, executor: dict) -> Store:
+    def create(
+        cls,
+        path: str | Path,
+        *,
+        kind: str,
+        problem: str,
+        objectives: Sequence[str],
+        seed: int | None,
+        config: dict,
+        executor: dict,
+    ) -> Store:
         """Create a store for a new run.
 
         The store is built in a temporary file and renamed into place complete (see
@@ -196,12 +235,23 @@ class Store:
         """
         path = Path(path)
         if path.exists():
-            raise ConfigError(f"{path} already exists: pass --resume to continue that run, "
-                              "or choose another output directory")
+            raise ConfigError(
+                f"{path} already exists: pass --resume to continue that run, "
+                "or choose another output directory"
+            )
         columns = _objective_columns(objectives)
         path.parent.mkdir(parents=True, exist_ok=True)
-        row = (kind, problem, json.dumps(list(objectives)), seed, json.dumps(config),
-               json.dumps(executor), json.dumps(package_versions()), now(), SCHEMA_VERSION)
+        row = (
+            kind,
+            problem,
+            json.dumps(list(objectives)),
+            seed,
+            json.dumps(config),
+            json.dumps(executor),
+            json.dumps(package_versions()),
+            now(),
+            SCHEMA_VERSION,
+        )
         create_atomically(path, lambda con: _build(con, columns, row))
         return cls(path, connect_write(path))
 
@@ -224,8 +274,10 @@ class Store:
         if readonly:
             return cls(path, _checked(connect_read(path), path))
         if not writable(path):
-            raise StoreError(f"{path} is read-only: resuming writes to the store; make it "
-                             "writable, or copy the run directory and resume the copy")
+            raise StoreError(
+                f"{path} is read-only: resuming writes to the store; make it "
+                "writable, or copy the run directory and resume the copy"
+            )
         _checked(connect_read(path), path).close()
         try:
             con = connect_write(path)
@@ -251,46 +303,67 @@ class Store:
         executor."""
         self._con.execute(
             "UPDATE run SET sessions = sessions + 1, status = 'running', ended = NULL, "
-            "config = ?, executor = ?, versions = ?", (json.dumps(config), json.dumps(executor),
-                                                        json.dumps(package_versions())))
+            "config = ?, executor = ?, versions = ?",
+            (json.dumps(config), json.dumps(executor), json.dumps(package_versions())),
+        )
         self._con.commit()
 
     def add_record(self, record: Record, generation: int | None) -> None:
         """Store an evaluated design (committed at once) as the next in evaluation order; a
         design already stored is kept."""
-        objective_values = [record.metrics.get(n) if record.valid else None
-                            for n in self.objectives]
+        objective_values = [
+            record.metrics.get(n) if record.valid else None for n in self.objectives
+        ]
         columns = ", ".join((*_DESIGN_COLUMNS, *self.objectives, "eval_order"))
         marks = ", ".join("?" * (len(_DESIGN_COLUMNS) + len(self.objectives)))
         self._con.execute(
             f"INSERT OR IGNORE INTO designs ({columns}) VALUES ({marks}, "
             "(SELECT COALESCE(MAX(eval_order), 0) + 1 FROM designs))",
-            (record.key, record.design, genome_string(record.genome), int(record.valid),
-             record.reason, json.dumps(record.metrics), json.dumps(record.geometry), generation,
-             record.seconds, json.dumps(record.timings), *objective_values))
+            (
+                record.key,
+                record.design,
+                genome_string(record.genome),
+                int(record.valid),
+                record.reason,
+                json.dumps(record.metrics),
+                json.dumps(record.geometry),
+                generation,
+                record.seconds,
+                json.dumps(record.timings),
+                *objective_values,
+            ),
+        )
         self._con.commit()
 
     def records(self) -> dict[bytes, Record]:
         """Every stored evaluation, by design key."""
         from grammar_evo.search.records import Record
 
-        rows = self._con.execute("SELECT key, genome, valid, reason, metrics, geometry, seconds, "
-                                 "timings FROM designs")
+        rows = self._con.execute(
+            "SELECT key, genome, valid, reason, metrics, geometry, seconds, timings FROM designs"
+        )
         out = {}
         for key, genome, valid, reason, metrics, geometry, seconds, timings in rows:
             try:
                 bits = parse_genome(genome)
             except (TypeError, ValueError) as err:
-                raise StoreError(f"{self.path} is damaged: designs.genome {genome!r}: "
-                                 f"{err}") from err
-            m, g, t = (loads(text, self.path, f"designs.{name} (genome {genome})")
-                       for name, text in (("metrics", metrics), ("geometry", geometry),
-                                          ("timings", timings)))
+                raise StoreError(
+                    f"{self.path} is damaged: designs.genome {genome!r}: {err}"
+                ) from err
+            m, g, t = (
+                loads(text, self.path, f"designs.{name} (genome {genome})")
+                for name, text in (
+                    ("metrics", metrics),
+                    ("geometry", geometry),
+                    ("timings", timings),
+                )
+            )
             out[key] = Record(key, bits, bool(valid), reason, m, g, seconds, t)
         return out
 
-    def add_genomes(self, rows: Iterable[tuple[str, str | None, bytes | None, str | None,
-                                               int | None]]) -> None:
+    def add_genomes(
+        self, rows: Iterable[tuple[str, str | None, bytes | None, str | None, int | None]]
+    ) -> None:
         """Store ``(genome, design id, key, reason, generation)`` rows; known genomes are kept."""
         self._con.executemany("INSERT OR IGNORE INTO genomes VALUES (?, ?, ?, ?, ?)", rows)
         self._con.commit()
@@ -316,29 +389,48 @@ class Store:
 
     def add_generation(self, row: dict[str, Any]) -> None:
         """Store a completed generation (the keys of :data:`_GENERATION_COLUMNS`)."""
-        values = [json.dumps(row[c]) if c in _JSON["generations"] else row[c]
-                  for c in _GENERATION_COLUMNS]
-        self._con.execute(f"INSERT INTO generations VALUES ({', '.join('?' * len(values))})",
-                          values)
+        values = [
+            json.dumps(row[c]) if c in _JSON["generations"] else row[c] for c in _GENERATION_COLUMNS
+        ]
+        self._con.execute(
+            f"INSERT INTO generations VALUES ({', '.join('?' * len(values))})", values
+        )
         self._con.commit()
 
-    def finish(self, status: str, stop_reason: str, *, generations: int, n_eval: int,
-               unique_designs: int, invalid: dict[str, int]) -> None:
+    def finish(
+        self,
+        status: str,
+        stop_reason: str,
+        *,
+        generations: int,
+        n_eval: int,
+        unique_designs: int,
+        invalid: dict[str, int],
+    ) -> None:
         """Record the end of a session."""
         self._con.rollback()  # a statement an error interrupted, if the session ends by one
         self._con.execute(
             "UPDATE run SET ended = ?, status = ?, stop_reason = ?, generations = ?, "
             "n_eval = ?, unique_designs = ?, invalid = ?",
-            (now(), status, stop_reason, generations, n_eval, unique_designs,
-             json.dumps(dict(sorted(invalid.items())))))
+            (
+                now(),
+                status,
+                stop_reason,
+                generations,
+                n_eval,
+                unique_designs,
+                json.dumps(dict(sorted(invalid.items()))),
+            ),
+        )
         self._con.commit()
 
     def end_session(self, status: str, reason: str) -> None:
         """Record that the session ended early: ``status`` (``failed`` after an error,
         ``interrupted``) and why. What was committed before stays."""
         self._con.rollback()  # a statement the error interrupted
-        self._con.execute("UPDATE run SET ended = ?, status = ?, stop_reason = ?",
-                          (now(), status, reason))
+        self._con.execute(
+            "UPDATE run SET ended = ?, status = ?, stop_reason = ?", (now(), status, reason)
+        )
         self._con.commit()
 
     def close(self) -> None:
@@ -392,8 +484,7 @@ def read_table(run_dir: str | Path, table: str) -> pd.DataFrame:
         if table == "designs" and "eval_order" not in _columns(con, table):
             extra = ", rowid AS eval_order"  # as _add_eval_order
         try:
-            df = pd.read_sql_query(f"SELECT *{extra} FROM {table} ORDER BY {_ORDER[table]}",
-                                   con)
+            df = pd.read_sql_query(f"SELECT *{extra} FROM {table} ORDER BY {_ORDER[table]}", con)
         except (sqlite3.DatabaseError, pd.errors.DatabaseError) as err:
             raise StoreError(f"{path} is damaged: reading table {table}: {err}") from err
     for name in _JSON[table]:
@@ -404,8 +495,12 @@ def read_table(run_dir: str | Path, table: str) -> pd.DataFrame:
 
 
 # what legitimately differs between two runs of one config and seed
-VOLATILE = {"run": ("started", "ended", "versions", "sessions", "executor"),
-            "designs": ("seconds", "timings", "eval_order"), "genomes": (), "generations": ()}
+VOLATILE = {
+    "run": ("started", "ended", "versions", "sessions", "executor"),
+    "designs": ("seconds", "timings", "eval_order"),
+    "genomes": (),
+    "generations": (),
+}
 
 
 def store_contents(run_dir: str | Path) -> dict[str, list[dict[str, Any]]]:

@@ -53,8 +53,9 @@ def connect_read(path: Path) -> sqlite3.Connection:
         # can write the store there either, so it is read as an immutable file
         return sqlite3.connect(f"{uri}?mode=ro&immutable=1", uri=True)
     except sqlite3.DatabaseError as err:
-        raise StoreError(f"{path} is not a grammar_evo results store, or is damaged: "
-                         f"{err}") from err
+        raise StoreError(
+            f"{path} is not a grammar_evo results store, or is damaged: {err}"
+        ) from err
 
 
 def writable(path: Path) -> bool:
@@ -78,16 +79,18 @@ def check_integrity(con: sqlite3.Connection, path: Path) -> None:
     try:
         rows = [r[0] for r in con.execute("PRAGMA integrity_check")]
     except sqlite3.DatabaseError as err:
-        raise StoreError(f"{path} is not a grammar_evo results store, or is damaged: "
-                         f"{err}") from err
+        raise StoreError(
+            f"{path} is not a grammar_evo results store, or is damaged: {err}"
+        ) from err
     if rows != ["ok"]:
-        raise StoreError(f"{path} is damaged (SQLite integrity check: {rows[0]}"
-                         f"{f'; {len(rows) - 1} more problems' if len(rows) > 1 else ''}): "
-                         "restore it from a copy, or start a new run directory")
+        raise StoreError(
+            f"{path} is damaged (SQLite integrity check: {rows[0]}"
+            f"{f'; {len(rows) - 1} more problems' if len(rows) > 1 else ''}): "
+            "restore it from a copy, or start a new run directory"
+        )
 
 
-def check_tables(con: sqlite3.Connection, path: Path,
-                 columns: Mapping[str, Iterable[str]]) -> None:
+def check_tables(con: sqlite3.Connection, path: Path, columns: Mapping[str, Iterable[str]]) -> None:
     """Check that ``con`` has each table of ``columns`` with at least those columns.
 
     Raises
@@ -98,12 +101,14 @@ def check_tables(con: sqlite3.Connection, path: Path,
     for table, needed in columns.items():
         have = {row[1] for row in con.execute(f"PRAGMA table_info({table})")}
         if not have:
-            raise StoreError(f"{path} is not a grammar_evo results store: it has no table "
-                             f"{table!r}")
+            raise StoreError(
+                f"{path} is not a grammar_evo results store: it has no table {table!r}"
+            )
         missing = [c for c in needed if c not in have]
         if missing:
-            raise StoreError(f"{path} is damaged: table {table!r} lacks the columns "
-                             f"{', '.join(missing)}")
+            raise StoreError(
+                f"{path} is damaged: table {table!r} lacks the columns {', '.join(missing)}"
+            )
 
 
 def loads(text: str | None, path: Path, where: str) -> Any:
@@ -119,8 +124,9 @@ def loads(text: str | None, path: Path, where: str) -> Any:
     try:
         return json.loads(text)
     except (TypeError, ValueError) as err:
-        raise StoreError(f"{path} is damaged: {where} holds {str(text)[:40]!r}, which is not "
-                         f"JSON ({err})") from err
+        raise StoreError(
+            f"{path} is damaged: {where} holds {str(text)[:40]!r}, which is not JSON ({err})"
+        ) from err
 
 
 def create_atomically(path: Path, build: Callable[[sqlite3.Connection], None]) -> None:

@@ -51,8 +51,7 @@ class QuadraticModel:
             parts.append(b[:, self._pairs[:, 0]] * b[:, self._pairs[:, 1]])
         return np.hstack(parts)
 
-    def fit(self, bits: np.ndarray, counts: np.ndarray, objectives: np.ndarray
-            ) -> QuadraticModel:
+    def fit(self, bits: np.ndarray, counts: np.ndarray, objectives: np.ndarray) -> QuadraticModel:
         """Fit to designs given by their ``bits`` (k, n_bits), ``counts`` (k, c) and
         ``objectives`` (k, m); return self. With fewer designs than terms, the least-norm
         solution is taken."""
@@ -60,8 +59,9 @@ class QuadraticModel:
         self._mean = counts.mean(axis=0)
         spread = counts.std(axis=0)
         self._scale = np.where(spread > 0, spread, 1.0)
-        self._coef = np.linalg.lstsq(self._terms(bits, counts),
-                                     np.asarray(objectives, dtype=float), rcond=None)[0]
+        self._coef = np.linalg.lstsq(
+            self._terms(bits, counts), np.asarray(objectives, dtype=float), rcond=None
+        )[0]
         return self
 
     def predict(self, bits: np.ndarray, counts: np.ndarray) -> np.ndarray:
@@ -103,9 +103,19 @@ class SurrogateSearch(Algorithm):
         Random designs of the first generation (default ``4 × pop_size``).
     """
 
-    def __init__(self, pop_size: int, sampling, crossover, mutation,
-                 eliminate_duplicates: DuplicateElimination, evaluations, pool: int = 20,
-                 n_initial: int | None = None, explore: float = 0.5, **kwargs):
+    def __init__(
+        self,
+        pop_size: int,
+        sampling,
+        crossover,
+        mutation,
+        eliminate_duplicates: DuplicateElimination,
+        evaluations,
+        pool: int = 20,
+        n_initial: int | None = None,
+        explore: float = 0.5,
+        **kwargs,
+    ):
         super().__init__(**kwargs)
         self.pop_size = pop_size
         self.sampling = sampling
@@ -114,8 +124,9 @@ class SurrogateSearch(Algorithm):
         self.pool = pool
         self.n_initial = n_initial or 4 * pop_size
         self.explore = explore
-        self.mating = Mating(RandomSelection(), crossover, mutation,
-                             eliminate_duplicates=eliminate_duplicates)
+        self.mating = Mating(
+            RandomSelection(), crossover, mutation, eliminate_duplicates=eliminate_duplicates
+        )
         self.found = Population.empty()
         self.candidates = Population.empty()
 
@@ -143,12 +154,18 @@ class SurrogateSearch(Algorithm):
         n = self.pool * self.pop_size
         n_bred = int(round((1.0 - self.explore) * n))
         parents = self.pop if len(self.pop) >= 2 else Population.merge(self.pop, self.found)
-        fresh = self.mating.do(self.problem, parents, n_bred, algorithm=self,
-                               random_state=self.random_state) if n_bred else Population.empty()
+        fresh = (
+            self.mating.do(
+                self.problem, parents, n_bred, algorithm=self, random_state=self.random_state
+            )
+            if n_bred
+            else Population.empty()
+        )
         fresh = Population.merge(fresh, self._random(n - len(fresh)))
         # the screened pool accumulates: every candidate not yet evaluated stays in the running
         self.candidates = Population.merge(
-            self.candidates, self.eliminate_duplicates.do(fresh, self.candidates))
+            self.candidates, self.eliminate_duplicates.do(fresh, self.candidates)
+        )
         if len(self.candidates) == 0:
             self.termination.force_termination = True
             return None
@@ -163,10 +180,12 @@ class SurrogateSearch(Algorithm):
             bits, counts = self._features(feasible)
             model = QuadraticModel(self.problem.n_var).fit(bits, counts, target)
             predicted = model.predict(*self._features(self.candidates))
-            screened = Population.new(X=self.candidates.get("X"), F=predicted,
-                                      index=np.arange(len(self.candidates)))
-            survivors = RankAndCrowding().do(self.problem, screened, n_survive=self.pop_size,
-                                             random_state=self.random_state)
+            screened = Population.new(
+                X=self.candidates.get("X"), F=predicted, index=np.arange(len(self.candidates))
+            )
+            survivors = RankAndCrowding().do(
+                self.problem, screened, n_survive=self.pop_size, random_state=self.random_state
+            )
             chosen = survivors.get("index").astype(int)
         keep = np.ones(len(self.candidates), dtype=bool)
         keep[chosen] = False

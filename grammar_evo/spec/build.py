@@ -45,8 +45,10 @@ from grammar_evo.spec.schema import ProblemSpec, StructureSpec
 from grammar_evo.spec.union_cache import read_cached_union, write_cached_union
 from grammar_evo.spec.unions import choose, unite, why_no_union
 
-EVALUATOR_METRICS = {"gridshell": GridshellEvaluator.metric_names,
-                     "pillow": PillowEvaluator.metric_names}
+EVALUATOR_METRICS = {
+    "gridshell": GridshellEvaluator.metric_names,
+    "pillow": PillowEvaluator.metric_names,
+}
 
 
 def problem_of(problem_config) -> DesignProblem:
@@ -103,11 +105,15 @@ def supermesh_of(spec: ProblemSpec) -> tuple[QuadMesh, dict]:
     except IndexError as err:
         raise ConfigError(f"[problem] {err}") from err
     sm = result.supermeshes[picked.index]
-    info = {"inputs": [f.path for f in spec.inputs], "supermesh_index": picked.index,
-            "supermeshes": picked.n_supermeshes, "choice": picked.rule,
-            "supermesh_strips": [s.mesh.n_strips for s in result.supermeshes],
-            "provenance": list(sm.provenance),
-            "supermesh_key": hashlib.sha256(canonical_key(sm.mesh)).hexdigest()[:16]}
+    info = {
+        "inputs": [f.path for f in spec.inputs],
+        "supermesh_index": picked.index,
+        "supermeshes": picked.n_supermeshes,
+        "choice": picked.rule,
+        "supermesh_strips": [s.mesh.n_strips for s in result.supermeshes],
+        "provenance": list(sm.provenance),
+        "supermesh_key": hashlib.sha256(canonical_key(sm.mesh)).hexdigest()[:16],
+    }
     write_cached_union(spec, sm.mesh, info)
     return sm.mesh, info
 
@@ -151,11 +157,13 @@ def space_of(spec: ProblemSpec, mesh: QuadMesh) -> DesignSpace:
             raise ConfigError(f"[problem] groups: {err}") from err
     center = (*spec.symmetry.center, 0.0)
     try:
-        groups = strip_groups(mesh, _transforms(spec), center=center,
-                              tolerance=spec.symmetry.tolerance)
+        groups = strip_groups(
+            mesh, _transforms(spec), center=center, tolerance=spec.symmetry.tolerance
+        )
     except ConfigError as err:
-        raise ConfigError(f"[problem.symmetry]: the symmetry does not map the supermesh onto "
-                          f"itself: {err}") from err
+        raise ConfigError(
+            f"[problem.symmetry]: the symmetry does not map the supermesh onto itself: {err}"
+        ) from err
     return DesignSpace(mesh, groups)
 
 
@@ -178,19 +186,27 @@ def _pillow_config(spec: ProblemSpec, curve: BoundaryCurve, holes=()) -> PillowC
     x, y, force = st.point_loads[0] if st.point_loads else (*centre, 100.0)
     if not inside(curve, (x, y)) or any(inside(h, (x, y)) for h in holes):
         where = "point_loads[0]" if st.point_loads else "point_loads (default: the centre)"
-        raise ConfigError(f"[problem.structure] {where}: the point ({x:g}, {y:g}) is not on "
-                          "the roof (outside its boundary or in a hole): give point_loads = "
-                          "[[x, y, kN]] on it")
+        raise ConfigError(
+            f"[problem.structure] {where}: the point ({x:g}, {y:g}) is not on "
+            "the roof (outside its boundary or in a hole): give point_loads = "
+            "[[x, y, kN]] on it"
+        )
     return PillowConfig(
-        target_faces=spec.target_faces, boundary=curve, surface=patch,
+        target_faces=spec.target_faces,
+        boundary=curve,
+        surface=patch,
         material=Material(*st.material),
         inner_section=circular_hollow_section(*(v / 1e3 for v in st.interior_section)),
         boundary_section=circular_hollow_section(*(v / 1e3 for v in st.boundary_section)),
         surface_load=1e3 * (st.area_load if st.area_load is not None else 2.0),
-        point_load=1e3 * force, load_point=(x, y), second_order=st.second_order,
+        point_load=1e3 * force,
+        load_point=(x, y),
+        second_order=st.second_order,
         pin=spec.boundary.pin,
         reject_concave=False if spec.reject_concave is None else spec.reject_concave,
-        supports=st.supports or "corners", support_points=st.support_points)
+        supports=st.supports or "corners",
+        support_points=st.support_points,
+    )
 
 
 def _gridshell_config(spec: ProblemSpec, curve: BoundaryCurve) -> GridshellConfig:
@@ -205,8 +221,9 @@ def _gridshell_config(spec: ProblemSpec, curve: BoundaryCurve) -> GridshellConfi
     if spec.reject_concave is not None:
         options["reject_concave"] = spec.reject_concave
     try:
-        return GridshellConfig(target_faces=spec.target_faces, boundary=curve,
-                               pin=spec.boundary.pin, **options)
+        return GridshellConfig(
+            target_faces=spec.target_faces, boundary=curve, pin=spec.boundary.pin, **options
+        )
     except ValueError as err:
         raise ConfigError(f"[problem.structure] / [problem.surface]: {err}") from err
 
@@ -231,8 +248,9 @@ def evaluator_of(spec: ProblemSpec, mesh: QuadMesh):
     return PillowEvaluator(_pillow_config(spec, curve, holes))
 
 
-def build_problem(spec: ProblemSpec, mesh: QuadMesh | None = None,
-                  info: dict | None = None) -> DesignProblem:
+def build_problem(
+    spec: ProblemSpec, mesh: QuadMesh | None = None, info: dict | None = None
+) -> DesignProblem:
     """The design problem ``spec`` defines (on ``mesh`` instead of the spec's supermesh when
     given: a problem whose supermesh is rebuilt from its rules).
 
@@ -257,8 +275,14 @@ def build_problem(spec: ProblemSpec, mesh: QuadMesh | None = None,
     objectives = spec.objectives or metrics
     for name in objectives:
         if name not in metrics:
-            raise ConfigError(f"[problem] objectives: {name!r} is not a metric of the "
-                              f"{spec.evaluator} evaluator (its metrics: {', '.join(metrics)})")
-    info = {**info, "evaluator": spec.evaluator, "boundary": asdict(spec.boundary)["kind"],
-            "groups": [list(g) for g in space.groups]}
+            raise ConfigError(
+                f"[problem] objectives: {name!r} is not a metric of the "
+                f"{spec.evaluator} evaluator (its metrics: {', '.join(metrics)})"
+            )
+    info = {
+        **info,
+        "evaluator": spec.evaluator,
+        "boundary": asdict(spec.boundary)["kind"],
+        "groups": [list(g) for g in space.groups],
+    }
     return DesignProblem(spec.name, space, evaluator, tuple(objectives), info)

@@ -41,8 +41,9 @@ def plan_area(mesh: QuadMesh) -> float:
     total = 0.0
     for cycle in mesh.cycles:
         p = xy[list(cycle)]
-        total += 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1)
-                                    - np.roll(p[:, 0], -1) * p[:, 1]))
+        total += 0.5 * float(
+            np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
+        )
     return total
 
 
@@ -87,8 +88,9 @@ def boundary_curve(spec: BoundarySpec, mesh: QuadMesh) -> BoundaryCurve:
             return rectangle(w_, h, origin)
         if spec.kind == "polygon":
             points = np.array(spec.points)
-            area = 0.5 * np.sum(points[:, 0] * np.roll(points[:, 1], -1)
-                                - np.roll(points[:, 0], -1) * points[:, 1])
+            area = 0.5 * np.sum(
+                points[:, 0] * np.roll(points[:, 1], -1) - np.roll(points[:, 0], -1) * points[:, 1]
+            )
             # either orientation is the same plan outline
             return Polygon(tuple(map(tuple, points[::-1] if area < 0 else points)))
         outer, _ = outer_and_holes(mesh)
@@ -118,17 +120,19 @@ def match_holes(mesh: QuadMesh, holes: Sequence[BoundaryCurve]) -> list[tuple]:
     """
     _, loops = outer_and_holes(mesh)
     if len(loops) != len(holes):
-        raise ConfigError(f"the supermesh has {len(loops)} inner boundaries, the plan "
-                          f"{len(holes)}")
-    centres = [np.mean(h.point(np.linspace(0, h.length, 64, endpoint=False)), axis=0)
-               for h in holes]
+        raise ConfigError(f"the supermesh has {len(loops)} inner boundaries, the plan {len(holes)}")
+    centres = [
+        np.mean(h.point(np.linspace(0, h.length, 64, endpoint=False)), axis=0) for h in holes
+    ]
     pairs, taken = [], set()
     for loop in loops:
         c = mesh.vertices[list(loop), :2].mean(axis=0)
         k = int(np.argmin([np.linalg.norm(c - x) for x in centres]))
         if k in taken:
-            raise ConfigError(f"two inner boundaries of the supermesh are nearest the same hole "
-                              f"of the plan (hole {k})")
+            raise ConfigError(
+                f"two inner boundaries of the supermesh are nearest the same hole "
+                f"of the plan (hole {k})"
+            )
         taken.add(k)
         pairs.append((loop, holes[k]))
     return pairs
@@ -145,8 +149,10 @@ def _loop_on_curve(mesh: QuadMesh, loop: tuple[int, ...], curve: BoundaryCurve) 
     for s in curve.corners:
         v = order[int(np.argmin(np.linalg.norm(xy - curve.point(np.array([s]))[0], axis=1)))]
         if v in anchors:
-            raise ConfigError(f"[problem] redraw: two corners of a plan curve have the same "
-                              f"nearest boundary vertex {v}")
+            raise ConfigError(
+                f"[problem] redraw: two corners of a plan curve have the same "
+                f"nearest boundary vertex {v}"
+            )
         anchors[v] = float(s) / curve.length
     if not anchors:
         anchors[order[0]] = float(curve.project(xy[:1])[0]) / curve.length
@@ -156,8 +162,9 @@ def _loop_on_curve(mesh: QuadMesh, loop: tuple[int, ...], curve: BoundaryCurve) 
     return out[list(loop)]
 
 
-def redraw_on_curves(mesh: QuadMesh, outer: BoundaryCurve,
-                     holes: Sequence[BoundaryCurve] = ()) -> QuadMesh:
+def redraw_on_curves(
+    mesh: QuadMesh, outer: BoundaryCurve, holes: Sequence[BoundaryCurve] = ()
+) -> QuadMesh:
     """``mesh`` redrawn in plan: each boundary loop on its own curve (the outer one on
     ``outer``, each inner one on the hole curve nearest it; on each, the vertices nearest
     the corners on them and the others evenly spaced between), the interior by Tutte's
@@ -187,8 +194,9 @@ def redraw_on_curves(mesh: QuadMesh, outer: BoundaryCurve,
     return mesh.with_vertices(np.column_stack([xy, np.zeros(n)]))
 
 
-def check_holes(mesh: QuadMesh, holes: Sequence[BoundaryCurve], tolerance: float,
-                where: str) -> None:
+def check_holes(
+    mesh: QuadMesh, holes: Sequence[BoundaryCurve], tolerance: float, where: str
+) -> None:
     """Check that each inner loop of ``mesh`` lies on its hole curve within ``tolerance``.
 
     Raises
@@ -201,10 +209,12 @@ def check_holes(mesh: QuadMesh, holes: Sequence[BoundaryCurve], tolerance: float
         off = np.linalg.norm(curve.point(curve.project(xy)) - xy, axis=1)
         worst = int(np.argmax(off))
         if off[worst] > tolerance:
-            raise ConfigError(f"{where}: an inner boundary of the supermesh does not fit the "
-                              f"plan's hole: vertex {loop[worst]} at ({xy[worst, 0]:.3g}, "
-                              f"{xy[worst, 1]:.3g}) lies {off[worst]:.3g} off it (fit_tolerance "
-                              f"{tolerance:.3g})")
+            raise ConfigError(
+                f"{where}: an inner boundary of the supermesh does not fit the "
+                f"plan's hole: vertex {loop[worst]} at ({xy[worst, 0]:.3g}, "
+                f"{xy[worst, 1]:.3g}) lies {off[worst]:.3g} off it (fit_tolerance "
+                f"{tolerance:.3g})"
+            )
 
 
 def fit_tolerance(spec: BoundarySpec, curve: BoundaryCurve) -> float:
@@ -226,9 +236,11 @@ def check_fit(mesh: QuadMesh, curve: BoundaryCurve, tolerance: float, where: str
     worst = int(np.argmax(off))
     if off[worst] > tolerance:
         v = outer[worst]
-        raise ConfigError(f"{where}: the supermesh's boundary does not fit the stated plan: "
-                          f"vertex {v} at ({xy[worst, 0]:.3g}, {xy[worst, 1]:.3g}) lies "
-                          f"{off[worst]:.3g} off the curve (fit_tolerance {tolerance:.3g})")
+        raise ConfigError(
+            f"{where}: the supermesh's boundary does not fit the stated plan: "
+            f"vertex {v} at ({xy[worst, 0]:.3g}, {xy[worst, 1]:.3g}) lies "
+            f"{off[worst]:.3g} off the curve (fit_tolerance {tolerance:.3g})"
+        )
 
 
 def bounding_box(curve: BoundaryCurve) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -270,5 +282,7 @@ def check_quads(meshes: Sequence[QuadMesh], where: Sequence[str]) -> None:
     n = meshes[0].n_boundaries
     for mesh, name in zip(meshes, where, strict=True):
         if mesh.n_boundaries != n:
-            raise ConfigError(f"{name} has {mesh.n_boundaries} boundaries, {where[0]} has {n}: "
-                              "the union needs inputs with the same boundaries")
+            raise ConfigError(
+                f"{name} has {mesh.n_boundaries} boundaries, {where[0]} has {n}: "
+                "the union needs inputs with the same boundaries"
+            )

@@ -71,10 +71,26 @@ BOUNDARY_KINDS = ("ellipse", "circle", "rectangle", "polygon", "mesh")
 SURFACE_KINDS = ("fdm", "pillow", "bezier")
 SUPPORT_KINDS = ("boundary", "corners", "loops", "points")
 MATERIALS = {"S235": (210e9, 81e9), "S355": (210e9, 81e9)}
-SPEC_KEYS = frozenset({"inputs", "supermesh", "choose", "supermesh_index", "evaluator",
-                       "evaluator_params", "objectives", "target_faces", "reject_concave", "redraw",
-                       "density",
-                       "groups", "symmetry", "boundary", "surface", "structure"})
+SPEC_KEYS = frozenset(
+    {
+        "inputs",
+        "supermesh",
+        "choose",
+        "supermesh_index",
+        "evaluator",
+        "evaluator_params",
+        "objectives",
+        "target_faces",
+        "reject_concave",
+        "redraw",
+        "density",
+        "groups",
+        "symmetry",
+        "boundary",
+        "surface",
+        "structure",
+    }
+)
 PIN_MODES = ("none", "corners", "boundary")
 MESH_SUFFIXES = (".json", ".obj")
 
@@ -196,8 +212,10 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
         raise ConfigError(f"{w} name is missing (a label for the problem)")
     has_inputs, has_super = "inputs" in section, "supermesh" in section
     if has_inputs == has_super:
-        raise ConfigError(f"{w} needs exactly one of inputs (meshes to unite) and supermesh "
-                          f"(a supermesh file), got {'both' if has_inputs else 'neither'}")
+        raise ConfigError(
+            f"{w} needs exactly one of inputs (meshes to unite) and supermesh "
+            f"(a supermesh file), got {'both' if has_inputs else 'neither'}"
+        )
     inputs: tuple[MeshFile, ...] = ()
     supermesh = None
     if has_inputs:
@@ -212,22 +230,29 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
                 raise ConfigError(f"{w} {key} applies only with inputs, not with supermesh")
     evaluator = _typed(section, w, "evaluator", str, None)
     if evaluator is None:
-        raise ConfigError(f"{w} evaluator is missing: one of {', '.join(BUILTIN_EVALUATORS)} "
-                          "or 'package.module:name'")
+        raise ConfigError(
+            f"{w} evaluator is missing: one of {', '.join(BUILTIN_EVALUATORS)} "
+            "or 'package.module:name'"
+        )
     if evaluator not in BUILTIN_EVALUATORS and ":" not in evaluator:
-        raise ConfigError(f"{w} evaluator must be one of {', '.join(BUILTIN_EVALUATORS)} or "
-                          f"'package.module:name' (or a name registered under the entry-point "
-                          f"group 'grammar_evo.evaluators' as ':name'), got {evaluator!r}")
+        raise ConfigError(
+            f"{w} evaluator must be one of {', '.join(BUILTIN_EVALUATORS)} or "
+            f"'package.module:name' (or a name registered under the entry-point "
+            f"group 'grammar_evo.evaluators' as ':name'), got {evaluator!r}"
+        )
     params = _typed(section, w, "evaluator_params", dict, None)
     if params is not None and evaluator in BUILTIN_EVALUATORS:
-        raise ConfigError(f"{w} evaluator_params applies only to a plug-in evaluator; the "
-                          f"{evaluator} evaluator is set by [problem.boundary], "
-                          "[problem.surface] and [problem.structure]")
+        raise ConfigError(
+            f"{w} evaluator_params applies only to a plug-in evaluator; the "
+            f"{evaluator} evaluator is set by [problem.boundary], "
+            "[problem.surface] and [problem.structure]"
+        )
     objectives = _typed(section, w, "objectives", list, None)
     if objectives is not None:
         if not objectives or not all(isinstance(o, str) and o for o in objectives):
-            raise ConfigError(f"{w} objectives must be a non-empty list of metric names, got "
-                              f"{objectives!r}")
+            raise ConfigError(
+                f"{w} objectives must be a non-empty list of metric names, got {objectives!r}"
+            )
         if len(set(objectives)) != len(objectives):
             raise ConfigError(f"{w} objectives must be distinct, got {objectives}")
         objectives = tuple(objectives)
@@ -242,18 +267,28 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
         raise ConfigError(f"{w} give either groups or [problem.symmetry], not both")
     builtin = evaluator in BUILTIN_EVALUATORS
     if section.get("redraw") and not builtin:
-        raise ConfigError(f"{w} redraw needs a plan boundary: it applies only to the built-in "
-                          "evaluators")
+        raise ConfigError(
+            f"{w} redraw needs a plan boundary: it applies only to the built-in evaluators"
+        )
     for table in ("boundary", "surface", "structure"):
         if table in section and not builtin:
-            raise ConfigError(f"[problem.{table}] applies only to the built-in evaluators, not "
-                              f"{evaluator!r} (give its parameters in evaluator_params)")
+            raise ConfigError(
+                f"[problem.{table}] applies only to the built-in evaluators, not "
+                f"{evaluator!r} (give its parameters in evaluator_params)"
+            )
     return ProblemSpec(
-        name=name, evaluator=evaluator, objectives=objectives, inputs=inputs,
-        supermesh=supermesh, choose=_choice(section, w, "choose", CHOICES, "most_strips"),
-        supermesh_index=index, evaluator_params=params, target_faces=target,
+        name=name,
+        evaluator=evaluator,
+        objectives=objectives,
+        inputs=inputs,
+        supermesh=supermesh,
+        choose=_choice(section, w, "choose", CHOICES, "most_strips"),
+        supermesh_index=index,
+        evaluator_params=params,
+        target_faces=target,
         reject_concave=_typed(section, w, "reject_concave", bool, None),
-        redraw=_typed(section, w, "redraw", bool, False), groups=groups,
+        redraw=_typed(section, w, "redraw", bool, False),
+        groups=groups,
         density=_choice(section, w, "density", ("full", "enumerated"), "full"),
         symmetry=_symmetry(_table(section, "symmetry")),
         boundary=_boundary(_table(section, "boundary"), base),
@@ -288,8 +323,9 @@ def _table(section: dict, name: str) -> dict:
 def _keys(where: str, section: dict, allowed: set | frozenset) -> None:
     unknown = sorted(set(section) - set(allowed))
     if unknown:
-        raise ConfigError(f"{where}: unknown key {unknown[0]!r}; allowed keys: "
-                          f"{', '.join(sorted(allowed))}")
+        raise ConfigError(
+            f"{where}: unknown key {unknown[0]!r}; allowed keys: {', '.join(sorted(allowed))}"
+        )
 
 
 def _typed(section: dict, where: str, key: str, kind: type | tuple, default: Any) -> Any:
@@ -310,8 +346,9 @@ def _choice(section: dict, where: str, key: str, allowed: tuple, default: str) -
     return value
 
 
-def _number(section: dict, where: str, key: str, default: float | None,
-            positive: bool = False) -> float | None:
+def _number(
+    section: dict, where: str, key: str, default: float | None, positive: bool = False
+) -> float | None:
     value = _typed(section, where, key, (int, float), default)
     if value is None:
         return None
@@ -322,9 +359,14 @@ def _number(section: dict, where: str, key: str, default: float | None,
 
 
 def _point(value: Any, where: str, dim: int = 2) -> tuple[float, ...]:
-    if (not isinstance(value, list) or len(value) != dim
-            or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
-                       and math.isfinite(x) for x in value)):
+    if (
+        not isinstance(value, list)
+        or len(value) != dim
+        or not all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+            for x in value
+        )
+    ):
         raise ConfigError(f"{where} must be a list of {dim} finite numbers, got {value!r}")
     return tuple(float(x) for x in value)
 
@@ -338,10 +380,16 @@ def _groups(section: dict, where: str) -> tuple[tuple[int, ...], ...] | None:
     value = _typed(section, where, "groups", list, None)
     if value is None:
         return None
-    if not value or not all(isinstance(g, list) and g and all(
-            isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in g) for g in value):
-        raise ConfigError(f"{where} groups must be a non-empty list of non-empty lists of strip "
-                          f"indices, got {value!r}")
+    if not value or not all(
+        isinstance(g, list)
+        and g
+        and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in g)
+        for g in value
+    ):
+        raise ConfigError(
+            f"{where} groups must be a non-empty list of non-empty lists of strip "
+            f"indices, got {value!r}"
+        )
     return tuple(tuple(g) for g in value)
 
 
@@ -353,7 +401,7 @@ def _symmetry(s: dict) -> SymmetrySpec:
         if m in ("x", "y"):
             mirrors.append(m)
         else:
-            p = _point(m, f"{w} mirrors[{i}] (\"x\", \"y\" or a direction [dx, dy])")
+            p = _point(m, f'{w} mirrors[{i}] ("x", "y" or a direction [dx, dy])')
             if p == (0.0, 0.0):
                 raise ConfigError(f"{w} mirrors[{i}] must be a non-zero direction")
             mirrors.append(p)
@@ -361,17 +409,28 @@ def _symmetry(s: dict) -> SymmetrySpec:
     if not all(isinstance(n, int) and not isinstance(n, bool) and n >= 2 for n in rotations):
         raise ConfigError(f"{w} rotations must be orders (integers >= 2), got {rotations!r}")
     center = _point(s["center"], f"{w} center") if "center" in s else (0.0, 0.0)
-    return SymmetrySpec(tuple(mirrors), tuple(rotations), center,
-                        _number(s, w, "tolerance", 0.05, positive=True))
+    return SymmetrySpec(
+        tuple(mirrors), tuple(rotations), center, _number(s, w, "tolerance", 0.05, positive=True)
+    )
 
 
 def _boundary(s: dict, base: Path) -> BoundarySpec:
     w = "[problem.boundary]"
     kind = _choice(s, w, "kind", BOUNDARY_KINDS, "mesh")
-    needs = {"ellipse": {"semi_axes"}, "circle": {"radius"}, "rectangle": {"size"},
-             "polygon": {"points"}, "mesh": set()}[kind]
-    optional = {"ellipse": {"center"}, "circle": {"center"}, "rectangle": {"origin"},
-                "polygon": set(), "mesh": set()}[kind]
+    needs = {
+        "ellipse": {"semi_axes"},
+        "circle": {"radius"},
+        "rectangle": {"size"},
+        "polygon": {"points"},
+        "mesh": set(),
+    }[kind]
+    optional = {
+        "ellipse": {"center"},
+        "circle": {"center"},
+        "rectangle": {"origin"},
+        "polygon": set(),
+        "mesh": set(),
+    }[kind]
     _keys(f"{w} (kind = {kind!r})", s, {"kind", "fit_tolerance", "pin"} | needs | optional)
     for key in sorted(needs - set(s)):
         raise ConfigError(f"{w} {key} is missing (kind = {kind!r} needs it)")
@@ -384,11 +443,16 @@ def _boundary(s: dict, base: Path) -> BoundarySpec:
     if kind == "polygon" and len(points) < 3:
         raise ConfigError(f"{w} points must list at least three [x, y] points")
     return BoundarySpec(
-        kind=kind, semi_axes=semi, radius=_number(s, w, "radius", None, positive=True),
+        kind=kind,
+        semi_axes=semi,
+        radius=_number(s, w, "radius", None, positive=True),
         center=_point(s["center"], f"{w} center") if "center" in s else (0.0, 0.0),
-        origin=_point(s["origin"], f"{w} origin") if "origin" in s else None, size=size,
-        points=points, fit_tolerance=_number(s, w, "fit_tolerance", None, positive=True),
-        pin=_choice(s, w, "pin", PIN_MODES, "none"))
+        origin=_point(s["origin"], f"{w} origin") if "origin" in s else None,
+        size=size,
+        points=points,
+        fit_tolerance=_number(s, w, "fit_tolerance", None, positive=True),
+        pin=_choice(s, w, "pin", PIN_MODES, "none"),
+    )
 
 
 def _surface(s: dict, evaluator: str) -> SurfaceSpec:
@@ -398,16 +462,23 @@ def _surface(s: dict, evaluator: str) -> SurfaceSpec:
     keys = {"fdm": {"force_density", "rise"}, "pillow": {"rise"}, "bezier": {"control_z"}}[kind]
     _keys(f"{w} (kind = {kind!r})", s, {"kind"} | keys)
     if kind == "fdm" and {"force_density", "rise"} <= set(s):
-        raise ConfigError(f"{w} give either rise (the force density that reaches it is found) "
-                          "or force_density, not both")
+        raise ConfigError(
+            f"{w} give either rise (the force density that reaches it is found) "
+            "or force_density, not both"
+        )
     control = _typed(s, w, "control_z", list, [])
     if kind == "bezier":
-        if (len(control) < 2 or not all(isinstance(r, list) and len(r) == len(control[0])
-                                        and len(r) >= 2 for r in control)):
+        if len(control) < 2 or not all(
+            isinstance(r, list) and len(r) == len(control[0]) and len(r) >= 2 for r in control
+        ):
             raise ConfigError(f"{w} control_z must be a table of at least 2 x 2 heights")
         control = [_point(r, f"{w} control_z[{i}]", len(r)) for i, r in enumerate(control)]
-    return SurfaceSpec(kind, _number(s, w, "force_density", None, positive=True),
-                       _number(s, w, "rise", None, positive=True), tuple(map(tuple, control)))
+    return SurfaceSpec(
+        kind,
+        _number(s, w, "force_density", None, positive=True),
+        _number(s, w, "rise", None, positive=True),
+        tuple(map(tuple, control)),
+    )
 
 
 def _section(value: Any, where: str) -> tuple[float, float]:
@@ -419,50 +490,78 @@ def _section(value: Any, where: str) -> tuple[float, float]:
 
 def _structure(s: dict, evaluator: str) -> StructureSpec:
     w = "[problem.structure]"
-    _keys(w, s, {"supports", "support_points", "area_load", "point_loads", "sections",
-                 "material", "second_order"})
+    _keys(
+        w,
+        s,
+        {
+            "supports",
+            "support_points",
+            "area_load",
+            "point_loads",
+            "sections",
+            "material",
+            "second_order",
+        },
+    )
     supports = _choice(s, w, "supports", SUPPORT_KINDS, None) if "supports" in s else None
     points = _points(s, w, "support_points")
     if (supports == "points") != bool(points):
-        raise ConfigError(f"{w} support_points goes with supports = 'points' (and it needs "
-                          "at least one point)")
+        raise ConfigError(
+            f"{w} support_points goes with supports = 'points' (and it needs at least one point)"
+        )
     if evaluator == "gridshell" and supports not in (None, "boundary", "loops"):
-        raise ConfigError(f"{w} supports must be 'boundary' for the gridshell evaluator (the "
-                          f"form finding fixes every boundary vertex), got {supports!r}")
+        raise ConfigError(
+            f"{w} supports must be 'boundary' for the gridshell evaluator (the "
+            f"form finding fixes every boundary vertex), got {supports!r}"
+        )
     loads = _points(s, w, "point_loads", 3)
     if evaluator == "pillow" and len(loads) > 1:
-        raise ConfigError(f"{w} point_loads: the pillow evaluator takes one point load (its "
-                          f"E_P load case), got {len(loads)}")
+        raise ConfigError(
+            f"{w} point_loads: the pillow evaluator takes one point load (its "
+            f"E_P load case), got {len(loads)}"
+        )
     if evaluator == "gridshell" and loads:
         raise ConfigError(f"{w} point_loads: the gridshell evaluator takes only an area load")
     sections = _typed(s, w, "sections", dict, {})
     _keys(f"{w} sections", sections, {"interior", "boundary"})
     frame_keys = {"sections", "material", "second_order"} & set(s)
     if evaluator == "gridshell" and frame_keys:
-        raise ConfigError(f"{w} {sorted(frame_keys)[0]} applies only to the pillow evaluator "
-                          "(the gridshell is form-found, not analysed as a frame)")
+        raise ConfigError(
+            f"{w} {sorted(frame_keys)[0]} applies only to the pillow evaluator "
+            "(the gridshell is form-found, not analysed as a frame)"
+        )
     material = s.get("material", "S235")
     if isinstance(material, str):
         if material not in MATERIALS:
-            raise ConfigError(f"{w} material must be one of {', '.join(MATERIALS)} or "
-                              f"{{E = ..., G = ...}} in Pa, got {material!r}")
+            raise ConfigError(
+                f"{w} material must be one of {', '.join(MATERIALS)} or "
+                f"{{E = ..., G = ...}} in Pa, got {material!r}"
+            )
         moduli = MATERIALS[material]
     elif isinstance(material, dict):
         _keys(f"{w} material", material, {"E", "G"})
-        moduli = tuple(_number(material, f"{w} material", k, None, positive=True) or math.nan
-                       for k in ("E", "G"))
+        moduli = tuple(
+            _number(material, f"{w} material", k, None, positive=True) or math.nan
+            for k in ("E", "G")
+        )
         if any(math.isnan(m) for m in moduli):
             raise ConfigError(f"{w} material needs both E and G (Pa)")
     else:
         raise ConfigError(f"{w} material must be a name or a table {{E, G}}, got {material!r}")
     return StructureSpec(
-        supports=supports, support_points=points,
-        area_load=_number(s, w, "area_load", None), point_loads=loads,
+        supports=supports,
+        support_points=points,
+        area_load=_number(s, w, "area_load", None),
+        point_loads=loads,
         interior_section=_section(sections["interior"], f"{w} sections.interior")
-        if "interior" in sections else StructureSpec.interior_section,
+        if "interior" in sections
+        else StructureSpec.interior_section,
         boundary_section=_section(sections["boundary"], f"{w} sections.boundary")
-        if "boundary" in sections else StructureSpec.boundary_section,
-        material=moduli, second_order=_typed(s, w, "second_order", bool, True))
+        if "boundary" in sections
+        else StructureSpec.boundary_section,
+        material=moduli,
+        second_order=_typed(s, w, "second_order", bool, True),
+    )
 
 
 def spec_from_dict(data: dict) -> ProblemSpec:
@@ -473,17 +572,23 @@ def spec_from_dict(data: dict) -> ProblemSpec:
     ConfigError
         If ``data`` is not a stored spec.
     """
+
     def tuples(value: Any) -> Any:
         return tuple(tuples(v) for v in value) if isinstance(value, list) else value
 
     try:
         d = {k: tuples(v) for k, v in data.items()}
-        d["inputs"] = tuple(MeshFile(*f) if isinstance(f, tuple) else MeshFile(**f)
-                            for f in data.get("inputs", ()))
+        d["inputs"] = tuple(
+            MeshFile(*f) if isinstance(f, tuple) else MeshFile(**f) for f in data.get("inputs", ())
+        )
         if data.get("supermesh") is not None:
             d["supermesh"] = MeshFile(**data["supermesh"])
-        for key, cls in (("symmetry", SymmetrySpec), ("boundary", BoundarySpec),
-                         ("surface", SurfaceSpec), ("structure", StructureSpec)):
+        for key, cls in (
+            ("symmetry", SymmetrySpec),
+            ("boundary", BoundarySpec),
+            ("surface", SurfaceSpec),
+            ("structure", StructureSpec),
+        ):
             if data.get(key) is not None:
                 d[key] = cls(**{k: tuples(v) for k, v in data[key].items()})
         if data.get("evaluator_params") is not None:

@@ -17,8 +17,18 @@ ENUMERABLE_GENES = 16
 """Up to 2^16 genomes the space is enumerated outright (``grammar-evo enumerate``) in minutes:
 decoding takes about a millisecond a genome, evaluating each unique design a second or less."""
 
-PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
-           "#7f7f7f", "#bcbd22", "#17becf")
+PALETTE = (
+    "#1f77b4",
+    "#ff7f0e",
+    "#2ca02c",
+    "#d62728",
+    "#9467bd",
+    "#8c564b",
+    "#e377c2",
+    "#7f7f7f",
+    "#bcbd22",
+    "#17becf",
+)
 
 
 @dataclass(frozen=True)
@@ -85,19 +95,29 @@ def summarise(problem: DesignProblem, samples: int = 200, seed: int = 1) -> Spac
             # "edge (3, 4) is shared by faces (0, 2, 4)" and the like, counted as one kind
             kind = re.sub(r"\([\d, ]+\)|\d+", "N", design.reason)
             reasons[kind] = reasons.get(kind, 0) + 1
-    return SpaceSummary(n, space.supermesh.n_strips, total, len(genomes), valid, len(keys),
-                        total <= samples, reasons)
+    return SpaceSummary(
+        n,
+        space.supermesh.n_strips,
+        total,
+        len(genomes),
+        valid,
+        len(keys),
+        total <= samples,
+        reasons,
+    )
 
 
 def describe(problem: DesignProblem, summary: SpaceSummary) -> list[str]:
     """The lines ``grammar-evo problem`` prints."""
     space = problem.space
     mesh = space.supermesh
-    lines = [f"problem {problem.name}: objectives {', '.join(problem.objectives)}",
-             f"  supermesh: {mesh.n_vertices} vertices, {mesh.n_faces} faces, "
-             f"{mesh.n_strips} strips, {mesh.n_boundaries} boundaries, "
-             f"{len(mesh.singularities)} singular vertices",
-             f"  genes: {space.n_genes} strip groups, {summary.n_genomes:,} genomes"]
+    lines = [
+        f"problem {problem.name}: objectives {', '.join(problem.objectives)}",
+        f"  supermesh: {mesh.n_vertices} vertices, {mesh.n_faces} faces, "
+        f"{mesh.n_strips} strips, {mesh.n_boundaries} boundaries, "
+        f"{len(mesh.singularities)} singular vertices",
+        f"  genes: {space.n_genes} strip groups, {summary.n_genomes:,} genomes",
+    ]
     for i, group in enumerate(space.groups):
         lines.append(f"    gene {i}: strips {', '.join(map(str, group))}")
     for key, value in problem.info.items():
@@ -108,17 +128,23 @@ def describe(problem: DesignProblem, summary: SpaceSummary) -> list[str]:
         lines.append(f"  every genome decoded: {share} valid, {summary.unique} unique designs")
     else:
         estimate = summary.valid_fraction * summary.n_genomes
-        lines.append(f"  {summary.sampled} random genomes decoded: {share} valid "
-                     f"({100 * summary.valid_fraction:.0f} %, about {estimate:,.0f} valid "
-                     f"genomes in the space), {summary.unique} unique designs among them")
+        lines.append(
+            f"  {summary.sampled} random genomes decoded: {share} valid "
+            f"({100 * summary.valid_fraction:.0f} %, about {estimate:,.0f} valid "
+            f"genomes in the space), {summary.unique} unique designs among them"
+        )
     for reason, count in sorted(summary.reasons.items(), key=lambda r: -r[1]):
         lines.append(f"    {count:6d} invalid: {reason}")
     if space.n_genes <= ENUMERABLE_GENES:
-        lines.append(f"  the space is small enough to enumerate outright ({summary.n_genomes:,} "
-                     "genomes): grammar-evo enumerate CONFIG gives the exact Pareto front")
+        lines.append(
+            f"  the space is small enough to enumerate outright ({summary.n_genomes:,} "
+            "genomes): grammar-evo enumerate CONFIG gives the exact Pareto front"
+        )
     else:
-        lines.append(f"  the space is too large to enumerate ({space.n_genes} genes > "
-                     f"{ENUMERABLE_GENES}): search it with grammar-evo run CONFIG")
+        lines.append(
+            f"  the space is too large to enumerate ({space.n_genes} genes > "
+            f"{ENUMERABLE_GENES}): search it with grammar-evo run CONFIG"
+        )
     return lines
 
 
@@ -132,13 +158,16 @@ def supermesh_svg(mesh: QuadMesh, groups, size: float = 640.0) -> str:
     def at(p: np.ndarray) -> tuple[float, float]:
         return 20 + (p[0] - lo[0]) * scale, size - 20 - (p[1] - lo[1]) * scale
 
-    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{size:.0f}" '
-             f'height="{size:.0f}" viewBox="0 0 {size:.0f} {size:.0f}">',
-             '<rect width="100%" height="100%" fill="white"/>']
+    parts = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{size:.0f}" '
+        f'height="{size:.0f}" viewBox="0 0 {size:.0f} {size:.0f}">',
+        '<rect width="100%" height="100%" fill="white"/>',
+    ]
     for cycle in mesh.cycles:
         points = " ".join("{:.1f},{:.1f}".format(*at(xy[v])) for v in cycle)
-        parts.append(f'<polygon points="{points}" fill="#eeeeee" stroke="#999999" '
-                     'stroke-width="1"/>')
+        parts.append(
+            f'<polygon points="{points}" fill="#eeeeee" stroke="#999999" stroke-width="1"/>'
+        )
     gene_of = {s: i for i, g in enumerate(groups) for s in g}
     for s, strip in enumerate(mesh.strips):
         mids = [0.5 * (xy[a] + xy[b]) for a, b in strip.rungs]
@@ -146,10 +175,14 @@ def supermesh_svg(mesh: QuadMesh, groups, size: float = 640.0) -> str:
             mids.append(mids[0])
         colour = PALETTE[gene_of[s] % len(PALETTE)]
         points = " ".join("{:.1f},{:.1f}".format(*at(p)) for p in mids)
-        parts.append(f'<polyline points="{points}" fill="none" stroke="{colour}" '
-                     f'stroke-width="3"><title>strip {s}, gene {gene_of[s]}</title></polyline>')
+        parts.append(
+            f'<polyline points="{points}" fill="none" stroke="{colour}" '
+            f'stroke-width="3"><title>strip {s}, gene {gene_of[s]}</title></polyline>'
+        )
         x, y = at(mids[len(mids) // 2])
-        parts.append(f'<text x="{x:.1f}" y="{y:.1f}" font-size="12" fill="{colour}" '
-                     f'font-family="sans-serif">{escape(str(gene_of[s]))}</text>')
+        parts.append(
+            f'<text x="{x:.1f}" y="{y:.1f}" font-size="12" fill="{colour}" '
+            f'font-family="sans-serif">{escape(str(gene_of[s]))}</text>'
+        )
     parts.append("</svg>")
     return "\n".join(parts) + "\n"

@@ -38,8 +38,7 @@ def entry_path(spec: ProblemSpec) -> Path | None:
     folder = cache_dir()
     if folder is None:
         return None
-    key = json.dumps([VERSION, [f.sha256 for f in spec.inputs], spec.choose,
-                      spec.supermesh_index])
+    key = json.dumps([VERSION, [f.sha256 for f in spec.inputs], spec.choose, spec.supermesh_index])
     return folder / f"{hashlib.sha256(key.encode()).hexdigest()}.json"
 
 
@@ -68,8 +67,9 @@ def write_cached_union(spec: ProblemSpec, mesh: QuadMesh, info: dict) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         partial = path.with_suffix(f".{os.getpid()}.part")
-        partial.write_text(json.dumps({"mesh": mesh_to_compas_data(mesh), "info": info}),
-                           encoding="utf-8")
+        partial.write_text(
+            json.dumps({"mesh": mesh_to_compas_data(mesh), "info": info}), encoding="utf-8"
+        )
         partial.replace(path)
     except OSError:
         return

@@ -33,8 +33,9 @@ def choose(result: UnionResult, rule: str, index: int | None) -> Choice:
     n = len(result.supermeshes)
     if index is not None:
         if not 0 <= index < n:
-            raise IndexError(f"supermesh_index {index} is out of range: the union has {n} "
-                             "supermeshes")
+            raise IndexError(
+                f"supermesh_index {index} is out of range: the union has {n} supermeshes"
+            )
         return Choice(index, n, f"supermesh_index = {index}")
     if n == 0:
         raise IndexError("the union has no supermesh")
@@ -48,8 +49,12 @@ def choose(result: UnionResult, rule: str, index: int | None) -> Choice:
 def isomorphic_pairs(meshes: Sequence[QuadMesh]) -> list[str]:
     """A sentence for each pair of isomorphic inputs (their union adds nothing)."""
     keys = [canonical_key(m) for m in meshes]
-    return [f"inputs {i} and {j} are isomorphic: their union is the input itself"
-            for i in range(len(meshes)) for j in range(i + 1, len(meshes)) if keys[i] == keys[j]]
+    return [
+        f"inputs {i} and {j} are isomorphic: their union is the input itself"
+        for i in range(len(meshes))
+        for j in range(i + 1, len(meshes))
+        if keys[i] == keys[j]
+    ]
 
 
 def why_no_union(meshes: Sequence[QuadMesh], result: UnionResult) -> list[str]:
@@ -64,16 +69,20 @@ def why_no_union(meshes: Sequence[QuadMesh], result: UnionResult) -> list[str]:
     if reasons:
         return reasons
     if not result.submeshes:
-        return ["the inputs have no common submesh: no strip deletions of each lead to "
-                "isomorphic meshes"]
+        return [
+            "the inputs have no common submesh: no strip deletions of each lead to "
+            "isomorphic meshes"
+        ]
     for k, sub in enumerate(result.submeshes):
         base = sub.records[0][0]
         items = [(0, t, pe) for t, pe in sorted(base.polyedges.items())]
         for i, records in enumerate(sub.records[1:], start=1):
             phi = next(iter(isomorphisms(records[0].mesh, base.mesh)), None)
             if phi is not None:
-                items += [(i, t, tuple(phi[v] for v in pe))
-                          for t, pe in sorted(records[0].polyedges.items())]
+                items += [
+                    (i, t, tuple(phi[v] for v in pe))
+                    for t, pe in sorted(records[0].polyedges.items())
+                ]
         try:
             # as the paper adds them: every input's polyedges, the longest first
             added = add_strips(base.mesh, [pe for _, _, pe in items])
@@ -82,12 +91,15 @@ def why_no_union(meshes: Sequence[QuadMesh], result: UnionResult) -> list[str]:
             continue
         for index, why in sorted(added.skipped.items()):
             i, t, _ = items[index]
-            reasons.append(f"submesh {k}: strip {t} of input {i} cannot be added back "
-                           f"after the others: {why}")
+            reasons.append(
+                f"submesh {k}: strip {t} of input {i} cannot be added back after the others: {why}"
+            )
     if not reasons:
-        reasons.append(f"{result.n_failed} of {result.n_combinations} combinations of the "
-                       "inputs' strips gave no mesh containing every input: adding one "
-                       "input's strips breaks another's (no order of addition keeps them all)")
+        reasons.append(
+            f"{result.n_failed} of {result.n_combinations} combinations of the "
+            "inputs' strips gave no mesh containing every input: adding one "
+            "input's strips breaks another's (no order of addition keeps them all)"
+        )
     return reasons
 
 
