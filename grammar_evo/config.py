@@ -60,6 +60,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from grammar_evo.checks import check_keys, choice_value, typed_value
 from grammar_evo.errors import ConfigError
 from grammar_evo.memory import check_memory
 from grammar_evo.spec.schema import ProblemSpec, is_spec, parse_problem_spec
@@ -224,7 +225,7 @@ def parse_config(
     >>> config.name, config.problem.name, config.termination.generations, config.seeds
     ('run', 'toy', 3, (1,))
     """
-    _keys(
+    check_keys(
         "top level",
         data,
         {
@@ -239,12 +240,12 @@ def parse_config(
             "executor",
         },
     )
-    name = _get(data, "top level", "name", str, default_name)
+    name = typed_value(data, "top level", "name", str, default_name)
     if not re.fullmatch(r"[A-Za-z0-9_.-]+", name):
         raise ConfigError(f"name must be letters, digits, '_', '-' or '.', got {name!r}")
     if "problem" not in data:
         raise ConfigError("[problem] section is missing (it needs at least a name)")
-    output = _get(data, "top level", "output", str, f"out/{name}")
+    output = typed_value(data, "top level", "output", str, f"out/{name}")
     if not output.strip() or "\0" in output:
         raise ConfigError(f"top level output must be a directory path, got {output!r}")
     output = Path(output)
@@ -272,44 +273,17 @@ def _section(data: dict, name: str) -> dict:
     return section
 
 
-def _keys(where: str, section: dict, allowed: set[str]) -> None:
-    unknown = sorted(set(section) - allowed)
-    if unknown:
-        raise ConfigError(
-            f"{where}: unknown key {unknown[0]!r}; allowed keys: {', '.join(sorted(allowed))}"
-        )
-
-
-def _get(section: dict, where: str, key: str, kind: type | tuple, default: Any) -> Any:
-    if key not in section:
-        return default
-    value = section[key]
-    kinds = kind if isinstance(kind, tuple) else (kind,)
-    # bool is an int in Python, but `pop_size = true` is a mistake, not 1
-    if isinstance(value, bool) and bool not in kinds or not isinstance(value, kinds):
-        names = " or ".join(k.__name__ for k in kinds)
-        raise ConfigError(f"{where} {key} must be {names}, got {value!r}")
-    return value
-
-
-def _choice(section: dict, where: str, key: str, allowed: tuple[str, ...], default: str) -> str:
-    value = _get(section, where, key, str, default)
-    if value not in allowed:
-        raise ConfigError(f"{where} {key} must be one of {', '.join(allowed)}, got {value!r}")
-    return value
-
-
 def _int(section: dict, where: str, key: str, default: int | None, least: int) -> int | None:
     # no upper bound here: sizes are bounded by check_memory, counts of generations or
     # evaluations only stop a run
-    value = _get(section, where, key, int, default)
+    value = typed_value(section, where, key, int, default)
     if value is not None and value < least:
         raise ConfigError(f"{where} {key} must be an integer >= {least}, got {value}")
     return value
 
 
 def _probability(section: dict, where: str, key: str, default: float | None) -> float | None:
-    value = _get(section, where, key, (int, float), default)
+    value = typed_value(section, where, key, (int, float), default)
     # NaN compares false with everything, so it fails this test too
     if value is not None and not 0 <= value <= 1:
         raise ConfigError(f"{where} {key} must be a probability in [0, 1], got {value}")
@@ -326,12 +300,12 @@ def _problem(s: dict, base: Path | None = None) -> ProblemConfig:
         _finite_params(s, "[problem]")
         spec = parse_problem_spec(s, base)
         return ProblemConfig(spec.name, {}, spec)
-    _keys("[problem]", s, {"name", "params"})
+    check_keys("[problem]", s, {"name", "params"})
     if "name" not in s:
         raise ConfigError("[problem] name is missing (a problem name, e.g. 'gridshell')")
-    params = dict(_get(s, "[problem]", "params", dict, {}))
+    params = dict(typed_value(s, "[problem]", "params", dict, {}))
     _finite_params(params, "[problem] params")
-    return ProblemConfig(_get(s, "[problem]", "name", str, None), params)
+    return ProblemConfig(typed_value(s, "[problem]", "name", str, None), params)
 
 
 def _finite_params(value: Any, where: str) -> None:
@@ -348,8 +322,8 @@ def _finite_params(value: Any, where: str) -> None:
 
 def _algorithm(s: dict) -> AlgorithmConfig:
     w = "[algorithm]"
-    _keys(w, s, {f for f in AlgorithmConfig.__dataclass_fields__})
-    name = _choice(s, w, "name", ALGORITHMS, "nsga2")
+    check_keys(w, s, {f for f in AlgorithmConfig.__dataclass_fields__})
+    name = choice_value(s, w, "name", ALGORITHMS, "nsga2")
     for key, users in _ONLY_FOR.items():
         if key in s and name not in users:
             raise ConfigError(f"{w} {key} applies only to {', '.join(users)}, not {name}")
@@ -358,13 +332,13 @@ def _algorithm(s: dict) -> AlgorithmConfig:
             f"{w} pop_size does not apply to moead: its population is one per "
             "reference direction (set ref_partitions)"
         )
-    duplicates = _choice(s, w, "duplicates", DUPLICATES, "key")
+    duplicates = choice_value(s, w, "duplicates", DUPLICATES, "key")
     if name == "moead" and "duplicates" in s and duplicates != "none":
         raise ConfigError(
             f"{w} duplicates must be 'none' for moead (pymoo's MOEA/D replaces "
             f"neighbours one offspring each), got {duplicates!r}"
         )
-    reject = _get(s, w, "reject_evaluated", bool, True)
+    reject = typed_value(s, w, "reject_evaluated", bool, True)
     if "reject_evaluated" in s and reject and duplicates != "key":
         raise ConfigError(f"{w} reject_evaluated needs duplicates = 'key', got {duplicates!r}")
     return AlgorithmConfig(
@@ -383,22 +357,22 @@ def _algorithm(s: dict) -> AlgorithmConfig:
 
 def _operators(s: dict) -> OperatorsConfig:
     w = "[operators]"
-    _keys(w, s, {f for f in OperatorsConfig.__dataclass_fields__})
+    check_keys(w, s, {f for f in OperatorsConfig.__dataclass_fields__})
     return OperatorsConfig(
-        sampling=_choice(s, w, "sampling", SAMPLINGS, "binary_random"),
-        crossover=_choice(s, w, "crossover", CROSSOVERS, "uniform"),
+        sampling=choice_value(s, w, "sampling", SAMPLINGS, "binary_random"),
+        crossover=choice_value(s, w, "crossover", CROSSOVERS, "uniform"),
         crossover_prob=_probability(s, w, "crossover_prob", 0.9),
-        mutation=_choice(s, w, "mutation", MUTATIONS, "bitflip"),
+        mutation=choice_value(s, w, "mutation", MUTATIONS, "bitflip"),
         mutation_prob=_probability(s, w, "mutation_prob", None),
     )
 
 
 def _termination(s: dict) -> TerminationConfig:
     w = "[termination]"
-    _keys(w, s, {f for f in TerminationConfig.__dataclass_fields__})
+    check_keys(w, s, {f for f in TerminationConfig.__dataclass_fields__})
     if not s:
         raise ConfigError(f"{w} needs at least one of generations, unique_evaluations, wall_time")
-    wall = _get(s, w, "wall_time", (int, float, str), None)
+    wall = typed_value(s, w, "wall_time", (int, float, str), None)
     return TerminationConfig(
         generations=_int(s, w, "generations", None, 1),
         unique_evaluations=_int(s, w, "unique_evaluations", None, 1),
@@ -448,7 +422,7 @@ def _seeds(data: dict) -> tuple[int, ...]:
         if len(set(seeds)) != len(seeds):
             raise ConfigError(f"seeds must be distinct, got {seeds}")
         return tuple(seeds)
-    return (check_seed(_get(data, "top level", "seed", int, 1), "top level seed"),)
+    return (check_seed(typed_value(data, "top level", "seed", int, 1), "top level seed"),)
 
 
 def check_seed(seed: int, where: str = "seed") -> int:
@@ -483,10 +457,10 @@ def check_workers(workers: int | None, where: str = "[executor] workers") -> int
 
 def _executor(s: dict) -> ExecutorConfig:
     w = "[executor]"
-    _keys(w, s, {f for f in ExecutorConfig.__dataclass_fields__})
-    kind = _choice(s, w, "kind", EXECUTORS, "process")
-    workers = check_workers(_get(s, w, "workers", int, None), f"{w} workers")
-    scheduler = _get(s, w, "scheduler", str, None)
+    check_keys(w, s, {f for f in ExecutorConfig.__dataclass_fields__})
+    kind = choice_value(s, w, "kind", EXECUTORS, "process")
+    workers = check_workers(typed_value(s, w, "workers", int, None), f"{w} workers")
+    scheduler = typed_value(s, w, "scheduler", str, None)
     if scheduler is not None and not scheduler.strip():
         raise ConfigError(f"{w} scheduler must be an address like 'tcp://host:8786', got ''")
     if workers is not None and kind != "process":
@@ -498,5 +472,7 @@ def _executor(s: dict) -> ExecutorConfig:
         if key in s:
             if kind != "dask":
                 raise ConfigError(f"{w} {key} applies only to kind = 'dask', not {kind!r}")
-            timeouts[key] = parse_duration(_get(s, w, key, (int, float, str), None), f"{w} {key}")
+            timeouts[key] = parse_duration(
+                typed_value(s, w, key, (int, float, str), None), f"{w} {key}"
+            )
     return ExecutorConfig(kind, workers, scheduler, **timeouts)

@@ -37,9 +37,10 @@ LAYERS = (
     ("geometry",),
     ("mechanics",),
     ("evaluators",),
-    # memory: a config's run checked against the machine's memory; spec: the [problem] schema
+    # checks: TOML table checks shared by config and spec; memory: a config's run checked
+    # against the machine's memory; spec: the [problem] schema
     # and the builder of a problem defined by data
-    ("config", "memory", "spec"),
+    ("config", "checks", "memory", "spec"),
     ("search",),
     ("demo",),
     ("",),  # grammar_evo/__init__.py: the public API

@@ -63,6 +63,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from grammar_evo.checks import check_keys, choice_value, typed_value
 from grammar_evo.errors import ConfigError
 
 BUILTIN_EVALUATORS = ("gridshell", "pillow")
@@ -206,8 +207,8 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
     """
     w = "[problem]"
     base = base or Path.cwd()
-    _keys(w, section, SPEC_KEYS | {"name"})
-    name = _typed(section, w, "name", str, None)
+    check_keys(w, section, SPEC_KEYS | {"name"})
+    name = typed_value(section, w, "name", str, None)
     if name is None:
         raise ConfigError(f"{w} name is missing (a label for the problem)")
     has_inputs, has_super = "inputs" in section, "supermesh" in section
@@ -219,7 +220,7 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
     inputs: tuple[MeshFile, ...] = ()
     supermesh = None
     if has_inputs:
-        files = _typed(section, w, "inputs", list, None)
+        files = typed_value(section, w, "inputs", list, None)
         if not files:
             raise ConfigError(f"{w} inputs must list at least one mesh file")
         inputs = tuple(_mesh_file(f, f"{w} inputs[{i}]", base) for i, f in enumerate(files))
@@ -228,7 +229,7 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
         for key in ("choose", "supermesh_index"):
             if key in section:
                 raise ConfigError(f"{w} {key} applies only with inputs, not with supermesh")
-    evaluator = _typed(section, w, "evaluator", str, None)
+    evaluator = typed_value(section, w, "evaluator", str, None)
     if evaluator is None:
         raise ConfigError(
             f"{w} evaluator is missing: one of {', '.join(BUILTIN_EVALUATORS)} "
@@ -240,14 +241,14 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
             f"'package.module:name' (or a name registered under the entry-point "
             f"group 'grammar_evo.evaluators' as ':name'), got {evaluator!r}"
         )
-    params = _typed(section, w, "evaluator_params", dict, None)
+    params = typed_value(section, w, "evaluator_params", dict, None)
     if params is not None and evaluator in BUILTIN_EVALUATORS:
         raise ConfigError(
             f"{w} evaluator_params applies only to a plug-in evaluator; the "
             f"{evaluator} evaluator is set by [problem.boundary], "
             "[problem.surface] and [problem.structure]"
         )
-    objectives = _typed(section, w, "objectives", list, None)
+    objectives = typed_value(section, w, "objectives", list, None)
     if objectives is not None:
         if not objectives or not all(isinstance(o, str) and o for o in objectives):
             raise ConfigError(
@@ -256,10 +257,10 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
         if len(set(objectives)) != len(objectives):
             raise ConfigError(f"{w} objectives must be distinct, got {objectives}")
         objectives = tuple(objectives)
-    index = _typed(section, w, "supermesh_index", int, None)
+    index = typed_value(section, w, "supermesh_index", int, None)
     if index is not None and index < 0:
         raise ConfigError(f"{w} supermesh_index must be >= 0, got {index}")
-    target = _typed(section, w, "target_faces", int, 500)
+    target = typed_value(section, w, "target_faces", int, 500)
     if target < 1:
         raise ConfigError(f"{w} target_faces must be an integer >= 1, got {target}")
     groups = _groups(section, w)
@@ -282,14 +283,14 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
         objectives=objectives,
         inputs=inputs,
         supermesh=supermesh,
-        choose=_choice(section, w, "choose", CHOICES, "most_strips"),
+        choose=choice_value(section, w, "choose", CHOICES, "most_strips"),
         supermesh_index=index,
         evaluator_params=params,
         target_faces=target,
-        reject_concave=_typed(section, w, "reject_concave", bool, None),
-        redraw=_typed(section, w, "redraw", bool, False),
+        reject_concave=typed_value(section, w, "reject_concave", bool, None),
+        redraw=typed_value(section, w, "redraw", bool, False),
         groups=groups,
-        density=_choice(section, w, "density", ("full", "enumerated"), "full"),
+        density=choice_value(section, w, "density", ("full", "enumerated"), "full"),
         symmetry=_symmetry(_table(section, "symmetry")),
         boundary=_boundary(_table(section, "boundary"), base),
         surface=_surface(_table(section, "surface"), evaluator) if builtin else None,
@@ -320,36 +321,10 @@ def _table(section: dict, name: str) -> dict:
     return value
 
 
-def _keys(where: str, section: dict, allowed: set | frozenset) -> None:
-    unknown = sorted(set(section) - set(allowed))
-    if unknown:
-        raise ConfigError(
-            f"{where}: unknown key {unknown[0]!r}; allowed keys: {', '.join(sorted(allowed))}"
-        )
-
-
-def _typed(section: dict, where: str, key: str, kind: type | tuple, default: Any) -> Any:
-    if key not in section:
-        return default
-    value = section[key]
-    kinds = kind if isinstance(kind, tuple) else (kind,)
-    if isinstance(value, bool) and bool not in kinds or not isinstance(value, kinds):
-        names = " or ".join(k.__name__ for k in kinds)
-        raise ConfigError(f"{where} {key} must be {names}, got {value!r}")
-    return value
-
-
-def _choice(section: dict, where: str, key: str, allowed: tuple, default: str) -> str:
-    value = _typed(section, where, key, str, default)
-    if value not in allowed:
-        raise ConfigError(f"{where} {key} must be one of {', '.join(allowed)}, got {value!r}")
-    return value
-
-
 def _number(
     section: dict, where: str, key: str, default: float | None, positive: bool = False
 ) -> float | None:
-    value = _typed(section, where, key, (int, float), default)
+    value = typed_value(section, where, key, (int, float), default)
     if value is None:
         return None
     if not math.isfinite(value) or (positive and value <= 0):
@@ -372,12 +347,12 @@ def _point(value: Any, where: str, dim: int = 2) -> tuple[float, ...]:
 
 
 def _points(section: dict, where: str, key: str, dim: int = 2) -> tuple[tuple[float, ...], ...]:
-    value = _typed(section, where, key, list, [])
+    value = typed_value(section, where, key, list, [])
     return tuple(_point(p, f"{where} {key}[{i}]", dim) for i, p in enumerate(value))
 
 
 def _groups(section: dict, where: str) -> tuple[tuple[int, ...], ...] | None:
-    value = _typed(section, where, "groups", list, None)
+    value = typed_value(section, where, "groups", list, None)
     if value is None:
         return None
     if not value or not all(
@@ -395,9 +370,9 @@ def _groups(section: dict, where: str) -> tuple[tuple[int, ...], ...] | None:
 
 def _symmetry(s: dict) -> SymmetrySpec:
     w = "[problem.symmetry]"
-    _keys(w, s, {"mirrors", "rotations", "center", "tolerance"})
+    check_keys(w, s, {"mirrors", "rotations", "center", "tolerance"})
     mirrors = []
-    for i, m in enumerate(_typed(s, w, "mirrors", list, [])):
+    for i, m in enumerate(typed_value(s, w, "mirrors", list, [])):
         if m in ("x", "y"):
             mirrors.append(m)
         else:
@@ -405,7 +380,7 @@ def _symmetry(s: dict) -> SymmetrySpec:
             if p == (0.0, 0.0):
                 raise ConfigError(f"{w} mirrors[{i}] must be a non-zero direction")
             mirrors.append(p)
-    rotations = _typed(s, w, "rotations", list, [])
+    rotations = typed_value(s, w, "rotations", list, [])
     if not all(isinstance(n, int) and not isinstance(n, bool) and n >= 2 for n in rotations):
         raise ConfigError(f"{w} rotations must be orders (integers >= 2), got {rotations!r}")
     center = _point(s["center"], f"{w} center") if "center" in s else (0.0, 0.0)
@@ -416,7 +391,7 @@ def _symmetry(s: dict) -> SymmetrySpec:
 
 def _boundary(s: dict, base: Path) -> BoundarySpec:
     w = "[problem.boundary]"
-    kind = _choice(s, w, "kind", BOUNDARY_KINDS, "mesh")
+    kind = choice_value(s, w, "kind", BOUNDARY_KINDS, "mesh")
     needs = {
         "ellipse": {"semi_axes"},
         "circle": {"radius"},
@@ -431,7 +406,7 @@ def _boundary(s: dict, base: Path) -> BoundarySpec:
         "polygon": set(),
         "mesh": set(),
     }[kind]
-    _keys(f"{w} (kind = {kind!r})", s, {"kind", "fit_tolerance", "pin"} | needs | optional)
+    check_keys(f"{w} (kind = {kind!r})", s, {"kind", "fit_tolerance", "pin"} | needs | optional)
     for key in sorted(needs - set(s)):
         raise ConfigError(f"{w} {key} is missing (kind = {kind!r} needs it)")
     semi = _point(s["semi_axes"], f"{w} semi_axes") if "semi_axes" in s else None
@@ -451,22 +426,22 @@ def _boundary(s: dict, base: Path) -> BoundarySpec:
         size=size,
         points=points,
         fit_tolerance=_number(s, w, "fit_tolerance", None, positive=True),
-        pin=_choice(s, w, "pin", PIN_MODES, "none"),
+        pin=choice_value(s, w, "pin", PIN_MODES, "none"),
     )
 
 
 def _surface(s: dict, evaluator: str) -> SurfaceSpec:
     w = "[problem.surface]"
     allowed = ("fdm",) if evaluator == "gridshell" else ("pillow", "bezier")
-    kind = _choice(s, w, "kind", allowed, allowed[0])
+    kind = choice_value(s, w, "kind", allowed, allowed[0])
     keys = {"fdm": {"force_density", "rise"}, "pillow": {"rise"}, "bezier": {"control_z"}}[kind]
-    _keys(f"{w} (kind = {kind!r})", s, {"kind"} | keys)
+    check_keys(f"{w} (kind = {kind!r})", s, {"kind"} | keys)
     if kind == "fdm" and {"force_density", "rise"} <= set(s):
         raise ConfigError(
             f"{w} give either rise (the force density that reaches it is found) "
             "or force_density, not both"
         )
-    control = _typed(s, w, "control_z", list, [])
+    control = typed_value(s, w, "control_z", list, [])
     if kind == "bezier":
         if len(control) < 2 or not all(
             isinstance(r, list) and len(r) == len(control[0]) and len(r) >= 2 for r in control
@@ -490,7 +465,7 @@ def _section(value: Any, where: str) -> tuple[float, float]:
 
 def _structure(s: dict, evaluator: str) -> StructureSpec:
     w = "[problem.structure]"
-    _keys(
+    check_keys(
         w,
         s,
         {
@@ -503,7 +478,7 @@ def _structure(s: dict, evaluator: str) -> StructureSpec:
             "second_order",
         },
     )
-    supports = _choice(s, w, "supports", SUPPORT_KINDS, None) if "supports" in s else None
+    supports = choice_value(s, w, "supports", SUPPORT_KINDS, None) if "supports" in s else None
     points = _points(s, w, "support_points")
     if (supports == "points") != bool(points):
         raise ConfigError(
@@ -522,8 +497,8 @@ def _structure(s: dict, evaluator: str) -> StructureSpec:
         )
     if evaluator == "gridshell" and loads:
         raise ConfigError(f"{w} point_loads: the gridshell evaluator takes only an area load")
-    sections = _typed(s, w, "sections", dict, {})
-    _keys(f"{w} sections", sections, {"interior", "boundary"})
+    sections = typed_value(s, w, "sections", dict, {})
+    check_keys(f"{w} sections", sections, {"interior", "boundary"})
     frame_keys = {"sections", "material", "second_order"} & set(s)
     if evaluator == "gridshell" and frame_keys:
         raise ConfigError(
@@ -539,7 +514,7 @@ def _structure(s: dict, evaluator: str) -> StructureSpec:
             )
         moduli = MATERIALS[material]
     elif isinstance(material, dict):
-        _keys(f"{w} material", material, {"E", "G"})
+        check_keys(f"{w} material", material, {"E", "G"})
         moduli = tuple(
             _number(material, f"{w} material", k, None, positive=True) or math.nan
             for k in ("E", "G")
@@ -560,7 +535,7 @@ def _structure(s: dict, evaluator: str) -> StructureSpec:
         if "boundary" in sections
         else StructureSpec.boundary_section,
         material=moduli,
-        second_order=_typed(s, w, "second_order", bool, True),
+        second_order=typed_value(s, w, "second_order", bool, True),
     )
 
 
