@@ -51,8 +51,12 @@ def on_ellipse(degrees: float) -> tuple[float, float]:
     return (float(a * np.cos(t)), float(b * np.sin(t)))
 
 
-RING = AddStrip(tuple(on_ellipse(t) for t in (45.0, 135.0, 225.0, 315.0)), along_boundary=True,
-                closed=True, label="ring")
+RING = AddStrip(
+    tuple(on_ellipse(t) for t in (45.0, 135.0, 225.0, 315.0)),
+    along_boundary=True,
+    closed=True,
+    label="ring",
+)
 
 
 def van_der_corput(k: int) -> float:
@@ -69,16 +73,25 @@ def columns(x: float) -> AddStrips:
     """Two strips across the plan at x = ±``x``, from the bottom boundary to the top."""
     a, b = SEMI_AXES
     y = b * np.sqrt(1.0 - (x / a) ** 2)
-    return AddStrips(tuple(AddStrip(((s * x, -y), (s * x, y)), label=f"column at x = {s * x:g}")
-                           for s in (-1.0, 1.0)), label=f"columns at x = ±{x:g}")
+    return AddStrips(
+        tuple(
+            AddStrip(((s * x, -y), (s * x, y)), label=f"column at x = {s * x:g}")
+            for s in (-1.0, 1.0)
+        ),
+        label=f"columns at x = ±{x:g}",
+    )
 
 
 def rows(y: float) -> AddStrips:
     """Two strips across the plan at y = ±``y``, from the left end to the right end."""
     a, b = SEMI_AXES
     x = a * np.sqrt(1.0 - (y / b) ** 2)
-    return AddStrips(tuple(AddStrip(((-x, t * y), (x, t * y)), label=f"row at y = {t * y:g}")
-                           for t in (-1.0, 1.0)), label=f"rows at y = ±{y:g}")
+    return AddStrips(
+        tuple(
+            AddStrip(((-x, t * y), (x, t * y)), label=f"row at y = {t * y:g}") for t in (-1.0, 1.0)
+        ),
+        label=f"rows at y = ±{y:g}",
+    )
 
 
 def growth(n: int) -> tuple[Rule, ...]:
@@ -106,8 +119,9 @@ MEMBERS = {g: GridshellMember(g, growth(g - BASE_GENES)) for g in MEMBER_GENES}
 
 def _member(g: int) -> GridshellMember:
     if g not in MEMBERS:
-        raise ConfigError(f"problem 'scale_gridshell': g must be one of {sorted(MEMBERS)}, "
-                          f"got {g!r}")
+        raise ConfigError(
+            f"problem 'scale_gridshell': g must be one of {sorted(MEMBERS)}, got {g!r}"
+        )
     return MEMBERS[g]
 
 
@@ -123,17 +137,25 @@ def scale_gridshell_space(g: int) -> DesignSpace:
         If the rules give another number of groups than ``g`` (a rule that lost its symmetry).
     """
     member = _member(g)
-    mesh, _ = apply_rules(gridshell_mesh(construction=DEFAULT_CONSTRUCTION), member.rules,
-                          parametric_ellipse(*SEMI_AXES))
+    mesh, _ = apply_rules(
+        gridshell_mesh(construction=DEFAULT_CONSTRUCTION),
+        member.rules,
+        parametric_ellipse(*SEMI_AXES),
+    )
     groups = strip_groups(mesh, [mirror(a) for a in SYMMETRY], tolerance=0.05)
     if len(groups) != g:
         raise RuntimeError(f"scale_gridshell member {g} has {len(groups)} groups")
     return DesignSpace(mesh, groups)
 
 
-def build_scale_gridshell(g: int = 8, target_faces: int = 500, load: float = 1.0,
-                          rise: float | None = 2.5, force_density: float = 1.0,
-                          reject_concave: bool = False) -> DesignProblem:
+def build_scale_gridshell(
+    g: int = 8,
+    target_faces: int = 500,
+    load: float = 1.0,
+    rise: float | None = 2.5,
+    force_density: float = 1.0,
+    reject_concave: bool = False,
+) -> DesignProblem:
     """The member of the family with ``g`` genes (8, 12, 16, 20, 24 or 32), evaluated as the
     registered gridshell (:func:`problems.catalog.build_gridshell`, same parameters).
 
@@ -143,11 +165,25 @@ def build_scale_gridshell(g: int = 8, target_faces: int = 500, load: float = 1.0
         If ``g`` is not a member of the family.
     """
     member = _member(g)
-    config = GridshellConfig(target_faces=target_faces, load=load, rise=rise,
-                             force_density=force_density, reject_concave=reject_concave)
-    return DesignProblem(f"scale_gridshell{g}", scale_gridshell_space(g),
-                         GridshellEvaluator(config), OBJECTIVES,
-                         {"g": g, "boundary": "ellipse 15 m x 10 m", "symmetry": "mirrors x, y",
-                          "base": DEFAULT_CONSTRUCTION, "additions": len(member.rules),
-                          "load": f"{load:g} kN/m2 of plan",
-                          "rise": "from force density" if rise is None else f"{rise:g} m"})
+    config = GridshellConfig(
+        target_faces=target_faces,
+        load=load,
+        rise=rise,
+        force_density=force_density,
+        reject_concave=reject_concave,
+    )
+    return DesignProblem(
+        f"scale_gridshell{g}",
+        scale_gridshell_space(g),
+        GridshellEvaluator(config),
+        OBJECTIVES,
+        {
+            "g": g,
+            "boundary": "ellipse 15 m x 10 m",
+            "symmetry": "mirrors x, y",
+            "base": DEFAULT_CONSTRUCTION,
+            "additions": len(member.rules),
+            "load": f"{load:g} kN/m2 of plan",
+            "rise": "from force density" if rise is None else f"{rise:g} m",
+        },
+    )

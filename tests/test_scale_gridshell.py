@@ -15,22 +15,33 @@ from problems.scale_gridshell import MEMBERS, scale_gridshell_space, van_der_cor
 
 # member -> (rings, column pairs, row pairs) added to the ten-strip base: g - 6 additions in
 # the cycle ring, columns, rows (g = 16: ten additions = three cycles and a ring)
-ADDED = {8: (1, 1, 0), 12: (2, 2, 2), 16: (4, 3, 3), 20: (5, 5, 4), 24: (6, 6, 6),
-         32: (9, 9, 8)}
+ADDED = {8: (1, 1, 0), 12: (2, 2, 2), 16: (4, 3, 3), 20: (5, 5, 4), 24: (6, 6, 6), 32: (9, 9, 8)}
 SLOW = (20, 24, 32)  # 3 s, 6 s and 27 s to build
 MEMBER_PARAMS = [pytest.param(g, marks=pytest.mark.slow) if g in SLOW else g for g in ADDED]
 
 
 def test_van_der_corput_halves_the_gaps():
-    assert [van_der_corput(k) for k in range(7)] == [1 / 2, 1 / 4, 3 / 4, 1 / 8, 5 / 8, 3 / 8,
-                                                    7 / 8]
+    assert [van_der_corput(k) for k in range(7)] == [
+        1 / 2,
+        1 / 4,
+        3 / 4,
+        1 / 8,
+        5 / 8,
+        3 / 8,
+        7 / 8,
+    ]
 
 
 def test_growth_cycles_ring_columns_rows_at_van_der_corput_positions():
     # cycle 0 at 7.5 m / 2 and 5 m / 2, cycle 1 at a quarter of the semi-axes
     assert [r.label for r in MEMBERS[12].rules] == [
-        "ring", "columns at x = ±3.75", "rows at y = ±2.5",
-        "ring", "columns at x = ±1.875", "rows at y = ±1.25"]
+        "ring",
+        "columns at x = ±3.75",
+        "rows at y = ±2.5",
+        "ring",
+        "columns at x = ±1.875",
+        "rows at y = ±1.25",
+    ]
     assert MEMBERS[8].rules == MEMBERS[12].rules[:2]
 
 
