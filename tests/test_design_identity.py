@@ -73,7 +73,8 @@ def evaluator(load_point=(0.0, 0.0)):
     config = pillow_config(
         span=10.0, centre=(0.0, 0.0), target_faces=64, second_order=False, reject_concave=False
     )
-    return PillowEvaluator(type(config)(**{**config.__dict__, "load_point": load_point}))
+    loads = ((*load_point, 100e3),)
+    return PillowEvaluator(type(config)(**{**config.__dict__, "point_loads": loads}))
 
 
 def key(ev, mesh):

@@ -105,7 +105,7 @@ def test_pillow_runs_on_grid_and_pole_designs():
         assert len(e.info["supports"]) == 4
         lifted = e.geometry["lifted"]
         assert np.allclose(lifted.vertices[e.info["supports"], 2], 0.0)
-        nodes, shares = e.info["load_nodes"], np.array(e.info["load_shares"])
+        nodes, shares = e.info["load_nodes"][0], np.array(e.info["load_shares"][0])
         assert shares.sum() == pytest.approx(1.0) and np.all(shares > 0)
         assert np.allclose(shares @ lifted.vertices[nodes, :2], 0.0, atol=1e-9)
 
@@ -234,12 +234,14 @@ def test_pillow_point_load_on_a_node_and_in_a_face():
     e = PILLOW.evaluate(pole)
     assert e.valid, e.reason
     lifted = e.geometry["lifted"]
-    assert e.info["load_nodes"] == [int(np.argmin(np.linalg.norm(lifted.vertices[:, :2], axis=1)))]
-    assert e.info["load_shares"] == [1.0]
+    assert e.info["load_nodes"] == [
+        [int(np.argmin(np.linalg.norm(lifted.vertices[:, :2], axis=1)))]
+    ]
+    assert e.info["load_shares"] == [[1.0]]
     # off a node, the load is shared by the four corners of the face it falls in
-    offset = PillowEvaluator(dataclasses.replace(PILLOW.config, load_point=(2.1, 1.3)))
+    offset = PillowEvaluator(dataclasses.replace(PILLOW.config, point_loads=((2.1, 1.3, 100e3),)))
     e = offset.evaluate(pole)
-    nodes, shares = e.info["load_nodes"], np.array(e.info["load_shares"])
+    nodes, shares = e.info["load_nodes"][0], np.array(e.info["load_shares"][0])
     assert len(nodes) == 4 and shares.sum() == pytest.approx(1.0)
     assert np.allclose(shares @ e.geometry["lifted"].vertices[nodes, :2], [2.1, 1.3])
 
@@ -255,14 +257,14 @@ def test_pillow_point_load_energy_is_continuous_in_the_load_point():
     middle = lifted.vertices[[a, b], :2].mean(axis=0)
     side = 1e-6 * (lifted.vertices[b, :2] - lifted.vertices[a, :2])
     energies = [
-        PillowEvaluator(dataclasses.replace(PILLOW.config, load_point=tuple(middle + s)))
+        PillowEvaluator(dataclasses.replace(PILLOW.config, point_loads=((*(middle + s), 100e3),)))
         .evaluate(pole)
         .metrics["E_P"]
         for s in (-side, side)
     ]
     at_nodes = [
         PillowEvaluator(
-            dataclasses.replace(PILLOW.config, load_point=tuple(lifted.vertices[v, :2]))
+            dataclasses.replace(PILLOW.config, point_loads=((*lifted.vertices[v, :2], 100e3),))
         )
         .evaluate(pole)
         .metrics["E_P"]

@@ -82,15 +82,10 @@ def error(data: dict, folder: Path) -> str:
         ({"surface": {"kind": "pillow"}}, "[problem.surface] kind must be one of fdm"),
         ({"surface": {"rise": 2.0, "force_density": 1.0}}, "either rise"),
         ({"structure": {"supports": "corners"}}, "supports must be 'boundary' for the gridshell"),
-        ({"structure": {"point_loads": [[0, 0, 1]]}}, "takes only an area load"),
         ({"structure": {"sections": {"interior": [100.0, 60.0]}}}, "applies only to the pillow"),
         (
             {"evaluator": "pillow", "structure": {"sections": {"interior": [100.0, 60.0]}}},
             "[problem.structure] sections.interior needs D > 0 and 0 < t <= D/2",
-        ),
-        (
-            {"evaluator": "pillow", "structure": {"point_loads": [[0, 0, 1], [1, 1, 1]]}},
-            "takes one point load",
         ),
         ({"evaluator": "pillow", "structure": {"material": "wood"}}, "material must be one of"),
         ({"structure": {"area_load": math.nan}}, "must be a finite number"),

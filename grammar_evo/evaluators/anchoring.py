@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -71,6 +72,7 @@ def problem_symmetries(
     load_point: Sequence[float] | None = None,
     surface=None,
     support_points: Sequence[Sequence[float]] = (),
+    point_loads: Sequence[Sequence[float]] = (),
 ) -> tuple[tuple[int, ...], ...]:
     """Return the permutations of the curve's corners (its :func:`features`) by the
     problem's plan symmetries.
@@ -78,7 +80,8 @@ def problem_symmetries(
     A candidate isometry (see :func:`_candidates`) is a symmetry when it maps the corners onto
     the corners, sampled curve points onto the curve, the load point onto itself and the
     surface's heights (sampled over the corners' bounding box) onto the same heights, and the
-    ``support_points`` (supports at the nodes nearest them) onto support points. Entry
+    ``support_points`` (supports at the nodes nearest them) onto support points, and the
+    ``point_loads`` ``(x, y, force)`` onto point loads of the same force. Entry
     ``perm[i]`` is the corner that corner ``i`` goes to; the identity is always first.
     """
     points = boundary.point(features(boundary))
@@ -117,6 +120,13 @@ def problem_symmetries(
             moved = (sp - centre) @ rot.T + centre
             if np.linalg.norm(moved[:, None] - sp[None], axis=2).min(axis=1).max() > tol:
                 continue
+        if len(point_loads):
+            pl = np.asarray(point_loads, dtype=float).reshape(-1, 3)
+            moved = (pl[:, :2] - centre) @ rot.T + centre
+            gaps = np.linalg.norm(moved[:, None] - pl[None, :, :2], axis=2)
+            same = np.isclose(pl[:, None, 2], pl[None, :, 2], rtol=_REL_TOL, atol=0.0)
+            if np.where(same, gaps, np.inf).min(axis=1).max() > tol:
+                continue
         if (
             grid is not None
             and np.abs(surface.height((grid - centre) @ rot.T + centre) - heights).max() > h_tol
@@ -143,20 +153,26 @@ def features(boundary: BoundaryCurve) -> np.ndarray:
 
 
 def corner_assignment(
-    mesh: QuadMesh, boundary: BoundaryCurve, corner_vertices: Sequence[int] | None = None
+    mesh: QuadMesh,
+    boundary: BoundaryCurve,
+    corner_vertices: Sequence[int] | None = None,
+    points: np.ndarray | None = None,
 ) -> tuple[int, ...]:
     """Return the coarse vertex the evaluator puts on each curve corner: the given
     ``corner_vertices``, or those :func:`grammar_evo.geometry.corners.assign_corners` picks
     on the outer loop (as :func:`grammar_evo.geometry.boundary.place_boundary` does); empty
-    when the loop has fewer vertices than the curve has corners."""
+    when the loop has fewer vertices than the curve has corners. ``points`` are the plan
+    points of the curve's :func:`features`, computed when not given."""
     if corner_vertices is not None:
         return tuple(int(v) for v in corner_vertices)
     best, area = largest_loop(mesh.vertices, mesh.boundaries)
     loop = np.asarray(mesh.boundaries[best], dtype=np.int64)
     if area < 0:
         loop = loop[::-1]
+    if points is None:
+        points = boundary.point(features(boundary))
     try:
-        chosen = assign_corners(mesh.vertices[loop, :2], boundary.point(features(boundary)))
+        chosen = assign_corners(mesh.vertices[loop, :2], points)
     except GeometryError:
         # fewer boundary vertices than corners: a design the evaluator rejects, one class
         return ()
@@ -183,8 +199,8 @@ class PlanAnchors:
     @classmethod
     def of(cls, config) -> PlanAnchors | None:
         """The anchoring of an evaluator configured by ``config`` (its ``boundary``,
-        ``relax.corner_vertices``, ``load_point``, ``surface`` and ``support_points`` where it
-        has them), or
+        ``relax.corner_vertices``, ``load_point``, ``surface``, ``support_points`` and
+        ``point_loads`` where it has them), or
         None when its boundary has no :func:`features` (nothing to anchor to)."""
         boundary = getattr(config, "boundary", None)
         if not isinstance(boundary, BoundaryCurve) or features(boundary).size == 0:
@@ -196,6 +212,7 @@ class PlanAnchors:
             getattr(config, "load_point", None),
             getattr(config, "surface", None),
             getattr(config, "support_points", ()) or (),
+            getattr(config, "point_loads", ()) or (),
         )
         return cls(boundary, None if fixed is None else tuple(fixed), symmetries)
 
@@ -206,13 +223,27 @@ class PlanAnchors:
         is put on, 0 for none. With more than five corners the label is one plus the corner's
         index instead (labels stay within the key's 62).
         """
-        assigned = corner_assignment(mesh, self.boundary, self.corner_vertices)
-        rows = np.zeros((len(self.symmetries), mesh.n_vertices), dtype=np.int64)
+        assigned = corner_assignment(
+            mesh, self.boundary, self.corner_vertices, self._feature_points
+        )
         bitmask = len(assigned) <= 5
-        for r, perm in enumerate(self.symmetries):
+        distinct = set()
+        for perm in self.symmetries:
+            labels: dict[int, int] = {}
             for corner, v in enumerate(assigned):
                 if bitmask:
-                    rows[r, v] |= 1 << perm[corner]
+                    labels[v] = labels.get(v, 0) | 1 << perm[corner]
                 else:
-                    rows[r, v] = 1 + perm[corner]
-        return np.unique(rows, axis=0)
+                    labels[v] = 1 + perm[corner]
+            distinct.add(tuple(sorted(labels.items())))
+        rows = np.zeros((len(distinct), mesh.n_vertices), dtype=np.int64)
+        for r, labels in enumerate(distinct):
+            for v, label in labels:
+                rows[r, v] = label
+        # in increasing order, row by row, as numpy's unique rows
+        return rows[sorted(range(len(rows)), key=rows.tolist().__getitem__)]
+
+    @cached_property
+    def _feature_points(self) -> np.ndarray:
+        # the plan points of the features, the same for every mesh (projections are costly)
+        return self.boundary.point(features(self.boundary))

@@ -18,18 +18,22 @@ projected tributary areas), then planarise the quads. Metrics, all to minimise:
   all be made planar with the boundary held, more where they cannot. Reported, not one of
   the paper's objectives.
 
-The structural case (see README, "Structural cases"): a load ``load`` per m² of plan (kN/m²)
-and a target ``rise`` (m). The loads are lumped on the plan of the form-found mesh: with
-vertical loads and one force density the FDM's horizontal equilibrium does not depend on the
-loads, so that plan is known before the heights, and the lumping is exact for the final
-geometry. The heights scale as ``w / q``, so the force density is set to the one that gives
-the rise: the form then depends on the pattern only, and the load scales ``LP``.
-``rise=None`` takes ``force_density`` as given instead. The FDM is solved as a hanging net
-under the load pointing up, which is the compression shell standing on the ellipse.
+The structural case (see README, "Structural cases"): a load ``load`` per m² of plan (kN/m²),
+point loads (kN) shared by the nodes of the face each falls on (bilinear shape functions, as
+the pillow's), and a target ``rise`` (m). Every boundary vertex is fixed, and the vertices
+nearest given support points (columns) too. The loads are lumped on the plan of the
+form-found mesh: with vertical loads and one force density the FDM's horizontal equilibrium
+does not depend on the loads, so that plan is known before the heights, and the lumping (and
+the point loads' shares) is exact for the final geometry. The heights scale as ``w / q``, so
+the force density is set to the one that gives the rise: the form then depends on the
+pattern only, and the load scales ``LP``. ``rise=None`` takes ``force_density`` as given
+instead. The FDM is solved as a hanging net under the load pointing up, which is the
+compression shell standing on the ellipse.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -38,10 +42,12 @@ import numpy as np
 from grammar_evo.errors import GeometryError
 from grammar_evo.evaluators.core import Evaluator, Stages
 from grammar_evo.evaluators.plan import check_pin, relaxed_plan
+from grammar_evo.evaluators.supports import SUPPORT_TOLERANCE, check_supports, point_supports
 from grammar_evo.geometry.areas import tributary_areas
 from grammar_evo.geometry.curves import BoundaryCurve, Ellipse
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.fdm import FDMResult, force_density
+from grammar_evo.geometry.loads import check_point_loads, nodal_point_loads
 from grammar_evo.geometry.metrics import panel_metrics
 from grammar_evo.geometry.planarise import PlanariseConfig, planarise
 from grammar_evo.geometry.relax import RelaxConfig
@@ -67,6 +73,13 @@ class GridshellConfig:
     load : float
         Vertical load per m² of plan (kN/m²: ``LP`` in kN·m), lumped by the projected
         tributary areas of the form-found mesh.
+    point_loads : tuple of (x, y, force)
+        Vertical point loads at plan points (force in kN, downwards), with the area load.
+    support_points : tuple of (x, y)
+        Plan points whose nearest vertices are fixed too (every boundary vertex is).
+    support_tolerance : float
+        How far (m) the vertex nearest a support point may be; farther makes the design
+        invalid.
     rise : float or None
         Target height of the form-found mesh above its supports (m): the uniform force
         density is the one that gives it. None: use ``force_density``.
@@ -85,9 +98,14 @@ class GridshellConfig:
     rise: float | None = 2.5
     force_density: float = 1.0
     planarise: PlanariseConfig = field(default_factory=PlanariseConfig)
+    point_loads: tuple[tuple[float, float, float], ...] = ()
+    support_points: tuple[tuple[float, float], ...] = ()
+    support_tolerance: float = SUPPORT_TOLERANCE
 
     def __post_init__(self) -> None:
         check_pin(self.pin)
+        check_point_loads(self.point_loads)
+        check_supports("loops", self.support_points, self.support_tolerance)
         if not self.force_density > 0:
             raise ValueError(f"force_density must be positive, got {self.force_density}")
         if not (np.isfinite(self.load) and self.load > 0):
@@ -126,7 +144,12 @@ class GridshellEvaluator(Evaluator):
             reject_concave=cfg.reject_concave,
         ).mesh
         with stages.stage("fdm"):
-            found, q = form_find(plan, cfg.load, cfg.rise, cfg.force_density)
+            fixed = plan.boundary_mask.copy()
+            columns = point_supports(plan, cfg.support_points, cfg.support_tolerance)
+            fixed[columns] = True
+            found, q = form_find(
+                plan, cfg.load, cfg.rise, cfg.force_density, cfg.point_loads, fixed, stages.info
+            )
         stages.keep("form_found", found.mesh)
         with stages.stage("planarise"):
             flat = planarise(found.mesh, cfg.planarise)
@@ -136,7 +159,8 @@ class GridshellEvaluator(Evaluator):
             planarise_iterations=flat.iterations,
             planarity=flat.planarity,
             planarise_converged=flat.converged,
-            fdm_residual=float(np.abs(found.residuals[~plan.boundary_mask]).max(initial=0.0)),
+            fdm_residual=float(np.abs(found.residuals[~fixed]).max(initial=0.0)),
+            supports=np.flatnonzero(fixed).tolist(),
         )
         with stages.stage("metrics"):
             curved = panel_metrics(found.mesh.vertices, found.mesh.faces)
@@ -151,25 +175,41 @@ class GridshellEvaluator(Evaluator):
 
 
 def form_find(
-    plan: DenseMesh, load: float, rise: float | None, force_density_: float
+    plan: DenseMesh,
+    load: float,
+    rise: float | None,
+    force_density_: float,
+    point_loads: Sequence[Sequence[float]] = (),
+    fixed: np.ndarray | None = None,
+    info: dict | None = None,
 ) -> tuple[FDMResult, float]:
-    """Return the FDM equilibrium of ``plan`` (boundary fixed) under ``load`` per m² of plan,
-    and its uniform force density: the one that gives ``rise``, or ``force_density_``.
+    """Return the FDM equilibrium of ``plan`` under ``load`` per m² of plan and the
+    ``point_loads`` ``(x, y, force)``, with the ``fixed`` vertices (default the boundary)
+    held, and its uniform force density: the one that gives ``rise``, or ``force_density_``.
 
     The plan of the equilibrium comes first (no load: vertical loads do not move it), then
-    the loads lumped on it; the heights under a uniform ``q`` are those under ``q = 1``
-    divided by ``q``, so the equilibrium for the rise is the one under ``q = 1`` scaled.
+    the loads lumped on it, and each point load shared by the nodes of the face of that plan
+    it falls on; the heights under a uniform ``q`` are those under ``q = 1`` divided by
+    ``q``, so the equilibrium for the rise is the one under ``q = 1`` scaled. The point
+    loads' nodes and shares go to ``info`` (``load_nodes``, ``load_shares``) when given.
 
     Raises
     ------
     GeometryError
-        From :func:`~grammar_evo.geometry.fdm.force_density`, or if the load raises no
-        vertex (no rise to scale).
+        From :func:`~grammar_evo.geometry.fdm.force_density`, if a point load falls on no
+        face, or if the load raises no vertex (no rise to scale).
     """
-    fixed = plan.boundary_mask
+    fixed = plan.boundary_mask if fixed is None else fixed
     loads = np.zeros((plan.n_vertices, 3))
     flat = force_density(plan, fixed, 1.0, loads).mesh
     loads[:, 2] = load * tributary_areas(flat.vertices, flat.faces, projected=True)
+    if len(point_loads):
+        forces, nodes, shares = nodal_point_loads(flat, point_loads)
+        loads[:, 2] += forces
+        if info is not None:
+            info.update(
+                load_nodes=[n.tolist() for n in nodes], load_shares=[w.tolist() for w in shares]
+            )
     if rise is None:
         return force_density(plan, fixed, force_density_, loads), force_density_
     unit = force_density(plan, fixed, 1.0, loads)

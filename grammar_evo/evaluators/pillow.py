@@ -13,11 +13,12 @@ second order. Load cases, solved together on one factorisation:
 * point load — 100 kN downwards at the centre of the square, shared among the nodes of the
   face it falls on by the face's shape functions (bilinear on a quad, inverse-mapped in plan:
   the load is vertical and the surface a height field), all of it on a node that lies there
-  (:func:`~grammar_evo.geometry.loads.point_load_shares`).
+  (:func:`~grammar_evo.geometry.loads.point_load_shares`). Several point loads may be given:
+  they act together, as one load case.
 
 Metrics, all to minimise: ``L`` — edge-length disparity ``(l_max - l_min) / l_tot`` of the
 lifted mesh (-); ``E_M`` and ``E_P`` — strain energies ``½ fᵀu`` under the mesh and the point
-load (J). Units are SI: m, N, Pa, J.
+loads (J). Units are SI: m, N, Pa, J.
 """
 
 from __future__ import annotations
@@ -29,10 +30,10 @@ import numpy as np
 
 from grammar_evo.evaluators.core import Evaluator, InvalidDesign, Stages
 from grammar_evo.evaluators.plan import check_pin, relaxed_plan
-from grammar_evo.evaluators.supports import check_supports, support_nodes
+from grammar_evo.evaluators.supports import SUPPORT_TOLERANCE, check_supports, support_nodes
 from grammar_evo.geometry.areas import tributary_areas
 from grammar_evo.geometry.curves import BoundaryCurve, square
-from grammar_evo.geometry.loads import point_load_shares
+from grammar_evo.geometry.loads import check_point_loads, nodal_point_loads
 from grammar_evo.geometry.metrics import edge_length_disparity
 from grammar_evo.geometry.relax import RelaxConfig
 from grammar_evo.geometry.surface import BezierPatch, pillow_patch
@@ -70,10 +71,9 @@ class PillowConfig:
     inner_section, boundary_section : Section
     surface_load : float
         Mesh load in N/m² of surface, downwards.
-    point_load : float
-        Point load in N, downwards.
-    load_point : tuple of float
-        Plan point of the point load.
+    point_loads : tuple of (x, y, force)
+        The point loads of the point-load case, acting together: plan point (m) and force
+        (N, downwards), at least one.
     shear : bool
         Whether the bars deform in shear too (Timoshenko beams with the tubes' shear areas);
         off by default, as in the paper (see README, "Structural cases").
@@ -89,7 +89,12 @@ class PillowConfig:
     supports : str
         The pinned nodes (:data:`grammar_evo.evaluators.supports.SUPPORT_MODES`): the
         boundary curve's corners (the paper's), the outer boundary, every boundary loop, or
-        the nodes nearest ``support_points`` (plan points).
+        (``"points"``) none but the support points.
+    support_points : tuple of (x, y)
+        Plan points whose nearest nodes are pinned too.
+    support_tolerance : float
+        How far (m) the node nearest a support point may be; farther makes the design
+        invalid.
     """
 
     target_faces: int = 500
@@ -102,37 +107,42 @@ class PillowConfig:
     inner_section: Section = CHS_114_3X4
     boundary_section: Section = CHS_457_2X6_3
     surface_load: float = 2e3
-    point_load: float = 100e3
-    load_point: tuple[float, float] = (5.0, 5.0)
+    point_loads: tuple[tuple[float, float, float], ...] = ((5.0, 5.0, 100e3),)
     shear: bool = False
     second_order: bool = True
     analysis_tol: float = 1e-6
     analysis_max_iter: int = 50
     supports: str = "corners"
     support_points: tuple[tuple[float, float], ...] = ()
+    support_tolerance: float = SUPPORT_TOLERANCE
 
     def __post_init__(self) -> None:
         check_pin(self.pin)
-        check_supports(self.supports, self.support_points)
+        check_supports(self.supports, self.support_points, self.support_tolerance)
+        check_point_loads(self.point_loads)
+        if not self.point_loads:
+            raise ValueError("point_loads: the point-load case needs at least one point load")
 
 
 def pillow_config(
-    span: float = 10.0, height: float = 2.0, centre: tuple[float, float] = (5.0, 5.0), **options
+    span: float = 10.0,
+    height: float = 2.0,
+    centre: tuple[float, float] = (5.0, 5.0),
+    point_load: float = 100e3,
+    **options,
 ) -> PillowConfig:
-    """Return a :class:`PillowConfig` whose square boundary, pillow surface and point-load
-    position share one square of side ``span`` about ``centre``; ``options`` set the other
-    fields."""
+    """Return a :class:`PillowConfig` whose square boundary, pillow surface and point load
+    (``point_load`` N at the centre, unless ``options`` give ``point_loads``) share one square
+    of side ``span`` about ``centre``; ``options`` set the other fields."""
     origin = (centre[0] - span / 2, centre[1] - span / 2)
+    options.setdefault("point_loads", ((float(centre[0]), float(centre[1]), point_load),))
     return PillowConfig(
-        boundary=square(span, origin),
-        surface=pillow_patch(span, height, origin),
-        load_point=(float(centre[0]), float(centre[1])),
-        **options,
+        boundary=square(span, origin), surface=pillow_patch(span, height, origin), **options
     )
 
 
 class PillowEvaluator(Evaluator):
-    """Edge-length disparity and the strain energies under a mesh load and a point load.
+    """Edge-length disparity and the strain energies under a mesh load and point loads.
 
     Examples
     --------
@@ -169,7 +179,12 @@ class PillowEvaluator(Evaluator):
             disparity = edge_length_disparity(lifted.vertices, lifted.edges)
         with stages.stage("frame"):
             supports = support_nodes(
-                lifted, relaxed.corners, relaxed.loop, cfg.supports, cfg.support_points
+                lifted,
+                relaxed.corners,
+                relaxed.loop,
+                cfg.supports,
+                cfg.support_points,
+                cfg.support_tolerance,
             )
             model, loads, (nodes, shares) = self._frame(lifted, supports)
             result = analyse(
@@ -181,8 +196,8 @@ class PillowEvaluator(Evaluator):
             )
         stages.info.update(
             supports=supports.tolist(),
-            load_nodes=nodes.tolist(),
-            load_shares=shares.tolist(),
+            load_nodes=[n.tolist() for n in nodes],
+            load_shares=[w.tolist() for w in shares],
             analysis_iterations=result.iterations.tolist(),
         )
         if not np.all(result.converged):
@@ -196,8 +211,8 @@ class PillowEvaluator(Evaluator):
 
     def _frame(
         self, lifted, supports: np.ndarray
-    ) -> tuple[FrameModel, np.ndarray, tuple[np.ndarray, np.ndarray]]:
-        """The frame model, its two load cases (2, n, 6) and the point load's nodes and
+    ) -> tuple[FrameModel, np.ndarray, tuple[list, list]]:
+        """The frame model, its two load cases (2, n, 6) and each point load's nodes and
         shares."""
         cfg = self.config
         n = lifted.n_vertices
@@ -214,6 +229,6 @@ class PillowEvaluator(Evaluator):
         )
         loads = np.zeros((2, n, 6))
         loads[0, :, 2] = -cfg.surface_load * tributary_areas(lifted.vertices, lifted.faces)
-        nodes, shares = point_load_shares(lifted, cfg.load_point)
-        loads[1, nodes, 2] = -cfg.point_load * shares
+        forces, nodes, shares = nodal_point_loads(lifted, cfg.point_loads)
+        loads[1, :, 2] = -forces
         return model, loads, (nodes, shares)

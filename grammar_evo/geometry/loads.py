@@ -5,9 +5,13 @@ share at each corner is the corner's shape function at ``p``: bilinear on a quad
 parameters ``(s, t)`` of ``p`` found by Newton's method on the quad's bilinear map), linear
 on a triangle. The shares are non-negative, add up to 1 and reproduce the point,
 ``Σ w_i x_i = p``; a load on a node goes to that node alone, one on an edge to its two ends.
+Several point loads acting together add up node by node (:func:`nodal_point_loads`).
 """
 
 from __future__ import annotations
+
+import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -84,3 +88,39 @@ def point_load_shares(
         weights = weights[keep] / weights[keep].sum()
         return nodes[keep].astype(np.int64), weights
     raise GeometryError(f"the point load at {p.tolist()} lies on no face of the mesh")
+
+
+def check_point_loads(loads: Sequence[Sequence[float]]) -> None:
+    """Raise ValueError unless every point load is three finite numbers ``(x, y, force)``."""
+    for i, load in enumerate(loads):
+        if len(load) != 3 or not all(
+            isinstance(v, (int, float, np.number)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in load
+        ):
+            raise ValueError(
+                f"point_loads[{i}] must be three finite numbers (x, y, force), got {load!r}"
+            )
+
+
+def nodal_point_loads(
+    mesh: DenseMesh, loads: Sequence[Sequence[float]]
+) -> tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]:
+    """Return the vertical nodal forces (n,) of the point loads ``(x, y, force)`` acting
+    together, each shared by :func:`point_load_shares`, with each load's nodes and shares.
+
+    Raises
+    ------
+    GeometryError
+        Naming the load, if no face's plan contains its point.
+    """
+    forces = np.zeros(mesh.n_vertices)
+    nodes, shares = [], []
+    for i, (x, y, force) in enumerate(loads):
+        try:
+            n, w = point_load_shares(mesh, (x, y))
+        except GeometryError as err:
+            raise GeometryError(f"point load {i}: {err}") from err
+        np.add.at(forces, n, force * w)
+        nodes.append(n)
+        shares.append(w)
+    return forces, nodes, shares

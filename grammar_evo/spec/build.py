@@ -37,11 +37,11 @@ from grammar_evo.spec.meshes import (
     check_quads,
     fit_tolerance,
     hole_curves,
-    inside,
     read_mesh,
     redraw_on_curves,
 )
-from grammar_evo.spec.schema import ProblemSpec, StructureSpec
+from grammar_evo.spec.schema import ProblemSpec
+from grammar_evo.spec.structure import StructureSpec, check_on_plan
 from grammar_evo.spec.union_cache import read_cached_union, write_cached_union
 from grammar_evo.spec.unions import choose, unite, why_no_union
 
@@ -183,14 +183,8 @@ def _pillow_config(spec: ProblemSpec, curve: BoundaryCurve, holes=()) -> PillowC
     except ConfigError as err:
         raise ConfigError(f"[problem.surface]: {err}") from err
     centre = (origin[0] + size[0] / 2, origin[1] + size[1] / 2)
-    x, y, force = st.point_loads[0] if st.point_loads else (*centre, 100.0)
-    if not inside(curve, (x, y)) or any(inside(h, (x, y)) for h in holes):
-        where = "point_loads[0]" if st.point_loads else "point_loads (default: the centre)"
-        raise ConfigError(
-            f"[problem.structure] {where}: the point ({x:g}, {y:g}) is not on "
-            "the roof (outside its boundary or in a hole): give point_loads = "
-            "[[x, y, kN]] on it"
-        )
+    loads = st.point_loads or ((*centre, 100.0),)
+    check_on_plan(st, loads, curve, holes)
     return PillowConfig(
         target_faces=spec.target_faces,
         boundary=curve,
@@ -199,19 +193,25 @@ def _pillow_config(spec: ProblemSpec, curve: BoundaryCurve, holes=()) -> PillowC
         inner_section=circular_hollow_section(*(v / 1e3 for v in st.interior_section)),
         boundary_section=circular_hollow_section(*(v / 1e3 for v in st.boundary_section)),
         surface_load=1e3 * (st.area_load if st.area_load is not None else 2.0),
-        point_load=1e3 * force,
-        load_point=(x, y),
+        point_loads=tuple((x, y, 1e3 * force) for x, y, force in loads),
         second_order=st.second_order,
         pin=spec.boundary.pin,
         reject_concave=False if spec.reject_concave is None else spec.reject_concave,
         supports=st.supports or "corners",
         support_points=st.support_points,
+        support_tolerance=st.support_tolerance,
     )
 
 
-def _gridshell_config(spec: ProblemSpec, curve: BoundaryCurve) -> GridshellConfig:
+def _gridshell_config(spec: ProblemSpec, curve: BoundaryCurve, holes=()) -> GridshellConfig:
     """The gridshell's config; a key the spec leaves out keeps the evaluator's default."""
+    st: StructureSpec = spec.structure
+    check_on_plan(st, st.point_loads, curve, holes)
     options: dict = {}
+    if st.point_loads:
+        options["point_loads"] = st.point_loads
+    if st.support_points:
+        options.update(support_points=st.support_points, support_tolerance=st.support_tolerance)
     if spec.structure.area_load is not None:
         options["load"] = spec.structure.area_load
     if spec.surface.force_density is not None:
@@ -244,7 +244,7 @@ def evaluator_of(spec: ProblemSpec, mesh: QuadMesh):
     check_fit(mesh, curve, tolerance, "[problem.boundary]")
     check_holes(mesh, holes, tolerance, "[problem.boundary]")
     if spec.evaluator == "gridshell":
-        return GridshellEvaluator(_gridshell_config(spec, curve))
+        return GridshellEvaluator(_gridshell_config(spec, curve, holes))
     return PillowEvaluator(_pillow_config(spec, curve, holes))
 
 
@@ -252,7 +252,8 @@ def build_problem(
     spec: ProblemSpec, mesh: QuadMesh | None = None, info: dict | None = None
 ) -> DesignProblem:
     """The design problem ``spec`` defines (on ``mesh`` instead of the spec's supermesh when
-    given: a problem whose supermesh is rebuilt from its rules).
+    given: a problem whose supermesh is rebuilt from its rules), with ``info`` added to what
+    its info records of how it was built.
 
     Raises
     ------
@@ -261,7 +262,8 @@ def build_problem(
         :func:`evaluator_of`), or an objective the evaluator does not compute.
     """
     if mesh is None:
-        mesh, info = supermesh_of(spec)
+        mesh, found = supermesh_of(spec)
+        info = {**found, **(info or {})}
     info = dict(info or {})
     if spec.redraw:
         mesh = redraw_on_curves(mesh, *plan_of(spec))

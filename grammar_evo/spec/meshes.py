@@ -14,7 +14,7 @@ from grammar_evo.geometry.curves import BoundaryCurve, Ellipse, Polygon, rectang
 from grammar_evo.mesh.embedding import boundary_parameters, largest_loop
 from grammar_evo.mesh.io import read_compas_json, read_obj
 from grammar_evo.mesh.quadmesh import QuadMesh
-from grammar_evo.spec.schema import BoundarySpec
+from grammar_evo.spec.plan_schema import BoundarySpec
 
 
 def read_mesh(path: str | Path, where: str) -> QuadMesh:

@@ -45,11 +45,13 @@ that a stored run records exactly which meshes it searched. Schema::
                                         # pillow: the height at the centre (default 2 m)
     # control_z = [[...], ...]          # bezier: control heights over the boundary's box
 
-    [problem.structure]
-    supports = "corners"                # boundary | corners | loops | points
-    support_points = [[x, y], ...]      # with supports = "points": nodes nearest to these
+    [problem.structure]                 # see grammar_evo.spec.structure
+    supports = "corners"                # boundary | corners | loops | points (none but the
+                                        # support points); the gridshell: boundary
+    support_points = [[x, y], ...]      # supports too: the node nearest each point, within
+    support_tolerance = 0.5             # this (m; default 0.5), else the design is invalid
     area_load = 2.0                     # kN/m², downwards (default: the evaluator's)
-    point_loads = [[5.0, 5.0, 100.0]]   # [x, y, kN] downwards
+    point_loads = [[5.0, 5.0, 100.0]]   # [x, y, kN] downwards, all in one load case
     sections = {interior = [114.3, 4.0], boundary = [457.2, 6.3]}   # CHS D x t in mm
     material = "S235"                   # or {E = 210e9, G = 81e9} in Pa
     second_order = true
@@ -58,20 +60,25 @@ that a stored run records exactly which meshes it searched. Schema::
 from __future__ import annotations
 
 import hashlib
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from grammar_evo.checks import check_keys, choice_value, typed_value
 from grammar_evo.errors import ConfigError
+from grammar_evo.spec.plan_schema import (
+    BoundarySpec,
+    SurfaceSpec,
+    SymmetrySpec,
+    parse_boundary,
+    parse_surface,
+    parse_symmetry,
+)
+from grammar_evo.spec.structure import StructureSpec, parse_structure
+from grammar_evo.spec.values import table
 
 BUILTIN_EVALUATORS = ("gridshell", "pillow")
 CHOICES = ("most_strips", "fewest_strips", "first")
-BOUNDARY_KINDS = ("ellipse", "circle", "rectangle", "polygon", "mesh")
-SURFACE_KINDS = ("fdm", "pillow", "bezier")
-SUPPORT_KINDS = ("boundary", "corners", "loops", "points")
-MATERIALS = {"S235": (210e9, 81e9), "S355": (210e9, 81e9)}
 SPEC_KEYS = frozenset(
     {
         "inputs",
@@ -92,7 +99,6 @@ SPEC_KEYS = frozenset(
         "structure",
     }
 )
-PIN_MODES = ("none", "corners", "boundary")
 MESH_SUFFIXES = (".json", ".obj")
 
 
@@ -102,49 +108,6 @@ class MeshFile:
 
     path: str
     sha256: str
-
-
-@dataclass(frozen=True)
-class SymmetrySpec:
-    mirrors: tuple = ()
-    rotations: tuple[int, ...] = ()
-    center: tuple[float, float] = (0.0, 0.0)
-    tolerance: float = 0.05
-
-
-@dataclass(frozen=True)
-class BoundarySpec:
-    kind: str = "mesh"
-    semi_axes: tuple[float, float] | None = None
-    radius: float | None = None
-    center: tuple[float, float] = (0.0, 0.0)
-    origin: tuple[float, float] | None = None
-    size: tuple[float, float] | None = None
-    points: tuple[tuple[float, float], ...] = ()
-    fit_tolerance: float | None = None
-    pin: str = "none"
-
-
-@dataclass(frozen=True)
-class SurfaceSpec:
-    """None: the evaluator's default (the gridshell's target rise, the pillow's 2 m)."""
-
-    kind: str = "fdm"
-    force_density: float | None = None
-    rise: float | None = None
-    control_z: tuple[tuple[float, ...], ...] = ()
-
-
-@dataclass(frozen=True)
-class StructureSpec:
-    supports: str | None = None
-    support_points: tuple[tuple[float, float], ...] = ()
-    area_load: float | None = None
-    point_loads: tuple[tuple[float, float, float], ...] = ()
-    interior_section: tuple[float, float] = (114.3, 4.0)
-    boundary_section: tuple[float, float] = (457.2, 6.3)
-    material: tuple[float, float] = MATERIALS["S235"]
-    second_order: bool = True
 
 
 @dataclass(frozen=True)
@@ -271,10 +234,10 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
         raise ConfigError(
             f"{w} redraw needs a plan boundary: it applies only to the built-in evaluators"
         )
-    for table in ("boundary", "surface", "structure"):
-        if table in section and not builtin:
+    for sub in ("boundary", "surface", "structure"):
+        if sub in section and not builtin:
             raise ConfigError(
-                f"[problem.{table}] applies only to the built-in evaluators, not "
+                f"[problem.{sub}] applies only to the built-in evaluators, not "
                 f"{evaluator!r} (give its parameters in evaluator_params)"
             )
     return ProblemSpec(
@@ -291,10 +254,10 @@ def parse_problem_spec(section: dict, base: Path | None = None) -> ProblemSpec:
         redraw=typed_value(section, w, "redraw", bool, False),
         groups=groups,
         density=choice_value(section, w, "density", ("full", "enumerated"), "full"),
-        symmetry=_symmetry(_table(section, "symmetry")),
-        boundary=_boundary(_table(section, "boundary"), base),
-        surface=_surface(_table(section, "surface"), evaluator) if builtin else None,
-        structure=_structure(_table(section, "structure"), evaluator),
+        symmetry=parse_symmetry(table(section, "symmetry")),
+        boundary=parse_boundary(table(section, "boundary")),
+        surface=parse_surface(table(section, "surface"), evaluator) if builtin else None,
+        structure=parse_structure(table(section, "structure"), evaluator),
     )
 
 
@@ -314,43 +277,6 @@ def _mesh_file(value: Any, where: str, base: Path) -> MeshFile:
     return MeshFile(str(path.resolve()), digest)
 
 
-def _table(section: dict, name: str) -> dict:
-    value = section.get(name, {})
-    if not isinstance(value, dict):
-        raise ConfigError(f"[problem.{name}] must be a table, got {value!r}")
-    return value
-
-
-def _number(
-    section: dict, where: str, key: str, default: float | None, positive: bool = False
-) -> float | None:
-    value = typed_value(section, where, key, (int, float), default)
-    if value is None:
-        return None
-    if not math.isfinite(value) or (positive and value <= 0):
-        kind = "a positive, finite number" if positive else "a finite number"
-        raise ConfigError(f"{where} {key} must be {kind}, got {value}")
-    return float(value)
-
-
-def _point(value: Any, where: str, dim: int = 2) -> tuple[float, ...]:
-    if (
-        not isinstance(value, list)
-        or len(value) != dim
-        or not all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
-            for x in value
-        )
-    ):
-        raise ConfigError(f"{where} must be a list of {dim} finite numbers, got {value!r}")
-    return tuple(float(x) for x in value)
-
-
-def _points(section: dict, where: str, key: str, dim: int = 2) -> tuple[tuple[float, ...], ...]:
-    value = typed_value(section, where, key, list, [])
-    return tuple(_point(p, f"{where} {key}[{i}]", dim) for i, p in enumerate(value))
-
-
 def _groups(section: dict, where: str) -> tuple[tuple[int, ...], ...] | None:
     value = typed_value(section, where, "groups", list, None)
     if value is None:
@@ -366,177 +292,6 @@ def _groups(section: dict, where: str) -> tuple[tuple[int, ...], ...] | None:
             f"indices, got {value!r}"
         )
     return tuple(tuple(g) for g in value)
-
-
-def _symmetry(s: dict) -> SymmetrySpec:
-    w = "[problem.symmetry]"
-    check_keys(w, s, {"mirrors", "rotations", "center", "tolerance"})
-    mirrors = []
-    for i, m in enumerate(typed_value(s, w, "mirrors", list, [])):
-        if m in ("x", "y"):
-            mirrors.append(m)
-        else:
-            p = _point(m, f'{w} mirrors[{i}] ("x", "y" or a direction [dx, dy])')
-            if p == (0.0, 0.0):
-                raise ConfigError(f"{w} mirrors[{i}] must be a non-zero direction")
-            mirrors.append(p)
-    rotations = typed_value(s, w, "rotations", list, [])
-    if not all(isinstance(n, int) and not isinstance(n, bool) and n >= 2 for n in rotations):
-        raise ConfigError(f"{w} rotations must be orders (integers >= 2), got {rotations!r}")
-    center = _point(s["center"], f"{w} center") if "center" in s else (0.0, 0.0)
-    return SymmetrySpec(
-        tuple(mirrors), tuple(rotations), center, _number(s, w, "tolerance", 0.05, positive=True)
-    )
-
-
-def _boundary(s: dict, base: Path) -> BoundarySpec:
-    w = "[problem.boundary]"
-    kind = choice_value(s, w, "kind", BOUNDARY_KINDS, "mesh")
-    needs = {
-        "ellipse": {"semi_axes"},
-        "circle": {"radius"},
-        "rectangle": {"size"},
-        "polygon": {"points"},
-        "mesh": set(),
-    }[kind]
-    optional = {
-        "ellipse": {"center"},
-        "circle": {"center"},
-        "rectangle": {"origin"},
-        "polygon": set(),
-        "mesh": set(),
-    }[kind]
-    check_keys(f"{w} (kind = {kind!r})", s, {"kind", "fit_tolerance", "pin"} | needs | optional)
-    for key in sorted(needs - set(s)):
-        raise ConfigError(f"{w} {key} is missing (kind = {kind!r} needs it)")
-    semi = _point(s["semi_axes"], f"{w} semi_axes") if "semi_axes" in s else None
-    size = _point(s["size"], f"{w} size") if "size" in s else None
-    for key, value in (("semi_axes", semi), ("size", size)):
-        if value is not None and min(value) <= 0:
-            raise ConfigError(f"{w} {key} must be positive, got {list(value)}")
-    points = _points(s, w, "points")
-    if kind == "polygon" and len(points) < 3:
-        raise ConfigError(f"{w} points must list at least three [x, y] points")
-    return BoundarySpec(
-        kind=kind,
-        semi_axes=semi,
-        radius=_number(s, w, "radius", None, positive=True),
-        center=_point(s["center"], f"{w} center") if "center" in s else (0.0, 0.0),
-        origin=_point(s["origin"], f"{w} origin") if "origin" in s else None,
-        size=size,
-        points=points,
-        fit_tolerance=_number(s, w, "fit_tolerance", None, positive=True),
-        pin=choice_value(s, w, "pin", PIN_MODES, "none"),
-    )
-
-
-def _surface(s: dict, evaluator: str) -> SurfaceSpec:
-    w = "[problem.surface]"
-    allowed = ("fdm",) if evaluator == "gridshell" else ("pillow", "bezier")
-    kind = choice_value(s, w, "kind", allowed, allowed[0])
-    keys = {"fdm": {"force_density", "rise"}, "pillow": {"rise"}, "bezier": {"control_z"}}[kind]
-    check_keys(f"{w} (kind = {kind!r})", s, {"kind"} | keys)
-    if kind == "fdm" and {"force_density", "rise"} <= set(s):
-        raise ConfigError(
-            f"{w} give either rise (the force density that reaches it is found) "
-            "or force_density, not both"
-        )
-    control = typed_value(s, w, "control_z", list, [])
-    if kind == "bezier":
-        if len(control) < 2 or not all(
-            isinstance(r, list) and len(r) == len(control[0]) and len(r) >= 2 for r in control
-        ):
-            raise ConfigError(f"{w} control_z must be a table of at least 2 x 2 heights")
-        control = [_point(r, f"{w} control_z[{i}]", len(r)) for i, r in enumerate(control)]
-    return SurfaceSpec(
-        kind,
-        _number(s, w, "force_density", None, positive=True),
-        _number(s, w, "rise", None, positive=True),
-        tuple(map(tuple, control)),
-    )
-
-
-def _section(value: Any, where: str) -> tuple[float, float]:
-    d, t = _point(value, f"{where} (a circular hollow section [D, t] in mm)")
-    if not (d > 0 and 0 < t <= d / 2):
-        raise ConfigError(f"{where} needs D > 0 and 0 < t <= D/2 (mm), got [{d:g}, {t:g}]")
-    return d, t
-
-
-def _structure(s: dict, evaluator: str) -> StructureSpec:
-    w = "[problem.structure]"
-    check_keys(
-        w,
-        s,
-        {
-            "supports",
-            "support_points",
-            "area_load",
-            "point_loads",
-            "sections",
-            "material",
-            "second_order",
-        },
-    )
-    supports = choice_value(s, w, "supports", SUPPORT_KINDS, None) if "supports" in s else None
-    points = _points(s, w, "support_points")
-    if (supports == "points") != bool(points):
-        raise ConfigError(
-            f"{w} support_points goes with supports = 'points' (and it needs at least one point)"
-        )
-    if evaluator == "gridshell" and supports not in (None, "boundary", "loops"):
-        raise ConfigError(
-            f"{w} supports must be 'boundary' for the gridshell evaluator (the "
-            f"form finding fixes every boundary vertex), got {supports!r}"
-        )
-    loads = _points(s, w, "point_loads", 3)
-    if evaluator == "pillow" and len(loads) > 1:
-        raise ConfigError(
-            f"{w} point_loads: the pillow evaluator takes one point load (its "
-            f"E_P load case), got {len(loads)}"
-        )
-    if evaluator == "gridshell" and loads:
-        raise ConfigError(f"{w} point_loads: the gridshell evaluator takes only an area load")
-    sections = typed_value(s, w, "sections", dict, {})
-    check_keys(f"{w} sections", sections, {"interior", "boundary"})
-    frame_keys = {"sections", "material", "second_order"} & set(s)
-    if evaluator == "gridshell" and frame_keys:
-        raise ConfigError(
-            f"{w} {sorted(frame_keys)[0]} applies only to the pillow evaluator "
-            "(the gridshell is form-found, not analysed as a frame)"
-        )
-    material = s.get("material", "S235")
-    if isinstance(material, str):
-        if material not in MATERIALS:
-            raise ConfigError(
-                f"{w} material must be one of {', '.join(MATERIALS)} or "
-                f"{{E = ..., G = ...}} in Pa, got {material!r}"
-            )
-        moduli = MATERIALS[material]
-    elif isinstance(material, dict):
-        check_keys(f"{w} material", material, {"E", "G"})
-        moduli = tuple(
-            _number(material, f"{w} material", k, None, positive=True) or math.nan
-            for k in ("E", "G")
-        )
-        if any(math.isnan(m) for m in moduli):
-            raise ConfigError(f"{w} material needs both E and G (Pa)")
-    else:
-        raise ConfigError(f"{w} material must be a name or a table {{E, G}}, got {material!r}")
-    return StructureSpec(
-        supports=supports,
-        support_points=points,
-        area_load=_number(s, w, "area_load", None),
-        point_loads=loads,
-        interior_section=_section(sections["interior"], f"{w} sections.interior")
-        if "interior" in sections
-        else StructureSpec.interior_section,
-        boundary_section=_section(sections["boundary"], f"{w} sections.boundary")
-        if "boundary" in sections
-        else StructureSpec.boundary_section,
-        material=moduli,
-        second_order=typed_value(s, w, "second_order", bool, True),
-    )
 
 
 def spec_from_dict(data: dict) -> ProblemSpec:
