@@ -47,7 +47,7 @@ that a stored run records exactly which meshes it searched. Schema::
 
     [problem.structure]                 # see grammar_evo.spec.structure
     supports = "corners"                # boundary | corners | loops | points (none but the
-                                        # support points); the gridshell: boundary
+                                        # support points); the gridshell: boundary, loops
     support_points = [[x, y], ...]      # supports too: the node nearest each point, within
     support_tolerance = 0.5             # this (m; default 0.5), else the design is invalid
     area_load = 2.0                     # kN/m², downwards (default: the evaluator's)
