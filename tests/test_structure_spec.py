@@ -207,3 +207,22 @@ def test_registered_problems_are_built_by_the_spec_builder():
     with pytest.raises(ConfigError, match=r"\[problem\] target_faces must be an integer >= 1"):
         build_gridshell(target_faces=0)
     assert np.isfinite(problem.evaluator.config.load)
+
+
+def test_a_point_load_just_inside_an_ellipse_is_on_the_plan():
+    from grammar_evo.geometry.curves import Ellipse
+    from problems.catalog import DATA, gridshell_table
+
+    def structure(x: float, y: float) -> dict:
+        table = gridshell_table(target_faces=60)
+        table["structure"]["point_loads"] = [[x, y, 5.0]]
+        return table
+
+    # 1 µm inside the 15 m x 10 m ellipse, half-way between two of 720 points evenly spaced
+    # on it (a polygon through them passes 0.1 mm inside there): on the plan
+    ellipse = Ellipse(7.5, 5.0)
+    x, y = (1 - 1.5e-7) * ellipse.point(np.array([0.5 * ellipse.length / 720]))[0]
+    inner = build_problem(parse_problem_spec(structure(x, y), DATA))
+    assert inner.evaluator.config.point_loads == ((x, y, 5.0),)
+    with pytest.raises(ConfigError, match=r"point_loads\[0\]: the point \(7.501, 0\) is not on"):
+        build_problem(parse_problem_spec(structure(7.501, 0.0), DATA))

@@ -257,8 +257,12 @@ def bounding_box(curve: BoundaryCurve) -> tuple[tuple[float, float], tuple[float
 
 
 def inside(curve: BoundaryCurve, point: Sequence[float]) -> bool:
-    """Whether the plan ``point`` lies inside the closed ``curve`` (even-odd rule on 720
-    points of it, or its own vertices for a polygon)."""
+    """Whether the plan ``point`` lies inside the closed ``curve`` (exactly for an ellipse;
+    else by the even-odd rule on its own vertices for a polygon, on 720 points of it for
+    another curve)."""
+    if isinstance(curve, Ellipse):
+        (cx, cy), a, b = curve.centre, curve.a, curve.b
+        return bool(((point[0] - cx) / a) ** 2 + ((point[1] - cy) / b) ** 2 < 1.0)
     if isinstance(curve, Polygon):
         xy = np.array(curve.points)
     else:
