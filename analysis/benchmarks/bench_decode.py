@@ -1,14 +1,16 @@
-"""Benchmark of genome decoding against evaluation: is the topology core a bottleneck?
+"""Benchmark of genome decoding: decode and key against the targets of #17.4.
 
-For the scale family (g = 8, 20, 32) and the gridshell and pillow problems, draws random
-genomes (seeded), decodes each (strip deletion, density reduction, canonical key) and prints
-the median decode time over all genomes and over the valid ones, the median evaluation time
-(``problem.evaluator.evaluate(design.mesh)``) over a few valid designs, and the share of
-decoding in the time of an evaluation, with the ratio to the target share ≤ 20 %. The time of
-one genome or design is the least of a few calls, so that other load on the machine matters
-less. BLAS runs on one thread, as in a search worker.
+For both scalable families (the pillow one, ``scale``, and ``scale_gridshell``) at g = 12, 16
+and 32 and for the registered gridshell and pillow problems, draws random genomes (seeded),
+decodes each (strip deletion, topology checks, density reduction, topology and design keys)
+and prints the median decode time over all genomes and over the valid ones; at g = 16 and 32
+with the ratio to the targets (0.3 ms and 1 ms, ≤ 1 meets them). It also prints the median
+evaluation time (``problem.evaluator.evaluate(design.mesh)``) over a few valid designs and the
+share of decoding in it. Times are CPU seconds of this process (other load on the shared
+machine matters less than to wall time), the least of a few calls per genome or design. BLAS
+runs on one thread, as in a search worker.
 
-Run: ``python -m analysis.benchmarks.bench_decode [--genomes 60] [--designs 4] [--repeats 5]
+Run: ``python -m analysis.benchmarks.bench_decode [--genomes 60] [--designs 2] [--repeats 3]
 [--seed 0]``.
 """
 
@@ -26,24 +28,28 @@ from grammar_evo.design.problem import DesignProblem
 from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import decode
 
-TARGET_SHARE = 0.2
+TARGETS = {16: 0.3e-3, 32: 1e-3}
+"""Median decode-and-key seconds of a random genome by number of genes (#17.4)."""
 PROBLEMS = (
-    ("scale", {"g": 8}),
-    ("scale", {"g": 20}),
+    ("scale", {"g": 12}),
+    ("scale", {"g": 16}),
     ("scale", {"g": 32}),
+    ("scale_gridshell", {"g": 12}),
+    ("scale_gridshell", {"g": 16}),
+    ("scale_gridshell", {"g": 32}),
     ("gridshell", {}),
     ("pillow", {}),
 )
 
 
 def _best_seconds(fn, repeats: int) -> tuple[float, object]:
-    """The least wall time of ``repeats`` calls of ``fn`` (robust to other load on the
+    """The least CPU time of ``repeats`` calls of ``fn`` (robust to other load on the
     machine) and the value of the last call."""
     best = float("inf")
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         out = fn()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, time.process_time() - t0)
     return best, out
 
 
@@ -65,12 +71,15 @@ def bench_problem(
         f"{problem.name}: {space.supermesh}, {space.supermesh.n_strips} strips, "
         f"{space.n_genes} genes, {len(valid)}/{n_genomes} random genomes valid"
     ]
-    lines.append(report("  decode + key, all genomes", statistics.median(all_times)))
+    target = TARGETS.get(space.n_genes)
+    lines.append(report("  decode + key, all genomes", statistics.median(all_times), target))
     if not valid:
         lines.append("  no valid design drawn: no evaluation to compare with")
         return lines
     decode_valid = statistics.median(valid_times)
     lines.append(report("  decode + key, valid genomes", decode_valid))
+    if not n_designs:
+        return lines
     evaluations = []
     for design in valid[:n_designs]:
         problem.evaluator.evaluate(design.mesh)  # warm-up
@@ -79,24 +88,18 @@ def bench_problem(
         )
     evaluation = statistics.median(evaluations)
     lines.append(report(f"  evaluation, {len(evaluations)} valid designs", evaluation))
-    share = decode_valid / evaluation
-    verdict = "ok" if share <= TARGET_SHARE else "MISSED"
-    lines.append(
-        f"  {'decode share of an evaluation':<46s} {share * 100:9.1f} %"
-        f"    target {TARGET_SHARE * 100:.0f} %, ratio {share / TARGET_SHARE:5.2f} "
-        f"{verdict}"
-    )
+    lines.append(f"  {'decode share of an evaluation':<46s} {decode_valid / evaluation:9.1%}")
     return lines
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--genomes", type=int, default=60, help="random genomes per problem")
-    parser.add_argument("--designs", type=int, default=4, help="valid designs evaluated")
+    parser.add_argument("--designs", type=int, default=2, help="valid designs evaluated (0: none)")
     parser.add_argument(
         "--repeats",
         type=int,
-        default=5,
+        default=3,
         help="calls per genome and per design, the least time kept",
     )
     parser.add_argument("--seed", type=int, default=0)

@@ -22,7 +22,7 @@ from grammar_evo.design.groups import StripGroups
 from grammar_evo.errors import ConfigError
 from grammar_evo.grammar.deletion import delete_strips
 from grammar_evo.grammar.density import reduce_density
-from grammar_evo.mesh.isomorphism import anchored_key, canonical_key
+from grammar_evo.mesh.isomorphism import design_keys
 from grammar_evo.mesh.quadmesh import QuadMesh
 
 Genome = tuple[bool, ...]
@@ -145,10 +145,8 @@ def decode(space: DesignSpace, genome: Genome) -> Design:
     if mesh is None:
         return Design(genome, None, None, reason)
     reduced = (space.reduce or reduce_density)(mesh)
-    topology = canonical_key(reduced)
-    return Design(
-        genome, reduced, _refined(space, reduced, topology), None, mesh.n_strips, topology
-    )
+    topology, key = _keys(space, reduced)
+    return Design(genome, reduced, key, None, mesh.n_strips, topology)
 
 
 def design_key(space: DesignSpace, mesh: QuadMesh) -> bytes:
@@ -163,12 +161,12 @@ def design_key(space: DesignSpace, mesh: QuadMesh) -> bytes:
     True
     """
     reduced = (space.reduce or reduce_density)(mesh)
-    return _refined(space, reduced, canonical_key(reduced))
+    return _keys(space, reduced)[1]
 
 
-def _refined(space: DesignSpace, reduced: QuadMesh, topology: bytes) -> bytes:
-    # the topology key, refined by the anchors where the space has them
-    return topology if space.anchors is None else anchored_key(reduced, space.anchors(reduced))
+def _keys(space: DesignSpace, reduced: QuadMesh) -> tuple[bytes, bytes]:
+    # the topology key, and it refined by the anchors where the space has them
+    return design_keys(reduced, None if space.anchors is None else space.anchors(reduced))
 
 
 def delete_cleared(space: DesignSpace, genome: Genome) -> tuple[QuadMesh | None, str | None]:

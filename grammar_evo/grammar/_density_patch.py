@@ -180,9 +180,11 @@ class WorkingMesh:
                 if t != s and self.strip_faces[t] <= gone:
                     return False  # a collateral deletion
         mapped = {}
+        get = root.get
         for f in {f for v in root for f in self.vertex_faces[v]} - gone:
-            face = tuple(root.get(v, v) for v in faces[f])
-            if len(set(face)) != len(_cycle(faces[f])):
+            a, b, c, d = faces[f]
+            face = (get(a, a), get(b, b), get(c, c), get(d, d))
+            if len(set(face)) != (3 if c == d else 4):
                 return None
             mapped[f] = face
         runs = set()
@@ -194,7 +196,7 @@ class WorkingMesh:
                     return False  # an edge run twice: not a valid mesh
                 runs.add(edge)
         signatures = self._new_signatures(root, gone, mapped)
-        if signatures is None or not self._keeps_singularities(root, signatures):
+        if signatures is None:
             return False
         classes = set(root.values())
         dead = frozenset(c for c in classes if c not in signatures)
@@ -223,17 +225,41 @@ class WorkingMesh:
 
     def _new_signatures(self, root, gone, mapped):
         """New signature of each merged class with a face and each corner beside the strip
-        whose fan changes, or None if one of them is not one fan.
+        whose fan changes; None if one of them is not one fan, or if the deletion changes a
+        singular vertex: two merge, one vanishes with its class or takes another signature,
+        or a regular vertex turns singular.
 
         A corner off the rungs keeps its fan, renamed, unless two of its neighbours merge:
-        only then can an edge of it double or its boundary change."""
+        only then can an edge of it double or its boundary change. The classes with a
+        singular member are judged first, as most rejections are theirs: a rejected strip
+        costs few fans."""
         members: dict[int, list[int]] = {}
         for v, r in root.items():
             members.setdefault(r, []).append(v)
-        around = [
-            (c, set().union(*(self.vertex_faces[m] for m in group)) - gone)
-            for c, group in members.items()
-        ]
+        old = self.signatures
+        special: dict[int, tuple[int, bool, bool]] = {}  # class -> its singular member's
+        for r, group in members.items():
+            singular = [v for v in group if not _is_regular(old[v])]
+            if len(singular) > 1:
+                return None
+            if singular:
+                special[r] = old[singular[0]]
+        out: dict[int, tuple[int, bool, bool]] = {}
+        classes = sorted(members, key=lambda r: r not in special)
+        for c in classes:
+            fs = set().union(*(self.vertex_faces[m] for m in members[c])) - gone
+            if not fs:
+                if c in special:
+                    return None  # a singular vertex vanishes with its class
+                continue  # a class left without a face vanishes
+            sig = self._signature(c, fs, mapped)
+            if (
+                sig is None
+                or sig != special.get(c, sig)
+                or (c not in special and not _is_regular(sig))
+            ):
+                return None
+            out[c] = sig
         beside: dict[int, set[int]] = {}  # corner off the rungs -> its neighbours on them
         for f in mapped:
             c = _cycle(self.faces[f])
@@ -243,42 +269,24 @@ class WorkingMesh:
                     for y in (c[i - 1], c[(i + 1) % k]):
                         if y in root:
                             beside.setdefault(x, set()).add(y)
-        around += [
-            (x, self.vertex_faces[x])
-            for x, ys in beside.items()
-            if len({root[y] for y in ys}) < len(ys)
-        ]
-        out = {}
-        for w, fs in around:
-            if not fs:
-                continue  # a class left without a face vanishes
-            tuples = [mapped.get(f) or self.faces[f] for f in fs]
-            fan = _fan(w, tuples)
-            if fan is None:
-                return None
-            pole = any(t[2] == t[3] == w for t in tuples)
-            out[w] = (*fan, pole)
+        for x, ys in beside.items():
+            if len({root[y] for y in ys}) < len(ys) and self.vertex_faces[x]:
+                sig = self._signature(x, self.vertex_faces[x], mapped)
+                if sig is None or (
+                    sig != old[x] if not _is_regular(old[x]) else not _is_regular(sig)
+                ):
+                    return None
+                out[x] = sig
         return out
 
-    def _keeps_singularities(self, root, signatures) -> bool:
-        """Whether each singular vertex keeps its signature in a vertex of its own and no
-        regular vertex turns singular."""
-        special: dict[int, list[int]] = {}
-        for v, r in root.items():
-            if not _is_regular(self.signatures[v]):
-                special.setdefault(r, []).append(v)
-        for w, sig in signatures.items():
-            if w in root:
-                group = special.get(w, [])
-                if len(group) > 1:
-                    return False
-                old = self.signatures[group[0]] if group else None
-            else:
-                old = None if _is_regular(self.signatures[w]) else self.signatures[w]
-            if (sig != old) if old is not None else not _is_regular(sig):
-                return False
-        # a singular vertex must not vanish with its class
-        return all(r in signatures for r in special)
+    def _signature(self, w: int, fs, mapped) -> tuple[int, bool, bool] | None:
+        """``(valence, on boundary, is pole)`` of ``w`` amid the faces ``fs`` after the merge
+        (``mapped`` faces merged), or None when they are not one fan around it."""
+        tuples = [mapped.get(f) or self.faces[f] for f in fs]
+        fan = _fan(w, tuples)
+        if fan is None:
+            return None
+        return (*fan, any(t[2] == t[3] == w for t in tuples))
 
     def _euler_change(self, root, gone, signatures) -> int:
         """V - E + F after the deletion minus before. Only the rung vertices and the corners

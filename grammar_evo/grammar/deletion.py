@@ -5,7 +5,8 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
-from itertools import chain, islice
+from itertools import chain
+from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -305,34 +306,47 @@ def _merged_positions(
     corners, then boundary vertices, then interior singularities, then the others), so that
     boundary corners and the boundary keep their shape; a vertex merged with no other stays."""
     xyz = mesh.vertices[used]
-    groups: dict[int, list[int]] = {}
-    for v in sorted({v for rung in rungs for v in rung}):  # only rung vertices merge
-        groups.setdefault(root[v], []).append(v)
-    merged = [r for r, group in groups.items() if len(group) > 1]
-    bnd, valence, singular = mesh.boundary_vertices, mesh.valences, set(mesh.singularities)
-    rows, sizes, chosen = [], [], []
-    for r, alive, row in zip(merged, used[merged].tolist(), index[merged].tolist(), strict=True):
-        if alive:
-            group = groups[r]
-            rank = [
-                (3 if valence[v] != 3 else 2) if v in bnd else int(v in singular) for v in group
-            ]
-            best = max(rank)
-            members = [v for v, k in zip(group, rank, strict=True) if k == best]
-            rows.append(row)
-            sizes.append(len(members))
-            chosen += members
-    if rows:
-        points = iter(mesh.vertices[chosen].tolist())
-        means = []
-        for size in sizes:
-            # the members add up one by one in vertex order, as numpy's mean over them does
-            x = y = z = -0.0  # -0.0 + t is t, even for t = -0.0
-            for px, py, pz in islice(points, size):
-                x, y, z = x + px, y + py, z + pz
-            means.append((x / size, y / size, z / size))
-        xyz[rows] = means
+    if not rungs:
+        return xyz
+    members = np.unique(np.asarray(rungs, dtype=np.int64))  # only rung vertices merge
+    classes = np.asarray(root, dtype=np.int64)[members]
+    size = np.bincount(classes, minlength=mesh.n_vertices)
+    keep = (size[classes] > 1) & used[classes]
+    members, classes = members[keep], classes[keep]
+    if not len(members):
+        return xyz
+    rank = _merge_ranks(mesh)[members]
+    best = np.full(mesh.n_vertices, -1, dtype=np.int64)
+    np.maximum.at(best, classes, rank)
+    top = rank == best[classes]
+    members, classes = members[top], classes[top]
+    # the members add up one by one in vertex order from -0.0 (-0.0 + t is t, even for
+    # t = -0.0), as numpy's mean over them does: np.add.at adds in the order given
+    total = np.full((mesh.n_vertices, 3), -0.0)
+    np.add.at(total, classes, mesh.vertices[members])
+    count = np.bincount(classes, minlength=mesh.n_vertices)
+    merged = np.unique(classes)
+    xyz[index[merged]] = total[merged] / count[merged, None]
     return xyz
+
+
+def _merge_ranks(mesh: QuadMesh) -> np.ndarray:
+    """Each vertex's priority in a merge: 3 for a boundary corner (boundary valence not 3),
+    2 for another boundary vertex, 1 for an interior singularity, 0 for the others."""
+    rank = _RANKS.get(mesh)
+    if rank is None:
+        valence = np.asarray(mesh.valences, dtype=np.int64)
+        rank = np.zeros(mesh.n_vertices, dtype=np.int64)
+        rank[list(mesh.singularities)] = 1
+        boundary = np.fromiter(mesh.boundary_vertices, dtype=np.int64)
+        rank[boundary] = np.where(valence[boundary] != 3, 3, 2)
+        _RANKS[mesh] = rank
+    return rank
+
+
+# the ranks of the meshes strips are deleted from, while they live (a design space deletes
+# from its supermesh at every decoding)
+_RANKS: WeakKeyDictionary[QuadMesh, np.ndarray] = WeakKeyDictionary()
 
 
 def surviving_strips(mesh: QuadMesh, deletion: Deletion) -> dict[int, int]:

@@ -79,14 +79,14 @@ _MAX_LABEL = 62
 """Largest extra vertex label: colours are stored as int8 in the key."""
 
 
-def _vertex_colours(mesh: QuadMesh, labels: np.ndarray | None) -> list[int]:
+def _vertex_colours(mesh: QuadMesh, labels: np.ndarray | None) -> np.ndarray:
     """Colour 0/1 (plain/pole) for label 0, so unlabelled keys are the plain ones; a label
     L > 0 takes the colours 3 + 2 (L - 1) (+1 for a pole), apart from the boundary edges'."""
     n = mesh.n_vertices
     pole = np.zeros(n, dtype=np.int64)
-    pole[list(mesh.poles)] = 1
+    pole[list(mesh.poles)] = _POLE
     if labels is None:
-        return (pole * _POLE).tolist()
+        return pole
     lab = np.asarray(labels)
     if lab.shape != (n,) or lab.dtype.kind not in "iub":
         raise ValueError(
@@ -97,45 +97,87 @@ def _vertex_colours(mesh: QuadMesh, labels: np.ndarray | None) -> list[int]:
         v = int(np.flatnonzero((lab < 0) | (lab > _MAX_LABEL))[0])
         raise ValueError(f"vertex {v} has label {int(lab[v])}, outside 0..{_MAX_LABEL}")
     lab = lab.astype(np.int64)
-    return np.where(lab == 0, pole * _POLE, 3 + 2 * (lab - 1) + pole).tolist()
+    return np.where(lab == 0, pole, 3 + 2 * (lab - 1) + pole)
 
 
-def _coloured_graph(
-    mesh: QuadMesh, labels: np.ndarray | None = None
-) -> tuple[int, list[tuple[int, int]], list[int]]:
-    n = mesh.n_vertices
-    colours = _vertex_colours(mesh, labels)
-    bnd = mesh.boundary_edges
-    edges = []
-    extra = n
-    for u, v in mesh.edges:
-        if (u, v) in bnd:
-            edges.append((u, extra))
-            edges.append((extra, v))
-            colours.append(_BOUNDARY_EDGE)
-            extra += 1
-        else:
-            edges.append((u, v))
-    return extra, edges, colours
+class _ColouredGraph:
+    """The edge graph of a mesh with every boundary edge subdivided, as BLISS labels it: built
+    once, then labelled canonically under any vertex colouring (the plain one and the
+    anchored ones of :func:`design_keys` share it).
 
+    Vertex ``n + i`` subdivides the i-th boundary edge in sorted edge order, and an edge list
+    runs in that order (a boundary edge as its two halves), so the graph, and with it BLISS's
+    labelling, is the same whichever key asks for it.
+    """
 
-def _canonical_labelling(mesh: QuadMesh, labels: np.ndarray | None = None):
-    # imported on first use: igraph imports matplotlib, which the library does not load on import
-    import igraph
+    def __init__(self, mesh: QuadMesh):
+        self.mesh = mesh
+        n = mesh.n_vertices
+        pairs = np.array(mesh.edges, dtype=np.int64).reshape(-1, 2)
+        t = mesh._topology
+        u, v = t.src[t.boundary], t.dst[t.boundary]
+        on_boundary = np.isin(
+            pairs[:, 0] * n + pairs[:, 1], np.minimum(u, v) * n + np.maximum(u, v)
+        )
+        count = 1 + on_boundary
+        start = np.cumsum(count) - count
+        extra = n + np.arange(int(on_boundary.sum()), dtype=np.int64)
+        edges = np.empty((int(count.sum()), 2), dtype=np.int64)
+        edges[start[~on_boundary]] = pairs[~on_boundary]
+        first = start[on_boundary]
+        edges[first, 0] = pairs[on_boundary, 0]
+        edges[first, 1] = extra
+        edges[first + 1, 0] = extra
+        edges[first + 1, 1] = pairs[on_boundary, 1]
+        self.n = n + len(extra)
+        self.edges = edges
+        self.n_boundary = len(extra)
+        self._graph = None
 
-    n, edges, colours = _coloured_graph(mesh, labels)
-    g = igraph.Graph(n=n, edges=edges)
-    # igraph's vector lists, for each canonical position, the vertex placed there
-    order_of = np.asarray(g.canonical_permutation(color=colours), dtype=np.int64)
-    perm = np.empty(n, dtype=np.int64)
-    perm[order_of] = np.arange(n)
-    return n, edges, colours, perm
+    def colours(self, labels: np.ndarray | None = None) -> np.ndarray:
+        """Every vertex's colour, the subdividing ones last."""
+        extra = np.full(self.n_boundary, _BOUNDARY_EDGE, dtype=np.int64)
+        return np.concatenate([_vertex_colours(self.mesh, labels), extra])
+
+    def labelling(self, colours: np.ndarray) -> np.ndarray:
+        """The canonical position of every vertex under ``colours``."""
+        if self._graph is None:
+            # imported on first use: igraph imports matplotlib, which the library does not
+            # load on import
+            import igraph
+
+            self._graph = igraph.Graph(n=self.n, edges=self.edges.tolist())
+        # igraph's vector lists, for each canonical position, the vertex placed there
+        order_of = np.asarray(
+            self._graph.canonical_permutation(color=colours.tolist()), dtype=np.int64
+        )
+        perm = np.empty(self.n, dtype=np.int64)
+        perm[order_of] = np.arange(self.n)
+        return perm
+
+    def key(self, colours: np.ndarray) -> bytes:
+        """The canonical form under ``colours`` as bytes: header, colours, sorted edges."""
+        perm = self.labelling(colours)
+        e = perm[self.edges]
+        e.sort(axis=1)
+        order = np.lexsort((e[:, 1], e[:, 0]))
+        relabelled = np.empty(self.n, dtype=np.int64)
+        relabelled[perm] = colours
+        header = np.array([self.n, len(self.edges)], dtype=np.int64)
+        return b"".join(
+            (
+                header.tobytes(),
+                relabelled.astype(np.int8).tobytes(),
+                e[order].astype(np.int32).tobytes(),
+            )
+        )
 
 
 def canonical_labels(mesh: QuadMesh) -> np.ndarray:
     """Return the canonical label of each vertex: isomorphic meshes get labellings under which
     they are the same labelled graph."""
-    return _canonical_labelling(mesh)[3][: mesh.n_vertices]
+    graph = _ColouredGraph(mesh)
+    return graph.labelling(graph.colours())[: mesh.n_vertices]
 
 
 def canonical_key(mesh: QuadMesh, labels: np.ndarray | None = None) -> bytes:
@@ -156,20 +198,8 @@ def canonical_key(mesh: QuadMesh, labels: np.ndarray | None = None) -> bytes:
     >>> ge.canonical_key(ge.grid(3, 2)) == ge.canonical_key(ge.grid(6, 1))
     False
     """
-    n, edges, colours, perm = _canonical_labelling(mesh, labels)
-    e = perm[np.asarray(edges, dtype=np.int64)]
-    e.sort(axis=1)
-    order = np.lexsort((e[:, 1], e[:, 0]))
-    relabelled = np.empty(n, dtype=np.int64)
-    relabelled[perm] = np.asarray(colours, dtype=np.int64)
-    header = np.array([n, len(edges)], dtype=np.int64)
-    return b"".join(
-        (
-            header.tobytes(),
-            relabelled.astype(np.int8).tobytes(),
-            e[order].astype(np.int32).tobytes(),
-        )
-    )
+    graph = _ColouredGraph(mesh)
+    return graph.key(graph.colours(labels))
 
 
 def anchored_key(mesh: QuadMesh, labellings: np.ndarray | None) -> bytes:
@@ -191,7 +221,28 @@ def anchored_key(mesh: QuadMesh, labellings: np.ndarray | None) -> bytes:
     >>> [anchored_key(g, lab[None]) == anchored_key(g, labelled[0][None]) for lab in labelled]
     [True, True, False]
     """
+    return design_keys(mesh, labellings)[1]
+
+
+def design_keys(mesh: QuadMesh, labellings: np.ndarray | None) -> tuple[bytes, bytes]:
+    """Return the :func:`canonical_key` of ``mesh`` and its :func:`anchored_key` under
+    ``labellings``, from one coloured graph (the two keys a design space gives a mesh).
+
+    Raises
+    ------
+    ValueError
+        If a labelling is not one integer per vertex within 0..62.
+
+    Examples
+    --------
+    >>> g = ge.grid(2, 1)
+    >>> plain, anchored = design_keys(g, np.eye(6, dtype=int)[[0, 5]])
+    >>> plain == ge.canonical_key(g), anchored == anchored_key(g, np.eye(6, dtype=int)[[5]])
+    (True, True)
+    """
+    graph = _ColouredGraph(mesh)
+    plain = graph.key(graph.colours())
     if labellings is None or len(labellings) == 0:
-        return canonical_key(mesh)
+        return plain, plain
     rows = np.atleast_2d(np.asarray(labellings))
-    return min(canonical_key(mesh, row) for row in rows)
+    return plain, min(graph.key(graph.colours(row)) for row in rows)

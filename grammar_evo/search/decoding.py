@@ -9,13 +9,18 @@ available (:attr:`UniqueDesigns.n_topologies`).
 
 from __future__ import annotations
 
+import hashlib
+import os
+import pickle
 import time
 from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from grammar_evo.design.space import DesignSpace, as_genome, decode
+from grammar_evo.errors import ConfigError
 from grammar_evo.search.executors import Executor, SerialExecutor, chunks
 
 
@@ -92,18 +97,123 @@ def genome_indices(n_genes: int, start: int = 0) -> Iterator[int]:
 
 
 def decode_all(
-    space: DesignSpace, executor: Executor | None = None, chunk_size: int = 64
+    space: DesignSpace,
+    executor: Executor | None = None,
+    chunk_size: int = 64,
+    checkpoint: Path | None = None,
 ) -> UniqueDesigns:
-    """Decode every genome of ``space``; return the unique designs and invalid counts."""
+    """Decode every genome of ``space``; return the unique designs and invalid counts.
+
+    With ``checkpoint``, each batch of decoded genomes is appended to that file
+    (:class:`DecodeCheckpoint`) and the genomes it already holds are not decoded again: an
+    interrupted enumeration resumes its decoding where it stopped.
+
+    Raises
+    ------
+    ConfigError
+        If ``checkpoint`` holds the decoding of another design space.
+    """
     executor = executor or SerialExecutor()
     found = UniqueDesigns()
     task = DecodeTask(space)
-    for batch in _batches(genome_indices(space.n_genes), chunk_size, 64):
+    log = None if checkpoint is None else DecodeCheckpoint(checkpoint, space)
+    start = 0 if log is None else log.replay(found)
+    for batch in _batches(genome_indices(space.n_genes, start), chunk_size, 64):
+        rows = []
         for _, chunk in executor.imap(task, batch):
             found.add(chunk)
+            rows += chunk.rows
+        if log is not None:
+            log.append(batch[-1][-1] + 1, rows)
     for genomes in found.genomes.values():
         genomes.sort()
     return found
+
+
+class DecodeCheckpoint:
+    """The decoding of a design space's genomes so far, appended to a file batch by batch.
+
+    The file is a pickle stream: a header naming the space (its genes and a digest of its
+    supermesh and groups), then one frame per batch of consecutive genomes, holding the
+    index after its last genome, the design keys first seen in it (each stored once) and its
+    rows. A frame cut short by an interruption is dropped, and decoding resumes after the
+    last whole frame.
+    """
+
+    _MAGIC = "grammar_evo decode checkpoint 1"
+
+    def __init__(self, path: Path, space: DesignSpace):
+        self.path = Path(path)
+        faces = repr((space.supermesh.faces, space.groups)).encode()
+        self.header = (self._MAGIC, space.n_genes, hashlib.blake2b(faces).hexdigest())
+        self.ids: dict[bytes, int] = {}
+
+    def replay(self, found: UniqueDesigns) -> int:
+        """Add the decoded rows of the file to ``found`` (creating the file if it does not
+        exist); return the index of the first genome left to decode.
+
+        Raises
+        ------
+        ConfigError
+            If the file is the checkpoint of another design space or no checkpoint.
+        """
+        if not self.path.exists() or self.path.stat().st_size == 0:
+            with open(self.path, "wb") as f:
+                pickle.dump(self.header, f)
+            return 0
+        keys: list[tuple[bytes, bytes]] = []
+        start = 0
+        with open(self.path, "rb") as f:
+            try:
+                header = pickle.load(f)
+            except (EOFError, pickle.UnpicklingError) as err:
+                raise ConfigError(f"{self.path} is no decode checkpoint: {err}") from err
+            if header != self.header:
+                raise ConfigError(
+                    f"{self.path} holds the decoding of another design space ({header[1:]}, "
+                    f"this one is {self.header[1:]}): remove it to decode afresh"
+                )
+            good = f.tell()
+            while True:
+                try:
+                    stop, new_keys, rows = pickle.load(f)
+                except (EOFError, pickle.UnpicklingError, ValueError):
+                    break  # the end, or a frame cut short
+                keys += new_keys
+                found.add(
+                    DecodedChunk(
+                        tuple(
+                            (i, None, reason, n, None)
+                            if k < 0
+                            else (i, keys[k][0], reason, n, keys[k][1])
+                            for i, k, reason, n in rows
+                        )
+                    )
+                )
+                start, good = stop, f.tell()
+        with open(self.path, "r+b") as f:
+            f.truncate(good)
+        self.ids = {key: i for i, (key, _) in enumerate(keys)}
+        return start
+
+    def append(self, stop: int, rows) -> None:
+        """Append a frame: every genome before ``stop`` is decoded, ``rows`` those of the
+        batch (as :class:`DecodedChunk` rows)."""
+        new_keys = []
+        compact = []
+        for i, key, reason, n_strips, topology in rows:
+            if key is None:
+                compact.append((i, -1, reason, n_strips))
+                continue
+            k = self.ids.get(key)
+            if k is None:
+                k = self.ids[key] = len(self.ids)
+                new_keys.append((key, topology))
+            compact.append((i, k, None, n_strips))
+        with open(self.path, "ab") as f:
+            pickle.dump((stop, new_keys, compact), f)
+            f.flush()
+            os.fsync(f.fileno())
 
 
 def _batches(indices: Iterator[int], chunk_size: int, chunks_per_batch: int):

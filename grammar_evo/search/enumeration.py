@@ -1,8 +1,9 @@
 """The exhaustive baseline of a config's problem, stored like a search and tabulated.
 
-Every genome is decoded (:func:`grammar_evo.search.decoding.decode_all`), each unique design is
-evaluated once (its representative is its smallest genome) and committed as it completes, and
-its tables and report are written by the application (:mod:`analysis.tables`,
+Every genome is decoded (:func:`grammar_evo.search.decoding.decode_all`, its progress kept in
+the run directory so that a resumed enumeration decodes only the genomes left), each unique
+design is evaluated once (its representative is its smallest genome) and committed as it
+completes, and its tables and report are written by the application (:mod:`analysis.tables`,
 :mod:`analysis.run_report`).
 """
 
@@ -28,6 +29,9 @@ from grammar_evo.search.store_files import discard_partial
 from grammar_evo.spec.build import built_from, problem_of
 
 ENUMERATION_DIR = "enumeration"
+DECODED = "decoded.checkpoint"
+"""The decoding so far (:class:`~grammar_evo.search.decoding.DecodeCheckpoint`), in the run
+directory until the enumeration completes: a resumed enumeration decodes only the rest."""
 LARGE_ENUMERATION_GENES = 24
 """Past this many genes (2^24 genomes, hours of decoding), enumerating needs ``allow_large``."""
 
@@ -157,7 +161,8 @@ def _enumerate(
 ) -> tuple[int, Counter]:
     """Decode, evaluate and store every design; return the evaluator calls and the invalid
     genomes by reason."""
-    found = decode_all(problem.space, executor)
+    checkpoint = enumeration_dir(config) / DECODED
+    found = decode_all(problem.space, executor, checkpoint=checkpoint)
     reps = found.representatives()
     n = problem.space.n_genes
     progress.start(f"{config.name} enumeration", None, len(reps))
@@ -185,4 +190,5 @@ def _enumerate(
         unique_designs=len(reps),
         invalid=invalid,
     )
+    checkpoint.unlink()  # every genome is in the store now
     return evaluations.n_calls, invalid
