@@ -199,3 +199,17 @@ def test_point_loads_keep_only_the_symmetries_mapping_them_onto_loads_of_their_f
     # the evaluator's config carries them to the design key's anchoring
     config = pillow_config(point_loads=((2.0, 5.0, 1.0), (8.0, 5.0, 2.0)))
     assert PlanAnchors.of(config).symmetries == differ
+
+
+@pytest.mark.parametrize(
+    "options, expected",
+    [
+        ({"point_loads": ((0.0, 0.0, np.inf),)}, r"point_loads\[0\] must be three finite"),
+        ({"support_points": ((0.0, 0.0), (0.0, np.nan))}, r"support_points\[1\] must be a finite"),
+        ({"support_points": ((0.0, 0.0),), "support_tolerance": 0.0}, "support_tolerance must"),
+    ],
+)
+def test_evaluator_configs_refuse_bad_points(options, expected):
+    for config in (GRIDSHELL, PILLOW):
+        with pytest.raises(ValueError, match=expected):
+            dataclasses.replace(config, **options)

@@ -42,7 +42,11 @@ import numpy as np
 from grammar_evo.errors import GeometryError
 from grammar_evo.evaluators.core import Evaluator, Stages
 from grammar_evo.evaluators.plan import check_pin, relaxed_plan
-from grammar_evo.evaluators.supports import SUPPORT_TOLERANCE, check_supports, point_supports
+from grammar_evo.evaluators.supports import (
+    SUPPORT_TOLERANCE,
+    check_support_points,
+    point_supports,
+)
 from grammar_evo.geometry.areas import tributary_areas
 from grammar_evo.geometry.curves import BoundaryCurve, Ellipse
 from grammar_evo.geometry.dense import DenseMesh
@@ -105,7 +109,7 @@ class GridshellConfig:
     def __post_init__(self) -> None:
         check_pin(self.pin)
         check_point_loads(self.point_loads)
-        check_supports("loops", self.support_points, self.support_tolerance)
+        check_support_points(self.support_points, self.support_tolerance)
         if not self.force_density > 0:
             raise ValueError(f"force_density must be positive, got {self.force_density}")
         if not (np.isfinite(self.load) and self.load > 0):

@@ -20,17 +20,22 @@ SUPPORT_MODES = ("corners", "boundary", "loops", "points")
 """The base set of supported nodes; ``"points"``: none, only the support points."""
 SUPPORT_TOLERANCE = 0.5
 """How far (m) the node nearest a support point may be by default: more than half the
-diagonal of a dense face (about 0.45 m square on the paper's problems at 500 faces)."""
+diagonal of a dense face (0.45 to 0.5 m square on the paper's problems at 500 faces)."""
 
 
 def check_supports(mode: str, points: Sequence[Sequence[float]], tolerance: float) -> None:
     """Raise ValueError unless ``mode`` is one of :data:`SUPPORT_MODES`, ``"points"`` comes
-    with at least one point, every point is a finite plan point and ``tolerance`` a positive,
-    finite distance."""
+    with at least one point, and the points pass :func:`check_support_points`."""
     if mode not in SUPPORT_MODES:
         raise ValueError(f"supports must be one of {SUPPORT_MODES}, got {mode!r}")
     if mode == "points" and not points:
         raise ValueError("supports = 'points' needs at least one support point")
+    check_support_points(points, tolerance)
+
+
+def check_support_points(points: Sequence[Sequence[float]], tolerance: float) -> None:
+    """Raise ValueError unless every point is a finite plan point and ``tolerance`` a
+    positive, finite distance."""
     for i, p in enumerate(points):
         if len(p) != 2 or not all(
             isinstance(x, (int, float, np.number)) and not isinstance(x, bool) and math.isfinite(x)
