@@ -10,17 +10,20 @@ iterations leave millimetres of warp and 10⁴ still do not reach 0.1 mm on ever
 deviation and the curvature it leaves measure the iteration budget.
 
 :func:`planarise` solves for that limit directly: ``min Σ_v m_v |y_v - x_v|²`` subject to one
-planarity constraint per quad, by Gauss–Newton steps on the constraints (each step the
-least-norm correction of the linearised constraints, one banded Cholesky solve of the quads'
-``J W⁻¹ Jᵀ``), from the start ``x``. The constraint of quad ``p0 p1 p2 p3`` is the signed
-distance between the lines of its diagonals, ``det(p1 - p0, p2 - p0, p3 - p0) / |d1 × d2|``
-(the ``dL`` of the curvature metric). Fixed vertices stay put; triangles are planar and take
-no part. Where the constraints cannot all be met (a quad of four fixed vertices off a plane,
-or contradictory constraints) the regularised steps settle on a least-squares compromise and
-the warp left is reported. The constraints are not convex: where a quad has three held
-vertices on a planar boundary, its plane is that of the boundary, and so, one after another,
-are those of its neighbours along it; such designs converge slowly and may have several
-nearby planar meshes, of which the steps find the one their path leads to.
+planarity constraint per quad, from the start ``x``: a few Gauss–Newton steps (each the
+least-norm correction of the linearised constraints, one banded Cholesky solve of the quads' ``J
+W⁻¹ Jᵀ``), then Newton steps that add the constraints' curvature, solved by conjugate gradients
+preconditioned with that same factorisation, in a trust region. The constraint of quad ``p0 p1
+p2 p3`` is the signed distance between the lines of its diagonals, ``det(p1 - p0, p2 - p0, p3 -
+p0) / |d1 × d2|`` (the ``dL`` of the curvature metric). Fixed vertices stay put; triangles are
+planar and take no part. Where the constraints cannot all be met (a quad of four fixed vertices
+off a plane, or contradictory constraints) the regularised steps settle on a least-squares
+compromise and the warp left is reported. The constraints are not convex: where a quad has three
+held vertices on a planar boundary, its plane is that of the boundary, and so, one after
+another, are those of its neighbours along it; such designs may have several nearby planar
+meshes (a symmetric design's symmetric one can be a saddle between two mirrored minima), of
+which the steps find the one their path leads to. The trust region keeps the Newton steps on
+that path, and their negative-curvature test off the saddles.
 
 The warp of a quad is the largest distance of its vertices to its least-squares plane (through
 its vertex centroid, normal to the direction of least variance). The plane fits are batched:
@@ -42,6 +45,18 @@ from grammar_evo.linalg.cholesky import BandedPattern
 
 _HISTORY = 6
 """Iterates mixed by the Anderson acceleration of the Gauss–Newton steps."""
+_GAUSS_NEWTON_STEPS = 3
+"""Gauss–Newton steps before the curvature of the constraints enters the steps."""
+_NEWTON_ITERATIONS = 50
+"""Cap on the conjugate-gradient iterations of one Newton step."""
+_NEWTON_FORCING = 0.1
+"""Largest residual reduction asked of a Newton step's conjugate gradients."""
+_DIVERGED = 1e3
+"""A Gauss–Newton step this many times the shortest so far ends the Newton steps."""
+_TRUST = (4.0, 1.0, 64.0)
+"""Trust region of the Newton corrections, in the W-norm relative to their Gauss–Newton step:
+the first, and the bounds of its adaptation (doubled after a Newton step that shortens the
+next Gauss–Newton step, halved after one that lengthens it)."""
 
 
 @dataclass(frozen=True)
@@ -51,10 +66,8 @@ class PlanariseConfig:
     Attributes
     ----------
     iterations : int
-        Budget of Gauss–Newton steps (the gridshell designs reach the warp tolerance in 5 to
-        40 and the step tolerance in 30 to 150 when their corner panels, with three vertices
-        held, tie the first ring of panels to the ground plane; a design still moving when
-        the budget is spent reports its warp).
+        Budget of steps (the gridshell designs reach the step tolerance in 5 to 21; a design
+        still moving when the budget is spent reports its warp).
     tolerance : float
         Accepted warp (length units): the result is ``converged`` when every quad vertex is
         within ``tolerance`` of its face's least-squares plane.
@@ -236,7 +249,9 @@ class _Constraints:
             m, np.r_[rows, np.arange(m)], np.r_[cols, np.arange(m)], order=order
         )
         self.moved, self.first = vertex[first], first
+        self.group = np.repeat(np.arange(first.size), size)  # moved vertex of each incidence
         self.inv_moved_weight = 1.0 / weight[self.moved]
+        self.n = len(moving)
 
     def gradients(self, xyz_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Constraint values (k,) and gradients (3, 4 k) at ``xyz_t`` (3, n): the gradient
@@ -258,11 +273,24 @@ class _Constraints:
         for i in range(3):
             grads[i, 1], grads[i, 2], grads[i, 3] = g1[i] * scale, g2[i] * scale, g3[i] * scale
             grads[i, 0] = -(grads[i, 1] + grads[i, 2] + grads[i, 3])
+        self.edges = (np.stack([ax, ay, az]), np.stack([bx, by, bz]), np.stack([cx, cy, cz]))
+        self.scale = scale
         return volume * scale, grads.reshape(3, -1)
 
-    def step(self, y_t: np.ndarray, start_t: np.ndarray) -> np.ndarray:
-        """The Gauss–Newton iterate after ``y_t`` (3, n): ``start - W⁻¹ Jᵀ λ`` with
-        ``J W⁻¹ Jᵀ λ = c(y) + J (start - y)``, on the moving vertices."""
+    def step(
+        self, y_t: np.ndarray, start_t: np.ndarray, trust: float = 0.0
+    ) -> tuple[np.ndarray, float]:
+        """The iterate after ``y_t`` (3, n) on the moving vertices, and the W-norm of the
+        Gauss–Newton step from ``y_t``.
+
+        With ``trust`` 0, the Gauss–Newton iterate ``start - W⁻¹ Jᵀ λ`` with
+        ``J W⁻¹ Jᵀ λ = c(y) + J (start - y)``. Otherwise that step is corrected towards the
+        Newton step, whose Hessian adds the constraints' curvature ``Σ μ_q ∇²c_q`` to ``W``
+        (``μ = λ``, the Gauss–Newton multipliers): projected conjugate gradients in the null
+        space of ``J`` (Gould, Hribar and Nocedal 2001), preconditioned by ``W`` through the
+        factorisation already made, until the residual has shrunk by :data:`_NEWTON_FORCING`
+        or the correction reaches ``trust`` times the Gauss–Newton step.
+        """
         c, grads = self.gradients(y_t)
         g = np.take(grads, self.slot, axis=1)  # (3, i): the gradient at each incidence
         gap = np.take(start_t - y_t, self.vertex, axis=1)
@@ -276,12 +304,115 @@ class _Constraints:
         m = self.active.size
         # a small ridge keeps dependent or unmeetable constraints from blowing the step up
         ridge = np.full(m, 1e-12 * (coupling[self.diagonal].sum() / m if m else 1.0) + 1e-300)
-        lam = self.pattern.factorise(np.r_[coupling, ridge]).solve(rhs)
+        factor = self.pattern.factorise(np.r_[coupling, ridge])
+        lam = factor.solve(rhs)
         # the incidences come grouped by vertex: their pushes add up group by group
         push = np.add.reduceat(g * lam[self.row], self.first, axis=1)
         out = start_t.copy()
         out[:, self.moved] -= push * self.inv_moved_weight
-        return out
+        d0 = out[:, self.moved] - y_t[:, self.moved]
+        size = float(np.sqrt(np.vdot(d0, d0 / self.inv_moved_weight)))
+        if trust > 0:
+            mu = np.zeros(len(self.scale))
+            mu[self.active] = lam * self.scale[self.active]
+            out[:, self.moved] += self._curvature_correction(d0, mu, g, factor, trust * size)
+        return out, size
+
+    def _curvature(self, mu: np.ndarray) -> np.ndarray:
+        """The blocks (k, 12, 12) of ``Σ_q μ_q ∇²det_q`` over each quad's corner coordinates,
+        ``det_q = a · (b × c)`` with the edges ``a, b, c`` from corner 0 to corners 1, 2, 3.
+
+        The volume is affine in each corner, so the diagonal blocks vanish; block ``(i, j)``
+        is the cross-product matrix of ``w_ij`` (see :data:`_PAIRS`), with ``w_ji = -w_ij``.
+        """
+        a, b, c = self.edges
+        w = np.stack([b - c, c - a, a - b, -c, b, -a]) * mu  # (6, 3, k)
+        blocks = np.zeros((len(mu), 144))
+        blocks[:, _BLOCK_SLOT] = w.reshape(18, -1).T[:, _BLOCK_SOURCE] * _BLOCK_SIGN
+        return blocks.reshape(-1, 12, 12)
+
+    def _apply(self, blocks: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """The product of the curvature ``blocks`` with ``d`` (3, moved), on the moved
+        vertices."""
+        full = np.zeros((self.n, 3))
+        full[self.moved] = d.T
+        local = blocks @ full[self.quads_t.T].reshape(-1, 12, 1)  # (k, 12, 1)
+        per_corner = local.reshape(-1, 4, 3).transpose(2, 1, 0).reshape(3, -1)
+        return np.add.reduceat(np.take(per_corner, self.slot, axis=1), self.first, axis=1)
+
+    def _curvature_correction(
+        self, d0: np.ndarray, mu: np.ndarray, g: np.ndarray, factor, radius: float
+    ) -> np.ndarray:
+        """The correction ``e`` (``J e = 0``) of the Gauss–Newton step ``d0`` (3, moved)
+        towards the solution of ``(W + M) (d0 + e) + Jᵀ λ' = W (start - y)``, ``M`` the
+        curvature, within a trust region ``|e|_W <= radius`` (Steihaug's conjugate
+        gradients: a direction of non-positive curvature, or one leaving the region, is
+        followed to its boundary). Near a saddle or a nearly flat valley the Newton step is
+        far longer than the Gauss–Newton one and would leap to another, farther planar mesh.
+        """
+        weight = 1.0 / self.inv_moved_weight
+        m = self.active.size
+
+        def project(r: np.ndarray) -> np.ndarray:
+            # W⁻¹ r minus its part in the range of W⁻¹ Jᵀ
+            u = r * self.inv_moved_weight
+            ju = np.bincount(self.row, np.einsum("ij,ij->j", g, u[:, self.group]), m)
+            t = factor.solve(ju)
+            return u - np.add.reduceat(g * t[self.row], self.first, axis=1) * (
+                self.inv_moved_weight
+            )
+
+        def to_boundary(e: np.ndarray, p: np.ndarray) -> np.ndarray:
+            # the τ >= 0 with |e + τ p|_W = radius
+            pp, ep = float(np.vdot(p, weight * p)), float(np.vdot(e, weight * p))
+            ee = float(np.vdot(e, weight * e))
+            tau = (np.sqrt(max(ep * ep + pp * (radius2 - ee), 0.0)) - ep) / pp
+            return e + tau * p
+
+        radius2 = radius * radius
+        blocks = self._curvature(mu)
+        e = np.zeros_like(d0)
+        r = self._apply(blocks, d0)
+        z = project(r)
+        p = -z
+        rz = rz0 = float(np.vdot(r, z))
+        for _ in range(_NEWTON_ITERATIONS):
+            if not rz > _NEWTON_FORCING**2 * rz0:
+                break
+            hp = weight * p + self._apply(blocks, p)
+            curvature = float(np.vdot(p, hp))
+            if not curvature > 0:
+                return to_boundary(e, p)
+            alpha = rz / curvature
+            step = e + alpha * p
+            if float(np.vdot(step, weight * step)) > radius2:
+                return to_boundary(e, p)
+            e = step
+            r = r + alpha * hp
+            z = project(r)
+            rz, previous = float(np.vdot(r, z)), rz
+            p = -z + (rz / previous) * p
+        return e
+
+
+def _block_layout() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where the cross-product matrices of the pair vectors go in a quad's 12 × 12 block."""
+    slot, source, sign = [], [], []
+    # [w]× has (x, y) = -w_z, (x, z) = w_y, (y, z) = -w_x and the skew mirrors
+    entries = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 2, 0, -1.0))
+    for pair, (i, j) in enumerate(_PAIRS):
+        for r, col, comp, sgn in entries:
+            for (u, v), s in (((i, j), sgn), ((j, i), -sgn)):
+                # block (u, v) holds [w]× for (i, j) and its transpose -[w]× for (j, i)
+                slot += [(3 * u + r) * 12 + 3 * v + col, (3 * u + col) * 12 + 3 * v + r]
+                source += [3 * pair + comp] * 2
+                sign += [s, -s]
+    return np.array(slot), np.array(source), np.array(sign)
+
+
+_PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
+"""Corner pairs of a quad, in the order of the pair vectors of ``_Constraints._curvature``."""
+_BLOCK_SLOT, _BLOCK_SOURCE, _BLOCK_SIGN = _block_layout()
 
 
 def planarise(
@@ -289,9 +420,15 @@ def planarise(
 ) -> PlanariseResult:
     """Return the nearest mesh to ``mesh`` whose quads are planar (see the module docstring).
 
-    The Gauss–Newton iterates are Anderson-mixed (the plain iteration contracts by about
-    0.6 per step near the solution on the gridshell designs; mixed, it reaches 1e-10 of the
-    mesh size in about 20 steps), the mixing restarted whenever a step grows.
+    The first :data:`_GAUSS_NEWTON_STEPS` Gauss–Newton iterates are Anderson-mixed (the
+    mixing restarted whenever a step grows); Newton steps follow, with the constraints'
+    curvature in a trust region (see :meth:`_Constraints.step`). The plain Gauss–Newton
+    iteration contracts by ``1 - θ`` along each eigenvector of the reduced Hessian relative to
+    ``W``; on the gridshell designs ``θ`` spans 0.04 to 2.1, so some modes crawl and others
+    oscillate with growing amplitude, and 40 mixed steps left several designs short of the
+    solution. Newton steps reach 1e-10 of the mesh size in 5 to 20 steps. Should they run
+    away (constraints that cannot all be met), the iteration returns to the iterate closest
+    to a solution and continues on mixed Gauss–Newton steps.
 
     Parameters
     ----------
@@ -321,13 +458,31 @@ def planarise(
         stop = config.step_tolerance * float(np.linalg.norm(np.ptp(start, axis=0)))
         mixer = AndersonMixer(_HISTORY)
         y_t, best = start_t, np.inf
+        trust, previous, closest, allowed = _TRUST[0], np.inf, (np.inf, y_t), True
         while done < config.iterations:
+            newton = allowed and done >= _GAUSS_NEWTON_STEPS
             done += 1
-            after = system.step(y_t, start_t)
+            after, size = system.step(y_t, start_t, trust if newton else 0.0)
+            if newton and size > _DIVERGED * closest[0]:
+                # the Newton steps are running away (constraints that cannot all be met):
+                # back to the iterate closest to a solution, on Gauss–Newton steps alone
+                allowed, y_t = False, closest[1]
+                mixer.reset()
+                continue
+            if size < closest[0]:
+                closest = (size, y_t)
+            if newton and done > _GAUSS_NEWTON_STEPS + 1:
+                # the Gauss–Newton step measures how far the last Newton step left to go
+                trust = (
+                    min(2.0 * trust, _TRUST[2]) if size < previous else max(0.5 * trust, _TRUST[1])
+                )
+            previous = size
             moved = float(np.abs(after - y_t).max())
-            if moved <= stop:
+            if moved <= stop or newton:
                 y_t = after
-                break
+                if moved <= stop:
+                    break
+                continue
             if moved > best:
                 # the mixing went astray: restart it from the plain step (the constraints
                 # are not convex: mixing through a growing step can leap to another, farther
