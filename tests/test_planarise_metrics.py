@@ -257,3 +257,51 @@ def test_gridshell_supermesh_reaches_the_tolerance_that_projections_did_not():
     warp = svd_warps(flat.vertices, quads).max()
     assert warp <= 1e-4 and evaluation.metrics["W"] == pytest.approx(warp, abs=1e-9)
     assert quad_warps(flat.vertices, quads).max() == pytest.approx(warp, abs=1e-12)
+
+
+def test_newton_curvature_is_the_hessian_of_the_volumes():
+    # the curvature blocks against central differences of the volumes' gradient, written out
+    # with numpy's cross products
+    from grammar_evo.geometry.planarise import _Constraints
+
+    rng = np.random.default_rng(3)
+    mesh = densify(grid(2, 2, (4.0, 4.0)), 3)
+    xyz = mesh.vertices + rng.normal(0.0, 0.1, mesh.vertices.shape)
+    quads = np.ascontiguousarray(mesh.faces)
+    count = np.bincount(quads.reshape(-1), minlength=mesh.n_vertices).astype(float)
+    system = _Constraints(quads, ~mesh.boundary_mask, count)
+    system.gradients(np.ascontiguousarray(xyz.T))
+    mu = rng.normal(size=len(quads))
+    d = rng.normal(size=(3, system.moved.size))
+    product = system._apply(system._curvature(mu), d)
+
+    def weighted_gradient(points):
+        p = points[quads]
+        a, b, c = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0], p[:, 3] - p[:, 0]
+        ga, gb, gc = np.cross(b, c), np.cross(c, a), np.cross(a, b)
+        out = np.zeros_like(points)
+        for corner, g in ((0, -(ga + gb + gc)), (1, ga), (2, gb), (3, gc)):
+            np.add.at(out, quads[:, corner], mu[:, None] * g)
+        return out
+
+    step = np.zeros_like(xyz)
+    step[system.moved] = d.T
+    h = 1e-6
+    fd = (weighted_gradient(xyz + h * step) - weighted_gradient(xyz - h * step)) / (2 * h)
+    assert np.abs(fd[system.moved].T - product).max() < 1e-7 * np.abs(product).max()
+
+
+def test_newton_steps_reach_the_gauss_newton_limit_in_fewer_steps(monkeypatch):
+    # with the boundary held, the Newton steps reach planarity (checked by SVD) and the same
+    # planar mesh as the Gauss–Newton iteration alone, whose fixed points are the nearest
+    # mesh's optimality conditions, run to a tighter tolerance
+    import importlib
+
+    planarise_module = importlib.import_module("grammar_evo.geometry.planarise")
+    dome = spherical_dome(3, 4)
+    result = planarise(dome)
+    assert result.converged and svd_warps(result.mesh.vertices, dome.faces).max() <= 1e-9
+    monkeypatch.setattr(planarise_module, "_GAUSS_NEWTON_STEPS", 10**6)
+    plain = planarise(dome, PlanariseConfig(iterations=400, step_tolerance=1e-13))
+    assert plain.converged and plain.iterations > 2 * result.iterations
+    assert np.abs(plain.mesh.vertices - result.mesh.vertices).max() < 1e-8
