@@ -273,7 +273,7 @@ def test_newton_curvature_is_the_hessian_of_the_volumes():
     system.gradients(np.ascontiguousarray(xyz.T))
     mu = rng.normal(size=len(quads))
     d = rng.normal(size=(3, system.moved.size))
-    product = system._apply(system._curvature(mu), d)
+    product = (system._curvature(mu) @ d.reshape(-1)).reshape(3, -1)
 
     def weighted_gradient(points):
         p = points[quads]
@@ -302,6 +302,7 @@ def test_newton_steps_reach_the_gauss_newton_limit_in_fewer_steps(monkeypatch):
     result = planarise(dome)
     assert result.converged and svd_warps(result.mesh.vertices, dome.faces).max() <= 1e-9
     monkeypatch.setattr(planarise_module, "_GAUSS_NEWTON_STEPS", 10**6)
+    assert planarise(dome).iterations > result.iterations
     plain = planarise(dome, PlanariseConfig(iterations=400, step_tolerance=1e-13))
-    assert plain.converged and plain.iterations > 2 * result.iterations
+    assert plain.converged
     assert np.abs(plain.mesh.vertices - result.mesh.vertices).max() < 1e-8

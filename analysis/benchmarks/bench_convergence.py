@@ -1,8 +1,9 @@
 """Do the metrics measure the designs, not the solvers? (Not a timed test.)
 
-For the two paper problems and a scalable member (``scale``, g = 12), decodes the genomes
-(all of them, or a random sample of ``--genomes``), groups them by design key, and evaluates
-the design of each of up to ``--pairs`` genomes per key. It prints:
+For the two paper problems and a scalable member of each (``scale`` and ``scale_gridshell``,
+both g = 12), decodes the genomes (all of them, or a random sample of ``--genomes``), groups
+them by design key, and evaluates the design of each of up to ``--pairs`` genomes per key. It
+prints:
 
 * the spread of each metric within a design: the largest relative difference
   ``|a - b| / max(|a|, |b|)`` between genomes of one key, separately for the genomes whose
@@ -10,7 +11,8 @@ the design of each of up to ``--pairs`` genomes per key. It prints:
   solvers can tell them apart; target at most 1e-6) and for all genomes of a key (their
   coarse positions may differ: the placement, not the solvers, sets that spread);
 * the designs' order by every metric against a solver ten times tighter (relaxation and
-  planarisation tolerances, second-order tolerance): Kendall's tau, and the swapped pairs;
+  planarisation tolerances, second-order tolerance): Kendall's tau, the swapped pairs and the
+  largest relative change (absolute for the warp ``W``, rounding-level once converged);
 * how many designs leave planarisation warp above its tolerance (the gridshell's ``W``) and
   how many relaxations hit their iteration cap (invalid with a stable reason).
 
@@ -32,7 +34,16 @@ from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import as_genome, decode
 from grammar_evo.mesh.quadmesh import QuadMesh
 
-PROBLEMS = (("gridshell", {}), ("pillow", {}), ("scale", {"g": 12}))
+PROBLEMS = (
+    ("gridshell", {}),
+    ("pillow", {}),
+    ("scale", {"g": 12}),
+    ("scale_gridshell", {"g": 12}),
+)
+
+
+ABSOLUTE = ("W",)
+"""Metrics compared by their absolute change: the warp left is rounding once converged."""
 
 
 def tighter(evaluator, factor: float = 10.0):
@@ -139,11 +150,17 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
         a = np.array([reps[k][1].metrics[m] for k in keep])
         b = np.array([tight_evals[k].metrics[m] for k in keep])
         tau = kendalltau(a, b).statistic if len(keep) > 1 else 1.0
-        change = float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300))) if keep else 0.0
         swapped = swaps(a, b)
+        if m in ABSOLUTE:
+            # a converged warp is rounding (1e-12 m): only its absolute change means anything
+            change = float(np.max(np.abs(a - b))) if keep else 0.0
+            size = f"largest absolute change {change:.1e} {evaluator.units[m]}"
+        else:
+            change = float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300))) if keep else 0.0
+            size = f"largest relative change {change:.1e}"
         print(
-            f"  {m}: Kendall tau against a 10x tighter solver {tau:.6f}, largest relative "
-            f"change {change:.1e}, swaps {swapped if swapped else 'none'}"
+            f"  {m}: Kendall tau against a 10x tighter solver {tau:.6f}, {size}, "
+            f"swaps {swapped if swapped else 'none'}"
         )
 
 

@@ -38,6 +38,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 
 from grammar_evo.geometry.anderson import AndersonMixer
 from grammar_evo.geometry.dense import DenseMesh
@@ -46,14 +47,17 @@ from grammar_evo.linalg.cholesky import BandedPattern
 _HISTORY = 6
 """Iterates mixed by the Anderson acceleration of the Gauss–Newton steps."""
 _GAUSS_NEWTON_STEPS = 3
-"""Gauss–Newton steps before the curvature of the constraints enters the steps."""
+"""Fewest mixed Gauss–Newton steps before the curvature of the constraints enters the steps."""
+_NEWTON_START = 3e-4
+"""Newton steps start once a mixed Gauss–Newton step moves no vertex more than this times the
+diagonal of the bounding box: farther out the multipliers, hence the curvature, are poor."""
 _NEWTON_ITERATIONS = 50
 """Cap on the conjugate-gradient iterations of one Newton step."""
 _NEWTON_FORCING = 0.1
 """Largest residual reduction asked of a Newton step's conjugate gradients."""
 _DIVERGED = 1e3
 """A Gauss–Newton step this many times the shortest so far ends the Newton steps."""
-_TRUST = (4.0, 1.0, 64.0)
+_TRUST = (2.0, 1.0, 32.0)
 """Trust region of the Newton corrections, in the W-norm relative to their Gauss–Newton step:
 the first, and the bounds of its adaptation (doubled after a Newton step that shortens the
 next Gauss–Newton step, halved after one that lengthens it)."""
@@ -252,6 +256,8 @@ class _Constraints:
         self.group = np.repeat(np.arange(first.size), size)  # moved vertex of each incidence
         self.inv_moved_weight = 1.0 / weight[self.moved]
         self.n = len(moving)
+        self._hessian: tuple[np.ndarray, ...] | None = None
+        self._jacobian: tuple[np.ndarray, ...] | None = None
 
     def gradients(self, xyz_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Constraint values (k,) and gradients (3, 4 k) at ``xyz_t`` (3, n): the gradient
@@ -318,27 +324,41 @@ class _Constraints:
             out[:, self.moved] += self._curvature_correction(d0, mu, g, factor, trust * size)
         return out, size
 
-    def _curvature(self, mu: np.ndarray) -> np.ndarray:
-        """The blocks (k, 12, 12) of ``Σ_q μ_q ∇²det_q`` over each quad's corner coordinates,
-        ``det_q = a · (b × c)`` with the edges ``a, b, c`` from corner 0 to corners 1, 2, 3.
+    def _curvature(self, mu: np.ndarray) -> sp.csr_matrix:
+        """``Σ_q μ_q ∇²det_q`` on the moved vertices' coordinates (index ``r · moved + i`` for
+        coordinate ``r`` of moved vertex ``i``), ``det_q = a · (b × c)`` with the edges
+        ``a, b, c`` from corner 0 to corners 1, 2, 3.
 
-        The volume is affine in each corner, so the diagonal blocks vanish; block ``(i, j)``
-        is the cross-product matrix of ``w_ij`` (see :data:`_PAIRS`), with ``w_ji = -w_ij``.
+        The volume is affine in each corner, so the blocks of a corner with itself vanish;
+        block ``(i, j)`` is the cross-product matrix of ``w_ij`` (see :data:`_PAIRS`), with
+        ``w_ji = -w_ij``.
         """
+        if self._hessian is None:
+            self._hessian = self._hessian_layout()
+        indptr, indices, source, sign = self._hessian
         a, b, c = self.edges
         w = np.stack([b - c, c - a, a - b, -c, b, -a]) * mu  # (6, 3, k)
-        blocks = np.zeros((len(mu), 144))
-        blocks[:, _BLOCK_SLOT] = w.reshape(18, -1).T[:, _BLOCK_SOURCE] * _BLOCK_SIGN
-        return blocks.reshape(-1, 12, 12)
+        values = w.reshape(18, -1).T.reshape(-1)[source] * sign
+        size = 3 * self.moved.size
+        return sp.csr_matrix((values, indices, indptr), shape=(size, size))
 
-    def _apply(self, blocks: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """The product of the curvature ``blocks`` with ``d`` (3, moved), on the moved
-        vertices."""
-        full = np.zeros((self.n, 3))
-        full[self.moved] = d.T
-        local = blocks @ full[self.quads_t.T].reshape(-1, 12, 1)  # (k, 12, 1)
-        per_corner = local.reshape(-1, 4, 3).transpose(2, 1, 0).reshape(3, -1)
-        return np.add.reduceat(np.take(per_corner, self.slot, axis=1), self.first, axis=1)
+    def _hessian_layout(self) -> tuple[np.ndarray, ...]:
+        """The curvature's CSR pattern (rows in order, duplicates summed by the products)
+        and, per entry, its pair-vector component and sign."""
+        nm, k = self.moved.size, self.quads_t.shape[1]
+        where = np.full(self.n, -1)
+        where[self.moved] = np.arange(nm)
+        corner = where[self.quads_t.T]  # (k, 4)
+        u, r = divmod(_BLOCK_SLOT // 12, 3)
+        v, col = divmod(_BLOCK_SLOT % 12, 3)
+        keep = (corner[:, u] >= 0) & (corner[:, v] >= 0)  # (k, 72)
+        rows = (r * nm + corner[:, u])[keep]
+        cols = (col * nm + corner[:, v])[keep]
+        source = (18 * np.arange(k)[:, None] + _BLOCK_SOURCE)[keep]
+        sign = np.broadcast_to(_BLOCK_SIGN, keep.shape)[keep]
+        order = np.argsort(rows, kind="stable")
+        indptr = np.r_[0, np.cumsum(np.bincount(rows, minlength=3 * nm))]
+        return indptr, cols[order], source[order], sign[order]
 
     def _curvature_correction(
         self, d0: np.ndarray, mu: np.ndarray, g: np.ndarray, factor, radius: float
@@ -353,14 +373,22 @@ class _Constraints:
         weight = 1.0 / self.inv_moved_weight
         m = self.active.size
 
+        if self._jacobian is None:
+            by_row = np.argsort(self.row, kind="stable")
+            columns = (np.arange(3)[:, None] * self.moved.size + self.group[by_row]).T
+            indptr = np.r_[0, np.cumsum(3 * np.bincount(self.row, minlength=m))]
+            self._jacobian = (by_row, columns.reshape(-1), indptr)
+        by_row, columns, indptr = self._jacobian
+        jacobian = sp.csr_matrix(
+            (g[:, by_row].T.reshape(-1), columns, indptr), shape=(m, 3 * self.moved.size)
+        )
+        transposed = jacobian.T
+
         def project(r: np.ndarray) -> np.ndarray:
             # W⁻¹ r minus its part in the range of W⁻¹ Jᵀ
             u = r * self.inv_moved_weight
-            ju = np.bincount(self.row, np.einsum("ij,ij->j", g, u[:, self.group]), m)
-            t = factor.solve(ju)
-            return u - np.add.reduceat(g * t[self.row], self.first, axis=1) * (
-                self.inv_moved_weight
-            )
+            t = factor.solve(jacobian @ u.reshape(-1))
+            return u - (transposed @ t).reshape(3, -1) * self.inv_moved_weight
 
         def to_boundary(e: np.ndarray, p: np.ndarray) -> np.ndarray:
             # the τ >= 0 with |e + τ p|_W = radius
@@ -370,16 +398,20 @@ class _Constraints:
             return e + tau * p
 
         radius2 = radius * radius
-        blocks = self._curvature(mu)
+        curvature_matrix = self._curvature(mu)
+
+        def hessian(v: np.ndarray) -> np.ndarray:
+            return (curvature_matrix @ v.reshape(-1)).reshape(3, -1)
+
         e = np.zeros_like(d0)
-        r = self._apply(blocks, d0)
+        r = hessian(d0)
         z = project(r)
         p = -z
         rz = rz0 = float(np.vdot(r, z))
         for _ in range(_NEWTON_ITERATIONS):
             if not rz > _NEWTON_FORCING**2 * rz0:
                 break
-            hp = weight * p + self._apply(blocks, p)
+            hp = weight * p + hessian(p)
             curvature = float(np.vdot(p, hp))
             if not curvature > 0:
                 return to_boundary(e, p)
@@ -458,24 +490,27 @@ def planarise(
         stop = config.step_tolerance * float(np.linalg.norm(np.ptp(start, axis=0)))
         mixer = AndersonMixer(_HISTORY)
         y_t, best = start_t, np.inf
-        trust, previous, closest, allowed = _TRUST[0], np.inf, (np.inf, y_t), True
+        diagonal = float(np.linalg.norm(np.ptp(start, axis=0)))
+        trust, previous, closest = _TRUST[0], np.inf, (np.inf, y_t)
+        newton, allowed, moved = False, True, np.inf
         while done < config.iterations:
-            newton = allowed and done >= _GAUSS_NEWTON_STEPS
+            newton = newton or (
+                allowed and done >= _GAUSS_NEWTON_STEPS and moved <= _NEWTON_START * diagonal
+            )
             done += 1
             after, size = system.step(y_t, start_t, trust if newton else 0.0)
             if newton and size > _DIVERGED * closest[0]:
                 # the Newton steps are running away (constraints that cannot all be met):
-                # back to the iterate closest to a solution, on Gauss–Newton steps alone
-                allowed, y_t = False, closest[1]
+                # back to the iterate closest to a solution, on mixed Gauss–Newton steps
+                newton, allowed, y_t, moved = False, False, closest[1], np.inf
                 mixer.reset()
                 continue
             if size < closest[0]:
                 closest = (size, y_t)
-            if newton and done > _GAUSS_NEWTON_STEPS + 1:
+            if newton:
                 # the Gauss–Newton step measures how far the last Newton step left to go
-                trust = (
-                    min(2.0 * trust, _TRUST[2]) if size < previous else max(0.5 * trust, _TRUST[1])
-                )
+                grow = size < previous
+                trust = min(2.0 * trust, _TRUST[2]) if grow else max(0.5 * trust, _TRUST[1])
             previous = size
             moved = float(np.abs(after - y_t).max())
             if moved <= stop or newton:
