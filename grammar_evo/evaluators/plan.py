@@ -1,7 +1,10 @@
-"""The stages both evaluators share: densify the coarse mesh, relax it on its boundary curve
-(in plan, or on a surface patch), and reject folded patterns and unfinished relaxations."""
+"""The stages both evaluators share: densify the coarse mesh, relax it on its boundary curves
+(the outer one and one per hole; in plan, or on a surface patch), and reject folded patterns
+and unfinished relaxations."""
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -35,8 +38,10 @@ def relaxed_plan(
     pin: str,
     reject_concave: bool,
     surface: BezierPatch | None = None,
+    holes: Sequence[BoundaryCurve] = (),
 ) -> RelaxResult:
-    """Densify ``mesh`` and relax it on ``boundary`` (on ``surface`` if given), recording the
+    """Densify ``mesh`` and relax it on ``boundary`` and its inner boundaries on ``holes``
+    (see :func:`~grammar_evo.geometry.relax.relax`; on ``surface`` if given), recording the
     stages "densify" and "relax".
 
     Raises
@@ -45,7 +50,8 @@ def relaxed_plan(
         If the relaxation did not reach its tolerance within its budget, or the relaxed plan
         has inverted (or, with ``reject_concave``, concave) faces.
     GeometryError
-        If the boundary cannot be placed on the curve.
+        If a boundary cannot be placed on its curve, or the mesh has another number of inner
+        boundaries than ``holes`` (none given: they stay where they are).
     """
     with stages.stage("densify"):
         dense = densify(mesh, strip_density(mesh, target_faces))
@@ -57,7 +63,9 @@ def relaxed_plan(
             pinned = dense.coarse_vertices[sorted(mesh.boundary_vertices)]
         else:
             pinned = np.zeros(0, dtype=np.int64)
-        result = relax(dense, boundary, relax_config, pinned=pinned, surface=surface)
+        result = relax(
+            dense, boundary, relax_config, pinned=pinned, surface=surface, holes=tuple(holes)
+        )
     stages.keep("relaxed", result.mesh)
     stages.info.update(
         density=dense.density,

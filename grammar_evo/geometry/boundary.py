@@ -1,9 +1,10 @@
-"""Placing the outer boundary of a dense mesh on a boundary curve.
+"""Placing the boundary loops of a dense mesh on boundary curves.
 
 Every coarse vertex of the outer loop goes to its closest curve point, or to the curve corner
 it is assigned to; the ``d - 1`` dense vertices between two consecutive coarse vertices are
-spaced evenly in arc length between them. Sliding vertices are then kept between the pinned
-vertices on either side of them (:func:`slide_bounds`).
+spaced evenly in arc length between them (:func:`place_knots`, which
+:mod:`grammar_evo.geometry.holes` uses for the inner loops too). Sliding vertices are then
+kept between the pinned vertices on either side of them (:func:`slide_bounds`).
 """
 
 from __future__ import annotations
@@ -90,27 +91,50 @@ def place_boundary(
         curve, two of them land on the same point, or the corners cannot be assigned.
     """
     loop = outer_loop(mesh)
-    is_coarse = np.isin(loop, mesh.coarse_vertices)
-    coarse = np.flatnonzero(is_coarse)
+    coarse = np.flatnonzero(np.isin(loop, mesh.coarse_vertices))
     if coarse.size == 0:
         raise GeometryError("the outer boundary has no coarse vertex to place on the curve")
-    s = curve.project(mesh.vertices[loop[coarse], :2])
     corner_pos = _assign_corners(mesh, curve, loop, coarse, corner_vertices)
-    s[corner_pos] = curve.corners
-    corner_ids = loop[coarse[corner_pos]]
-    # start the loop at the first corner vertex (or any coarse vertex)
+    return place_knots(mesh, loop, coarse, corner_pos, curve)
+
+
+def place_knots(
+    mesh: DenseMesh,
+    loop: np.ndarray,
+    knots: np.ndarray,
+    corner_pos: np.ndarray,
+    curve: BoundaryCurve,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Place a counter-clockwise ``loop`` on ``curve``: the vertices at the increasing loop
+    positions ``knots`` at their closest curve points, those at ``knots[corner_pos]`` on the
+    curve's corners (in corner order; empty: none held there), the others evenly spaced in
+    arc length between.
+
+    Returns ``(loop, params, corner_ids)`` as :func:`place_boundary` does, the loop rolled
+    to start at the first corner vertex (or the first knot).
+
+    Raises
+    ------
+    GeometryError
+        If two knots land on the same curve point or they are not in order along the curve.
+    """
+    s = curve.project(mesh.vertices[loop[knots], :2])
+    if corner_pos.size:
+        s[corner_pos] = curve.corners
+    corner_ids = loop[knots[corner_pos]]
+    # start the loop at the first corner vertex (or any knot)
     first = int(corner_pos[0]) if corner_pos.size else 0
-    shift = int(coarse[first])
+    shift = int(knots[first])
     loop = np.roll(loop, -shift)
-    coarse = np.mod(np.roll(coarse, -first) - shift, loop.size)
+    knots = np.mod(np.roll(knots, -first) - shift, loop.size)
     s = np.roll(s, -first)
     length = curve.length
     gaps = np.mod(np.diff(np.append(s, s[0])), length)
-    if coarse.size == 1:
+    if knots.size == 1:
         gaps = np.array([length])
     if np.any(gaps <= 1e-9 * length):
         i = int(np.flatnonzero(gaps <= 1e-9 * length)[0])
-        a, b = loop[coarse[i]], loop[coarse[(i + 1) % coarse.size]]
+        a, b = loop[knots[i]], loop[knots[(i + 1) % knots.size]]
         raise GeometryError(
             f"coarse boundary vertices {a} and {b} land on the same point of the boundary curve"
         )
@@ -120,9 +144,11 @@ def place_boundary(
             f"the coarse boundary vertices wind {winding:.0f} times around the "
             "boundary curve: they are not in order along it"
         )
-    knots = np.concatenate([[s[0]], s[0] + np.cumsum(gaps)])
-    ends = np.append(coarse, loop.size)
-    params = np.interp(np.arange(loop.size), ends, knots)
+    params = np.interp(
+        np.arange(loop.size),
+        np.append(knots, loop.size),
+        np.concatenate([[s[0]], s[0] + np.cumsum(gaps)]),
+    )
     return loop, params, corner_ids
 
 

@@ -5,8 +5,9 @@ The outer boundary loop is placed on the curve (:func:`~grammar_evo.geometry.bou
 place_boundary`), then the mesh is smoothed to the fixed point of area-weighted Laplacian
 smoothing: every free vertex at the area-weighted mean ``Σ A_f c_f / Σ A_f`` of the centroids
 ``c_f`` of its faces, every sliding boundary vertex where the tangential part of the move to
-that mean vanishes, never past the pinned vertices on either side of it. Holes (other
-boundary loops) stay where they are.
+that mean vanishes, never past the pinned vertices on either side of it. Each inner boundary
+loop (a hole) given a curve of its own slides on it the same way, a vertex held on each of its
+corners (:mod:`grammar_evo.geometry.holes`); without one it stays where it is.
 
 Plain Jacobi smoothing needs over a thousand sweeps at 500 faces to settle within a millimetre
 (its slow modes are global), so :func:`relax` iterates a better map to the same fixed point:
@@ -45,6 +46,7 @@ from grammar_evo.geometry.areas import signed_plan_areas
 from grammar_evo.geometry.boundary import place_boundary, slide_bounds
 from grammar_evo.geometry.curves import BoundaryCurve
 from grammar_evo.geometry.dense import DenseMesh
+from grammar_evo.geometry.holes import LoopPlacement, match_holes, place_hole
 from grammar_evo.geometry.smoothing import SmoothingSystem
 from grammar_evo.geometry.surface import BezierPatch
 
@@ -119,6 +121,9 @@ class RelaxResult:
         :func:`orientation_defects`).
     concave : ndarray of int
         Faces, not inverted, with a reflex corner.
+    holes : tuple of LoopPlacement
+        The inner boundaries placed on their hole curves (empty when they stayed where they
+        were).
     """
 
     mesh: DenseMesh
@@ -131,6 +136,7 @@ class RelaxResult:
     pinned: np.ndarray
     inverted: np.ndarray
     concave: np.ndarray
+    holes: tuple[LoopPlacement, ...] = ()
 
 
 def orientation_defects(
@@ -164,9 +170,10 @@ def relax(
     config: RelaxConfig = RelaxConfig(),
     pinned: Sequence[int] = (),
     surface: BezierPatch | None = None,
+    holes: Sequence[BoundaryCurve] = (),
 ) -> RelaxResult:
-    """Return the relaxation of ``mesh`` with its outer boundary sliding on ``curve``, in plan
-    or, given ``surface``, on that surface.
+    """Return the relaxation of ``mesh`` with its outer boundary sliding on ``curve``, and
+    each inner boundary on its hole curve, in plan or, given ``surface``, on that surface.
 
     Parameters
     ----------
@@ -175,38 +182,52 @@ def relax(
     curve : BoundaryCurve
     config : RelaxConfig
     pinned : sequence of int
-        Dense vertices of the outer loop that stay where they are placed on the curve (in
-        addition to the corner vertices).
+        Dense boundary vertices that stay where they are placed on their curve (in addition
+        to the corner vertices).
     surface : BezierPatch, optional
         Relax on this height field (3D areas; the result lies on it) instead of in plan.
+    holes : sequence of BoundaryCurve
+        One curve per inner boundary (paired by :func:`~grammar_evo.geometry.holes.
+        match_holes`), on which it slides with a vertex held on each corner
+        (:func:`~grammar_evo.geometry.holes.place_hole`); empty: the inner boundaries stay
+        where they are.
 
     Raises
     ------
     GeometryError
-        From :func:`~grammar_evo.geometry.boundary.place_boundary`, for a pinned vertex off
-        the outer loop, or when the smoothing equations are singular. Inverted faces and a
-        spent budget are reported in the result, not raised.
+        From :func:`~grammar_evo.geometry.boundary.place_boundary` and
+        :func:`~grammar_evo.geometry.holes.place_hole`, for a pinned vertex off the
+        boundary, when the mesh has another number of inner boundaries than ``holes``, or
+        when the smoothing equations are singular. Inverted faces and a spent budget are
+        reported in the result, not raised.
     """
     loop, params, corner_ids = place_boundary(mesh, curve, config.corner_vertices)
+    rings = [LoopPlacement(curve, loop, params, corner_ids)]
+    if holes:
+        rings += [place_hole(mesh, ring, hole) for ring, hole in match_holes(mesh, holes)]
     pinned = np.asarray(pinned, dtype=np.int64).reshape(-1)
-    on_loop = np.isin(pinned, loop)
-    if not on_loop.all():
-        raise GeometryError(
-            f"pinned vertex {int(pinned[~on_loop][0])} is not on the outer boundary"
-        )
-    anchors = np.isin(loop, np.concatenate([corner_ids, pinned]))
-    slide = ~anchors
-    lo, hi = slide_bounds(params, anchors, curve.length)
-    lo, hi = lo[slide], hi[slide]
-    system = SmoothingSystem(mesh, loop[slide])
+    on_boundary = np.isin(pinned, mesh.boundary_vertices)
+    if not on_boundary.all():
+        raise GeometryError(f"pinned vertex {int(pinned[~on_boundary][0])} is not on the boundary")
+    anchors = [np.isin(r.loop, np.concatenate([r.corners, pinned])) for r in rings]
+    bounds = [
+        slide_bounds(r.params, held, r.curve.length) for r, held in zip(rings, anchors, strict=True)
+    ]
+    lo = np.concatenate([b[0][~held] for b, held in zip(bounds, anchors, strict=True)])
+    hi = np.concatenate([b[1][~held] for b, held in zip(bounds, anchors, strict=True)])
+    curves = SlidingCurves([r.curve for r in rings], [int((~held).sum()) for held in anchors])
+    system = SmoothingSystem(
+        mesh, np.concatenate([r.loop[~held] for r, held in zip(rings, anchors, strict=True)])
+    )
     xy = mesh.vertices[:, :2].copy()
-    xy[loop] = curve.point(params)
+    for r in rings:
+        xy[r.loop] = r.curve.point(r.params)
     nf = system.free.size
 
     def unpack(z: np.ndarray) -> np.ndarray:
         out = xy.copy()
         out[system.free] = z[: 2 * nf].reshape(nf, 2)
-        out[system.sliding] = curve.point(z[2 * nf :])
+        out[system.sliding] = curves.point(z[2 * nf :])
         return out
 
     def lift(at: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
@@ -227,7 +248,7 @@ def relax(
         points, slopes = lift(at)
         w = system.weights(points)
         s = z[2 * nf :]
-        tangents = curve.tangent(s)
+        tangents = curves.tangent(s)
         gradient = system.plan_gradient(points, w, slopes)
         if refresh:
             interior = system.interior_factor(w)
@@ -236,7 +257,10 @@ def relax(
         free = (np.take(at, system.free, 0) + move).reshape(-1)
         return np.concatenate([free, np.clip(s + shift, lo, hi)])
 
-    z = np.concatenate([np.take(xy, system.free, 0).reshape(-1), params[slide]])
+    z = np.concatenate(
+        [np.take(xy, system.free, 0).reshape(-1)]
+        + [r.params[~held] for r, held in zip(rings, anchors, strict=True)]
+    )
     stop = config.tolerance * curve.length
     mixer = AndersonMixer(config.history)
     done, residual, best = 0, np.inf, np.inf
@@ -260,8 +284,11 @@ def relax(
     except np.linalg.LinAlgError as err:
         raise GeometryError(f"the smoothing equations are singular: {err}") from err
     xy = unpack(z)
-    params = params.copy()
-    params[slide] = z[2 * nf :]
+    placed = []
+    for r, held, s in zip(rings, anchors, curves.split(z[2 * nf :]), strict=True):
+        params = r.params.copy()
+        params[~held] = s
+        placed.append(LoopPlacement(r.curve, r.loop, params, r.corners))
     height = np.zeros(len(xy)) if surface is None else surface.height(surface.clamp(xy))
     relaxed = mesh.with_vertices(np.column_stack([xy, height]))
     inverted, concave = orientation_defects(xy, relaxed)
@@ -271,9 +298,40 @@ def relax(
         converged=residual <= stop,
         residual=residual,
         loop=loop,
-        params=params,
+        params=placed[0].params,
         corners=corner_ids,
-        pinned=loop[anchors],
+        pinned=loop[anchors[0]],
         inverted=inverted,
         concave=concave,
+        holes=tuple(placed[1:]),
     )
+
+
+class SlidingCurves:
+    """The curves the sliding vertices lie on, one per boundary loop: consecutive slices of
+    the vector of their arc-length parameters, in loop order."""
+
+    def __init__(self, curves: Sequence[BoundaryCurve], sizes: Sequence[int]):
+        self.curves = tuple(curves)
+        self.cuts = np.cumsum(sizes)[:-1]
+
+    def split(self, s: np.ndarray) -> list[np.ndarray]:
+        """The parameters ``s`` of all sliding vertices, one array per loop."""
+        return np.split(s, self.cuts)
+
+    def _each(self, s: np.ndarray, method: str) -> np.ndarray:
+        if len(self.curves) == 1:
+            return getattr(self.curves[0], method)(s)
+        parts = [
+            getattr(c, method)(part) if part.size else np.zeros((0, 2))
+            for c, part in zip(self.curves, self.split(s), strict=True)
+        ]
+        return np.concatenate(parts)
+
+    def point(self, s: np.ndarray) -> np.ndarray:
+        """Points (n, 2) of the sliding vertices at parameters ``s`` (n,)."""
+        return self._each(s, "point")
+
+    def tangent(self, s: np.ndarray) -> np.ndarray:
+        """Unit tangents (n, 2) of the curves at the sliding vertices' parameters ``s``."""
+        return self._each(s, "tangent")
