@@ -146,20 +146,30 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
     tight = tighter(evaluator)
     tight_evals = [tight.evaluate(d.mesh) for d, _ in reps]
     keep = [k for k, e in enumerate(tight_evals) if e.valid]
+    # a design whose planarisation cannot reach its tolerance changes with the budget
+    settled = [
+        k
+        for k in keep
+        if reps[k][1].info.get("planarise_converged", True)
+        and tight_evals[k].info.get("planarise_converged", True)
+    ]
+    note = "" if len(settled) == len(keep) else f" over the {len(settled)} converged designs"
     for m in metrics:
         a = np.array([reps[k][1].metrics[m] for k in keep])
         b = np.array([tight_evals[k].metrics[m] for k in keep])
         tau = kendalltau(a, b).statistic if len(keep) > 1 else 1.0
         swapped = swaps(a, b)
+        x = np.array([reps[k][1].metrics[m] for k in settled])
+        y = np.array([tight_evals[k].metrics[m] for k in settled])
         if m in ABSOLUTE:
             # a converged warp is rounding (1e-12 m): only its absolute change means anything
-            change = float(np.max(np.abs(a - b))) if keep else 0.0
+            change = float(np.max(np.abs(x - y), initial=0.0))
             size = f"largest absolute change {change:.1e} {evaluator.units[m]}"
         else:
-            change = float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300))) if keep else 0.0
+            change = float(np.max(np.abs(x - y) / np.maximum(np.abs(y), 1e-300), initial=0.0))
             size = f"largest relative change {change:.1e}"
         print(
-            f"  {m}: Kendall tau against a 10x tighter solver {tau:.6f}, {size}, "
+            f"  {m}: Kendall tau against a 10x tighter solver {tau:.6f}, {size}{note}, "
             f"swaps {swapped if swapped else 'none'}"
         )
 

@@ -256,8 +256,8 @@ class _Constraints:
         self.group = np.repeat(np.arange(first.size), size)  # moved vertex of each incidence
         self.inv_moved_weight = 1.0 / weight[self.moved]
         self.n = len(moving)
-        self._hessian: tuple[np.ndarray, ...] | None = None
-        self._jacobian: tuple[np.ndarray, ...] | None = None
+        self._hessian: tuple | None = None
+        self._jacobian: tuple | None = None
 
     def gradients(self, xyz_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Constraint values (k,) and gradients (3, 4 k) at ``xyz_t`` (3, n): the gradient
@@ -335,16 +335,16 @@ class _Constraints:
         """
         if self._hessian is None:
             self._hessian = self._hessian_layout()
-        indptr, indices, source, sign = self._hessian
+        matrix, source, sign = self._hessian
         a, b, c = self.edges
         w = np.stack([b - c, c - a, a - b, -c, b, -a]) * mu  # (6, 3, k)
-        values = w.reshape(18, -1).T.reshape(-1)[source] * sign
-        size = 3 * self.moved.size
-        return sp.csr_matrix((values, indices, indptr), shape=(size, size))
+        # the pattern is the same at every step: only the values change
+        np.multiply(w.reshape(18, -1).T.reshape(-1)[source], sign, out=matrix.data)
+        return matrix
 
     def _hessian_layout(self) -> tuple[np.ndarray, ...]:
-        """The curvature's CSR pattern (rows in order, duplicates summed by the products)
-        and, per entry, its pair-vector component and sign."""
+        """The curvature as a CSR matrix to be given values (duplicate entries, summed by
+        the products) and, per entry, its pair-vector component and sign."""
         nm, k = self.moved.size, self.quads_t.shape[1]
         where = np.full(self.n, -1)
         where[self.moved] = np.arange(nm)
@@ -358,7 +358,9 @@ class _Constraints:
         sign = np.broadcast_to(_BLOCK_SIGN, keep.shape)[keep]
         order = np.argsort(rows, kind="stable")
         indptr = np.r_[0, np.cumsum(np.bincount(rows, minlength=3 * nm))]
-        return indptr, cols[order], source[order], sign[order]
+        shape = (3 * nm, 3 * nm)
+        matrix = sp.csr_matrix((np.zeros(order.size), cols[order], indptr), shape=shape)
+        return matrix, source[order], sign[order]
 
     def _curvature_correction(
         self, d0: np.ndarray, mu: np.ndarray, g: np.ndarray, factor, radius: float
@@ -377,12 +379,14 @@ class _Constraints:
             by_row = np.argsort(self.row, kind="stable")
             columns = (np.arange(3)[:, None] * self.moved.size + self.group[by_row]).T
             indptr = np.r_[0, np.cumsum(3 * np.bincount(self.row, minlength=m))]
-            self._jacobian = (by_row, columns.reshape(-1), indptr)
-        by_row, columns, indptr = self._jacobian
-        jacobian = sp.csr_matrix(
-            (g[:, by_row].T.reshape(-1), columns, indptr), shape=(m, 3 * self.moved.size)
-        )
-        transposed = jacobian.T
+            matrix = sp.csr_matrix(
+                (np.zeros(columns.size), columns.reshape(-1), indptr),
+                shape=(m, 3 * self.moved.size),
+            )
+            # the transpose shares the values
+            self._jacobian = (by_row, matrix, matrix.T)
+        by_row, jacobian, transposed = self._jacobian
+        jacobian.data[:] = g[:, by_row].T.reshape(-1)
 
         def project(r: np.ndarray) -> np.ndarray:
             # W⁻¹ r minus its part in the range of W⁻¹ Jᵀ
