@@ -68,6 +68,8 @@ class GridshellConfig:
         Target number of dense faces (each strip gets density ``round(sqrt(target / F))``).
     boundary : BoundaryCurve
         The plan boundary (default the ellipse of semi-axes 7.5 m and 5 m about the origin).
+    holes : tuple of BoundaryCurve
+        One curve per inner boundary, on which it slides (empty: inner boundaries stay put).
     relax : RelaxConfig
     pin : str
         Coarse boundary vertices held on the curve: ``"none"``, ``"corners"``, ``"boundary"``
@@ -95,6 +97,7 @@ class GridshellConfig:
 
     target_faces: int = 500
     boundary: BoundaryCurve = field(default_factory=lambda: Ellipse(7.5, 5.0))
+    holes: tuple[BoundaryCurve, ...] = ()
     relax: RelaxConfig = field(default_factory=RelaxConfig)
     pin: str = "none"
     reject_concave: bool = True
@@ -146,6 +149,7 @@ class GridshellEvaluator(Evaluator):
             relax_config=cfg.relax,
             pin=cfg.pin,
             reject_concave=cfg.reject_concave,
+            holes=cfg.holes,
         ).mesh
         with stages.stage("fdm"):
             fixed = plan.boundary_mask.copy()

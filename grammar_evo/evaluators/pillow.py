@@ -61,6 +61,8 @@ class PillowConfig:
         Plan boundary; its corners are the supports (default the square [0, 10]²).
     surface : BezierPatch
         The surface the mesh is relaxed on (default the 2 m pillow over the square).
+    holes : tuple of BoundaryCurve
+        One curve per inner boundary, on which it slides (empty: inner boundaries stay put).
     relax : RelaxConfig
         Its ``corner_vertices`` names the coarse vertices on the corners (default: nearest).
     pin : str
@@ -100,6 +102,7 @@ class PillowConfig:
     target_faces: int = 500
     boundary: BoundaryCurve = field(default_factory=lambda: square(10.0))
     surface: BezierPatch = field(default_factory=lambda: pillow_patch(10.0, 2.0))
+    holes: tuple[BoundaryCurve, ...] = ()
     relax: RelaxConfig = field(default_factory=RelaxConfig)
     pin: str = "none"
     reject_concave: bool = True
@@ -171,6 +174,7 @@ class PillowEvaluator(Evaluator):
             relax_config=cfg.relax,
             pin=cfg.pin,
             reject_concave=cfg.reject_concave,
+            holes=cfg.holes,
             surface=cfg.surface,
         )
         lifted = relaxed.mesh

@@ -188,6 +188,7 @@ def _pillow_config(spec: ProblemSpec, curve: BoundaryCurve, holes=()) -> PillowC
     return PillowConfig(
         target_faces=spec.target_faces,
         boundary=curve,
+        holes=tuple(holes),
         surface=patch,
         material=Material(*st.material),
         inner_section=circular_hollow_section(*(v / 1e3 for v in st.interior_section)),
@@ -222,7 +223,11 @@ def _gridshell_config(spec: ProblemSpec, curve: BoundaryCurve, holes=()) -> Grid
         options["reject_concave"] = spec.reject_concave
     try:
         return GridshellConfig(
-            target_faces=spec.target_faces, boundary=curve, pin=spec.boundary.pin, **options
+            target_faces=spec.target_faces,
+            boundary=curve,
+            holes=tuple(holes),
+            pin=spec.boundary.pin,
+            **options,
         )
     except ValueError as err:
         raise ConfigError(f"[problem.structure] / [problem.surface]: {err}") from err
