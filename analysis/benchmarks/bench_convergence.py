@@ -66,6 +66,13 @@ def tighter(evaluator, factor: float = 10.0):
     return type(evaluator)(dataclasses.replace(cfg, **changes))
 
 
+def settles(evaluation, evaluator) -> bool:
+    """Whether the evaluation's planarisation (if any) met its tolerances before its cap."""
+    cap = getattr(getattr(evaluator.config, "planarise", None), "iterations", None)
+    done = evaluation.info.get("planarise_iterations")
+    return done is None or (done < cap and evaluation.info.get("planarise_converged", True))
+
+
 def placement(mesh: QuadMesh) -> np.ndarray:
     """The coarse vertex positions, sorted: equal for meshes equal up to numbering."""
     xyz = np.round(mesh.vertices, 9)
@@ -146,14 +153,14 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
     tight = tighter(evaluator)
     tight_evals = [tight.evaluate(d.mesh) for d, _ in reps]
     keep = [k for k, e in enumerate(tight_evals) if e.valid]
-    # a design whose planarisation cannot reach its tolerance changes with the budget
-    settled = [
-        k
-        for k in keep
-        if reps[k][1].info.get("planarise_converged", True)
-        and tight_evals[k].info.get("planarise_converged", True)
-    ]
-    note = "" if len(settled) == len(keep) else f" over the {len(settled)} converged designs"
+    # a design whose planarisation stops at its iteration cap changes with the budget
+    settled = [k for k in keep if settles(reps[k][1], evaluator) and settles(tight_evals[k], tight)]
+    if "W" in metrics:
+        print(
+            "  designs whose planarisation stopped at its iteration cap: "
+            f"{len(keep) - len(settled)}"
+        )
+    note = "" if len(settled) == len(keep) else f" over the {len(settled)} settled designs"
     for m in metrics:
         a = np.array([reps[k][1].metrics[m] for k in keep])
         b = np.array([tight_evals[k].metrics[m] for k in keep])

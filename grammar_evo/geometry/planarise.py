@@ -70,8 +70,10 @@ class PlanariseConfig:
     Attributes
     ----------
     iterations : int
-        Budget of steps (the gridshell designs reach the step tolerance in 5 to 21; a design
-        still moving when the budget is spent reports its warp).
+        Budget of steps (the gridshell designs reach the step tolerance in 5 to 35, a few of
+        the scalable family's in up to 50; a design still moving when the budget is spent,
+        such as one whose panels cannot all be made planar with the boundary held, reports
+        its warp).
     tolerance : float
         Accepted warp (length units): the result is ``converged`` when every quad vertex is
         within ``tolerance`` of its face's least-squares plane.
@@ -82,7 +84,7 @@ class PlanariseConfig:
         Keep the boundary vertices (the supports) where they are.
     """
 
-    iterations: int = 40
+    iterations: int = 60
     tolerance: float = 1e-4
     step_tolerance: float = 1e-10
     fix_boundary: bool = True
