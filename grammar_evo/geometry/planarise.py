@@ -43,6 +43,7 @@ import scipy.sparse as sp
 from grammar_evo.geometry.anderson import AndersonMixer
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.linalg.cholesky import BandedPattern
+from grammar_evo.linalg.ordering import rcm_order
 
 _HISTORY = 6
 """Iterates mixed by the Anderson acceleration of the Gauss–Newton steps."""
@@ -240,7 +241,7 @@ class _Constraints:
         right = np.repeat(first, size)[left] + offset
         m = active.size
         rows, cols = index[face[left]], index[face[right]]
-        order = BandedPattern(m, np.r_[rows, np.arange(m)], np.r_[cols, np.arange(m)]).order
+        order = rcm_order(m, rows, cols)
         # the factorisation reads one triangle only: of each pair of incidences and its mirror
         # keep the one in the upper triangle of the elimination order (half the products)
         position = np.empty(m, dtype=np.int64)
