@@ -42,6 +42,8 @@ PROBLEMS = (
 )
 
 
+TIE = 1e-6
+"""Relative difference below which two designs' metric values count as tied."""
 ABSOLUTE = ("W",)
 """Metrics compared by their absolute change: the warp left is rounding once converged."""
 
@@ -79,15 +81,23 @@ def placement(mesh: QuadMesh) -> np.ndarray:
     return xyz[np.lexsort(xyz.T[::-1])]
 
 
-def spread(values: list[float]) -> float:
-    top = max(abs(v) for v in values)
+def spread(values: list[float], absolute: bool = False) -> float:
+    """Largest difference of ``values``, relative to the largest magnitude unless
+    ``absolute``."""
+    top = 1.0 if absolute else max(abs(v) for v in values)
     return (max(values) - min(values)) / top if top > 0 else 0.0
 
 
-def swaps(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int]]:
-    """Pairs of designs (indices) ordered one way by ``a`` and the other by ``b``."""
+def swaps(a: np.ndarray, b: np.ndarray, tie: float = 0.0) -> list[tuple[int, int]]:
+    """Pairs of designs (indices) ordered one way by ``a`` and the other by ``b``, leaving
+    out pairs whose ``b`` values are within ``tie`` (relative) of each other."""
     n = len(a)
-    return [(i, j) for i in range(n) for j in range(i + 1, n) if (a[i] - a[j]) * (b[i] - b[j]) < 0]
+    return [
+        (i, j)
+        for i in range(n)
+        for j in range(i + 1, n)
+        if (a[i] - a[j]) * (b[i] - b[j]) < 0 and abs(b[i] - b[j]) > tie * max(abs(b[i]), abs(b[j]))
+    ]
 
 
 def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> None:
@@ -133,9 +143,10 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
             and np.allclose(placement(d.mesh), first, atol=1e-9)
         ]
         for m in metrics:
-            every[m] = max(every[m], spread([e.metrics[m] for _, e in good]))
+            absolute = m in ABSOLUTE
+            every[m] = max(every[m], spread([e.metrics[m] for _, e in good], absolute))
             if len(identical) >= 2:
-                same[m] = max(same[m], spread([e.metrics[m] for e in identical]))
+                same[m] = max(same[m], spread([e.metrics[m] for e in identical], absolute))
         n_same += len(identical) >= 2
     print(f"  invalid evaluations: {dict(invalid) or 'none'}")
     if "W" in metrics:
@@ -166,6 +177,8 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
         b = np.array([tight_evals[k].metrics[m] for k in keep])
         tau = kendalltau(a, b).statistic if len(keep) > 1 else 1.0
         swapped = swaps(a, b)
+        # distinct designs can be mirror images with equal metrics: their order is noise
+        real = swaps(a, b, TIE)
         x = np.array([reps[k][1].metrics[m] for k in settled])
         y = np.array([tight_evals[k].metrics[m] for k in settled])
         if m in ABSOLUTE:
@@ -177,7 +190,8 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
             size = f"largest relative change {change:.1e}"
         print(
             f"  {m}: Kendall tau against a 10x tighter solver {tau:.6f}, {size}{note}, "
-            f"swaps {swapped if swapped else 'none'}"
+            f"swaps {swapped if swapped else 'none'}, of pairs more than {TIE:g} apart "
+            f"{real if real else 'none'}"
         )
 
 
