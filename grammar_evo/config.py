@@ -29,6 +29,8 @@ Schema (every key but ``[problem] name`` and one termination criterion is option
     prob_neighbor_mating = 0.9         # moead
     pool = 20                          # surrogate: candidates screened per evaluated design
     n_initial = 80                     # surrogate: random designs first (default 4 x pop_size)
+    screen = true                      # nsga2, nsga3, smsemoa: surrogate screening wrapper
+    neighbours = true                  # screen: the front's one-gene neighbours join the pool
 
     [operators]
     sampling = "binary_random"
@@ -79,7 +81,10 @@ _ONLY_FOR = {
     "prob_neighbor_mating": ("moead",),
     "pool": ("surrogate",),
     "n_initial": ("surrogate",),
+    "screen": ("nsga2", "nsga3", "smsemoa"),
 }
+# keys of the screening wrapper (grammar_evo.search.screening), also read with screen = true
+_SCREEN_KEYS = ("pool", "n_initial", "neighbours")
 # seeds are stored in SQLite INTEGER columns and must be valid numpy generator seeds
 MAX_SEED = 2**63 - 1
 
@@ -106,6 +111,8 @@ class AlgorithmConfig:
     prob_neighbor_mating: float = 0.9
     pool: int = 20
     n_initial: int | None = None
+    screen: bool = False
+    neighbours: bool = True
 
 
 @dataclass(frozen=True)
@@ -158,12 +165,15 @@ class ExperimentConfig:
         problem = asdict(self.problem)
         if problem["spec"] is None:
             del problem["spec"]  # a registered problem is stored as it was before specs
+        algorithm = asdict(self.algorithm)
+        if not algorithm["screen"]:  # stored as it was before the screening keys
+            del algorithm["screen"], algorithm["neighbours"]
         return json.loads(
             json.dumps(
                 {
                     "name": self.name,
                     "problem": problem,
-                    "algorithm": asdict(self.algorithm),
+                    "algorithm": algorithm,
                     "operators": asdict(self.operators),
                     "termination": asdict(self.termination),
                 }
@@ -324,8 +334,9 @@ def _algorithm(s: dict) -> AlgorithmConfig:
     w = "[algorithm]"
     check_keys(w, s, {f for f in AlgorithmConfig.__dataclass_fields__})
     name = choice_value(s, w, "name", ALGORITHMS, "nsga2")
+    screen = typed_value(s, w, "screen", bool, False)
     for key, users in _ONLY_FOR.items():
-        if key in s and name not in users:
+        if key in s and name not in users and not (screen and key in _SCREEN_KEYS):
             raise ConfigError(f"{w} {key} applies only to {', '.join(users)}, not {name}")
     if name == "moead" and "pop_size" in s:
         raise ConfigError(
@@ -352,7 +363,15 @@ def _algorithm(s: dict) -> AlgorithmConfig:
         prob_neighbor_mating=_probability(s, w, "prob_neighbor_mating", 0.9),
         pool=_int(s, w, "pool", 20, 1),
         n_initial=_int(s, w, "n_initial", None, 2),
+        screen=screen,
+        neighbours=_screen_flag(s, w, screen),
     )
+
+
+def _screen_flag(s: dict, w: str, screen: bool) -> bool:
+    if "neighbours" in s and not screen:
+        raise ConfigError(f"{w} neighbours applies only with screen = true")
+    return typed_value(s, w, "neighbours", bool, True)
 
 
 def _operators(s: dict) -> OperatorsConfig:

@@ -38,6 +38,7 @@ from analysis.benchmarks.common import tune_process
 from grammar_evo.config import (
     AlgorithmConfig,
     ExecutorConfig,
+    OperatorsConfig,
     TerminationConfig,
     load_config,
 )
@@ -48,9 +49,14 @@ from grammar_evo.design.space import as_genome
 from grammar_evo.evaluators.descriptors import mesh_features
 from grammar_evo.mesh.isomorphism import canonical_key
 from grammar_evo.search import Evaluations, run_search
+from grammar_evo.search.algorithms import handles_constraints, make_algorithm
+from grammar_evo.search.cache import Decoded
 from grammar_evo.search.decoding import decode_all
 from grammar_evo.search.executors import ProcessExecutor, SerialExecutor
+from grammar_evo.search.operators import make_operators
+from grammar_evo.search.problem import DesignSearchProblem
 from grammar_evo.search.store import store_contents
+from grammar_evo.search.termination import make_termination
 
 RUNS = Path(__file__).resolve().parents[2] / "runs"
 METHODS = {
@@ -83,6 +89,63 @@ class Lookup:
 
     def descriptors(self, mesh):
         return self.describe(mesh) if self.describe else mesh_features(mesh)
+
+
+class ServedEvaluations(Evaluations):
+    """A run's evaluations served from an enumeration: every record is known beforehand and
+    every genome's decoding is looked up (``decoded``: genome → :class:`Decoded`; a genome
+    missing from it decoded to no design), so a search costs neither evaluations nor decodes.
+    ``n_decoded`` counts the distinct genomes the search had decoded: what it would pay for
+    in decoding when run for real."""
+
+    def __init__(self, problem: DesignProblem, records: dict, decoded: dict):
+        super().__init__(problem, cache=records)
+        self.table = decoded
+        self.n_decoded = 0
+
+    def decode(self, genome) -> Decoded:
+        found = self._decoded.get(genome)
+        if found is None:
+            found = self.table.get(genome, _NO_DESIGN)
+            self._decoded[genome] = found
+            self.n_decoded += 1
+        return found
+
+
+# the enumeration stores no reason for a genome without a design: one shared reason
+_NO_DESIGN = Decoded(None, "invalid genome (no design)")
+
+
+def served_search(
+    problem: DesignProblem,
+    records: dict,
+    decoded: dict,
+    algorithm: AlgorithmConfig,
+    seed: int,
+    budget: int,
+    operators: OperatorsConfig | None = None,
+) -> tuple[list[bytes], int]:
+    """Run ``algorithm`` on ``problem`` until ``budget`` unique designs are evaluated, every
+    evaluation and decoding served (:class:`ServedEvaluations`); return the first ``budget``
+    design keys evaluated, in order, and the genomes decoded. Same algorithm objects and
+    generation loop as a run (ask, evaluate, tell), without a store."""
+    evaluations = ServedEvaluations(problem, records, decoded)
+    pymoo_problem = DesignSearchProblem(
+        problem, evaluations, constrained=handles_constraints(algorithm)
+    )
+    ops = make_operators(operators or OperatorsConfig(), problem.space.n_genes)
+    engine = make_algorithm(algorithm, ops, pymoo_problem)
+    termination = make_termination(
+        TerminationConfig(generations=100_000, unique_evaluations=budget)
+    )
+    engine.setup(pymoo_problem, seed=seed, termination=termination)
+    while engine.has_next():
+        pop = engine.ask()
+        if pop is None or len(pop) == 0:
+            break
+        engine.evaluator.eval(pymoo_problem, pop, algorithm=engine)
+        engine.tell(infills=pop)
+    return list(evaluations.run_designs)[:budget], evaluations.n_decoded
 
 
 class FrontRecovered(Termination):

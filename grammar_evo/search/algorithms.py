@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from math import comb
 
 from pymoo.algorithms.moo.moead import ParallelMOEAD
@@ -23,6 +24,7 @@ from grammar_evo.errors import ConfigError
 from grammar_evo.search.duplicates import KeyDuplicateElimination
 from grammar_evo.search.operators import Operators
 from grammar_evo.search.problem import DesignSearchProblem
+from grammar_evo.search.screening import Screened
 from grammar_evo.search.surrogate import SurrogateSearch
 
 
@@ -116,6 +118,17 @@ def make_algorithm(
     ConfigError
         If the name is unknown, or MOEA/D is given a constrained problem.
     """
+    if config.screen:  # the configured engine, wrapped by surrogate screening
+        return Screened(
+            make_algorithm(replace(config, screen=False), operators, problem),
+            operators.sampling,
+            KeyDuplicateElimination(problem.evaluations, True),
+            problem.evaluations,
+            config.pop_size,
+            pool=config.pool,
+            neighbours=config.neighbours,
+            n_initial=config.n_initial,
+        )
     ops = {
         "sampling": operators.sampling,
         "crossover": operators.crossover,
