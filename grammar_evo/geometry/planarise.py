@@ -58,7 +58,7 @@ _NEWTON_FORCING = 0.1
 """Largest residual reduction asked of a Newton step's conjugate gradients."""
 _DIVERGED = 1e3
 """A Gauss–Newton step this many times the shortest so far ends the Newton steps."""
-_TRUST = (2.0, 1.0, 32.0)
+_TRUST = (2.5, 1.0, 32.0)
 """Trust region of the Newton corrections, in the W-norm relative to their Gauss–Newton step:
 the first, and the bounds of its adaptation (doubled after a Newton step that shortens the
 next Gauss–Newton step, halved after one that lengthens it)."""
