@@ -11,7 +11,8 @@ memory (:func:`grammar_evo.runtime.keep_freed_memory`; ``--default-allocator`` t
 The designs of an evaluator take turns, round by round.
 
 The converged solvers (relaxation to 1e-9 × the curve length, planarisation to the nearest
-planar mesh) print their iteration counts per design.
+planar mesh by Gauss–Newton then Newton steps) print their iteration counts per design; the
+last line per evaluator names its slowest design by CPU time and its quiet-machine ratio.
 
 Run with ``python -m analysis.benchmarks.bench_evaluators [--repeats 20]``.
 """
@@ -160,7 +161,9 @@ def main(argv: list[str] | None = None) -> None:
             f"  reference kernel: {kernel * 1e3:.2f} ms ({QUIET_KERNEL * 1e3:.1f} ms on a quiet "
             f"machine: this run's machine was {slowdown:.2f}x as slow)"
         )
+        worst = (0.0, "")
         for name, medians in results.items():
+            worst = max(worst, (medians["cpu"] / cpu_slowdown / TARGETS[kind], name))
             mesh = meshes[name]
             evaluation = evaluator.evaluate(mesh)
             faces = evaluation.dense.n_faces
@@ -185,6 +188,11 @@ def main(argv: list[str] | None = None) -> None:
                 if k in evaluation.info
             }
             print(f"      solver iterations: {solvers}")
+        verdict = "meets" if worst[0] <= 1.0 else "misses"
+        print(
+            f"  slowest design by CPU time: {worst[1]}, quiet-machine ratio {worst[0]:.2f} "
+            f"({verdict} the {TARGETS[kind] * 1e3:.0f} ms target)"
+        )
 
 
 if __name__ == "__main__":
