@@ -39,6 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse._sparsetools import csc_matvec, csr_matvec
 
 from grammar_evo.geometry.anderson import AndersonMixer
 from grammar_evo.geometry.dense import DenseMesh
@@ -386,16 +387,17 @@ class _Constraints:
                 (np.zeros(columns.size), columns.reshape(-1), indptr),
                 shape=(m, 3 * self.moved.size),
             )
-            # the transpose shares the values
-            self._jacobian = (by_row, matrix, matrix.T)
-        by_row, jacobian, transposed = self._jacobian
+            self._jacobian = (by_row, matrix)
+        by_row, jacobian = self._jacobian
         jacobian.data[:] = g[:, by_row].T.reshape(-1)
 
         def project(r: np.ndarray) -> np.ndarray:
             # W⁻¹ r minus its part in the range of W⁻¹ Jᵀ
             u = r * self.inv_moved_weight
-            t = factor.solve(jacobian @ u.reshape(-1))
-            return u - (transposed @ t).reshape(3, -1) * self.inv_moved_weight
+            t = factor.solve(_product(jacobian, u.reshape(-1)))
+            return u - _product(jacobian, t, transpose=True).reshape(3, -1) * (
+                self.inv_moved_weight
+            )
 
         def to_boundary(e: np.ndarray, p: np.ndarray) -> np.ndarray:
             # the τ >= 0 with |e + τ p|_W = radius
@@ -408,7 +410,7 @@ class _Constraints:
         curvature_matrix = self._curvature(mu)
 
         def hessian(v: np.ndarray) -> np.ndarray:
-            return (curvature_matrix @ v.reshape(-1)).reshape(3, -1)
+            return _product(curvature_matrix, v.reshape(-1)).reshape(3, -1)
 
         e = np.zeros_like(d0)
         r = hessian(d0)
@@ -432,6 +434,20 @@ class _Constraints:
             rz, previous = float(np.vdot(r, z)), rz
             p = -z + (rz / previous) * p
         return e
+
+
+def _product(matrix: sp.csr_matrix, x: np.ndarray, transpose: bool = False) -> np.ndarray:
+    """``matrix @ x`` (or ``matrix.T @ x``) by scipy's compiled kernel: the conjugate
+    gradients make a dozen products per step, and the operator's checks cost more than the
+    product of these small matrices."""
+    rows, cols = matrix.shape
+    if transpose:
+        out = np.zeros(cols)
+        csc_matvec(cols, rows, matrix.indptr, matrix.indices, matrix.data, x, out)
+    else:
+        out = np.zeros(rows)
+        csr_matvec(rows, cols, matrix.indptr, matrix.indices, matrix.data, x, out)
+    return out
 
 
 def _block_layout() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
