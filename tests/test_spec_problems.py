@@ -13,6 +13,8 @@ from grammar_evo.config import load_config, parse_config
 from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import decode
 from grammar_evo.errors import ConfigError
+from grammar_evo.evaluators.reasons import reason_class
+from grammar_evo.geometry.holes import inner_loops
 from grammar_evo.mesh.io import read_compas_json
 from grammar_evo.mesh.isomorphism import canonical_key, is_isomorphic
 from grammar_evo.search.store import read_table
@@ -88,12 +90,51 @@ def test_courtyard_problem_has_a_hole_and_keeps_it(courtyard):
     assert decode(problem.space, one).valid
 
 
+def inner_loop_xy(evaluation) -> np.ndarray:
+    """Plan positions of the relaxed mesh's inner boundary (the one loop that is not outer)."""
+    relaxed = evaluation.geometry["relaxed"]
+    (loop,) = inner_loops(relaxed)
+    return relaxed.vertices[loop, :2]
+
+
+def on_rectangle(xy: np.ndarray, lo, hi, tol: float = 1e-9) -> bool:
+    """Whether every point lies on the outline of the rectangle [lo, hi] (by hand)."""
+    inside = np.all((xy >= np.array(lo) - tol) & (xy <= np.array(hi) + tol))
+    on_side = np.isclose(xy, lo, atol=tol) | np.isclose(xy, hi, atol=tol)
+    return bool(inside and on_side.any(axis=1).all())
+
+
+@pytest.mark.slow
+def test_courtyard_designs_get_metrics_with_the_opening_on_its_outline(courtyard):
+    problem = courtyard
+    space, evaluator = problem.space, problem.evaluator
+    mesh = space.supermesh
+    hole = next(set(b) for b in mesh.boundaries if np.abs(mesh.vertices[list(b), 0]).max() < 2.5)
+    ending = sorted(
+        s for s, strip in enumerate(mesh.strips) if any(set(r) <= hole for r in strip.rungs)
+    )
+    # the whole supermesh, and two designs that each delete one strip ending on the opening
+    # (its ten coarse vertices less one merged: still one on each of its four corners)
+    for cleared in ((), (ending[0],), (ending[-1],)):
+        genome = tuple(not set(g) & set(cleared) for g in space.groups)
+        evaluation = evaluator.evaluate(decode(space, genome).mesh)
+        assert evaluation.valid, (cleared, evaluation.reason)
+        assert all(np.isfinite(evaluation.metrics[m]) for m in problem.objectives)
+        assert evaluation.metrics["LP"] > 0
+        # the opening slid on its own 4 m x 3 m outline, a vertex on each corner
+        xy = inner_loop_xy(evaluation)
+        assert on_rectangle(xy, (-2.0, -1.5), (2.0, 1.5))
+        for corner in ((-2.0, -1.5), (2.0, -1.5), (2.0, 1.5), (-2.0, 1.5)):
+            assert np.isclose(xy, corner, atol=1e-12).all(axis=1).any()
+
+
 @pytest.mark.slow
 @needs_shared
 def test_british_museum_meshes_through_a_config(tmp_path):
     """The real meshes end to end: read (one of them clockwise), its design space searched
-    with the gridshell on its own outline and courtyard; designs the relaxation folds are
-    stored invalid with their reason, none lost."""
+    with the gridshell on its own outline and courtyard, the courtyard sliding on the input's
+    inner outline (the square [4, 6]²); designs stored with their metrics or their reason,
+    none lost."""
     from grammar_evo.search.runner import run_search
 
     data = {
@@ -104,6 +145,7 @@ def test_british_museum_meshes_through_a_config(tmp_path):
             "inputs": [str(BM_POLES)],
             "evaluator": "gridshell",
             "target_faces": 60,
+            "reject_concave": False,
             "boundary": {"kind": "mesh"},
         },
         "algorithm": {"pop_size": 4},
@@ -112,8 +154,36 @@ def test_british_museum_meshes_through_a_config(tmp_path):
     }
     config = parse_config(data)
     problem = problem_of(config.problem)
-    assert problem.space.supermesh.n_boundaries == 2
-    assert problem.space.n_genes == read_compas_json(BM_POLES).n_strips
+    space, evaluator = problem.space, problem.evaluator
+    mesh = space.supermesh
+    assert mesh.n_boundaries == 2
+    assert space.n_genes == read_compas_json(BM_POLES).n_strips
+    # the input design itself gets its metrics, its courtyard on the input's own square
+    evaluation = evaluator.evaluate(decode(space, (True,) * space.n_genes).mesh)
+    assert evaluation.valid, evaluation.reason
+    assert all(np.isfinite(v) for v in evaluation.metrics.values())
+    assert evaluation.metrics["LP"] > 0
+    xy = inner_loop_xy(evaluation)
+    assert on_rectangle(xy, (4.0, 4.0), (6.0, 6.0))
+    for corner in ((4.0, 4.0), (6.0, 4.0), (6.0, 6.0), (4.0, 6.0)):
+        assert np.isclose(xy, corner, atol=1e-12).all(axis=1).any()
+    # the courtyard's four sides are rungs of four strips: deleting one merges two of its
+    # corners (three coarse vertices for four corners: a face would wrap one), two delete it
+    hole = next(set(b) for b in mesh.boundaries if len(b) == 4)
+    ending = [s for s, strip in enumerate(mesh.strips) if any(set(r) <= hole for r in strip.rungs)]
+    assert len(ending) == 4
+    for s in ending:
+        design = decode(space, tuple(not set(g) & {s} for g in space.groups))
+        assert design.valid and reason_class(evaluator.evaluate(design.mesh).reason) == (
+            "place-corners"
+        )
+    # two of them collapse the courtyard (here into a non-manifold mesh): never a design
+    pairs = [
+        decode(space, tuple(not set(g) & {a, b} for g in space.groups)).reason
+        for i, a in enumerate(ending)
+        for b in ending[i + 1 :]
+    ]
+    assert len(pairs) == 6 and all(pairs)
     result = run_search(config)
     assert result.status == "completed"
     designs = read_table(result.run_dir, "designs")
