@@ -44,8 +44,9 @@ PROBLEMS = (
 
 TIE = 1e-6
 """Relative difference below which two designs' metric values count as tied."""
-ABSOLUTE = ("W",)
-"""Metrics compared by their absolute change: the warp left is rounding once converged."""
+ABSOLUTE = {"W": 1e-9}
+"""Metrics compared by their absolute change, with the difference (m) below which two designs
+tie: the warp left is rounding (1e-12 m) once converged."""
 
 
 def tighter(evaluator, factor: float = 10.0):
@@ -88,15 +89,19 @@ def spread(values: list[float], absolute: bool = False) -> float:
     return (max(values) - min(values)) / top if top > 0 else 0.0
 
 
-def swaps(a: np.ndarray, b: np.ndarray, tie: float = 0.0) -> list[tuple[int, int]]:
+def swaps(
+    a: np.ndarray, b: np.ndarray, tie: float = 0.0, absolute: bool = False
+) -> list[tuple[int, int]]:
     """Pairs of designs (indices) ordered one way by ``a`` and the other by ``b``, leaving
-    out pairs whose ``b`` values are within ``tie`` (relative) of each other."""
+    out pairs whose ``b`` values are within ``tie`` of each other (relative unless
+    ``absolute``)."""
     n = len(a)
     return [
         (i, j)
         for i in range(n)
         for j in range(i + 1, n)
-        if (a[i] - a[j]) * (b[i] - b[j]) < 0 and abs(b[i] - b[j]) > tie * max(abs(b[i]), abs(b[j]))
+        if (a[i] - a[j]) * (b[i] - b[j]) < 0
+        and abs(b[i] - b[j]) > tie * (1.0 if absolute else max(abs(b[i]), abs(b[j])))
     ]
 
 
@@ -176,11 +181,12 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
         a = np.array([reps[k][1].metrics[m] for k in keep])
         b = np.array([tight_evals[k].metrics[m] for k in keep])
         tau = kendalltau(a, b).statistic if len(keep) > 1 else 1.0
-        swapped = swaps(a, b)
-        # distinct designs can be mirror images with equal metrics: their order is noise
-        real = swaps(a, b, TIE)
+        swapped = [(keep[i], keep[j]) for i, j in swaps(a, b)]  # as indices of the designs
         x = np.array([reps[k][1].metrics[m] for k in settled])
         y = np.array([tight_evals[k].metrics[m] for k in settled])
+        # distinct designs can be mirror images with equal metrics: their order is noise
+        tie = ABSOLUTE.get(m)
+        real = [(settled[i], settled[j]) for i, j in swaps(x, y, tie or TIE, tie is not None)]
         if m in ABSOLUTE:
             # a converged warp is rounding (1e-12 m): only its absolute change means anything
             change = float(np.max(np.abs(x - y), initial=0.0))
@@ -190,7 +196,7 @@ def study(name: str, params: dict, n_genomes: int, n_pairs: int, seed: int) -> N
             size = f"largest relative change {change:.1e}"
         print(
             f"  {m}: Kendall tau against a 10x tighter solver {tau:.6f}, {size}{note}, "
-            f"swaps {swapped if swapped else 'none'}, of pairs more than {TIE:g} apart "
+            f"swaps {swapped if swapped else 'none'}, of settled pairs not tied "
             f"{real if real else 'none'}"
         )
 
