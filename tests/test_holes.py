@@ -1,6 +1,7 @@
 """Meshes with holes through the evaluation pipeline: each boundary stays on its own curve
-(the outer one sliding on the plan, the inner one where it is), the form finding fixes every
-boundary, the planarisation and the frame keep them."""
+(the outer one sliding on the plan, the inner one sliding on its outline where the problem
+gives one, as a config does, else where it is), the form finding fixes every boundary, the
+planarisation and the frame keep them."""
 
 from __future__ import annotations
 

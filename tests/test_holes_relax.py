@@ -190,3 +190,16 @@ def test_holes_are_matched_to_their_curves_by_place(dense):
     assert curve is right and distance_to_square(dense.vertices[loop, :2], 4, 6).max() < 1e-12
     with pytest.raises(GeometryError, match="1 inner boundaries, the plan 2 holes"):
         match_holes(dense, [left, right])
+
+
+def test_a_pinned_vertex_of_the_courtyard_stays_where_it_is_placed(dense):
+    # pin = "boundary" holds the coarse vertices where they are put on their curves: the one
+    # drawn at (4.7, 4) on the courtyard's side stays there instead of sliding to (5, 4)
+    coarse = dense.coarse_vertices
+    drawn = dense.vertices[coarse, :2]
+    (v,) = coarse[np.isclose(drawn, (4.7, 4.0)).all(axis=1)]
+    result = relax(dense, OUTER, TIGHT, pinned=[v], holes=[HOLE])
+    assert result.converged and result.inverted.size == 0
+    assert np.allclose(result.mesh.vertices[v, :2], (4.7, 4.0), atol=1e-12)
+    with pytest.raises(GeometryError, match="pinned vertex .* is not on the boundary"):
+        relax(dense, OUTER, pinned=[int(np.flatnonzero(~dense.boundary_mask)[0])], holes=[HOLE])

@@ -115,7 +115,8 @@ class RelaxResult:
     corners : ndarray of int
         Dense vertices put on the curve corners, in the curve's corner order.
     pinned : ndarray of int
-        Dense vertices that did not move along the curve (corners and ``pinned``).
+        Dense vertices of the outer loop that did not move along the curve (corners and
+        ``pinned``).
     inverted : ndarray of int
         Faces whose plan orientation is reversed, or that collapsed (see
         :func:`orientation_defects`).
