@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grammar_evo.mesh.quadmesh import QuadMesh
+from grammar_evo.mesh.unionfind import least_members
 
 GLOBAL = "global"  # rejected for a reason far from the strip: the number of boundaries
 
@@ -168,7 +169,9 @@ class WorkingMesh:
                 rungs.add((a, b) if a < b else (b, a))
         root = {v: a for a, b in rungs for v in (a, b)}
         if len(root) != 2 * len(rungs) or not pole_ends.isdisjoint(root):
-            return None
+            # not simple: the full mesh decides, unless two singular vertices merge, which
+            # its check rejects at once too (no density-only deletion merges them)
+            return False if self._merges_singular(rungs) else None
         if pole_ends:
             # the pole where the strip ends keeps the images of its neighbours in other
             # faces, two of which (the rung before it) merge: its valence drops
@@ -222,6 +225,18 @@ class WorkingMesh:
             tuple(sorted(old_boundary)),
             tuple(sorted(new_boundary)),
         )
+
+    def _merges_singular(self, rungs) -> bool:
+        """Whether merging the ends of ``rungs`` (transitively) merges two singular
+        vertices."""
+        classes = least_members(1 + max(max(r) for r in rungs), list(rungs))
+        seen = set()
+        for v in {v for r in rungs for v in r}:
+            if not _is_regular(self.signatures[v]):
+                if classes[v] in seen:
+                    return True
+                seen.add(classes[v])
+        return False
 
     def _new_signatures(self, root, gone, mapped):
         """New signature of each merged class with a face and each corner beside the strip

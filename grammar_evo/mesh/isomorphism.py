@@ -157,20 +157,32 @@ class _ColouredGraph:
 
     def key(self, colours: np.ndarray) -> bytes:
         """The canonical form under ``colours`` as bytes: header, colours, sorted edges."""
-        perm = self.labelling(colours)
+        return self.least_key([colours])
+
+    def least_key(self, colourings) -> bytes:
+        """The least :meth:`key` over several colourings (of the same number of vertices).
+
+        The keys share their header and have colour parts of one length, so the least key
+        has the least colour part: only the colourings that tie on it need their edges."""
+        header = np.array([self.n, len(self.edges)], dtype=np.int64).tobytes()
+        best: list[tuple[bytes, np.ndarray]] = []
+        for colours in colourings:
+            perm = self.labelling(colours)
+            relabelled = np.empty(self.n, dtype=np.int64)
+            relabelled[perm] = colours
+            part = relabelled.astype(np.int8).tobytes()
+            if not best or part < best[0][0]:
+                best = [(part, perm)]
+            elif part == best[0][0]:
+                best.append((part, perm))
+        return min(header + part + self._edge_part(perm) for part, perm in best)
+
+    def _edge_part(self, perm: np.ndarray) -> bytes:
+        """The edges under the canonical positions ``perm``, sorted, as bytes."""
         e = perm[self.edges]
         e.sort(axis=1)
         order = np.lexsort((e[:, 1], e[:, 0]))
-        relabelled = np.empty(self.n, dtype=np.int64)
-        relabelled[perm] = colours
-        header = np.array([self.n, len(self.edges)], dtype=np.int64)
-        return b"".join(
-            (
-                header.tobytes(),
-                relabelled.astype(np.int8).tobytes(),
-                e[order].astype(np.int32).tobytes(),
-            )
-        )
+        return e[order].astype(np.int32).tobytes()
 
 
 def canonical_labels(mesh: QuadMesh) -> np.ndarray:
@@ -245,4 +257,4 @@ def design_keys(mesh: QuadMesh, labellings: np.ndarray | None) -> tuple[bytes, b
     if labellings is None or len(labellings) == 0:
         return plain, plain
     rows = np.atleast_2d(np.asarray(labellings))
-    return plain, min(graph.key(graph.colours(row)) for row in rows)
+    return plain, graph.least_key([graph.colours(row) for row in rows])
