@@ -24,8 +24,11 @@ structure reached from starts labelled differently (evaluated twice, never merge
 
 The placement depends on the coarse positions in no other way with the evaluators' default
 ``pin="none"`` and a single boundary; with ``pin="corners"`` or ``"boundary"`` pinned vertices,
-and the vertices of holes (which the relaxation leaves where they are), keep their drawn
-positions, which no discrete key captures.
+and the vertices of holes without curves of their own (which the relaxation leaves where they
+are), keep their drawn positions, which no discrete key captures. A hole with its own curve
+has a coarse vertex on each of its corners, chosen from the drawn positions like the outer
+ones, but not labelled here (yet): keys may merge designs that hold a hole's corners on
+different vertices.
 """
 
 from __future__ import annotations
