@@ -51,6 +51,11 @@ _GAUSS_NEWTON_STEPS = 3
 _NEWTON_START = 3e-4
 """Newton steps start once a mixed Gauss–Newton step moves no vertex more than this times the
 diagonal of the bounding box: farther out the multipliers, hence the curvature, are poor."""
+_NEWTON_END = 1e-7
+"""Nor below this times the diagonal: a few more of those steps finish the job for less than
+setting up the Newton steps costs."""
+_FAST = 0.1
+"""Mixed Gauss–Newton steps that shrink faster than this per step go on without Newton's."""
 _NEWTON_ITERATIONS = 50
 """Cap on the conjugate-gradient iterations of one Newton step."""
 _NEWTON_FORCING = 0.1
@@ -426,10 +431,13 @@ def planarise(
         y_t, best = start_t, np.inf
         diagonal = float(np.linalg.norm(np.ptp(start, axis=0)))
         trust, previous, closest = _TRUST[0], np.inf, (np.inf, y_t)
-        newton, allowed, moved = False, True, np.inf
+        newton, allowed, moved, before = False, True, np.inf, np.inf
         while done < config.iterations:
             newton = newton or (
-                allowed and done >= _GAUSS_NEWTON_STEPS and moved <= _NEWTON_START * diagonal
+                allowed
+                and done >= _GAUSS_NEWTON_STEPS
+                and _NEWTON_END * diagonal < moved <= _NEWTON_START * diagonal
+                and moved > _FAST * before
             )
             done += 1
             after, size = system.step(y_t, start_t, trust if newton else 0.0)
@@ -446,7 +454,7 @@ def planarise(
                 grow = size < previous
                 trust = min(2.0 * trust, _TRUST[2]) if grow else max(0.5 * trust, _TRUST[1])
             previous = size
-            moved = float(np.abs(after - y_t).max())
+            before, moved = moved, float(np.abs(after - y_t).max())
             if moved <= stop or newton:
                 y_t = after
                 if moved <= stop:
