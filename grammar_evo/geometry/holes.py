@@ -13,10 +13,18 @@ ones, in order, nearest the corners (:func:`~grammar_evo.geometry.corners.assign
 A loop with fewer coarse vertices than its curve has corners cannot be placed: a strip
 deletion that collapses one edge of a square courtyard leaves three coarse vertices, and one
 coarse face then has to wrap a corner of the courtyard. Smoothing cannot lay such a face out
-(at a reflex corner of the roof the mean of a vertex's faces lies in the courtyard: measured on
-the British Museum designs, every one folds at 60, 200 and 500 faces, also with the corner held
-by the dense vertex nearest it), so the design is invalid with that reason before it is
-relaxed, as one with too few outer coarse vertices for the outer corners is.
+(tried with the corner held by the dense vertex nearest it: no such design became valid, of
+the British Museum ones at 60, 200 and 500 faces nor of the courtyard example's; they fold,
+or keep concave quads), so the design is invalid with that reason before it is relaxed, as
+one with too few outer coarse vertices for the outer corners is.
+
+What holding the corners does not cure: a convex corner of a courtyard (a reflex corner of the
+roof, 270°) held by a coarse vertex of two faces (180° in the pattern). Any weighted Laplacian
+smoothing pulls the vertices next to it into the courtyard: the harmonic extension of a
+boundary map linear along both sides of a 270° corner maps the pattern's bisector there onto
+the bisector of the excluded quadrant. Measured on the British Museum designs that keep their
+courtyard's four corners: most fold with equal weights, without the quads' diagonals, without
+Anderson mixing and from the drawn or a Tutte start alike; they are reported as folded.
 """
 
 from __future__ import annotations
