@@ -276,7 +276,9 @@ class _Constraints:
         cols = (col * nm + corner[:, v])[keep]
         source = (18 * np.arange(k)[:, None] + _BLOCK_SOURCE)[keep]
         sign = np.broadcast_to(_BLOCK_SIGN, keep.shape)[keep]
-        order = np.argsort(rows, kind="stable")
+        # numpy sorts 16-bit keys by radix, several times faster than 64-bit ones
+        key = rows.astype(np.uint16) if 3 * nm <= 1 << 16 else rows
+        order = np.argsort(key, kind="stable")
         indptr = np.r_[0, np.cumsum(np.bincount(rows, minlength=3 * nm))]
         shape = (3 * nm, 3 * nm)
         matrix = sp.csr_matrix((np.zeros(order.size), cols[order], indptr), shape=shape)
