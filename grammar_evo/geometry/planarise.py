@@ -158,7 +158,9 @@ class _Constraints:
         right = np.repeat(first, size)[left] + offset
         m = active.size
         rows, cols = index[face[left]], index[face[right]]
-        order = rcm_order(m, rows, cols)
+        # each coupling comes in both directions: one (half the entries) gives the same order
+        half = rows < cols
+        order = rcm_order(m, rows[half], cols[half])
         # the factorisation reads one triangle only: of each pair of incidences and its mirror
         # keep the one in the upper triangle of the elimination order (half the products)
         position = np.empty(m, dtype=np.int64)
