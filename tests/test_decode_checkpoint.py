@@ -55,18 +55,23 @@ def test_a_checkpointed_decoding_is_the_plain_one(tmp_path, plain):
     assert again.genomes == 0
 
 
-@pytest.mark.parametrize("cut", [0, 1, 57])
+@pytest.mark.parametrize("cut", ["none", "its end", "a key"])
 def test_an_interrupted_decoding_resumes_after_its_last_whole_batch(tmp_path, plain, cut):
     path = tmp_path / "decoded"
     with pytest.raises(KeyboardInterrupt):
         decode_all(SPACE, Counting(stop_after=2), chunk_size=CHUNK, checkpoint=path)
-    if cut:
-        # a third frame cut short, as a kill while writing it leaves it
-        with open(path, "ab") as f:
-            f.write(pickle.dumps((3 * BATCH, [], [(128, -1, "x", 0)]))[:-cut])
+    # a third frame cut short, as a kill while writing it leaves it: by its last byte, or
+    # within a long key (which, left in the file, would swallow the frames written after it)
+    frame = pickle.dumps((3 * BATCH, [(b"k" * 100_000, b"t")], [(128, 0, None, 4)]))
+    with open(path, "ab") as f:
+        f.write({"none": b"", "its end": frame[:-1], "a key": frame[: len(frame) // 2]}[cut])
     resumed = Counting()
     assert summary(decode_all(SPACE, resumed, chunk_size=CHUNK, checkpoint=path)) == plain
     assert resumed.genomes == 256 - 2 * BATCH
+    # the frame cut short is gone from the file: the frames after it are read back
+    again = Counting()
+    assert summary(decode_all(SPACE, again, chunk_size=CHUNK, checkpoint=path)) == plain
+    assert again.genomes == 0
 
 
 def test_the_checkpoint_of_another_space_is_refused(tmp_path):

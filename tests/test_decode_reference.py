@@ -24,6 +24,7 @@ from grammar_evo.grammar.density import reduce_density
 from grammar_evo.mesh.isomorphism import anchored_key, canonical_key, design_keys
 from grammar_evo.mesh.primitives import grid, pole_disc
 from grammar_evo.mesh.quadmesh import QuadMesh
+from tests.test_density import reference_reduction
 
 
 def reference_key(mesh: QuadMesh, labels=None) -> bytes:
@@ -109,6 +110,33 @@ def test_decoded_keys_match_the_reference(name, g, data):
     rows = reference_labellings(anchors, reduced)
     assert np.array_equal(prob.evaluator.anchors(reduced), rows)
     assert design.key == min(reference_key(reduced, row) for row in rows)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "g"), [("pillow", None), ("scale", 12), ("scale_gridshell", 12)])
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_decoded_meshes_reduce_as_the_slow_reference(name, g, data):
+    # the reduction of tests/test_density.py, every strip deleted in full at every step
+    space = problem(name, g).space
+    design = decode(space, data.draw(st.integers(0, 2**space.n_genes - 1), label="genome"))
+    mesh, _ = delete_cleared(space, design.genome)
+    if mesh is not None:
+        reference = reference_reduction(mesh)
+        assert design.mesh.faces == reference.faces
+        assert np.array_equal(design.mesh.vertices, reference.vertices)
+
+
+# genomes whose reduction deletes a strip that is not simple (its rungs share vertices), which
+# reduce_density judges on the full mesh rather than in place
+@pytest.mark.parametrize(
+    ("name", "g", "index"), [("scale_gridshell", 12, 901), ("scale", 16, 37913)]
+)
+def test_a_strip_that_is_not_simple_is_judged_on_the_full_mesh(name, g, index):
+    space = problem(name, g).space
+    mesh, _ = delete_cleared(space, decode(space, index).genome)
+    reference = reference_reduction(mesh)
+    assert decode(space, index).mesh.faces == reference.faces
 
 
 @pytest.mark.parametrize(
