@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import weakref
+from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
 from itertools import chain
-from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -333,20 +334,22 @@ def _merged_positions(
 def _merge_ranks(mesh: QuadMesh) -> np.ndarray:
     """Each vertex's priority in a merge: 3 for a boundary corner (boundary valence not 3),
     2 for another boundary vertex, 1 for an interior singularity, 0 for the others."""
-    rank = _RANKS.get(mesh)
-    if rank is None:
-        valence = np.asarray(mesh.valences, dtype=np.int64)
-        rank = np.zeros(mesh.n_vertices, dtype=np.int64)
-        rank[list(mesh.singularities)] = 1
-        boundary = np.fromiter(mesh.boundary_vertices, dtype=np.int64)
-        rank[boundary] = np.where(valence[boundary] != 3, 3, 2)
-        _RANKS[mesh] = rank
+    for ref, rank in _RANKS:
+        if ref() is mesh:
+            return rank
+    valence = np.asarray(mesh.valences, dtype=np.int64)
+    rank = np.zeros(mesh.n_vertices, dtype=np.int64)
+    rank[list(mesh.singularities)] = 1
+    boundary = np.fromiter(mesh.boundary_vertices, dtype=np.int64)
+    rank[boundary] = np.where(valence[boundary] != 3, 3, 2)
+    _RANKS.append((weakref.ref(mesh), rank))
     return rank
 
 
-# the ranks of the meshes strips are deleted from, while they live (a design space deletes
-# from its supermesh at every decoding)
-_RANKS: WeakKeyDictionary[QuadMesh, np.ndarray] = WeakKeyDictionary()
+# the ranks of the last meshes strips were deleted from, while they live (a design space
+# deletes from its supermesh at every decoding); only a few, so meshes held by the thousands
+# keep none
+_RANKS: deque[tuple[weakref.ref, np.ndarray]] = deque(maxlen=2)
 
 
 def surviving_strips(mesh: QuadMesh, deletion: Deletion) -> dict[int, int]:

@@ -14,6 +14,8 @@ vertex to one of the same label; all-zero labels give the plain key.
 
 from __future__ import annotations
 
+import weakref
+from collections import deque
 from collections.abc import Iterator
 
 import networkx as nx
@@ -79,12 +81,11 @@ _MAX_LABEL = 62
 """Largest extra vertex label: colours are stored as int8 in the key."""
 
 
-def _vertex_colours(mesh: QuadMesh, labels: np.ndarray | None) -> np.ndarray:
-    """Colour 0/1 (plain/pole) for label 0, so unlabelled keys are the plain ones; a label
-    L > 0 takes the colours 3 + 2 (L - 1) (+1 for a pole), apart from the boundary edges'."""
-    n = mesh.n_vertices
-    pole = np.zeros(n, dtype=np.int64)
-    pole[list(mesh.poles)] = _POLE
+def _vertex_colours(pole: np.ndarray, labels: np.ndarray | None) -> np.ndarray:
+    """Colour 0/1 (plain/pole, ``pole`` per vertex) for label 0, so unlabelled keys are the
+    plain ones; a label L > 0 takes the colours 3 + 2 (L - 1) (+1 for a pole), apart from the
+    boundary edges'."""
+    n = len(pole)
     if labels is None:
         return pole
     lab = np.asarray(labels)
@@ -111,8 +112,10 @@ class _ColouredGraph:
     """
 
     def __init__(self, mesh: QuadMesh):
-        self.mesh = mesh
         n = mesh.n_vertices
+        # no reference to the mesh: graphs are cached by a weak reference to it
+        self.pole = np.zeros(n, dtype=np.int64)
+        self.pole[list(mesh.poles)] = _POLE
         pairs = np.array(mesh.edges, dtype=np.int64).reshape(-1, 2)
         t = mesh._topology
         u, v = t.src[t.boundary], t.dst[t.boundary]
@@ -133,11 +136,19 @@ class _ColouredGraph:
         self.edges = edges
         self.n_boundary = len(extra)
         self._graph = None
+        self._plain: np.ndarray | None = None
 
     def colours(self, labels: np.ndarray | None = None) -> np.ndarray:
         """Every vertex's colour, the subdividing ones last."""
         extra = np.full(self.n_boundary, _BOUNDARY_EDGE, dtype=np.int64)
-        return np.concatenate([_vertex_colours(self.mesh, labels), extra])
+        return np.concatenate([_vertex_colours(self.pole, labels), extra])
+
+    def plain_labelling(self) -> np.ndarray:
+        """:meth:`labelling` under the plain colours (kept: the topology key and the strip
+        order of a density reduction ask for it of one mesh)."""
+        if self._plain is None:
+            self._plain = self.labelling(self.colours())
+        return self._plain
 
     def labelling(self, colours: np.ndarray) -> np.ndarray:
         """The canonical position of every vertex under ``colours``."""
@@ -155,19 +166,24 @@ class _ColouredGraph:
         perm[order_of] = np.arange(self.n)
         return perm
 
-    def key(self, colours: np.ndarray) -> bytes:
-        """The canonical form under ``colours`` as bytes: header, colours, sorted edges."""
+    def key(self, colours: np.ndarray | None = None) -> bytes:
+        """The canonical form under ``colours`` (None: the plain ones) as bytes: header,
+        colours, sorted edges."""
+        if colours is None:
+            return self._least([(self.colours(), self.plain_labelling())])
         return self.least_key([colours])
 
     def least_key(self, colourings) -> bytes:
-        """The least :meth:`key` over several colourings (of the same number of vertices).
+        """The least :meth:`key` over several colourings (of the same number of vertices)."""
+        return self._least((colours, self.labelling(colours)) for colours in colourings)
 
-        The keys share their header and have colour parts of one length, so the least key
-        has the least colour part: only the colourings that tie on it need their edges."""
+    def _least(self, labelled) -> bytes:
+        """The least key over ``(colours, canonical positions)`` pairs. The keys share their
+        header and have colour parts of one length, so the least key has the least colour
+        part: only the colourings that tie on it need their edges."""
         header = np.array([self.n, len(self.edges)], dtype=np.int64).tobytes()
         best: list[tuple[bytes, np.ndarray]] = []
-        for colours in colourings:
-            perm = self.labelling(colours)
+        for colours, perm in labelled:
             relabelled = np.empty(self.n, dtype=np.int64)
             relabelled[perm] = colours
             part = relabelled.astype(np.int8).tobytes()
@@ -185,11 +201,25 @@ class _ColouredGraph:
         return e[order].astype(np.int32).tobytes()
 
 
+_RECENT: deque[tuple[weakref.ref, _ColouredGraph]] = deque(maxlen=2)
+"""The coloured graphs of the last meshes asked for a key or labels (while they live): a
+design mesh that density reduction leaves as decoded is labelled once for its strip order and
+its keys. Only a few: meshes held by the thousands (an enumeration's) keep no graphs."""
+
+
+def _graph_of(mesh: QuadMesh) -> _ColouredGraph:
+    for ref, graph in _RECENT:
+        if ref() is mesh:
+            return graph
+    graph = _ColouredGraph(mesh)
+    _RECENT.append((weakref.ref(mesh), graph))
+    return graph
+
+
 def canonical_labels(mesh: QuadMesh) -> np.ndarray:
     """Return the canonical label of each vertex: isomorphic meshes get labellings under which
     they are the same labelled graph."""
-    graph = _ColouredGraph(mesh)
-    return graph.labelling(graph.colours())[: mesh.n_vertices]
+    return _graph_of(mesh).plain_labelling()[: mesh.n_vertices].copy()
 
 
 def canonical_key(mesh: QuadMesh, labels: np.ndarray | None = None) -> bytes:
@@ -210,8 +240,8 @@ def canonical_key(mesh: QuadMesh, labels: np.ndarray | None = None) -> bytes:
     >>> ge.canonical_key(ge.grid(3, 2)) == ge.canonical_key(ge.grid(6, 1))
     False
     """
-    graph = _ColouredGraph(mesh)
-    return graph.key(graph.colours(labels))
+    graph = _graph_of(mesh)
+    return graph.key(None if labels is None else graph.colours(labels))
 
 
 def anchored_key(mesh: QuadMesh, labellings: np.ndarray | None) -> bytes:
@@ -252,8 +282,8 @@ def design_keys(mesh: QuadMesh, labellings: np.ndarray | None) -> tuple[bytes, b
     >>> plain == ge.canonical_key(g), anchored == anchored_key(g, np.eye(6, dtype=int)[[5]])
     (True, True)
     """
-    graph = _ColouredGraph(mesh)
-    plain = graph.key(graph.colours())
+    graph = _graph_of(mesh)
+    plain = graph.key()
     if labellings is None or len(labellings) == 0:
         return plain, plain
     rows = np.atleast_2d(np.asarray(labellings))
