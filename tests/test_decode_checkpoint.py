@@ -5,10 +5,12 @@ import pickle
 
 import pytest
 
+from grammar_evo.config import parse_config
 from grammar_evo.design.space import DesignSpace
 from grammar_evo.errors import ConfigError
 from grammar_evo.mesh.primitives import grid
 from grammar_evo.search.decoding import decode_all
+from grammar_evo.search.enumeration import DECODED, ENUMERATION_DIR, run_enumeration
 from grammar_evo.search.executors import SerialExecutor
 
 # 4 x 4 grid: 8 strips, one gene each, 256 genomes; chunks of one genome make batches of 64
@@ -82,3 +84,21 @@ def test_the_checkpoint_of_another_space_is_refused(tmp_path):
     path.write_bytes(b"not a pickle")
     with pytest.raises(ConfigError, match="no decode checkpoint"):
         decode_all(SPACE, chunk_size=CHUNK, checkpoint=path)
+
+
+@pytest.mark.slow
+def test_a_new_enumeration_ignores_a_stale_checkpoint_and_removes_it_when_done(tmp_path):
+    config = parse_config(
+        {
+            "problem": {"name": "toy"},
+            "output": str(tmp_path),
+            "executor": {"kind": "serial"},
+            "termination": {"generations": 1},
+        }
+    )
+    stale = tmp_path / ENUMERATION_DIR / DECODED
+    stale.parent.mkdir(parents=True)
+    stale.write_bytes(b"left by a store that is gone")
+    result = run_enumeration(config)
+    assert (result.genomes, result.designs) == (1024, 4)  # as run_enumeration's example
+    assert not stale.exists()

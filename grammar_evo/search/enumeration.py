@@ -139,7 +139,7 @@ def _open_store(config: ExperimentConfig, problem, path: Path, resume: bool) -> 
     }
     discard_partial(path)
     if not (resume and path.exists()):
-        return Store.create(
+        store = Store.create(
             path,
             kind="enumeration",
             problem=config.problem.name,
@@ -148,6 +148,10 @@ def _open_store(config: ExperimentConfig, problem, path: Path, resume: bool) -> 
             config=info,
             executor=asdict(config.executor),
         )
+        # a decoding belongs to the store it was made for (whose config names the anchors its
+        # design keys depend on): a new store decodes afresh
+        (path.parent / DECODED).unlink(missing_ok=True)
+        return store
     store = Store.open(path)
     if store.run_info()["config"] != info:
         store.close()
