@@ -191,6 +191,29 @@ def _canonical_strip_order(mesh: QuadMesh) -> list[int]:
     return sorted(range(mesh.n_strips), key=name)
 
 
+def _never_density(mesh: QuadMesh) -> set[int]:
+    """The strips of ``mesh`` that no sequence of density-only deletions makes density only:
+    those with a rung between two singular vertices (its deletion would merge them) and
+    those whose deletion takes another strip along (all of whose faces it crosses).
+
+    Both stay so: a density-only deletion keeps every singular vertex singular, maps two
+    distinct ones to distinct ones and keeps the faces beside it in their strips, so the
+    rung's image joins the images of its ends and a strip inside another stays inside it.
+    """
+    singular = set(mesh.singularities)
+    structure = mesh.strips
+    face_strips = structure.face_strips
+    never = set()
+    for t, strip in enumerate(structure.strips):
+        if any(a != b and a in singular and b in singular for a, b in strip.rungs):
+            never.add(t)
+        around = set(face_strips[strip.faces[0]])
+        for f in strip.faces[1:]:
+            around.intersection_update(face_strips[f])
+        never.update(around - {t})  # a strip crossing every face of t
+    return never
+
+
 def reduce_density(mesh: QuadMesh) -> QuadMesh:
     """Return ``mesh`` with density-only strips deleted until none is left.
 
@@ -213,8 +236,9 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
     """
     work = WorkingMesh(mesh)
     rank = {s: i for i, s in enumerate(_canonical_strip_order(mesh))}
-    heap = sorted((r, s) for s, r in rank.items())
-    queued = set(rank)
+    never = _never_density(mesh)
+    queued = set(rank) - never
+    heap = sorted((rank[s], s) for s in queued)
     far = set()  # strips rejected for a reason a deletion anywhere can change
     while heap:
         _, s = heapq.heappop(heap)
@@ -231,9 +255,10 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
                 continue
             moved = _carried(current, deletion, work, s)
             work = WorkingMesh(deletion.mesh)
+            never = _never_density(deletion.mesh)
             if moved is None:  # the strips do not map one to one: rank them afresh
                 rank = {t: i for i, t in enumerate(_canonical_strip_order(deletion.mesh))}
-                queued, far = set(rank), set()
+                queued, far = set(rank) - never, set()
             else:
                 rank = {moved[t]: r for t, r in rank.items() if t != s}
                 near = work.near(
@@ -244,7 +269,7 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
                         if v in deletion.vertex_map
                     }
                 )
-                queued = {moved[t] for t in queued | far} | near
+                queued = ({moved[t] for t in queued | far} | near) - never
                 far = set()
             heap = sorted((rank[t], t) for t in queued)
             continue
@@ -252,7 +277,7 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
             far.add(s)
         elif verdict:
             del rank[s]
-            for t in (work.apply(verdict) | far) - queued:
+            for t in (work.apply(verdict) | far) - queued - never:
                 heapq.heappush(heap, (rank[t], t))
                 queued.add(t)
             far.clear()
