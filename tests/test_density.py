@@ -9,9 +9,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from grammar_evo.geometry.densify import densify
-from grammar_evo.grammar._density_patch import GLOBAL, WorkingMesh, _fan
+from grammar_evo.grammar._density_patch import GLOBAL, NEVER, WorkingMesh, _fan
 from grammar_evo.grammar.deletion import delete_strips, surviving_strips
-from grammar_evo.grammar.density import density_strips, is_density_deletion, reduce_density
+from grammar_evo.grammar.density import (
+    _never_density,
+    density_strips,
+    is_density_deletion,
+    reduce_density,
+)
 from grammar_evo.mesh.io import read_compas_json
 from grammar_evo.mesh.isomorphism import canonical_labels, is_isomorphic
 from grammar_evo.mesh.primitives import annulus, grid, pole_disc
@@ -259,7 +264,43 @@ def test_working_mesh_judges_each_strip_as_a_full_deletion(mesh, density):
             verdict = work.check(s)
             if verdict is not None:
                 full = is_density_deletion(m, delete_strips(m, [s]))
-                assert full == (verdict not in (False, GLOBAL)), s
+                assert full == (verdict not in (False, GLOBAL, NEVER)), s
+
+
+def never_density(mesh):
+    """Strips with a rung between two singular vertices or crossing every face of another,
+    found from the faces around each edge (not from the strips' own structure)."""
+    singular = set(mesh.singularities)
+    found = set()
+    for s, strip in enumerate(mesh.strips.strips):
+        if any(a in singular and b in singular for a, b in strip.rungs if a != b):
+            found.add(s)
+    for t, strip in enumerate(mesh.strips.strips):
+        others = [set(mesh.strips.face_strips[f]) - {t} for f in strip.faces]
+        found |= set.intersection(*others)
+    return found
+
+
+@settings(max_examples=40, deadline=None)
+@given(meshes(max_deletions=3), st.integers(1, 2), st.integers(0, 10**6))
+def test_a_strip_never_density_only_stays_so(mesh, density, seed):
+    # through any order of density-only deletions (made in full), a strip merging two
+    # singular vertices or taking another along is never density only, and is still one
+    mesh = dense_version(mesh, density)
+    rng = random.Random(seed)
+    never = never_density(mesh)
+    assert never == _never_density(mesh)
+    while True:
+        candidates = density_strips(mesh)
+        assert not never & set(candidates)
+        if not candidates:
+            return
+        deletion = delete_strips(mesh, [rng.choice(candidates)])
+        survivors = surviving_strips(mesh, deletion)
+        assert never <= survivors.keys()
+        mesh = deletion.mesh
+        assert {survivors[t] for t in never} <= never_density(mesh)
+        never = never_density(mesh)
 
 
 def pole_rings(k, rings):

@@ -39,6 +39,7 @@ from grammar_evo.mesh.quadmesh import QuadMesh
 from grammar_evo.mesh.unionfind import least_members
 
 GLOBAL = "global"  # rejected for a reason far from the strip: the number of boundaries
+NEVER = "never"  # rejected for a reason no density-only deletion undoes
 
 
 def _cycle(face: tuple[int, ...]) -> tuple[int, ...]:
@@ -144,10 +145,12 @@ class WorkingMesh:
 
         Returns
         -------
-        Change, False, GLOBAL or None
-            The deletion when it is; False when it is not for a reason read off the faces
-            within two rings of the strip; :data:`GLOBAL` when it would change the number of
-            boundaries; None when the strip is not simple (see the module docstring).
+        Change, False, NEVER, GLOBAL or None
+            The deletion when it is; :data:`NEVER` when it merges two singular vertices or
+            deletes another strip along (for good: see ``density._never_density``); False
+            when it is not for another reason read off the faces within two rings of the
+            strip; :data:`GLOBAL` when it would change the number of boundaries; None when
+            the strip is not simple (see the module docstring).
         """
         faces = self.faces
         gone = frozenset(self.strip_faces[s])
@@ -176,12 +179,15 @@ class WorkingMesh:
             # the pole where the strip ends keeps the images of its neighbours in other
             # faces, two of which (the rung before it) merge: its valence drops
             return False
+        old = self.signatures
+        if any(not _is_regular(old[a]) and not _is_regular(old[b]) for a, b in rungs):
+            return NEVER  # two singular vertices merge
         # This also rules out an empty result: each face of the strip is in a second strip
         # (a face twice in one strip was deferred above), whose faces would all be gone.
         for g in gone:
             for t in self.face_strips[g]:
                 if t != s and self.strip_faces[t] <= gone:
-                    return False  # a collateral deletion
+                    return NEVER  # a collateral deletion
         mapped = {}
         get = root.get
         for f in {f for v in root for f in self.vertex_faces[v]} - gone:

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import heapq
 
-from grammar_evo.grammar._density_patch import GLOBAL, WorkingMesh
+from grammar_evo.grammar._density_patch import GLOBAL, NEVER, WorkingMesh
 from grammar_evo.grammar.deletion import (
     Deletion,
     _collapse_face,
@@ -273,7 +273,9 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
                 far = set()
             heap = sorted((rank[t], t) for t in queued)
             continue
-        if verdict is GLOBAL:
+        if verdict is NEVER:
+            never.add(s)
+        elif verdict is GLOBAL:
             far.add(s)
         elif verdict:
             del rank[s]
