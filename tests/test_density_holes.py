@@ -6,7 +6,7 @@ from hypothesis import strategies as st
 
 import grammar_evo.grammar.density as density
 from grammar_evo.errors import MeshError
-from grammar_evo.grammar._density_patch import GLOBAL, WorkingMesh
+from grammar_evo.grammar._density_patch import GLOBAL, NEVER, WorkingMesh
 from grammar_evo.grammar.deletion import delete_strips
 from grammar_evo.grammar.density import is_density_deletion, reduce_density
 from grammar_evo.mesh.isomorphism import is_isomorphic
@@ -60,7 +60,7 @@ def test_a_strip_between_the_hole_and_the_outside_stays():
     (left,) = cell_strips(mesh, 4, 3, (0, 0)) & cell_strips(mesh, 4, 3, (0, 1))
     deletion = delete_strips(mesh, [left])
     assert deletion.boundaries_changed and not is_density_deletion(mesh, deletion)
-    assert WorkingMesh(mesh).check(left) in (False, GLOBAL)
+    assert WorkingMesh(mesh).check(left) in (False, GLOBAL, NEVER)
     assert is_isomorphic(reduce_density(mesh), grid_with_holes(3, 3, [(1, 1)]))
 
 
@@ -98,5 +98,5 @@ def test_meshes_with_holes_reduce_as_the_reference(mesh):
         verdict = work.check(s)
         if verdict is not None:
             full = is_density_deletion(mesh, delete_strips(mesh, [s]))
-            assert full == (verdict not in (False, GLOBAL)), s
+            assert full == (verdict not in (False, GLOBAL, NEVER)), s
     assert_same_mesh(reduce_density(mesh), reference_reduction(mesh))
