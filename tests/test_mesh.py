@@ -158,3 +158,29 @@ def test_from_triangles_refuses_non_integer_corners_and_poles():
         QuadMesh.from_triangles(xyz, [(0, 1, 2, 3), (1, 4.2, 2)], {1: 4})
     with pytest.raises(MeshError, match=r"face 1 .*: pole 4\.5 is not an integer"):
         QuadMesh.from_triangles(xyz, [(0, 1, 2, 3), (1, 4, 2)], {1: 4.5})
+
+
+@pytest.mark.parametrize("mesh", [grid(3, 2), pole_disc(5), annulus(6, 2), grid(7, 6)])
+def test_trusted_mesh_has_the_checked_arrays_and_queries(mesh):
+    # a mesh built without the checks (as density reduction builds its results) answers as
+    # the checked one: same half-edge arrays, hence the same boundaries, fans and strips
+    xyz = np.array(mesh.vertices)
+    checked = QuadMesh._from_normalised(xyz.copy(), mesh.faces)
+    trusted = QuadMesh._from_normalised(xyz.copy(), mesh.faces, trusted=True)
+    for a, b in zip(checked._topology, trusted._topology, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert trusted.boundaries == checked.boundaries and trusted.genus == 0
+    assert [trusted.vertex_faces(v) for v in range(mesh.n_vertices)] == [
+        checked.vertex_faces(v) for v in range(mesh.n_vertices)
+    ]
+    assert trusted.strips == checked.strips
+
+
+def test_only_an_untrusted_mesh_is_checked():
+    # two quads meeting at a vertex only: the checked constructor names the vertex, the
+    # trusted one (for faces known valid) does not look
+    xyz = np.zeros((7, 3))
+    faces = ((0, 1, 2, 3), (0, 4, 5, 6))
+    with pytest.raises(MeshError, match="vertex 0 is non-manifold"):
+        QuadMesh._from_normalised(xyz.copy(), faces)
+    assert QuadMesh._from_normalised(xyz.copy(), faces, trusted=True).n_faces == 2

@@ -102,16 +102,20 @@ class WorkingMesh:
 
     def __init__(self, mesh: QuadMesh):
         self.faces = dict(enumerate(mesh.faces))
-        self.vertex_faces: dict[int, set[int]] = {}
-        for fi, face in self.faces.items():
-            for v in set(face):
-                self.vertex_faces.setdefault(v, set()).add(fi)
+        around: list[set[int]] = [set() for _ in range(mesh.n_vertices)]
+        for fi, (a, b, c, d) in enumerate(mesh.faces):
+            around[a].add(fi)
+            around[b].add(fi)
+            around[c].add(fi)
+            around[d].add(fi)
+        self.vertex_faces: dict[int, set[int]] = dict(enumerate(around))  # each in a face
         structure = mesh.strips
         self.face_strips = dict(enumerate(structure.face_strips))
         self.strip_faces = {s: set(strip.faces) for s, strip in enumerate(structure.strips)}
         self.next_boundary = dict(mesh.boundary_halfedges)
         self.prev_boundary = {v: u for u, v in self.next_boundary.items()}
-        self.signatures = {v: mesh.singularity_signature(v) for v in range(mesh.n_vertices)}
+        valences, bnd, poles = mesh.valences, mesh.boundary_vertices, mesh.poles
+        self.signatures = {v: (k, v in bnd, v in poles) for v, k in enumerate(valences)}
         self.positions = dict(enumerate(mesh.vertices.tolist()))
         self._mesh: QuadMesh | None = mesh
         self._face_rank = {f: f for f in self.faces}
@@ -125,7 +129,7 @@ class WorkingMesh:
             order = sorted(self.faces)
             faces = tuple(tuple(index[v] for v in self.faces[f]) for f in order)
             xyz = np.array([self.positions[v] for v in vertices], dtype=float).reshape(-1, 3)
-            self._mesh = QuadMesh._from_normalised(xyz, faces)
+            self._mesh = QuadMesh._from_normalised(xyz, faces, trusted=True)  # all checked
             self._face_rank = {f: i for i, f in enumerate(order)}
         return self._mesh
 
@@ -381,9 +385,12 @@ class WorkingMesh:
 
     def near(self, vertices) -> set[int]:
         """The strips with a face within two rings of the faces of ``vertices``."""
-        ring = {f for v in vertices for f in self.vertex_faces.get(v, ())}
-        for _ in range(2):
-            ring = {f for g in ring for v in self.faces[g] for f in self.vertex_faces[v]}
+        faces, around = self.faces, self.vertex_faces
+        ring = {f for v in vertices for f in around.get(v, ())}
+        frontier = ring
+        for _ in range(2):  # a ring's new faces touch the faces added last
+            frontier = {f for g in frontier for v in faces[g] for f in around[v]} - ring
+            ring |= frontier
         return {t for f in ring for t in self.face_strips[f]}
 
     def _merge_positions(self, change: Change) -> None:

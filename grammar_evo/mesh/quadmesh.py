@@ -143,15 +143,20 @@ class QuadMesh:
         self._validate()
 
     @classmethod
-    def _from_normalised(cls, xyz: np.ndarray, faces: tuple[Face, ...]) -> QuadMesh:
+    def _from_normalised(
+        cls, xyz: np.ndarray, faces: tuple[Face, ...], trusted: bool = False
+    ) -> QuadMesh:
         """Return a mesh of finite (n, 3) float positions, taken over, and faces normalised
         already (tuples of ints), as the rules make them; raise MeshError as the constructor,
-        whose topology checks it runs."""
+        whose topology checks it runs, unless ``trusted`` (faces known to make a valid mesh)."""
         mesh = object.__new__(cls)
         xyz.flags.writeable = False
         mesh._vertices = xyz
         mesh._faces = faces
-        mesh._validate()
+        if trusted:
+            mesh.__dict__["_topology"] = half_edges(faces, len(xyz), check=False)
+        else:
+            mesh._validate()
         return mesh
 
     # ------------------------------------------------------------------ constructors

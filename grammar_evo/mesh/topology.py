@@ -66,8 +66,9 @@ def _walks_cover(t: Topology, m: int) -> bool:
     return len(seen) == m
 
 
-def half_edges(faces: Sequence[Face], n: int) -> Topology:
-    """The half-edge arrays of normalised ``faces`` over ``n`` vertices.
+def half_edges(faces: Sequence[Face], n: int, check: bool = True) -> Topology:
+    """The half-edge arrays of normalised ``faces`` over ``n`` vertices; ``check=False``
+    skips the checks, for faces known to make a valid mesh.
 
     Raises
     ------
@@ -77,6 +78,8 @@ def half_edges(faces: Sequence[Face], n: int) -> Topology:
         faces are not one fan, faces not connected through edges.
     """
     m = len(faces)
+    if not check:
+        return _arrays(np.fromiter(chain.from_iterable(faces), np.int64, 4 * m).reshape(m, 4), n)
     if not faces:
         raise MeshError("mesh has no faces")
     try:
@@ -92,7 +95,13 @@ def half_edges(faces: Sequence[Face], n: int) -> Topology:
                     raise MeshError(
                         f"face {fi} {face} has vertex index {v} out of range ({n} vertices)"
                     )
-    f = f.reshape(m, 4)
+    return _arrays(f.reshape(m, 4), n, faces)
+
+
+def _arrays(f: np.ndarray, n: int, faces: Sequence[Face] | None = None) -> Topology:
+    """The half-edge arrays of the (m, 4) face array ``f``, checked unless ``faces`` (the
+    same faces, for the error messages) is None."""
+    m = len(f)
     pseudo = (f[:, 2] == f[:, 3]).nonzero()[0]
     src, dst, prev = f.ravel(), f[:, _NEXT].ravel(), f[:, _PREV]
     prev[pseudo, 3] = f[pseudo, 1]  # in (a, b, p, p) the corner before p->a is b
@@ -101,7 +110,7 @@ def half_edges(faces: Sequence[Face], n: int) -> Topology:
     key = src[ids] * n + dst[ids]
     order = np.argsort(key, kind="stable")
     sorted_key = key[order]
-    if np.count_nonzero(sorted_key[1:] == sorted_key[:-1]):
+    if faces is not None and np.count_nonzero(sorted_key[1:] == sorted_key[:-1]):
         _raise_edge_defect(faces)
     twin_key = dst[ids] * n + src[ids]
     at = np.minimum(np.searchsorted(sorted_key, twin_key), len(ids) - 1)
@@ -113,7 +122,7 @@ def half_edges(faces: Sequence[Face], n: int) -> Topology:
     rot[pseudo, 2] = -1
     rot = rot.ravel()
     boundary = ids[twin[ids] < 0]
-    if len(boundary) and np.bincount(src[boundary]).max() > 1:
+    if faces is not None and len(boundary) and np.bincount(src[boundary]).max() > 1:
         seen: set[int] = set()
         for u in src[boundary].tolist():
             if u in seen:
@@ -125,7 +134,7 @@ def half_edges(faces: Sequence[Face], n: int) -> Topology:
     np.minimum.at(start, src[ids], ids)
     start[src[boundary]] = boundary
     topology = Topology(src, dst, prev, twin, rot, ids, boundary, degree, start)
-    if m > _SMALL or not _walks_cover(topology, m):
+    if faces is not None and (m > _SMALL or not _walks_cover(topology, m)):
         _check_fans(topology, n)
         _check_connected(topology, m)
     return topology
