@@ -156,6 +156,9 @@ def tables(runs: pd.DataFrame) -> tuple[str, pd.DataFrame, pd.DataFrame, pd.Data
     mean median recall."""
     med = medians(runs)
     problems = sorted(med["problem"].unique())
+    # only settings run on every problem (and both budgets) compete
+    complete = med.groupby("setting")["problem"].count() == 2 * len(problems)
+    med = med[med["setting"].isin(complete[complete].index)]
     best = choose(med, problems)
     inside = pd.DataFrame([_row(med, p, best) for p in problems])
     loo = pd.DataFrame(

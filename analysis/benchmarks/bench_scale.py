@@ -104,13 +104,15 @@ def _same_front(front: pd.DataFrame, stored: pd.DataFrame, objectives) -> str:
     )
 
 
-def enumerated_row(family: str, g: int, workers: int) -> dict:
-    """Enumerate member g (resuming stored work); write or check its reference front."""
+def enumerated_row(family: str, g: int, workers: int, stored: bool = False) -> dict:
+    """Enumerate member g (resuming stored work; with ``stored``, only read the stored
+    enumeration); write or check its reference front."""
     config = config_for(family, g, workers)
     problem = get_problem(family, g=g)
     objectives = list(problem.objectives)
     t0 = time.perf_counter()
-    result = run_enumeration(config, resume=True)
+    if not stored:
+        run_enumeration(config, resume=True)
     seconds = time.perf_counter() - t0
     designs = read_table(enumeration_dir(config), "designs")
     valid = designs[designs["valid"]].reset_index(drop=True)
@@ -125,9 +127,9 @@ def enumerated_row(family: str, g: int, workers: int) -> dict:
     return {
         "family": family,
         "g": g,
-        "genomes": result.genomes,
-        "designs": result.designs,
-        "valid": result.valid_designs,
+        "genomes": 2**g,
+        "designs": len(designs),
+        "valid": len(valid),
         "front": len(front),
         "this run's s": round(seconds, 1),
         "reference front": check,
@@ -228,12 +230,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--budgets", default="1000,5000")
     parser.add_argument("--seeds", default="1")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--stored", action="store_true", help="enumerate: read stored stores only")
     args = parser.parse_args(argv)
     tune_process()  # as in a search worker
     families = args.families.split(",")
     if args.part == "enumerate":
         rows = [
-            enumerated_row(f, g, args.workers)
+            enumerated_row(f, g, args.workers, args.stored)
             for f in families
             for g in _ints(args.g)
             if g <= MAX_ENUMERATED_GENES
