@@ -49,6 +49,7 @@ from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.holes import LoopPlacement, match_holes, place_hole
 from grammar_evo.geometry.smoothing import SmoothingSystem
 from grammar_evo.geometry.surface import BezierPatch
+from grammar_evo.geometry.untangle import Untangled, Untangler, corners_of, untangle
 
 _REFRESH = frozenset({1, 2, 3, 5, 8, 13, 21, 34, 55, 89})
 """Iterations that refactorise the interior equations with the current weights."""
@@ -125,6 +126,9 @@ class RelaxResult:
     holes : tuple of LoopPlacement
         The inner boundaries placed on their hole curves (empty when they stayed where they
         were).
+    untangled : int
+        Rounds of untangling run after the smoothing (0: the smoothing fixed point folded
+        nothing, or the mesh has no hole curves; see the module docstring).
     """
 
     mesh: DenseMesh
@@ -138,6 +142,7 @@ class RelaxResult:
     inverted: np.ndarray
     concave: np.ndarray
     holes: tuple[LoopPlacement, ...] = ()
+    untangled: int = 0
 
 
 def orientation_defects(
@@ -285,6 +290,12 @@ def relax(
     except np.linalg.LinAlgError as err:
         raise GeometryError(f"the smoothing equations are singular: {err}") from err
     xy = unpack(z)
+    untangled = None
+    if len(rings) > 1 and orientation_defects(xy, mesh)[0].size:
+        # a mesh with holes whose smoothing fixed point folds: the fixed point of the
+        # untangling energy reached from it instead (see the module docstring)
+        untangled = _untangle(mesh, system, curves, xy, z, (lo, hi), stop)
+        z, xy = untangled.z, unpack(untangled.z)
     placed = []
     for r, held, s in zip(rings, anchors, curves.split(z[2 * nf :]), strict=True):
         params = r.params.copy()
@@ -296,7 +307,7 @@ def relax(
     return RelaxResult(
         mesh=relaxed,
         iterations=done,
-        converged=residual <= stop,
+        converged=residual <= stop and (untangled is None or untangled.converged),
         residual=residual,
         loop=loop,
         params=placed[0].params,
@@ -305,7 +316,19 @@ def relax(
         inverted=inverted,
         concave=concave,
         holes=tuple(placed[1:]),
+        untangled=0 if untangled is None else untangled.rounds,
     )
+
+
+def _untangle(mesh, system, curves, xy, z, limits, stop) -> Untangled:
+    """Untangle the plan ``xy`` of the unknowns ``z`` of :func:`relax`: the free vertices of
+    ``system`` in plan, the sliding ones along their ``curves`` within ``limits``."""
+    area = float(signed_plan_areas(xy, mesh.faces).sum())
+    corners = corners_of(mesh.faces, mesh.is_triangle, mesh.boundary_mask)
+    u = Untangler(xy, system.free, system.sliding, curves, corners, np.sqrt(area / mesh.n_faces))
+    free = np.full(2 * system.free.size, np.inf)
+    lo, hi = (np.concatenate([-free, limits[0]]), np.concatenate([free, limits[1]]))
+    return untangle(u, z, lo, hi, stop)
 
 
 class SlidingCurves:
