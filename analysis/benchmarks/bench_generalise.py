@@ -141,6 +141,7 @@ def _row(med: pd.DataFrame, problem: str, setting: str) -> dict:
         pct = f"{share:.0%}"
         row |= {
             f"budget {pct}": int(m["budget"]),
+            f"max recall {pct}": min(1.0, m["budget"] / m["front"]),
             f"recall {pct}": m["recall"],
             f"HV {pct}": m["hv"],
             f"CPU {pct}": m["cpu_share"],
