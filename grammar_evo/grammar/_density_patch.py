@@ -46,9 +46,11 @@ def _cycle(face: tuple[int, ...]) -> tuple[int, ...]:
     return face[:3] if face[2] == face[3] else face
 
 
+_REGULAR = frozenset({(4, False, False), (3, True, False)})
+
+
 def _is_regular(sig: tuple[int, bool, bool]) -> bool:
-    valence, on_boundary, pole = sig
-    return not pole and valence == (3 if on_boundary else 4)
+    return sig in _REGULAR  # not a pole, of valence 4 inside and 3 on the boundary
 
 
 def _rank(sig: tuple[int, bool, bool]) -> int:
@@ -63,13 +65,18 @@ def _fan(w: int, faces) -> tuple[int, bool] | None:
     """``(valence, on boundary)`` of ``w`` amid ``faces`` (tuples, each with ``w`` once), or
     None when they are not one fan around it."""
     after = {}  # corner before w in a face -> the corner after it
-    for face in faces:
-        c = _cycle(face)
-        i = c.index(w)
-        before = c[i - 1]
+    for a, b, c, d in faces:  # w's neighbours in the face's cycle, (a, b, p) if c == d
+        if w == a:
+            before, nxt = c if c == d else d, b
+        elif w == b:
+            before, nxt = a, c
+        elif w == c:
+            before, nxt = b, a if c == d else d
+        else:
+            before, nxt = c, a
         if before in after:
             return None
-        after[before] = c[(i + 1) % len(c)]
+        after[before] = nxt
     n = len(after)
     starts = after.keys() - set(after.values())
     if len(starts) > 1:
