@@ -167,6 +167,15 @@ def test_british_museum_meshes_through_a_config(tmp_path):
     assert on_rectangle(xy, (4.0, 4.0), (6.0, 6.0))
     for corner in ((4.0, 4.0), (6.0, 4.0), (6.0, 6.0), (4.0, 6.0)):
         assert np.isclose(xy, corner, atol=1e-12).all(axis=1).any()
+    # deleting other strips leaves designs whose courtyard corners have two faces each: the
+    # smoothing folds them, so they are untangled, and get their metrics with the courtyard
+    # still on its square
+    for bits in ("1111110011110", "1111100111111"):
+        evaluation = evaluator.evaluate(decode(space, tuple(b == "1" for b in bits)).mesh)
+        assert evaluation.valid, (bits, evaluation.reason)
+        assert evaluation.info["relax_untangled"] > 0
+        assert all(np.isfinite(v) for v in evaluation.metrics.values())
+        assert on_rectangle(inner_loop_xy(evaluation), (4.0, 4.0), (6.0, 6.0))
     # the courtyard's four sides are rungs of four strips: deleting one merges two of its
     # corners (three coarse vertices for four corners: a face would wrap one), two delete it
     hole = next(set(b) for b in mesh.boundaries if len(b) == 4)

@@ -1,6 +1,7 @@
 """The stages both evaluators share: densify the coarse mesh, relax it on its boundary curves
-(the outer one and one per hole; in plan, or on a surface patch), and reject folded patterns
-and unfinished relaxations."""
+(the outer one and one per hole; in plan, or on a surface patch; a mesh with holes whose
+smoothing folds is untangled, see :mod:`grammar_evo.geometry.relax`), and reject folded
+patterns and unfinished relaxations."""
 
 from __future__ import annotations
 
@@ -72,6 +73,7 @@ def relaxed_plan(
         relax_iterations=result.iterations,
         relax_converged=result.converged,
         relax_residual=result.residual,
+        relax_untangled=result.untangled,
     )
     if not result.converged:
         # no residual in the reason: it must read the same for every design it stops

@@ -18,13 +18,18 @@ the British Museum ones at 60, 200 and 500 faces nor of the courtyard example's;
 or keep concave quads), so the design is invalid with that reason before it is relaxed, as
 one with too few outer coarse vertices for the outer corners is.
 
-What holding the corners does not cure: a convex corner of a courtyard (a reflex corner of the
-roof, 270°) held by a coarse vertex of two faces (180° in the pattern). Any weighted Laplacian
-smoothing pulls the vertices next to it into the courtyard: the harmonic extension of a
-boundary map linear along both sides of a 270° corner maps the pattern's bisector there onto
-the bisector of the excluded quadrant. Measured on the British Museum designs that keep their
-courtyard's four corners: most fold with equal weights, without the quads' diagonals, without
-Anderson mixing and from the drawn or a Tutte start alike; they are reported as folded.
+What holding the corners does not cure by itself: a convex corner of a courtyard (a reflex
+corner of the roof, 270°) held by a coarse vertex of two faces (180° in the pattern). Any
+weighted Laplacian smoothing pulls the vertices next to it into the courtyard: the harmonic
+extension of a boundary map linear along both sides of a 270° corner maps the pattern's
+bisector there onto the bisector of the excluded quadrant. Equal weights, no quad diagonals,
+no Anderson mixing, a Tutte start: most such British Museum designs still folded. So where
+the smoothing's fixed point of a mesh with holes folds, :func:`~grammar_evo.geometry.relax.
+relax` untangles it (:mod:`grammar_evo.geometry.untangle`): a barrier energy of the face
+corners, which cannot pass through a fold, minimised from that fixed point with every loop
+still sliding on its own curve and the corners still held. On the 300 sampled genomes of the
+courtyard example, the British Museum meshes and their poles version, every design that kept
+its corners and folded came out fold-free.
 """
 
 from __future__ import annotations

@@ -25,6 +25,19 @@ area-weighted mean of its face centroids is normal to the surface (see
 :mod:`grammar_evo.geometry.smoothing`). The unknowns are the plan positions, so every
 iterate lies on the surface: lifting a plan point is its (exact) projection onto the patch.
 
+A mesh with holes can have no fold-free smoothing fixed point: a coarse vertex of two faces
+held on a convex corner of a courtyard (a 270° corner of the roof) is one such case, which no
+weighting of the smoothing cures (see :mod:`grammar_evo.geometry.holes`). Where the fixed point
+of a mesh with hole curves folds a face, it is the start of an untangling instead
+(:mod:`grammar_evo.geometry.untangle`): the minimiser of a barrier energy of the face corners
+reached from it, the free vertices moving in plan and the sliding ones along their curves
+between the held ones, so that every loop stays on its own curve and its corners stay held.
+The result has every quad convex; it is determined by the design (it starts from the fixed
+point, which does not depend on the start; two drawings of a courtyard design end within
+3e-9 m of each other). A mesh whose fixed point folds nothing, and every mesh with one
+boundary, keeps the fixed point: the paper's relaxation, bit for bit as before. Surface
+relaxations are untangled in plan and lifted onto the surface.
+
 The fixed point does not depend on the start. With the loop held at corners or pinned
 vertices, the default tolerance (1e-9 × the curve length, 40 nm on the ellipse) puts the
 results of two starts within a few 1e-9 × the curve length of each other; a loop that nothing
@@ -106,7 +119,8 @@ class RelaxResult:
     iterations : int
         Iterations run.
     converged : bool
-        Whether the tolerance was met within the budget.
+        Whether the tolerance was met within the budget (and, where the untangling ran, it
+        settled with every corner turning the right way).
     residual : float
         Largest vertex move of the last undamped step, in length units.
     loop : ndarray of int
