@@ -152,9 +152,9 @@ def _row(med: pd.DataFrame, problem: str, setting: str) -> dict:
     return row
 
 
-def tables(runs: pd.DataFrame) -> tuple[str, pd.DataFrame, pd.DataFrame, pd.DataFrame]:
-    """The in-sample choice, its table, the leave-one-problem-out table and every setting's
-    mean median recall."""
+def tables(runs: pd.DataFrame) -> tuple:
+    """The in-sample choice, its table, the leave-one-problem-out table, every setting's
+    mean median recall and the median recalls per problem."""
     med = medians(runs)
     problems = sorted(med["problem"].unique())
     # only settings run on every problem (and both budgets) compete
@@ -166,7 +166,9 @@ def tables(runs: pd.DataFrame) -> tuple[str, pd.DataFrame, pd.DataFrame, pd.Data
         [_row(med, p, choose(med, [q for q in problems if q != p])) for p in problems]
     )
     summary = med.pivot_table(index="setting", columns="share", values="recall", aggfunc="mean")
-    return best, inside, loo, summary
+    per_problem = med.pivot_table(index="problem", columns=["setting", "share"], values="recall")
+    per_problem.columns = [f"{a} {b:.0%}" for a, b in per_problem.columns]
+    return best, inside, loo, summary, per_problem.reset_index()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -178,7 +180,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     tune_process()
     runs = run_all(args.problems.split(","), args.settings.split(","), args.seeds)
-    best, inside, loo, summary = tables(runs)
+    best, inside, loo, summary, per_problem = tables(runs)
     seeds = runs["seed"].nunique()
     text = "\n\n".join(
         [
@@ -189,6 +191,8 @@ def main(argv: list[str] | None = None) -> int:
             loo.round(3).to_markdown(index=False),
             "Every setting's mean median recall over the problems, by budget share:",
             summary.round(3).to_markdown(),
+            "Median recall per problem, setting and budget share:",
+            per_problem.round(3).to_markdown(index=False),
         ]
     )
     print(text)
