@@ -226,6 +226,8 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
     Only the strips near a deleted one can change status, so after a deletion only they are
     checked again; simple strips are checked and deleted in place on a
     :class:`~grammar_evo.grammar._density_patch.WorkingMesh`, the others on the full mesh.
+    A strip that merges two singular vertices or takes another along is never checked
+    again: no density-only deletion changes that (see :func:`_never_density`).
 
     Examples
     --------
