@@ -111,6 +111,8 @@ def _walk(faces, twin: list[int], face: int, pos: int, start: tuple[int, int]):
     ``twin`` maps the half-edge slot ``4 face + position`` to the opposite one's, -1 on the
     boundary."""
     crossed, directions, rungs = [], [], []
+    start_face, start_direction = start
+    limit = 2 * len(faces)
     while True:
         crossed.append(face)
         directions.append(pos & 1)
@@ -124,9 +126,9 @@ def _walk(faces, twin: list[int], face: int, pos: int, start: tuple[int, int]):
         if slot < 0:
             return crossed, directions, rungs, BOUNDARY
         face, pos = slot >> 2, slot & 3
-        if (face, pos & 1) == start:
+        if face == start_face and pos & 1 == start_direction:
             return crossed, directions, rungs, None
-        if len(crossed) > 2 * len(faces):
+        if len(crossed) > limit:
             raise RuntimeError("strip walk did not terminate")  # unreachable on a valid mesh
 
 
