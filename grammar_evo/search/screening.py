@@ -22,9 +22,8 @@ from pymoo.core.termination import NoTermination
 from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 from scipy.special import ndtr
 
-from grammar_evo.evaluators.descriptors import FEATURE_NAMES
 from grammar_evo.search.models import fit_surrogate
-from grammar_evo.search.problem import genomes_of
+from grammar_evo.search.pools import design_features, evaluated_front, take
 
 
 def dominated_probability(mean: np.ndarray, sigma: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -166,11 +165,7 @@ class Screened(Algorithm):
         self.candidates = self._unseen(self.candidates)
 
     def _features(self, pop: Population) -> tuple[np.ndarray, np.ndarray]:
-        genomes = genomes_of(pop.get("X"))
-        counts = [self.evaluations.decode(g).features for g in genomes]
-        width = len(FEATURE_NAMES)
-        rows = [c if len(c) == width else (0,) * width for c in counts]
-        return np.array(genomes, dtype=bool).reshape(len(pop), -1), np.array(rows, dtype=float)
+        return design_features(self.evaluations, pop)
 
     def _infill(self):
         self._gather()
@@ -189,10 +184,7 @@ class Screened(Algorithm):
             mean = model.predict(*self._features(self.candidates))
             front = target[NonDominatedSorting().do(target, only_non_dominated_front=True)]
             chosen = believer_batch(mean, model.loo_rmse, front, self.pop_size)
-        keep = np.ones(len(self.candidates), dtype=bool)
-        keep[chosen] = False
-        infill = Population.new(X=self.candidates[chosen].get("X"))
-        self.candidates = self.candidates[keep]
+        infill, self.candidates = take(self.candidates, chosen)
         return infill
 
     def _initialize_advance(self, infills=None, **kwargs):
@@ -201,9 +193,4 @@ class Screened(Algorithm):
     def _advance(self, infills=None, **kwargs):
         self.inner.tell(infills=infills)
         self.found = Population.merge(self.found, infills)
-        feasible = self.found[self.found.get("feas")]
-        if len(feasible):
-            front = NonDominatedSorting().do(feasible.get("F"), only_non_dominated_front=True)
-            self.pop = feasible[front]
-        else:
-            self.pop = self.found
+        self.pop = evaluated_front(self.found)

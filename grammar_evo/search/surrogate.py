@@ -22,10 +22,8 @@ from pymoo.core.mating import Mating
 from pymoo.core.population import Population
 from pymoo.operators.selection.rnd import RandomSelection
 from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
-from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
-from grammar_evo.evaluators.descriptors import FEATURE_NAMES
-from grammar_evo.search.problem import genomes_of
+from grammar_evo.search.pools import design_features, evaluated_front, take
 
 
 class QuadraticModel:
@@ -144,11 +142,7 @@ class SurrogateSearch(Algorithm):
         return self._random(self.n_initial)
 
     def _features(self, pop: Population) -> tuple[np.ndarray, np.ndarray]:
-        genomes = genomes_of(pop.get("X"))
-        counts = [self.evaluations.decode(g).features for g in genomes]
-        width = len(FEATURE_NAMES)
-        rows = [c if len(c) == width else (0,) * width for c in counts]
-        return np.array(genomes, dtype=bool).reshape(len(pop), -1), np.array(rows, dtype=float)
+        return design_features(self.evaluations, pop)
 
     def _infill(self):
         n = self.pool * self.pop_size
@@ -187,10 +181,7 @@ class SurrogateSearch(Algorithm):
                 self.problem, screened, n_survive=self.pop_size, random_state=self.random_state
             )
             chosen = survivors.get("index").astype(int)
-        keep = np.ones(len(self.candidates), dtype=bool)
-        keep[chosen] = False
-        infill = Population.new(X=self.candidates[chosen].get("X"))
-        self.candidates = self.candidates[keep]
+        infill, self.candidates = take(self.candidates, chosen)
         return infill
 
     def _initialize_advance(self, infills=None, **kwargs):
@@ -198,9 +189,4 @@ class SurrogateSearch(Algorithm):
 
     def _advance(self, infills=None, **kwargs):
         self.found = Population.merge(self.found, infills)
-        feasible = self.found[self.found.get("feas")]
-        if len(feasible):
-            front = NonDominatedSorting().do(feasible.get("F"), only_non_dominated_front=True)
-            self.pop = feasible[front]
-        else:
-            self.pop = self.found
+        self.pop = evaluated_front(self.found)
