@@ -27,7 +27,7 @@ steps then solve with the plan matrix (the height term is a quasi-Newton right-h
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import cho_factor, cho_solve
+from scipy.linalg.lapack import dpotrf, dpotrs
 
 from grammar_evo.geometry.areas import face_areas, signed_plan_areas
 from grammar_evo.geometry.dense import DenseMesh
@@ -149,7 +149,13 @@ class SmoothingSystem:
         schur *= tangents @ tangents.T
         # a loop that nothing pins may turn as a whole: keep that mode determined
         schur.flat[:: ns + 1] += 1e-10 * np.abs(schur.diagonal()).max(initial=0.0)
-        return half, cho_factor(schur, check_finite=False)
+        # LAPACK directly: scipy's checking wrappers cost as much as the factorisation here
+        factor, info = dpotrf(schur, lower=0, clean=0, overwrite_a=1)
+        if info:
+            raise np.linalg.LinAlgError(
+                f"the sliding block is not positive definite (leading minor {info})"
+            )
+        return half, factor
 
     def coupled_step(
         self, gradient: np.ndarray, tangents: np.ndarray, interior, coupled
@@ -163,11 +169,11 @@ class SmoothingSystem:
         # with A = RᵀR, the coupling enters as R⁻ᵀ L_fs (``half``): one solve split in two
         forward = interior.half_solve(rhs) if self.free.size else rhs
         pull = half.T @ forward
-        shift = cho_solve(
+        shift, _ = dpotrs(
             schur,
             -np.sum(np.take(gradient, self.sliding, 0) * tangents, axis=1)
             - np.sum(pull * tangents, axis=1),
-            check_finite=False,
+            lower=0,
         )
         if not self.free.size:
             return rhs, shift

@@ -98,7 +98,10 @@ class BandedCholesky:
         scaled = (self.scale[:, None] * np.asarray(rhs, dtype=float))[self.order]
         nb = self.factor.shape[1]
         z = scaled[:nb]
-        if nb and z.shape[1]:
+        if nb and z.shape[1] and (z[0] != 0).all():
+            # every column starts at the top (a dense right-hand side): one solve, unbatched
+            z, _ = dtbtrs(self.factor, z, uplo="U", trans="T")
+        elif nb and z.shape[1]:
             nonzero = z != 0
             first = np.where(nonzero.any(axis=0), nonzero.argmax(axis=0), nb)
             by_start = np.argsort(first, kind="stable")
