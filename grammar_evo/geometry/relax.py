@@ -67,6 +67,9 @@ from grammar_evo.geometry.untangle import Untangled, Untangler, corners_of, unta
 _REFRESH = frozenset({1, 2, 3, 5, 8, 13, 21, 34, 55, 89})
 """Iterations that refactorise the interior equations with the current weights."""
 
+_NEXT, _PREVIOUS = [1, 2, 3, 0], [3, 0, 1, 2]
+"""The next and the previous corner of each corner of a face."""
+
 
 @dataclass(frozen=True)
 class RelaxConfig:
@@ -170,16 +173,18 @@ def orientation_defects(
     concave.
     """
     area = signed_plan_areas(xy, mesh.faces)
-    p = xy[mesh.faces]
-    e_out = np.roll(p, -1, axis=1) - p
-    length = np.hypot(e_out[..., 0], e_out[..., 1])
+    # by coordinate columns (F, 4): strided (F, 4, 2) blocks cost several times as much
+    x, y = xy[:, 0][mesh.faces], xy[:, 1][mesh.faces]
+    out_x, out_y = x[:, _NEXT] - x, y[:, _NEXT] - y
+    edge = np.hypot(out_x, out_y)
+    length = edge.copy()
     length[mesh.is_triangle, 2] = np.inf  # the padding edge (c, c)
     finite = length[np.isfinite(length)]
     collapsed = (length <= tol * (finite.mean() if finite.size else 1.0)).any(axis=1)
     inverted = (area <= tol * (np.abs(area).mean() if area.size else 1.0)) | collapsed
-    e_in = np.roll(e_out, 1, axis=1)
-    cross = e_in[..., 0] * e_out[..., 1] - e_in[..., 1] * e_out[..., 0]
-    size = np.hypot(e_in[..., 0], e_in[..., 1]) * np.hypot(e_out[..., 0], e_out[..., 1])
+    in_x, in_y = out_x[:, _PREVIOUS], out_y[:, _PREVIOUS]
+    cross = in_x * out_y - in_y * out_x
+    size = edge[:, _PREVIOUS] * edge
     reflex = (cross < -tol * size).any(axis=1) & ~mesh.is_triangle
     return np.flatnonzero(inverted), np.flatnonzero(reflex & ~inverted)
 
