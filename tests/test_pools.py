@@ -3,7 +3,7 @@
 import numpy as np
 from pymoo.core.population import Population
 
-from grammar_evo.search.pools import evaluated_front, take
+from grammar_evo.search.pools import evaluated_front, model_target, take
 
 
 def test_take_moves_the_chosen_out_of_the_pool():
@@ -26,3 +26,10 @@ def test_evaluated_front_keeps_the_feasible_non_dominated():
 def test_evaluated_front_of_nothing_feasible_is_everything():
     found = Population.new(X=np.zeros((2, 1), dtype=bool), F=np.ones((2, 2)), CV=np.ones((2, 1)))
     assert len(evaluated_front(found)) == 2
+
+
+def test_model_target_takes_logs_only_of_positive_objectives():
+    F = np.array([[1.0, np.e], [np.e**2, 1.0]])
+    assert np.allclose(model_target(F), [[0.0, 1.0], [2.0, 0.0]])
+    G = np.array([[0.0, 2.0], [1.0, -1.0]])  # a zero or negative value: left as it is
+    assert np.array_equal(model_target(G), G)

@@ -141,16 +141,7 @@ class GridshellEvaluator(Evaluator):
 
     def _do(self, mesh: QuadMesh, stages: Stages) -> dict[str, float]:
         cfg = self.config
-        plan = relaxed_plan(
-            mesh,
-            stages,
-            target_faces=cfg.target_faces,
-            boundary=cfg.boundary,
-            relax_config=cfg.relax,
-            pin=cfg.pin,
-            reject_concave=cfg.reject_concave,
-            holes=cfg.holes,
-        ).mesh
+        plan = relaxed_plan(mesh, stages, cfg).mesh
         with stages.stage("fdm"):
             fixed = plan.boundary_mask.copy()
             columns = point_supports(plan, cfg.support_points, cfg.support_tolerance)

@@ -166,17 +166,7 @@ class PillowEvaluator(Evaluator):
         cfg = self.config
         if cfg.supports == "corners" and cfg.boundary.corners.size == 0:
             raise InvalidDesign("the boundary curve has no corners to support the frame")
-        relaxed = relaxed_plan(
-            mesh,
-            stages,
-            target_faces=cfg.target_faces,
-            boundary=cfg.boundary,
-            relax_config=cfg.relax,
-            pin=cfg.pin,
-            reject_concave=cfg.reject_concave,
-            holes=cfg.holes,
-            surface=cfg.surface,
-        )
+        relaxed = relaxed_plan(mesh, stages, cfg, surface=cfg.surface)
         lifted = relaxed.mesh
         stages.keep("lifted", lifted)
         with stages.stage("metrics"):

@@ -6,6 +6,7 @@ patterns and unfinished relaxations."""
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Protocol
 
 import numpy as np
 
@@ -29,21 +30,23 @@ def check_pin(pin: str) -> None:
         raise ValueError(f"pin must be one of {PIN_MODES}, got {pin!r}")
 
 
+class PlanSettings(Protocol):
+    """The plan settings both evaluators' configs carry (GridshellConfig, PillowConfig)."""
+
+    target_faces: int
+    boundary: BoundaryCurve
+    relax: RelaxConfig
+    pin: str
+    reject_concave: bool
+    holes: Sequence[BoundaryCurve]
+
+
 def relaxed_plan(
-    mesh: QuadMesh,
-    stages: Stages,
-    *,
-    target_faces: int,
-    boundary: BoundaryCurve,
-    relax_config: RelaxConfig,
-    pin: str,
-    reject_concave: bool,
-    surface: BezierPatch | None = None,
-    holes: Sequence[BoundaryCurve] = (),
+    mesh: QuadMesh, stages: Stages, settings: PlanSettings, surface: BezierPatch | None = None
 ) -> RelaxResult:
-    """Densify ``mesh`` and relax it on ``boundary`` and its inner boundaries on ``holes``
-    (see :func:`~grammar_evo.geometry.relax.relax`; on ``surface`` if given), recording the
-    stages "densify" and "relax".
+    """Densify ``mesh`` to ``settings.target_faces`` and relax it on ``settings.boundary`` and
+    its inner boundaries on ``settings.holes`` (see :func:`~grammar_evo.geometry.relax.relax`;
+    on ``surface`` if given), recording the stages "densify" and "relax".
 
     Raises
     ------
@@ -54,6 +57,8 @@ def relaxed_plan(
         If a boundary cannot be placed on its curve, or the mesh has another number of inner
         boundaries than ``holes`` (none given: they stay where they are).
     """
+    target_faces, boundary, relax_config = settings.target_faces, settings.boundary, settings.relax
+    pin, reject_concave, holes = settings.pin, settings.reject_concave, settings.holes
     with stages.stage("densify"):
         dense = densify(mesh, strip_density(mesh, target_faces))
     stages.keep("dense", dense)

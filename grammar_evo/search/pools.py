@@ -27,6 +27,15 @@ def design_features(evaluations, pop: Population) -> tuple[np.ndarray, np.ndarra
     return np.array(genomes, dtype=bool).reshape(len(pop), -1), np.array(rows, dtype=float)
 
 
+def model_target(F: np.ndarray) -> np.ndarray:
+    """The objectives a surrogate fits: their logs when all are positive, else as they are.
+
+    Dominance is unchanged by a monotone map per objective, and logs of positive metrics fit
+    better.
+    """
+    return np.log(F) if np.all(F > 0) else F
+
+
 def take(candidates: Population, chosen: np.ndarray) -> tuple[Population, Population]:
     """The chosen candidates as a new population to evaluate, and the pool without them."""
     keep = np.ones(len(candidates), dtype=bool)

@@ -23,7 +23,7 @@ from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 from scipy.special import ndtr
 
 from grammar_evo.search.models import fit_surrogate
-from grammar_evo.search.pools import design_features, evaluated_front, take
+from grammar_evo.search.pools import design_features, evaluated_front, model_target, take
 
 
 def dominated_probability(mean: np.ndarray, sigma: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -176,10 +176,7 @@ class Screened(Algorithm):
         if len(self.candidates) <= self.pop_size or len(feasible) < 2:
             chosen = np.arange(min(self.pop_size, len(self.candidates)))
         else:
-            F = feasible.get("F")
-            # dominance is unchanged by a monotone map per objective; logs of positive
-            # metrics fit better
-            target = np.log(F) if np.all(F > 0) else F
+            target = model_target(feasible.get("F"))
             model = fit_surrogate(*self._features(feasible), target)
             mean = model.predict(*self._features(self.candidates))
             front = target[NonDominatedSorting().do(target, only_non_dominated_front=True)]

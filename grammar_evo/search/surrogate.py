@@ -23,7 +23,7 @@ from pymoo.core.population import Population
 from pymoo.operators.selection.rnd import RandomSelection
 from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
 
-from grammar_evo.search.pools import design_features, evaluated_front, take
+from grammar_evo.search.pools import design_features, evaluated_front, model_target, take
 
 
 class QuadraticModel:
@@ -167,10 +167,7 @@ class SurrogateSearch(Algorithm):
         if len(self.candidates) <= self.pop_size or len(feasible) < 2:
             chosen = np.arange(min(self.pop_size, len(self.candidates)))
         else:
-            F = feasible.get("F")
-            # dominance is unchanged by a monotone map per objective; logs of positive
-            # metrics fit better
-            target = np.log(F) if np.all(F > 0) else F
+            target = model_target(feasible.get("F"))
             bits, counts = self._features(feasible)
             model = QuadraticModel(self.problem.n_var).fit(bits, counts, target)
             predicted = model.predict(*self._features(self.candidates))
