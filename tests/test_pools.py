@@ -3,7 +3,7 @@
 import numpy as np
 from pymoo.core.population import Population
 
-from grammar_evo.search.pools import evaluated_front, model_target, take
+from grammar_evo.search.pools import evaluated_front, model_target, most_promising, take
 
 
 def test_take_moves_the_chosen_out_of_the_pool():
@@ -33,3 +33,11 @@ def test_model_target_takes_logs_only_of_positive_objectives():
     assert np.allclose(model_target(F), [[0.0, 1.0], [2.0, 0.0]])
     G = np.array([[0.0, 2.0], [1.0, -1.0]])  # a zero or negative value: left as it is
     assert np.array_equal(model_target(G), G)
+
+
+def test_most_promising_keeps_the_highest_scores_in_pool_order():
+    pool = Population.new(X=np.arange(5)[:, None] * np.ones((1, 1)))
+    kept = most_promising(pool, np.array([0.2, 0.9, 0.2, 0.5, 0.1]), 3)
+    # 0.9 (index 1), 0.5 (index 3), and of the tied 0.2s the earlier (index 0), in pool order
+    assert kept.get("X")[:, 0].tolist() == [0.0, 1.0, 3.0]
+    assert most_promising(pool, np.zeros(5), 9) is pool  # under the limit: unchanged

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from itertools import combinations, product
+from itertools import combinations, pairwise, product
 
 import numpy as np
 import pytest
@@ -177,7 +177,7 @@ class NoFeatures:
         return type("D", (), {"features": ()})()
 
 
-def screened_run(seed: int, budget: int = 100) -> tuple[Knapsack, list]:
+def screened_run(seed: int, budget: int = 100, **bounds) -> tuple[Knapsack, list]:
     problem = Knapsack()
     inner = NSGA2(
         pop_size=10,
@@ -187,15 +187,18 @@ def screened_run(seed: int, budget: int = 100) -> tuple[Knapsack, list]:
         eliminate_duplicates=Unseen(problem),
     )
     algorithm = Screened(
-        inner, BinaryRandomSampling(), Unseen(problem), NoFeatures(), pop_size=10, pool=5
+        inner, BinaryRandomSampling(), Unseen(problem), NoFeatures(), pop_size=10, pool=5, **bounds
     )
     algorithm.setup(problem, seed=seed, termination=("n_eval", budget))
     order = []
+    pools = []
     while algorithm.has_next():
         pop = algorithm.ask()
         algorithm.evaluator.eval(problem, pop, algorithm=algorithm)
         algorithm.tell(infills=pop)
         order += [tuple(bool(v) for v in x) for x in pop.get("X")]
+        pools.append(len(algorithm.candidates))
+    problem.pools = pools
     return problem, order
 
 
@@ -216,6 +219,38 @@ class TestScreenedNSGA2:
 
     def test_deterministic_for_a_seed(self):
         assert screened_run(seed=3, budget=40)[1] == screened_run(seed=3, budget=40)[1]
+
+    def test_the_pool_stays_within_its_limit(self):
+        # unbounded, the pool of this run grows past 60 candidates; bounded at 30 it never
+        # holds more after a generation, and the run still finds 90 % of the exact front
+        assert max(screened_run(seed=1, budget=150)[0].pools) > 60
+        problem, order = screened_run(seed=1, budget=150, pool_limit=30)
+        assert max(problem.pools) <= 30
+        every = np.array(list(product((False, True), repeat=10)))
+        nd = NonDominatedSorting().do(problem.objectives(every), only_non_dominated_front=True)
+        front = {tuple(bool(v) for v in x) for x in every[nd]}
+        assert len(front & set(order)) >= 0.9 * len(front)
+
+    @pytest.mark.slow
+    def test_refits_every_generation_then_after_growth(self, monkeypatch):
+        import grammar_evo.search.screening as screening
+
+        sizes = []
+
+        def recording(bits, counts, target):
+            sizes.append(len(bits))
+            return fit_surrogate(bits, counts, target)
+
+        monkeypatch.setattr(screening, "fit_surrogate", recording)
+        screened_run(seed=2, budget=300, exact_refit=40)
+        small = [n for n in sizes if n <= 40]
+        assert small == sorted(set(small)) and len(small) >= 2  # every generation up to 40
+        large = [n for n in sizes if n > 40]
+        assert large and all(b >= 1.05 * a for a, b in pairwise([small[-1], *large]))
+        # without the bound, every generation refits (10 new designs each, 5 % of 200)
+        sizes.clear()
+        screened_run(seed=2, budget=300)
+        assert len(sizes) > len(small) + len(large)
 
 
 class TestConfig:

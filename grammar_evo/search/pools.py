@@ -49,3 +49,11 @@ def evaluated_front(found: Population) -> Population:
     if not len(feasible):
         return found
     return feasible[NonDominatedSorting().do(feasible.get("F"), only_non_dominated_front=True)]
+
+
+def most_promising(candidates: Population, score: np.ndarray, limit: int) -> Population:
+    """The ``limit`` candidates of highest ``score`` (ties: the earlier), in pool order."""
+    if len(candidates) <= limit:
+        return candidates
+    best = np.sort(np.argsort(-np.asarray(score, dtype=float), kind="stable")[:limit])
+    return candidates[best]

@@ -10,6 +10,12 @@ ridge model fitted to every valid evaluation of the run (:func:`~grammar_evo.sea
 fit_surrogate`), evaluates the ``pop_size`` candidates whose predictions rank best
 (non-dominated sorting and crowding) and tells the inner algorithm the results, so that its
 population, selection and survival stay its own. Candidates not chosen stay in the running.
+
+Long runs (past enumeration: thousands of evaluations) would make every generation dearer than
+the last — the pool and the model's training set grow with the run — so two bounds apply, both
+beyond the budgets the settings were validated on (:data:`POOL_LIMIT`, :data:`EXACT_REFIT`):
+the pool keeps its most promising candidates only, and the model is refitted once the
+evaluations have grown by :data:`REFIT_GROWTH` since the last fit instead of every generation.
 """
 
 from __future__ import annotations
@@ -23,7 +29,24 @@ from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 from scipy.special import ndtr
 
 from grammar_evo.search.models import fit_surrogate
-from grammar_evo.search.pools import design_features, evaluated_front, model_target, take
+from grammar_evo.search.pools import (
+    design_features,
+    evaluated_front,
+    model_target,
+    most_promising,
+    take,
+)
+
+POOL_LIMIT = 20_000
+"""Most unevaluated candidates kept between generations: past it, those least likely to be
+non-dominated are dropped (validated runs of up to 2,000 evaluations decode fewer than 17,000
+candidates in all, so this never binds there)."""
+EXACT_REFIT = 2_000
+"""Up to this many valid evaluations the surrogate is refitted every generation."""
+REFIT_GROWTH = 0.05
+"""Past :data:`EXACT_REFIT`, the surrogate is refitted once the valid evaluations have grown
+by this fraction since its last fit (a fit costs n·p² for n designs and p terms; 5 % more
+data barely moves it)."""
 
 
 def dominated_probability(mean: np.ndarray, sigma: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -34,7 +57,20 @@ def dominated_probability(mean: np.ndarray, sigma: np.ndarray, points: np.ndarra
     return np.prod(ndtr(z), axis=2)
 
 
-def believer_batch(mean: np.ndarray, sigma: np.ndarray, front: np.ndarray, size: int) -> np.ndarray:
+def non_dominated_probability(mean: np.ndarray, sigma: np.ndarray, front: np.ndarray) -> np.ndarray:
+    """P(no design of ``front`` dominates candidate i), (n,), for predictions ``mean`` (n, m)
+    with errors ``sigma`` (m,) (see :func:`dominated_probability`)."""
+    sigma = np.maximum(np.asarray(sigma, dtype=float), 1e-9)
+    return np.prod(1.0 - dominated_probability(mean, sigma, front), axis=1)
+
+
+def believer_batch(
+    mean: np.ndarray,
+    sigma: np.ndarray,
+    front: np.ndarray,
+    size: int,
+    alive: np.ndarray | None = None,
+) -> np.ndarray:
     """Indices of ``size`` candidates chosen one by one for the highest probability of not
     being dominated by ``front`` nor by the candidates chosen before them (each believed at
     its prediction, with twice the variance): a batch spread along the predicted front.
@@ -48,9 +84,13 @@ def believer_batch(mean: np.ndarray, sigma: np.ndarray, front: np.ndarray, size:
     front : array (p, m)
         Objectives of the non-dominated designs evaluated so far.
     size : int
+    alive : array (n,), optional
+        :func:`non_dominated_probability` of the candidates, when already computed.
     """
     sigma = np.maximum(np.asarray(sigma, dtype=float), 1e-9)
-    alive = np.prod(1.0 - dominated_probability(mean, sigma, front), axis=1)
+    if alive is None:
+        alive = non_dominated_probability(mean, sigma, front)
+    alive = np.array(alive, dtype=float)
     chosen: list[int] = []
     for _ in range(min(size, len(mean))):
         score = alive.copy()
@@ -88,6 +128,11 @@ class Screened(Algorithm):
     n_initial : int, optional
         Designs of the first generation (default ``2 × pop_size``), the supermesh (every gene
         set) first.
+    pool_limit : int
+        Most candidates kept in the pool between generations (:data:`POOL_LIMIT`).
+    exact_refit : int
+        Valid evaluations up to which the model is refitted every generation
+        (:data:`EXACT_REFIT`); past them, after :data:`REFIT_GROWTH` more.
     """
 
     def __init__(
@@ -101,6 +146,8 @@ class Screened(Algorithm):
         neighbours: bool = True,
         n_random: int = 0,
         n_initial: int | None = None,
+        pool_limit: int = POOL_LIMIT,
+        exact_refit: int = EXACT_REFIT,
         **kwargs,
     ):
         super().__init__(**kwargs)
@@ -113,6 +160,11 @@ class Screened(Algorithm):
         self.neighbours = neighbours
         self.n_random = n_random
         self.n_initial = n_initial or 2 * pop_size
+        self.pool_limit = pool_limit
+        self.exact_refit = exact_refit
+        self.model = None
+        self.fitted_on = 0
+        self.n_fits = 0
         self.found = Population.empty()
         self.candidates = Population.empty()
 
@@ -177,12 +229,28 @@ class Screened(Algorithm):
             chosen = np.arange(min(self.pop_size, len(self.candidates)))
         else:
             target = model_target(feasible.get("F"))
-            model = fit_surrogate(*self._features(feasible), target)
+            model = self._model(feasible, target)
             mean = model.predict(*self._features(self.candidates))
             front = target[NonDominatedSorting().do(target, only_non_dominated_front=True)]
-            chosen = believer_batch(mean, model.loo_rmse, front, self.pop_size)
+            alive = non_dominated_probability(mean, model.loo_rmse, front)
+            chosen = believer_batch(mean, model.loo_rmse, front, self.pop_size, alive)
+            infill, self.candidates = take(self.candidates, chosen)
+            self.candidates = most_promising(
+                self.candidates, np.delete(alive, chosen), self.pool_limit
+            )
+            return infill
         infill, self.candidates = take(self.candidates, chosen)
         return infill
+
+    def _model(self, feasible: Population, target: np.ndarray):
+        """The surrogate of the evaluations ``feasible`` (objectives ``target``), refitted on
+        the schedule of the module docstring."""
+        n = len(feasible)
+        if self.model is None or n <= self.exact_refit or n >= (1 + REFIT_GROWTH) * self.fitted_on:
+            self.model = fit_surrogate(*self._features(feasible), target)
+            self.fitted_on = n
+            self.n_fits += 1
+        return self.model
 
     def _initialize_advance(self, infills=None, **kwargs):
         self._advance(infills)
