@@ -16,6 +16,7 @@ from grammar_evo.linalg.cholesky import (
     SingularMatrixError,
     factorise_elements,
 )
+from grammar_evo.linalg.node_blocks import factorise_node_blocks
 from grammar_evo.linalg.ordering import bordered_order, dof_order
 from grammar_evo.mechanics import STEEL_S235, FrameModel, support_mask
 from grammar_evo.mechanics.frame import assemble, factorise
@@ -108,6 +109,48 @@ class TestSolves:
             chol = factorise_elements(matrices, unknowns, order, n_border)
             assert chol.n_border == n_border
             np.testing.assert_allclose(chol.solve(rhs), expected, rtol=1e-9, atol=1e-12)
+
+    @pytest.mark.parametrize("border", [[], [4], [4, 0, 9]])
+    def test_node_blocks_with_fixed_unknowns_against_dense_solve(self, border):
+        # random SPD element matrices on node pairs (a repeated pair, both orientations), some
+        # unknowns fixed: the free part must solve as numpy's dense solve of the free rows,
+        # the fixed unknowns must come back zero
+        rng = np.random.default_rng(5)
+        n, d = 12, 3
+        edges = np.vstack(
+            [
+                np.column_stack([np.arange(n), (np.arange(n) + 1) % n])[::-1],
+                [[5, 0], [3, 9], [9, 3], [4, 7], [2, 4], [4, 11]],
+            ]
+        )
+        factors = rng.standard_normal((len(edges), 2 * d, 2 * d))
+        matrices = factors @ np.swapaxes(factors, 1, 2) + 0.1 * np.eye(2 * d)
+        fixed = np.zeros(n * d, dtype=bool)
+        fixed[[0, 1, 13, 14, 29]] = True
+        dense = np.zeros((n * d, n * d))
+        for (a, b), k in zip(edges, matrices, strict=True):
+            idx = np.r_[d * a : d * a + d, d * b : d * b + d]
+            dense[np.ix_(idx, idx)] += k
+        free = ~fixed
+        rhs = rng.standard_normal((n * d, 2))
+        rhs[fixed] = 0.0
+        expected = np.zeros_like(rhs)
+        expected[free] = np.linalg.solve(dense[np.ix_(free, free)], rhs[free])
+        band = [i for i in rng.permutation(n) if i not in border]
+        chol = factorise_node_blocks(matrices, edges, np.array(band + border), len(border), fixed)
+        assert chol.n_border == d * len(border)
+        np.testing.assert_allclose(chol.solve(rhs), expected, rtol=1e-9, atol=1e-12)
+
+    def test_node_blocks_name_the_free_unknown_without_stiffness(self):
+        # two nodes joined by a spring on their first unknowns; node 1's second unknown
+        # (unknown 3) has no stiffness and is free, node 0's (unknown 1) is fixed
+        spring = np.zeros((4, 4))
+        spring[np.ix_([0, 2], [0, 2])] = [[1.0, -1.0], [-1.0, 1.0]]
+        spring[1, 1] = 1.0
+        fixed = np.array([True, True, False, False])
+        with pytest.raises(SingularMatrixError) as caught:
+            factorise_node_blocks(spring[None], np.array([[0, 1]]), np.array([0, 1]), 0, fixed)
+        assert caught.value.index == 3
 
     def test_spoked_wheel_puts_its_hub_in_the_border_and_solves_exactly(self):
         model = star_frame(48)

@@ -299,35 +299,53 @@ class BandedPattern:
         values = values * scale[self._rows] * scale[self._cols]
         band = values if self._band is None else values[self._band]
         band = np.bincount(self._band_slot, band, minlength=nb * (w + 1)).reshape(nb, w + 1).T
-        factor, info = dpbtrf(band, lower=0, overwrite_ab=1)
-        if info > 0:
-            # LAPACK reports the (1-based) leading minor that is not positive definite
-            raise SingularMatrixError("matrix is not positive definite", int(order[info - 1]))
-        _check_pivots(factor[w] ** 2, order)
         nk = self.n_border
-        coupling, border = np.zeros((nb, nk)), np.zeros((nk, nk))
+        coupling = schur = None
         if nk:
             coupling = np.bincount(
                 self._coupling_slot, values[self._coupling], minlength=nb * nk
             ).reshape(nb, nk)
-            if nb:
-                coupling, _ = dtbtrs(factor, coupling, uplo="U", trans="T", overwrite_b=1)
-            # dpotrf reads the upper triangle only, which is all the entries hold
             schur = np.bincount(self._schur_slot, values[self._schur], minlength=nk * nk)
-            schur = schur.reshape(nk, nk) - coupling.T @ coupling
-            border, info = dpotrf(schur, lower=0, clean=1, overwrite_a=1)
-            if info > 0:
-                raise SingularMatrixError(
-                    "matrix is not positive definite", int(order[nb + info - 1])
-                )
-            _check_pivots(np.diag(border) ** 2, order[nb:])
-        unknown_scale = np.empty(n)
-        unknown_scale[order] = scale
-        for array in (unknown_scale, factor, coupling, border):
-            array.setflags(write=False)
-        return BandedCholesky(
-            order=order, scale=unknown_scale, factor=factor, coupling=coupling, border=border
-        )
+        return _factorise_bordered(band, coupling, schur, scale, order)
+
+
+def _factorise_bordered(
+    band: np.ndarray,
+    coupling: np.ndarray | None,
+    schur: np.ndarray | None,
+    scale: np.ndarray,
+    order: np.ndarray,
+) -> BandedCholesky:
+    """Factorise the scaled matrix held as its band (Fortran-ordered LAPACK upper storage,
+    overwritten), its band-to-border block (nb, nk) and the upper triangle of its border
+    block (nk * nk, flat); ``None`` for both blocks without a border. ``scale`` is per
+    position in ``order``."""
+    w, nb = band.shape[0] - 1, band.shape[1]
+    factor, info = dpbtrf(band, lower=0, overwrite_ab=1)
+    if info > 0:
+        # LAPACK reports the (1-based) leading minor that is not positive definite
+        raise SingularMatrixError("matrix is not positive definite", int(order[info - 1]))
+    _check_pivots(factor[w] ** 2, order)
+    nk = 0 if coupling is None else coupling.shape[1]
+    border = np.zeros((nk, nk))
+    if nk:
+        if nb:
+            coupling, _ = dtbtrs(factor, coupling, uplo="U", trans="T", overwrite_b=1)
+        # dpotrf reads the upper triangle only, which is all the entries hold
+        schur = schur.reshape(nk, nk) - coupling.T @ coupling
+        border, info = dpotrf(schur, lower=0, clean=1, overwrite_a=1)
+        if info > 0:
+            raise SingularMatrixError("matrix is not positive definite", int(order[nb + info - 1]))
+        _check_pivots(np.diag(border) ** 2, order[nb:])
+    else:
+        coupling = np.zeros((nb, 0))
+    unknown_scale = np.empty(order.size)
+    unknown_scale[order] = scale
+    for array in (unknown_scale, factor, coupling, border):
+        array.setflags(write=False)
+    return BandedCholesky(
+        order=order, scale=unknown_scale, factor=factor, coupling=coupling, border=border
+    )
 
 
 def factorise_elements(

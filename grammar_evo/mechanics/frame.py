@@ -13,9 +13,10 @@ import numpy as np
 import scipy.sparse as sp
 
 from grammar_evo.errors import AnalysisError, FrameModelError
-from grammar_evo.linalg.cholesky import BandedCholesky, SingularMatrixError, factorise_elements
+from grammar_evo.linalg.cholesky import BandedCholesky, SingularMatrixError
 from grammar_evo.linalg.connectivity import unheld_part
-from grammar_evo.linalg.ordering import BorderedOrder, bordered_order, dof_order
+from grammar_evo.linalg.node_blocks import factorise_node_blocks
+from grammar_evo.linalg.ordering import BorderedOrder, bordered_order
 from grammar_evo.mechanics.elements import (
     local_axes,
     local_geometric_stiffness,
@@ -38,6 +39,7 @@ __all__ = [
     "FrameModel",
     "FrameModelError",
     "FrameResult",
+    "StiffnessFactor",
     "analyse",
     "assemble",
     "factorise",
@@ -123,7 +125,44 @@ def assemble(model: FrameModel) -> Assembly:
     return Assembly(model=model, **arrays)
 
 
-def factorise(assembly: Assembly, nodes: BorderedOrder | None = None) -> BandedCholesky:
+@dataclass(frozen=True, eq=False)
+class StiffnessFactor:
+    """The factorised reduced linear stiffness.
+
+    Attributes
+    ----------
+    factor : BandedCholesky
+        Over all ``6n`` DOFs, node ``i``'s DOF ``r`` being unknown ``6i + r``, the fixed DOFs
+        as unit rows (see :func:`grammar_evo.linalg.node_blocks.factorise_node_blocks`).
+    free : ndarray of bool, shape (6n,)
+    """
+
+    factor: BandedCholesky
+    free: np.ndarray
+
+    @property
+    def bandwidth(self) -> int:
+        return self.factor.bandwidth
+
+    @property
+    def n_border(self) -> int:
+        """DOFs (free or not) of the border nodes."""
+        return self.factor.n_border
+
+    @cached_property
+    def scale(self) -> np.ndarray:
+        """``1/sqrt(diag K)`` per reduced DOF."""
+        return self.factor.scale[self.free]
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """Return ``K⁻¹ rhs`` for reduced vectors, shape (n_free,) or (n_free, k)."""
+        rhs = np.asarray(rhs, dtype=float)
+        full = np.zeros((self.free.size, *rhs.shape[1:]))
+        full[self.free] = rhs
+        return self.factor.solve(full)[self.free]
+
+
+def factorise(assembly: Assembly, nodes: BorderedOrder | None = None) -> StiffnessFactor:
     """Factorise the reduced linear stiffness (RCM order + bordered-band Cholesky).
 
     ``nodes`` is the node elimination order, by default
@@ -147,16 +186,20 @@ def factorise(assembly: Assembly, nodes: BorderedOrder | None = None) -> BandedC
         )
     if nodes is None:
         nodes = bordered_order(model.n_nodes, model.elements)
-    order, n_border = dof_order(nodes, assembly.free)
     try:
-        return factorise_elements(
-            assembly.element_stiffness, assembly.element_reduced, order, n_border
+        factor = factorise_node_blocks(
+            assembly.element_stiffness,
+            model.elements,
+            np.concatenate([nodes.band, nodes.border]),
+            nodes.border.size,
+            ~assembly.free,
         )
     except SingularMatrixError as exc:
-        node, dof = divmod(int(np.flatnonzero(assembly.free)[exc.index]), 6)
+        node, dof = divmod(exc.index, 6)
         raise AnalysisError(
             f"mechanism: stiffness matrix is singular ({exc} at node {node} {DOF_NAMES[dof]})"
         ) from exc
+    return StiffnessFactor(factor, assembly.free)
 
 
 @dataclass(frozen=True, eq=False)
@@ -220,7 +263,7 @@ def _operators(assembly: Assembly, second_order: bool) -> ElementOperators:
 
 
 def _check_linear(
-    ops: ElementOperators, chol: BandedCholesky, rhs: np.ndarray, u: np.ndarray
+    ops: ElementOperators, chol: StiffnessFactor, rhs: np.ndarray, u: np.ndarray
 ) -> None:
     # A rigid-body mode can survive the pivot test only as huge, inaccurate displacements,
     # which the unit-scaled residual exposes.
