@@ -161,6 +161,17 @@ class StiffnessFactor:
         full[self.free] = rhs
         return self.factor.solve(full)[self.free]
 
+    def half_solve(self, rhs: np.ndarray) -> np.ndarray:
+        """Return the forward half of :meth:`solve` for a block (n_free, k), whose columns'
+        squared norms are ``rhsᵀ K⁻¹ rhs`` (see :meth:`BandedCholesky.half_solve`)."""
+        full = np.zeros((self.free.size, rhs.shape[1]))
+        full[self.free] = rhs
+        return self.factor.half_solve(full)
+
+    def back_solve(self, half: np.ndarray) -> np.ndarray:
+        """Return ``K⁻¹ rhs`` (n_free, k) from ``half = half_solve(rhs)``."""
+        return self.factor.back_solve(half)[self.free]
+
 
 def factorise(assembly: Assembly, nodes: BorderedOrder | None = None) -> StiffnessFactor:
     """Factorise the reduced linear stiffness (RCM order + bordered-band Cholesky).
@@ -351,7 +362,7 @@ def analyse(
         if second_order:
             for c in range(n_cases):
                 u_red[:, c], iterations[c], converged[c] = solve_second_order(
-                    ops, chol.solve, rhs[:, c], u_red[:, c], tol, max_iter, update_axial, c
+                    ops, chol, rhs[:, c], u_red[:, c], tol, max_iter, update_axial, c
                 )
         u[:, asm.free] = u_red.T
     u_local = np.moveaxis(u[:, asm.element_dofs], 0, -1)

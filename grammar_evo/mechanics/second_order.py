@@ -17,7 +17,7 @@ Residuals are measured in the ``K⁻¹`` norm, which weighs forces and moments c
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 
@@ -29,6 +29,16 @@ SLOW = 0.3
 """Axial-force updates that shrink the residual by less than this get Anderson extrapolation."""
 DEPTH = 5
 """Number of past axial-force updates Anderson mixing combines."""
+
+
+class HalfSolver(Protocol):
+    """A factorisation ``K = RᵀR`` (up to order and scaling) solved in halves."""
+
+    def half_solve(self, rhs: np.ndarray) -> np.ndarray:
+        """``R⁻ᵀ rhs`` (in the factor's order and scaling)."""
+
+    def back_solve(self, half: np.ndarray) -> np.ndarray:
+        """``K⁻¹ rhs`` from ``half = half_solve(rhs)``."""
 
 
 class ElementOperators:
@@ -127,7 +137,7 @@ def _anderson(inputs: list[np.ndarray], outputs: list[np.ndarray]) -> np.ndarray
 
 def solve_second_order(
     ops: ElementOperators,
-    solve: Callable[[np.ndarray], np.ndarray],
+    factor: HalfSolver,
     f: np.ndarray,
     u_lin: np.ndarray,
     tol: float,
@@ -140,8 +150,8 @@ def solve_second_order(
     Parameters
     ----------
     ops : ElementOperators
-    solve : callable
-        Back-substitution with the factorised linear stiffness, on (n_free, 1) blocks.
+    factor : HalfSolver
+        The factorised linear stiffness ``K = RᵀR``, on (n_free, 1) blocks.
     f, u_lin : ndarray, shape (n_free,)
         Reduced load and first-order displacements.
     tol, max_iter, update_axial
@@ -153,7 +163,10 @@ def solve_second_order(
     -------
     u : ndarray, shape (n_free,)
     iterations : int
-        Back-substitutions spent.
+        Back-substitutions spent: each measures a residual by its forward half,
+        ``‖r‖²_{K⁻¹} = ‖R⁻ᵀr‖²``, and completes the back half only if the preconditioned
+        residual becomes a search direction (not after the last CG step before an axial-force
+        update, nor at convergence).
     converged : bool
     """
     reference = float(f @ u_lin)
@@ -161,9 +174,9 @@ def solve_second_order(
         return u_lin, 0, True
 
     def measure(r: np.ndarray) -> tuple[np.ndarray, float, float]:
-        z = solve(r)
-        rz = float(r[:, 0] @ z[:, 0])
-        return z, rz, float(np.sqrt(max(rz, 0.0) / reference))
+        half = factor.half_solve(r)
+        rz = float(half[:, 0] @ half[:, 0])
+        return half, rz, float(np.sqrt(rz / reference))
 
     def refreeze(r: np.ndarray, old: np.ndarray, new: np.ndarray):
         """Residual and its preconditioned measures after switching the forces old → new."""
@@ -174,7 +187,7 @@ def solve_second_order(
     u_local = ops.gather(u)
     forces = ops.axial_forces(u_local, geometric=update_axial)
     r = f[:, None] - ops.tangent(forces, u_local)
-    z, rz, error = measure(r)
+    half, rz, error = measure(r)
     count = 1
     anchor = error
     plain = [error]  # residuals right after each plain axial-force update
@@ -182,7 +195,7 @@ def solve_second_order(
     extrapolated = False  # the forces are an Anderson extrapolation
     history_in: list[np.ndarray] = []
     history_out: list[np.ndarray] = []
-    p = z
+    p = None  # the search direction, set from the preconditioned residual when needed
     while True:
         if not np.isfinite(error):
             raise AnalysisError(
@@ -193,6 +206,9 @@ def solve_second_order(
             return u[:, 0], count, True
         if count >= max_iter:
             return u[:, 0], count, False
+        if p is None:
+            # (a restart: conjugacy begins again from the preconditioned residual)
+            p = factor.back_solve(half)
         p_local = ops.gather(p)
         q = ops.tangent(forces, p_local)
         curvature = float(p[:, 0] @ q[:, 0])
@@ -205,28 +221,29 @@ def solve_second_order(
                 )
             # the extrapolated forces overshot: return to plain updates from here on
             new_forces = ops.axial_forces(u_local, geometric=True)
-            r, z, rz, error = refreeze(r, forces, new_forces)
+            r, half, rz, error = refreeze(r, forces, new_forces)
             forces = new_forces
             count += 1
             current, extrapolated, anchor = True, False, error
             history_in, history_out, plain = [], [], [error]
-            p = z
+            p = None
             continue
         alpha = rz / curvature
         u = u + alpha * p
         u_local = u_local + alpha * p_local
         r = r - alpha * q
-        z, rz_new, error = measure(r)
+        half, rz_new, error = measure(r)
         count += 1
         current = not update_axial
         if not (update_axial and error <= max(tol, FORCING * anchor) and count < max_iter):
-            p = z + (rz_new / rz) * p
+            if not (current and error <= tol) and count < max_iter:
+                p = factor.back_solve(half) + (rz_new / rz) * p
             rz = rz_new
             continue
         outcome = ops.axial_forces(u_local, geometric=True)
         history_in = [*history_in[-DEPTH:], forces]
         history_out = [*history_out[-DEPTH:], outcome]
-        r, z, rz, error = refreeze(r, forces, outcome)
+        r, half, rz, error = refreeze(r, forces, outcome)
         forces = outcome
         count += 1
         current, extrapolated = True, False
@@ -235,10 +252,10 @@ def solve_second_order(
         slow = len(plain) > 2 and min(plain[-1] / plain[-2], plain[-2] / plain[-3]) > SLOW
         if slow and error > tol and count < max_iter:
             extrapolation = _anderson(history_in, history_out)
-            r, z, rz, error = refreeze(r, forces, extrapolation)
+            r, half, rz, error = refreeze(r, forces, extrapolation)
             forces = extrapolation
             count += 1
             current, extrapolated = False, True
         anchor = error
         # new axial forces change the operator, so conjugacy restarts
-        p = z
+        p = None
