@@ -257,34 +257,49 @@ class _Constraints:
         """
         if self._hessian is None:
             self._hessian = self._hessian_layout()
-        matrix, source, sign = self._hessian
+        matrix, source, table = self._hessian
         a, b, c = self.edges
-        w = np.stack([b - c, c - a, a - b, -c, b, -a]) * mu  # (6, 3, k)
-        # the pattern is the same at every step: only the values change
-        np.multiply(w.reshape(18, -1).T.reshape(-1)[source], sign, out=matrix.data)
+        k = mu.size
+        # the table holds the pair vectors, their negatives and a 0: the entries' values are
+        # one gather from it (the pattern is the same at every step)
+        w = table[: 18 * k].reshape(6, 3, k)
+        np.subtract(b, c, out=w[0])
+        np.subtract(c, a, out=w[1])
+        np.subtract(a, b, out=w[2])
+        np.negative(c, out=w[3])
+        w[4] = b
+        np.negative(a, out=w[5])
+        w *= mu
+        np.negative(table[: 18 * k], out=table[18 * k : 36 * k])
+        np.take(table, source, out=matrix.data)
         return matrix
 
     def _hessian_layout(self) -> tuple[np.ndarray, ...]:
-        """The curvature as a CSR matrix to be given values (duplicate entries, summed by
-        the products) and, per entry, its pair-vector component and sign."""
+        """The curvature as a CSR matrix to be given values, the index of each entry's value
+        in the table of :meth:`_curvature` and that table (duplicate entries are summed by
+        the products)."""
         nm, k = self.moved.size, self.quads_t.shape[1]
         where = np.full(self.n, -1)
         where[self.moved] = np.arange(nm)
-        corner = where[self.quads_t.T]  # (k, 4)
-        u, r = divmod(_BLOCK_SLOT // 12, 3)
-        v, col = divmod(_BLOCK_SLOT % 12, 3)
-        keep = (corner[:, u] >= 0) & (corner[:, v] >= 0)  # (k, 72)
-        rows = (r * nm + corner[:, u])[keep]
-        cols = (col * nm + corner[:, v])[keep]
-        source = (18 * np.arange(k)[:, None] + _BLOCK_SOURCE)[keep]
-        sign = np.broadcast_to(_BLOCK_SIGN, keep.shape)[keep]
-        # numpy sorts 16-bit keys by radix, several times faster than 64-bit ones
-        key = rows.astype(np.uint16) if 3 * nm <= 1 << 16 else rows
-        order = np.argsort(key, kind="stable")
-        indptr = np.r_[0, np.cumsum(np.bincount(rows, minlength=3 * nm))]
-        shape = (3 * nm, 3 * nm)
-        matrix = sp.csr_matrix((np.zeros(order.size), cols[order], indptr), shape=shape)
-        return matrix, source[order], sign[order]
+        corner = where[self.quads_t].reshape(-1)  # (4 k)
+        # row r of the incidence of a moved vertex at corner u of quad f holds the entries
+        # _ROW_TEMPLATE[:, r, u]; the incidences come grouped by vertex and then by quad, so
+        # coordinate by coordinate they list the rows in order, with no sort
+        # (np.take, as fancy indexing in the middle axis gives a strided, slow result)
+        other, col, value = np.take(_ROW_TEMPLATE, self.slot // k, axis=2)  # each (3, i, 6)
+        face = self.face[:, None]
+        target = corner[other * k + face]  # the moved vertex of each entry's column
+        # six entries a row: those of a held column vertex read the table's 0 (adding 0
+        # leaves the products' sums as they were)
+        held = (target < 0).reshape(-1)
+        cols = (col * nm + target).reshape(-1)
+        cols[held] = 0
+        source = (value * k + face).reshape(-1)
+        source[held] = 36 * k
+        per_row = 6 * np.diff(np.r_[self.first, self.face.size])
+        indptr = np.r_[0, np.cumsum(np.tile(per_row, 3))]
+        matrix = sp.csr_matrix((np.zeros(cols.size), cols, indptr), shape=(3 * nm, 3 * nm))
+        return matrix, source, np.zeros(36 * k + 1)
 
     def _curvature_correction(
         self, d0: np.ndarray, mu: np.ndarray, g: np.ndarray, factor, radius: float
@@ -388,6 +403,25 @@ def _block_layout() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 _PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
 """Corner pairs of a quad, in the order of the pair vectors of ``_Constraints._curvature``."""
 _BLOCK_SLOT, _BLOCK_SOURCE, _BLOCK_SIGN = _block_layout()
+
+
+def _row_template() -> np.ndarray:
+    """Per row ``3 u + r`` of a quad's 12 × 12 block, its six entries in the order of the
+    block layout: column corner, column coordinate and value (``i`` for component ``i`` of
+    the pair vectors, ``18 + i`` for its negative), as an array (3, 3, 4, 6) indexed
+    (field, r, u, entry)."""
+    template = np.empty((3, 3, 4, 6), dtype=np.int64)
+    block_row = _BLOCK_SLOT // 12
+    for u in range(4):
+        for r in range(3):
+            entries = np.flatnonzero(block_row == 3 * u + r)
+            column = _BLOCK_SLOT[entries] % 12
+            value = _BLOCK_SOURCE[entries] + 18 * (_BLOCK_SIGN[entries] < 0)
+            template[:, r, u] = column // 3, column % 3, value
+    return template
+
+
+_ROW_TEMPLATE = _row_template()
 
 
 def planarise(
