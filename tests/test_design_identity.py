@@ -156,6 +156,18 @@ def test_anchored_keys_refine_the_topology_and_zero_labels_change_nothing():
         canonical_key(g, np.array([0, 0, 0, 99, 0, 0]))
 
 
+def test_bad_labellings_are_named_by_the_first_labelling_at_fault():
+    g = grid(2, 1)  # 6 vertices
+    rows = np.array([[0, 0, 0, 0, 0, 0], [0, 70, 0, 0, 0, 0], [0, 0, -1, 0, 0, 0]])
+    # the second row is the first at fault, at its vertex 1; the third's vertex 2 comes later
+    with pytest.raises(ValueError, match="vertex 1 has label 70"):
+        anchored_key(g, rows)
+    with pytest.raises(ValueError, match=r"6 integers \(one per vertex\), got shape \(5,\)"):
+        anchored_key(g, np.zeros((2, 5), dtype=int))
+    with pytest.raises(ValueError, match=r"got shape \(1, 6\)"):
+        canonical_key(g, np.zeros((1, 6), dtype=int))  # one labelling, not a table of them
+
+
 def test_a_problem_decodes_to_design_keys_and_keeps_the_topology():
     ev = evaluator()
     mesh = placed(DIAMOND)

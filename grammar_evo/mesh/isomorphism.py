@@ -84,19 +84,22 @@ _MAX_LABEL = 62
 def _vertex_colours(pole: np.ndarray, labels: np.ndarray | None) -> np.ndarray:
     """Colour 0/1 (plain/pole, ``pole`` per vertex) for label 0, so unlabelled keys are the
     plain ones; a label L > 0 takes the colours 3 + 2 (L - 1) (+1 for a pole), apart from the
-    boundary edges'."""
+    boundary edges'. ``labels`` is one labelling (n,) or several (k, n), giving as many rows."""
     n = len(pole)
     if labels is None:
         return pole
     lab = np.asarray(labels)
-    if lab.shape != (n,) or lab.dtype.kind not in "iub":
+    if lab.shape[-1:] != (n,) or lab.ndim > 2 or lab.dtype.kind not in "iub":
         raise ValueError(
             f"vertex labels must be {n} integers (one per vertex), got shape "
-            f"{lab.shape} of {lab.dtype}"
+            f"{lab.shape[-1:] if lab.ndim == 2 else lab.shape} of {lab.dtype}"
         )
     if lab.size and (lab.min() < 0 or lab.max() > _MAX_LABEL):
-        v = int(np.flatnonzero((lab < 0) | (lab > _MAX_LABEL))[0])
-        raise ValueError(f"vertex {v} has label {int(lab[v])}, outside 0..{_MAX_LABEL}")
+        rows = np.atleast_2d(lab)
+        bad = (rows < 0) | (rows > _MAX_LABEL)
+        row = int(bad.any(axis=1).argmax())  # the first labelling at fault
+        v = int(np.flatnonzero(bad[row])[0])
+        raise ValueError(f"vertex {v} has label {int(rows[row, v])}, outside 0..{_MAX_LABEL}")
     lab = lab.astype(np.int64)
     return np.where(lab == 0, pole, 3 + 2 * (lab - 1) + pole)
 
@@ -116,12 +119,15 @@ class _ColouredGraph:
         # no reference to the mesh: graphs are cached by a weak reference to it
         self.pole = np.zeros(n, dtype=np.int64)
         self.pole[list(mesh.poles)] = _POLE
-        pairs = np.array(mesh.edges, dtype=np.int64).reshape(-1, 2)
+        # the undirected edges in sorted order, as QuadMesh.edges lists them: an inner edge
+        # once, as its half-edge going up, a boundary edge as it is
         t = mesh._topology
-        u, v = t.src[t.boundary], t.dst[t.boundary]
-        on_boundary = np.isin(
-            pairs[:, 0] * n + pairs[:, 1], np.minimum(u, v) * n + np.maximum(u, v)
-        )
+        u, v, inner = t.src[t.ids], t.dst[t.ids], t.twin[t.ids] >= 0
+        once = (u < v) | ~inner
+        lo, hi = np.minimum(u, v)[once], np.maximum(u, v)[once]
+        order = np.argsort(lo * n + hi)
+        pairs = np.stack([lo[order], hi[order]], axis=1)
+        on_boundary = ~inner[once][order]
         count = 1 + on_boundary
         start = np.cumsum(count) - count
         extra = n + np.arange(int(on_boundary.sum()), dtype=np.int64)
@@ -139,9 +145,12 @@ class _ColouredGraph:
         self._plain: np.ndarray | None = None
 
     def colours(self, labels: np.ndarray | None = None) -> np.ndarray:
-        """Every vertex's colour, the subdividing ones last."""
-        extra = np.full(self.n_boundary, _BOUNDARY_EDGE, dtype=np.int64)
-        return np.concatenate([_vertex_colours(self.pole, labels), extra])
+        """Every vertex's colour, the subdividing ones last; one row per labelling when
+        ``labels`` holds several (k, n)."""
+        vertex = _vertex_colours(self.pole, labels)
+        out = np.full(vertex.shape[:-1] + (self.n,), _BOUNDARY_EDGE, dtype=np.int64)
+        out[..., : len(self.pole)] = vertex
+        return out
 
     def plain_labelling(self) -> np.ndarray:
         """:meth:`labelling` under the plain colours (kept: the topology key and the strip
@@ -174,24 +183,23 @@ class _ColouredGraph:
         return self.least_key([colours])
 
     def least_key(self, colourings) -> bytes:
-        """The least :meth:`key` over several colourings (of the same number of vertices)."""
-        return self._least((colours, self.labelling(colours)) for colours in colourings)
+        """The least :meth:`key` over several colourings (rows, of the same number of
+        vertices)."""
+        return self._least([(colours, self.labelling(colours)) for colours in colourings])
 
     def _least(self, labelled) -> bytes:
         """The least key over ``(colours, canonical positions)`` pairs. The keys share their
         header and have colour parts of one length, so the least key has the least colour
         part: only the colourings that tie on it need their edges."""
         header = np.array([self.n, len(self.edges)], dtype=np.int64).tobytes()
-        best: list[tuple[bytes, np.ndarray]] = []
-        for colours, perm in labelled:
-            relabelled = np.empty(self.n, dtype=np.int64)
-            relabelled[perm] = colours
-            part = relabelled.astype(np.int8).tobytes()
-            if not best or part < best[0][0]:
-                best = [(part, perm)]
-            elif part == best[0][0]:
-                best.append((part, perm))
-        return min(header + part + self._edge_part(perm) for part, perm in best)
+        colours, perms = zip(*labelled, strict=True)
+        perm = np.array(perms, dtype=np.int64)
+        relabelled = np.empty_like(perm)
+        np.put_along_axis(relabelled, perm, np.array(colours, dtype=np.int64), axis=1)
+        parts = [row.tobytes() for row in relabelled.astype(np.int8)]
+        least = min(parts)
+        ties = [i for i, part in enumerate(parts) if part == least]
+        return min(header + least + self._edge_part(perm[i]) for i in ties)
 
     def _edge_part(self, perm: np.ndarray) -> bytes:
         """The edges under the canonical positions ``perm``, sorted, as bytes."""
@@ -241,7 +249,14 @@ def canonical_key(mesh: QuadMesh, labels: np.ndarray | None = None) -> bytes:
     False
     """
     graph = _graph_of(mesh)
-    return graph.key(None if labels is None else graph.colours(labels))
+    if labels is None:
+        return graph.key()
+    if np.ndim(labels) != 1:
+        raise ValueError(
+            f"vertex labels must be {mesh.n_vertices} integers (one per vertex), got shape "
+            f"{np.shape(labels)}"
+        )
+    return graph.key(graph.colours(labels))
 
 
 def anchored_key(mesh: QuadMesh, labellings: np.ndarray | None) -> bytes:
@@ -286,5 +301,4 @@ def design_keys(mesh: QuadMesh, labellings: np.ndarray | None) -> tuple[bytes, b
     plain = graph.key()
     if labellings is None or len(labellings) == 0:
         return plain, plain
-    rows = np.atleast_2d(np.asarray(labellings))
-    return plain, graph.least_key([graph.colours(row) for row in rows])
+    return plain, graph.least_key(graph.colours(np.atleast_2d(np.asarray(labellings))))
