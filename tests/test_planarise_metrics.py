@@ -306,3 +306,39 @@ def test_newton_steps_reach_the_gauss_newton_limit_in_fewer_steps(monkeypatch):
     plain = planarise(dome, PlanariseConfig(iterations=400, step_tolerance=1e-13))
     assert plain.converged
     assert np.abs(plain.mesh.vertices - result.mesh.vertices).max() < 1e-8
+
+
+def test_newton_correction_keeps_the_linearised_constraints():
+    # the Gauss–Newton step meets the linearised constraints c + J d = 0; the Newton
+    # correction added to it must lie in the null space of J (its projections solve with the
+    # factorisation's band, in its order and scaling), written out here with numpy's cross
+    # products and the same row scaling by the diagonals' cross product
+    from grammar_evo.geometry.planarise import _Constraints
+
+    rng = np.random.default_rng(5)
+    mesh = densify(grid(2, 2, (4.0, 4.0)), 3)
+    quads = np.ascontiguousarray(mesh.faces)
+    xyz = mesh.vertices + rng.normal(0.0, 0.05, mesh.vertices.shape)
+    start = xyz + rng.normal(0.0, 0.05, xyz.shape)
+    start[mesh.boundary_mask] = xyz[mesh.boundary_mask]  # held vertices stay where they are
+    count = np.bincount(quads.reshape(-1), minlength=mesh.n_vertices).astype(float)
+    system = _Constraints(quads, ~mesh.boundary_mask, count)
+    y_t, start_t = np.ascontiguousarray(xyz.T), np.ascontiguousarray(start.T)
+    gauss_newton, size = system.step(y_t, start_t)
+    newton, _ = system.step(y_t, start_t, trust=1e3)
+
+    p = xyz[quads]
+    a, b, c = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0], p[:, 3] - p[:, 0]
+    ga, gb, gc = np.cross(b, c), np.cross(c, a), np.cross(a, b)
+    span = np.linalg.norm(np.cross(b, c - a), axis=1)
+    grads = np.stack([-(ga + gb + gc), ga, gb, gc], axis=1) / span[:, None, None]
+
+    def linear(d):  # J d, d of shape (n, 3)
+        return np.einsum("kjc,kjc->k", grads, d[quads])
+
+    values = np.einsum("kc,kc->k", a, ga) / span
+    # (up to the ridge that regularises the multipliers' system)
+    assert np.abs(values + linear(gauss_newton.T - xyz)).max() < 1e-9 * np.abs(values).max()
+    correction = newton.T - gauss_newton.T
+    assert np.abs(correction).max() > 1e-3 * size
+    assert np.abs(linear(correction)).max() < 1e-10 * np.abs(correction).max()

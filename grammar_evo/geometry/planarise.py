@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.linalg.lapack import dpbtrs
 from scipy.sparse._sparsetools import csc_matvec, csr_matvec
 
 from grammar_evo.geometry.anderson import AndersonMixer
@@ -174,6 +175,7 @@ class _Constraints:
         self.pattern = BandedPattern(
             m, np.r_[rows, np.arange(m)], np.r_[cols, np.arange(m)], order=order
         )
+        self.order, self.position = order, position
         self.moved, self.first = vertex[first], first
         self.group = np.repeat(np.arange(first.size), size)  # moved vertex of each incidence
         self.inv_moved_weight = 1.0 / weight[self.moved]
@@ -315,21 +317,27 @@ class _Constraints:
         m = self.active.size
 
         if self._jacobian is None:
-            by_row = np.argsort(self.row, kind="stable")
+            # the rows in the factorisation's elimination order, so that the projections
+            # solve with its band directly
+            by_row = np.argsort(self.position[self.row], kind="stable")
             columns = (np.arange(3)[:, None] * self.moved.size + self.group[by_row]).T
-            indptr = np.r_[0, np.cumsum(3 * np.bincount(self.row, minlength=m))]
+            indptr = np.r_[0, np.cumsum(3 * np.bincount(self.row, minlength=m)[self.order])]
             matrix = sp.csr_matrix(
                 (np.zeros(columns.size), columns.reshape(-1), indptr),
                 shape=(m, 3 * self.moved.size),
             )
             self._jacobian = (by_row, matrix)
         by_row, jacobian = self._jacobian
-        jacobian.data[:] = g[:, by_row].T.reshape(-1)
+        # scaled as the factorisation scales the unknowns: (S J) u is the right-hand side
+        # it solves for, and (S J)ᵀ the map back
+        scaled = g[:, by_row] * factor.scale[self.row[by_row]]
+        jacobian.data[:] = scaled.T.reshape(-1)
+        band = factor.factor
 
         def project(r: np.ndarray) -> np.ndarray:
             # W⁻¹ r minus its part in the range of W⁻¹ Jᵀ
             u = r * self.inv_moved_weight
-            t = factor.solve(_product(jacobian, u.reshape(-1)))
+            t, _ = dpbtrs(band, _product(jacobian, u.reshape(-1)), lower=0, overwrite_b=1)
             return u - _product(jacobian, t, transpose=True).reshape(3, -1) * (
                 self.inv_moved_weight
             )
