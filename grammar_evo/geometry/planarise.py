@@ -187,23 +187,21 @@ class _Constraints:
         """Constraint values (k,) and gradients (3, 4 k) at ``xyz_t`` (3, n): the gradient
         of corner ``j`` of quad ``f`` in column ``j k + f`` (row-scaled by the diagonals'
         cross product, frozen)."""
-        x, y, z = (np.take(c, self.quads_t, axis=0) for c in xyz_t)  # each (4, k)
-        ax, ay, az = x[1] - x[0], y[1] - y[0], z[1] - z[0]
-        bx, by, bz = x[2] - x[0], y[2] - y[0], z[2] - z[0]
-        cx, cy, cz = x[3] - x[0], y[3] - y[0], z[3] - z[0]
-        g1 = (by * cz - bz * cy, bz * cx - bx * cz, bx * cy - by * cx)
-        g2 = (cy * az - cz * ay, cz * ax - cx * az, cx * ay - cy * ax)
-        g3 = (ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
-        volume = ax * g1[0] + ay * g1[1] + az * g1[2]
-        # |b × (c - a)| = |g1 + g3|: the cross product of the diagonals
-        sx, sy, sz = g1[0] + g3[0], g1[1] + g3[1], g1[2] + g3[2]
-        span = np.sqrt(sx * sx + sy * sy + sz * sz)
+        corners = np.take(xyz_t, self.quads_t, axis=1)  # (3, 4, k)
+        edges = corners[:, 1:] - corners[:, :1]  # (3, 3, k): a, b, c from corner 0
+        # the cross products b × c, c × a, a × b at once, by cyclic shifts of the coordinates
+        # and of the edges
+        ahead, behind = edges[_NEXT], edges[_PREVIOUS]
+        cross = ahead[:, _NEXT] * behind[:, _PREVIOUS] - behind[:, _NEXT] * ahead[:, _PREVIOUS]
+        volume = (edges[:, 0] * cross[:, 0]).sum(axis=0)
+        # |b × (c - a)| = |b × c + a × b|: the cross product of the diagonals
+        diagonals = cross[:, 0] + cross[:, 2]
+        span = np.sqrt((diagonals * diagonals).sum(axis=0))
         scale = 1.0 / np.where(span > 0, span, 1.0)
-        grads = np.empty((3, 4, len(scale)))
-        for i in range(3):
-            grads[i, 1], grads[i, 2], grads[i, 3] = g1[i] * scale, g2[i] * scale, g3[i] * scale
-            grads[i, 0] = -(grads[i, 1] + grads[i, 2] + grads[i, 3])
-        self.edges = (np.stack([ax, ay, az]), np.stack([bx, by, bz]), np.stack([cx, cy, cz]))
+        grads = np.empty((3, 4, scale.size))
+        np.multiply(cross, scale, out=grads[:, 1:])
+        grads[:, 0] = -(grads[:, 1] + grads[:, 2] + grads[:, 3])
+        self.edges = (edges[:, 0], edges[:, 1], edges[:, 2])
         self.scale = scale
         return volume * scale, grads.reshape(3, -1)
 
@@ -408,6 +406,8 @@ def _block_layout() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.array(slot), np.array(source), np.array(sign)
 
 
+_NEXT, _PREVIOUS = np.array([1, 2, 0]), np.array([2, 0, 1])
+"""Cyclic shifts of three: ``(u × v)_i = u_{i+1} v_{i+2} - u_{i+2} v_{i+1}``."""
 _PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
 """Corner pairs of a quad, in the order of the pair vectors of ``_Constraints._curvature``."""
 _BLOCK_SLOT, _BLOCK_SOURCE, _BLOCK_SIGN = _block_layout()
