@@ -109,6 +109,19 @@ class TestOrders:
             < bandwidth(reverse_cuthill_mckee(adjacency(n, edges)), edges) / 2
         )
 
+    def test_hub_that_does_not_widen_the_band_stays_in_it(self):
+        # a 20 x 20 grid, whose RCM levels are its anti-diagonals (band 20, the corner (19, 19)
+        # first), and a hub joined to twelve nodes (above √401 / 2) of the five levels next to
+        # that corner, whose positions span less than 20: put back among them it widens
+        # nothing, so the border (cost 20² + 2·20 per row against 20²) does not pay
+        edges = grid_edges(20, 20)
+        near = [i * 20 + j for i in range(20) for j in range(20) if i + j >= 34][:12]
+        edges = np.vstack([edges, np.column_stack([np.full(12, 400), near])])
+        result = bordered_order(401, edges)
+        assert result.border.size == 0
+        assert sorted(result.band.tolist()) == list(range(401))
+        assert bandwidth(result.band, edges) == 20
+
     def test_no_border_without_hubs(self):
         result = bordered_order(40, grid_edges(5, 8))
         assert result.border.size == 0

@@ -130,26 +130,46 @@ def bordered_order(n: int, edges: np.ndarray) -> BorderedOrder:
     :data:`MIN_HUB_DEGREE` neighbours (at most :data:`MAX_BORDER`, the busiest). They go to
     the border only if the estimated factorisation cost
     ``n·b² + 2·n·b·h + h³/3`` (band ``b``, ``h`` border nodes) beats ``n·b₀²`` of the plain
-    band ``b₀``; otherwise the border is empty.
+    band ``b₀``, that of the same order with each hub put back at the median position of its
+    neighbours; otherwise that plain order is returned, with an empty border. (Putting the
+    hubs back costs one ordering instead of a second RCM of the whole graph.)
     """
     edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-    graph = adjacency(n, edges)
-    plain = reverse_cuthill_mckee(graph)
-    degree = np.diff(graph.indptr)
+    degree = np.bincount(edges.ravel(), minlength=n)
     hubs = np.flatnonzero(degree > max(MIN_HUB_DEGREE, np.sqrt(n) / 2))
     if hubs.size == 0:
-        return BorderedOrder(plain, np.zeros(0, dtype=np.int64))
+        return BorderedOrder(reverse_cuthill_mckee(adjacency(n, edges)), np.zeros(0, np.int64))
     hubs = hubs[np.argsort(-degree[hubs], kind="stable")][:MAX_BORDER]
     hubs = np.sort(hubs)
     is_hub = np.zeros(n, dtype=bool)
     is_hub[hubs] = True
-    inner = edges[~is_hub[edges].any(axis=1)]
+    on_hub = is_hub[edges]
+    inner = edges[~on_hub.any(axis=1)]
     band = reverse_cuthill_mckee(adjacency(n, inner))
     band = band[~is_hub[band]]
+    plain = _with_hubs_back(band, hubs, edges[on_hub.any(axis=1)], n)
     b0, b, h = bandwidth(plain, edges), bandwidth(band, inner), hubs.size
     if n * b * b + 2 * n * b * h + h**3 / 3 < n * b0 * b0:
         return BorderedOrder(band, hubs)
     return BorderedOrder(plain, np.zeros(0, dtype=np.int64))
+
+
+def _with_hubs_back(band: np.ndarray, hubs: np.ndarray, hub_edges: np.ndarray, n: int):
+    """``band`` with each hub inserted at the median band position of its non-hub neighbours
+    (at the end if it has none)."""
+    position = np.full(n, -1.0)
+    position[band] = np.arange(band.size)
+    ends = np.vstack([hub_edges, hub_edges[:, ::-1]])
+    ends = ends[np.isin(ends[:, 0], hubs) & (position[ends[:, 1]] >= 0)]
+    where = np.array(
+        [
+            np.median(position[ends[ends[:, 0] == hub, 1]]) if (ends[:, 0] == hub).any() else n
+            for hub in hubs
+        ]
+    )
+    # a hub goes just after the neighbour at its median, ties broken by hub index
+    key = np.concatenate([np.arange(band.size, dtype=float), where + 0.5])
+    return np.concatenate([band, hubs])[np.argsort(key, kind="stable")]
 
 
 def dof_order(nodes: BorderedOrder, free: np.ndarray) -> tuple[np.ndarray, int]:
