@@ -120,7 +120,7 @@ class TestSolves:
         edges = np.vstack(
             [
                 np.column_stack([np.arange(n), (np.arange(n) + 1) % n])[::-1],
-                [[5, 0], [3, 9], [9, 3], [4, 7], [2, 4], [4, 11]],
+                [[5, 0], [3, 9], [9, 3], [4, 7], [2, 4], [4, 11], [9, 0], [4, 9]],
             ]
         )
         factors = rng.standard_normal((len(edges), 2 * d, 2 * d))
