@@ -15,8 +15,9 @@ one exact solve of the frozen-area equations over the interior and the sliding b
 together (:mod:`grammar_evo.geometry.smoothing`; solving them in turn leaves the pattern
 sliding round the curve a slow mode), damped (undamped, area weighting makes the step
 overshoot and oscillate) and accelerated by Anderson mixing of the last few iterates. The
-factors are refreshed with the current areas on a schedule only: a stale factor makes a
-quasi-Newton step with the same fixed point.
+factors are refreshed with the current areas on a schedule only, and there only while the
+areas still change (:data:`_REFRESH_CHANGE`): a stale factor makes a quasi-Newton step with the
+same fixed point.
 
 Given a surface (a height field over the plan, like the pillow's Bézier patch), the mesh is
 relaxed on it (Oval et al., section 3.2.2: surface mapping and relaxation): the weights are
@@ -65,7 +66,20 @@ from grammar_evo.geometry.surface import BezierPatch
 from grammar_evo.geometry.untangle import Untangled, Untangler, corners_of, untangle
 
 _REFRESH = frozenset({1, 2, 3, 5, 8, 13, 21, 34, 55, 89})
-"""Iterations that refactorise the interior equations with the current weights."""
+"""Iterations that may refactorise the equations with the current weights."""
+
+_REFRESH_CHANGE = 0.05
+"""Largest relative change of a face area since the last factorisation at which an iteration
+of :data:`_REFRESH` keeps the factors (past it, it refactorises): the areas have settled.
+
+Chosen over the benchmark designs and members of the scalable families (20 relaxations, in
+plan and on the pillow): refactorising at every iteration of the schedule made 120
+factorisations in 336 iterations; past a 0.01, 0.05, 0.1 or 0.25 change, 97, 87, 79 and 72
+in 336, 337, 332 and 335. A larger threshold is not safe: at 0.25 a slow design of the
+``scale_gridshell`` family (83 iterations on the full schedule, 80 at 0.05) spent its budget
+of 100. Off the schedule, refreshing at any iteration the areas moved by more than a fraction,
+some folding meshes with holes (``tests/test_holes_untangle.py``) refactorised at nearly every
+step and never settled."""
 
 _NEXT, _PREVIOUS = [1, 2, 3, 0], [3, 0, 1, 2]
 """The next and the previous corner of each corner of a face."""
@@ -255,32 +269,37 @@ def relax(
         out[system.sliding] = curves.point(z[2 * nf :])
         return out
 
-    def lift(at: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """The points the energy is measured on and their surface slopes (None in plan)."""
-        if surface is None:
-            return at, None
-        # a vertex the mixing pushes past the boundary is measured at the patch's edge (were
-        # it left there, its faces would be found inverted)
-        height, slopes = surface.height_and_slopes(surface.clamp(at))
-        return np.column_stack([at, height]), slopes
-
-    factors = [None, None]
+    at = xy.copy()  # the plan points of the current iterate, rewritten at each step
+    points = np.zeros((len(xy), 3)) if surface is not None else at
+    factors: list = []  # the areas last factorised, and their two factors
 
     def step(z: np.ndarray, refresh: bool) -> np.ndarray:
         """One joint solve of the interior and the sliding boundary from the state ``z``,
-        with the factors of the current weights if ``refresh``, else the last ones."""
-        at = unpack(z)
-        points, slopes = lift(at)
-        w = system.weights(points)
+        with factors of the current areas if ``refresh`` and those have changed, else the
+        last ones."""
         s = z[2 * nf :]
+        at[system.free] = z[: 2 * nf].reshape(nf, 2)
+        at[system.sliding] = curves.point(s)
+        slopes = None
+        if surface is not None:
+            # the energy is measured on the surface; a vertex the mixing pushes past the
+            # boundary is measured at the patch's edge (were it left there, its faces would
+            # be found inverted)
+            points[:, :2] = at
+            points[:, 2], slopes = surface.height_and_slopes(surface.clamp(at))
+        area, gradient = system.areas_and_gradient(points, slopes)
         tangents = curves.tangent(s)
-        gradient = system.plan_gradient(points, w, slopes)
-        if refresh:
+        # the areas settle after the first few steps: refactorising after that only costs
+        # time (the fixed point does not depend on the factor used); areas are positive
+        if not factors or (refresh and np.abs(area / factors[0] - 1.0).max() > _REFRESH_CHANGE):
+            w = system.pair_weights(area)
             interior = system.interior_factor(w)
-            factors[:] = interior, system.coupled_factor(w, tangents, interior)
-        move, shift = system.coupled_step(gradient, tangents, *factors)
-        free = (np.take(at, system.free, 0) + move).reshape(-1)
-        return np.concatenate([free, np.clip(s + shift, lo, hi)])
+            factors[:] = area, interior, system.coupled_factor(w, tangents, interior)
+        move, shift = system.coupled_step(gradient, tangents, *factors[1:])
+        out = np.empty_like(z)
+        np.add(z[: 2 * nf], move.reshape(-1), out=out[: 2 * nf])
+        np.clip(s + shift, lo, hi, out=out[2 * nf :])
+        return out
 
     z = np.concatenate(
         [np.take(xy, system.free, 0).reshape(-1)]
@@ -292,10 +311,9 @@ def relax(
     try:
         while done < config.iterations:
             done += 1
-            # the weights settle after the first few steps: refactorising after that only
-            # costs time (the fixed point does not depend on the factor used)
             g = step(z, done in _REFRESH)
-            residual = float(np.abs(g - z).max(initial=0.0))
+            move = g - z
+            residual = float(np.abs(move).max(initial=0.0))
             if residual <= stop:
                 z = g
                 break
@@ -303,8 +321,7 @@ def relax(
                 # the mixing went astray: restart it from the plain damped step
                 mixer.reset()
             best = min(best, residual)
-            g = z + config.damping * (g - z)
-            z = mixer.mix(z, g)
+            z = mixer.mix(z, z + config.damping * move)
             z[2 * nf :] = np.clip(z[2 * nf :], lo, hi)
     except np.linalg.LinAlgError as err:
         raise GeometryError(f"the smoothing equations are singular: {err}") from err

@@ -29,7 +29,6 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg.lapack import dpotrf, dpotrs
 
-from grammar_evo.geometry.areas import face_areas, signed_plan_areas
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.linalg.cholesky import BandedPattern
 
@@ -90,36 +89,56 @@ class SmoothingSystem:
         self._fs = fs
         self._fs_slot = free_index[va[fs]] * ns + slide_index[vb[fs]]
         self._ss_slot = self._ss_a * ns + self._ss_b
+        # the corners as rows (4, F); a triangle's padding corner weighs nothing
+        self._corners = np.ascontiguousarray(mesh.faces.T)
+        self._corner_index = self._corners.reshape(-1)
+        self._quad = (~mesh.is_triangle).astype(float)
 
     def weights(self, points: np.ndarray) -> np.ndarray:
-        """Pair weights ``A_f / k_f`` (floored to keep zero-area faces from decoupling): plan
-        areas of points (n, 2), 3D areas of points (n, 3)."""
-        if points.shape[1] == 3:
-            area = face_areas(points, self.faces)
+        """Pair weights ``A_f / k_f`` of points (n, 2) (plan areas) or (n, 3) (3D areas), the
+        areas floored as in :meth:`areas_and_gradient`."""
+        return self.pair_weights(self.areas_and_gradient(points)[0])
+
+    def pair_weights(self, areas: np.ndarray) -> np.ndarray:
+        """Pair weights ``A_f / k_f`` of the face ``areas`` (F,)."""
+        return (areas * self.inv_corners)[self.pair_face]
+
+    def areas_and_gradient(
+        self, points: np.ndarray, slopes: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Return the face areas (F,) of points (n, 2) or (n, 3), floored to keep zero-area
+        faces from decoupling, and ``∂E/∂(x, y)`` (n, 2) with those areas frozen; on a height
+        field (points (n, 3)) with ``slopes`` (n, 2) ``(∂z/∂x, ∂z/∂y)``, by the chain rule.
+
+        The gradient is summed by corners, ``Σ_f A_f (x_v - c_f)``, which equals the sum over
+        the corner pairs of ``E`` (a third as many terms); areas and gradient share the
+        gathered corner coordinates.
+        """
+        cols = [points[:, k][self._corners] for k in range(points.shape[1])]  # (4, F) each
+        d1 = [c[2] - c[0] for c in cols]
+        d2 = [c[3] - c[1] for c in cols]
+        if len(cols) == 2:
+            area = 0.5 * np.abs(d1[0] * d2[1] - d1[1] * d2[0])
         else:
-            area = np.abs(signed_plan_areas(points, self.faces))
+            ax = d1[1] * d2[2] - d1[2] * d2[1]
+            ay = d1[2] * d2[0] - d1[0] * d2[2]
+            az = d1[0] * d2[1] - d1[1] * d2[0]
+            area = 0.5 * np.sqrt(ax * ax + ay * ay + az * az)
         area = np.maximum(area, 1e-12 * area.mean())
-        return (area * self.inv_corners)[self.pair_face]
-
-    def gradient(self, points: np.ndarray, weights: np.ndarray) -> np.ndarray:
-        """``∂E/∂x`` (n, d) of points (n, d) with the weights frozen."""
-        a, b, n = self.pair_a, self.pair_b, self.n
-        out = np.empty((n, points.shape[1]))
-        for k in range(points.shape[1]):
-            x = points[:, k]
-            d = weights * (x[a] - x[b])
-            out[:, k] = np.bincount(a, d, n) - np.bincount(b, d, n)
-        return out
-
-    def plan_gradient(
-        self, points: np.ndarray, weights: np.ndarray, slopes: np.ndarray | None
-    ) -> np.ndarray:
-        """``∂E/∂(x, y)`` (n, 2): of plan points, or of points (n, 3) on a height field with
-        ``slopes`` (n, 2) ``(∂z/∂x, ∂z/∂y)``."""
-        g = self.gradient(points, weights)
-        if slopes is None:
-            return g[:, :2]
-        return g[:, :2] + slopes * g[:, 2:3]
+        quad = self._quad
+        grad = []
+        for c in cols:
+            last = c[3] * quad
+            centre = (c[0] + c[1] + c[2] + last) * self.inv_corners
+            part = np.empty_like(c)
+            np.subtract(c[:3], centre, out=part[:3])
+            part[3] = last - centre * quad
+            part *= area
+            grad.append(np.bincount(self._corner_index, part.reshape(-1), self.n))
+        out = np.column_stack(grad[:2])
+        if slopes is not None:
+            out += slopes * grad[2][:, None]
+        return area, out
 
     def interior_factor(self, weights: np.ndarray):
         """The Cholesky factor of the interior equations with ``weights`` (None if there is
