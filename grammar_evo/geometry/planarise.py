@@ -182,6 +182,10 @@ class _Constraints:
         self.n = len(moving)
         self._hessian: tuple | None = None
         self._jacobian: tuple | None = None
+        self._values = np.empty(left.size + m)  # the factorisation's input, filled per step
+        # the weights over the moved vertices' coordinates, flat as the Newton steps' vectors
+        self.inv_flat = np.tile(self.inv_moved_weight, 3)
+        self.weight_flat = 1.0 / self.inv_flat
 
     def gradients(self, xyz_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Constraint values (k,) and gradients (3, 4 k) at ``xyz_t`` (3, n): the gradient
@@ -221,29 +225,35 @@ class _Constraints:
         """
         c, grads = self.gradients(y_t)
         g = np.take(grads, self.slot, axis=1)  # (3, i): the gradient at each incidence
-        gap = np.take(start_t - y_t, self.vertex, axis=1)
+        y_moved = y_t[:, self.moved]
+        start_moved = start_t[:, self.moved]
+        gap = np.take(start_moved - y_moved, self.group, axis=1)
         rhs = c[self.active] + np.bincount(
             self.row, np.einsum("ij,ij->j", g, gap), self.active.size
         )
-        coupling = (
-            np.einsum("ij,ij->j", np.take(g, self.left, axis=1), np.take(g, self.right, axis=1))
-            * self.inv_weight
+        values, n_pairs = self._values, self.left.size
+        coupling = values[:n_pairs]
+        np.multiply(
+            np.einsum("ij,ij->j", np.take(g, self.left, axis=1), np.take(g, self.right, axis=1)),
+            self.inv_weight,
+            out=coupling,
         )
         m = self.active.size
         # a small ridge keeps dependent or unmeetable constraints from blowing the step up
-        ridge = np.full(m, 1e-12 * (coupling[self.diagonal].sum() / m if m else 1.0) + 1e-300)
-        factor = self.pattern.factorise(np.r_[coupling, ridge])
+        values[n_pairs:] = 1e-12 * (coupling[self.diagonal].sum() / m if m else 1.0) + 1e-300
+        factor = self.pattern.factorise(values)
         lam = factor.solve(rhs)
         # the incidences come grouped by vertex: their pushes add up group by group
         push = np.add.reduceat(g * lam[self.row], self.first, axis=1)
-        out = start_t.copy()
-        out[:, self.moved] -= push * self.inv_moved_weight
-        d0 = out[:, self.moved] - y_t[:, self.moved]
+        moved = start_moved - push * self.inv_moved_weight
+        d0 = moved - y_moved
         size = float(np.sqrt(np.vdot(d0, d0 / self.inv_moved_weight)))
         if trust > 0:
             mu = np.zeros(len(self.scale))
             mu[self.active] = lam * self.scale[self.active]
-            out[:, self.moved] += self._curvature_correction(d0, mu, g, factor, trust * size)
+            moved += self._curvature_correction(d0, mu, g, factor, trust * size)
+        out = start_t.copy()
+        out[:, self.moved] = moved
         return out, size
 
     def _curvature(self, mu: np.ndarray) -> sp.csr_matrix:
@@ -311,7 +321,7 @@ class _Constraints:
         followed to its boundary). Near a saddle or a nearly flat valley the Newton step is
         far longer than the Gauss–Newton one and would leap to another, farther planar mesh.
         """
-        weight = 1.0 / self.inv_moved_weight
+        weight, inv = self.weight_flat, self.inv_flat
         m = self.active.size
 
         if self._jacobian is None:
@@ -334,47 +344,47 @@ class _Constraints:
 
         def project(r: np.ndarray) -> np.ndarray:
             # W⁻¹ r minus its part in the range of W⁻¹ Jᵀ
-            u = r * self.inv_moved_weight
-            t, _ = dpbtrs(band, _product(jacobian, u.reshape(-1)), lower=0, overwrite_b=1)
-            return u - _product(jacobian, t, transpose=True).reshape(3, -1) * (
-                self.inv_moved_weight
-            )
+            u = r * inv
+            t, _ = dpbtrs(band, _product(jacobian, u), lower=0, overwrite_b=1)
+            back = _product(jacobian, t, transpose=True)
+            back *= inv
+            u -= back
+            return u
 
         def to_boundary(e: np.ndarray, p: np.ndarray) -> np.ndarray:
             # the τ >= 0 with |e + τ p|_W = radius
             pp, ep = float(np.vdot(p, weight * p)), float(np.vdot(e, weight * p))
             ee = float(np.vdot(e, weight * e))
             tau = (np.sqrt(max(ep * ep + pp * (radius2 - ee), 0.0)) - ep) / pp
-            return e + tau * p
+            return (e + tau * p).reshape(3, -1)
 
         radius2 = radius * radius
-        curvature_matrix = self._curvature(mu)
-
-        def hessian(v: np.ndarray) -> np.ndarray:
-            return _product(curvature_matrix, v.reshape(-1)).reshape(3, -1)
-
-        e = np.zeros_like(d0)
-        r = hessian(d0)
+        curvature = self._curvature(mu)
+        # the vectors of the iteration are flat, (3 · moved,), as the matrices take them
+        e = np.zeros(d0.size)
+        r = _product(curvature, d0.reshape(-1))
         z = project(r)
         p = -z
         rz = rz0 = float(np.vdot(r, z))
         for _ in range(_NEWTON_ITERATIONS):
             if not rz > _NEWTON_FORCING**2 * rz0:
                 break
-            hp = weight * p + hessian(p)
-            curvature = float(np.vdot(p, hp))
-            if not curvature > 0:
+            hp = _product(curvature, p)
+            hp += weight * p
+            along = float(np.vdot(p, hp))
+            if not along > 0:
                 return to_boundary(e, p)
-            alpha = rz / curvature
+            alpha = rz / along
             step = e + alpha * p
             if float(np.vdot(step, weight * step)) > radius2:
                 return to_boundary(e, p)
             e = step
-            r = r + alpha * hp
+            r += alpha * hp
             z = project(r)
             rz, previous = float(np.vdot(r, z)), rz
-            p = -z + (rz / previous) * p
-        return e
+            p *= rz / previous
+            p -= z
+        return e.reshape(3, -1)
 
 
 def _product(matrix: sp.csr_matrix, x: np.ndarray, transpose: bool = False) -> np.ndarray:
