@@ -9,6 +9,7 @@ from math import comb
 import numpy as np
 import pytest
 
+from grammar_evo.geometry.curves import Ellipse, Polygon
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.smoothing import SmoothingSystem
 from grammar_evo.geometry.surface import BezierPatch
@@ -108,3 +109,24 @@ def test_patch_heights_and_slopes_are_the_bernstein_sums():
         for a, b in zip(u, v, strict=True)
     ]
     np.testing.assert_allclose(slopes, np.column_stack([dx, dy]), atol=1e-8)
+
+
+def test_polygon_tangents_are_the_unit_sides_outgoing_at_corners():
+    # a trapezoid with sides 4 (along x), 3√2 (up and back at 45°), 1 (back along x), 3 (down)
+    trapezoid = Polygon(((0.0, 0.0), (4.0, 0.0), (1.0, 3.0), (0.0, 3.0)))
+    slant = np.array([-1.0, 1.0]) / np.sqrt(2.0)
+    top = 4.0 + 3.0 * np.sqrt(2.0)  # where the side along -x starts
+    assert trapezoid.length == pytest.approx(top + 4.0)
+    s = np.array([0.0, 2.0, 4.0, 5.0, top, top + 1.5, -0.5, 2.0 + trapezoid.length])
+    expected = [[1, 0], [1, 0], slant, slant, [-1, 0], [0, -1], [0, -1], [1, 0]]
+    np.testing.assert_allclose(trapezoid.tangent(s), expected, atol=1e-15)
+
+
+def test_ellipse_tangents_are_the_unit_derivatives():
+    ellipse = Ellipse(3.0, 2.0, centre=(1.0, -1.0))
+    angle = np.linspace(0.0, 2 * np.pi, 9)
+    # at angle t the point is centre + (a cos t, b sin t), the derivative (-a sin t, b cos t)
+    s = ellipse.project(np.column_stack([1.0 + 3.0 * np.cos(angle), -1.0 + 2.0 * np.sin(angle)]))
+    d = np.column_stack([-3.0 * np.sin(angle), 2.0 * np.cos(angle)])
+    expected = d / np.hypot(d[:, 0], d[:, 1])[:, None]
+    np.testing.assert_allclose(ellipse.tangent(s), expected, atol=1e-9)

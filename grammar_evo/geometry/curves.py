@@ -92,8 +92,9 @@ class Ellipse(BoundaryCurve):
 
     def tangent(self, s: np.ndarray) -> np.ndarray:
         t = self._angle(s)
-        d = np.column_stack([-self.a * np.sin(t), self.b * np.cos(t)])
-        return d / np.linalg.norm(d, axis=1)[:, None]
+        dx, dy = -self.a * np.sin(t), self.b * np.cos(t)
+        speed = np.hypot(dx, dy)
+        return np.column_stack([dx / speed, dy / speed])
 
     def project(self, xy: np.ndarray) -> np.ndarray:
         p = np.asarray(xy, dtype=float).reshape(-1, 2) - self.centre
@@ -142,6 +143,7 @@ class Polygon(BoundaryCurve):
     _xy: np.ndarray = field(init=False, repr=False, compare=False)
     _lengths: np.ndarray = field(init=False, repr=False, compare=False)
     _corners: np.ndarray = field(init=False, repr=False, compare=False)
+    _unit: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         xy = np.array(self.points, dtype=float)
@@ -171,6 +173,7 @@ class Polygon(BoundaryCurve):
         object.__setattr__(self, "_xy", np.vstack([xy, xy[:1]]))
         object.__setattr__(self, "_lengths", lengths)
         object.__setattr__(self, "_corners", lengths[:-1][turn >= self.corner_angle])
+        object.__setattr__(self, "_unit", seg / seg_len[:, None])
 
     @property
     def length(self) -> float:
@@ -191,9 +194,8 @@ class Polygon(BoundaryCurve):
 
     def tangent(self, s: np.ndarray) -> np.ndarray:
         s = np.mod(s, self.length)
-        i = np.clip(np.searchsorted(self._lengths, s, side="right") - 1, 0, len(self._xy) - 2)
-        d = self._xy[i + 1] - self._xy[i]
-        return d / np.linalg.norm(d, axis=1)[:, None]
+        i = np.searchsorted(self._lengths, s, side="right") - 1
+        return self._unit[np.clip(i, 0, len(self._unit) - 1)]
 
     def project(self, xy: np.ndarray) -> np.ndarray:
         p = np.asarray(xy, dtype=float).reshape(-1, 2)

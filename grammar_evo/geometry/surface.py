@@ -40,6 +40,8 @@ class BezierPatch:
     origin: tuple[float, float] = (0.0, 0.0)
     size: tuple[float, float] = (10.0, 10.0)
     _net: np.ndarray = field(init=False, repr=False, compare=False)
+    _power: np.ndarray = field(init=False, repr=False, compare=False)
+    _du: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         net = np.array(self.control_z, dtype=float)
@@ -53,6 +55,12 @@ class BezierPatch:
         object.__setattr__(self, "origin", (float(self.origin[0]), float(self.origin[1])))
         object.__setattr__(self, "size", (float(self.size[0]), float(self.size[1])))
         object.__setattr__(self, "_net", net)
+        # the height as a polynomial Σ P_kl u^k v^l: a lift is then two small matrix
+        # products, a fraction of the cost of the Bernstein bases (a cubic loses no digits;
+        # rounding grows with the degree, to about 1e-11 of the control heights at 7)
+        power = _to_power(net.shape[0] - 1).T @ net @ _to_power(net.shape[1] - 1)
+        object.__setattr__(self, "_power", power)
+        object.__setattr__(self, "_du", np.arange(1.0, power.shape[0])[:, None] * power[1:])
 
     def parameters(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Parameters ``(u, v)`` in [0, 1] of plan points (n, 2)."""
@@ -84,10 +92,9 @@ class BezierPatch:
             )
         u, v = np.clip(u, 0.0, 1.0), np.clip(v, 0.0, 1.0)
         return np.einsum(
-            "ki,ij,kj->k",
-            _bernstein(self._net.shape[0] - 1, u),
-            self._net,
-            _bernstein(self._net.shape[1] - 1, v),
+            "jk,jk->k",
+            self._power.T @ _powers(u, self._power.shape[0]),
+            _powers(v, self._power.shape[1]),
         )
 
     def slopes(self, xy: np.ndarray) -> np.ndarray:
@@ -107,19 +114,17 @@ class BezierPatch:
         one evaluation of the basis (the relaxation needs both at every step)."""
         u, v = self.parameters(xy)
         u, v = np.clip(u, 0.0, 1.0), np.clip(v, 0.0, 1.0)
-        m, n = self._net.shape[0] - 1, self._net.shape[1] - 1
-        if m == n:
-            # one table of powers for both directions: the basis costs little per point
-            k = len(u)
-            basis, slope = _basis_and_derivative(m, np.concatenate([u, v]))
-            bu, bv, du, dv = basis[:k], basis[k:], slope[:k], slope[k:]
-        else:
-            (bu, du), (bv, dv) = _basis_and_derivative(m, u), _basis_and_derivative(n, v)
-        row = bu @ self._net  # (k, n + 1): the heights along v at each u
-        height = np.einsum("kj,kj->k", row, bv)
-        dz_du = np.einsum("kj,kj->k", du @ self._net, bv)
-        dz_dv = np.einsum("kj,kj->k", row, dv)
-        return height, np.column_stack([dz_du / self.size[0], dz_dv / self.size[1]])
+        power = self._power
+        m, n = power.shape
+        # bases as rows (degree + 1, k): whole-row products are the fast ones here
+        pu, pv = _powers(u, m), _powers(v, n)
+        along_v = power.T @ pu  # (n, k): the polynomial in v at each u
+        height = np.einsum("jk,jk->k", along_v, pv)
+        slopes = np.empty((len(u), 2))
+        slopes[:, 0] = np.einsum("jk,jk->k", (self._du.T @ pu[: m - 1]), pv)
+        slopes[:, 1] = np.einsum("jk,jk->k", along_v[1:], pv[: n - 1] * np.arange(1.0, n)[:, None])
+        slopes /= self.size
+        return height, slopes
 
     def lift(self, mesh: DenseMesh) -> DenseMesh:
         """Return ``mesh`` with each vertex raised to the surface above its plan position."""
@@ -127,33 +132,23 @@ class BezierPatch:
         return mesh.with_vertices(np.column_stack([xy, self.height(xy)]))
 
 
-def _bernstein(degree: int, t: np.ndarray) -> np.ndarray:
-    """Bernstein basis values (n, degree + 1) at parameters ``t`` (n,)."""
-    coeff = np.array([comb(degree, i) for i in range(degree + 1)], dtype=float)
-    # powers by running products: float ** int array costs a pow call per entry
-    ones = np.ones((len(t), 1))
-    up = np.cumprod(np.hstack([ones, np.repeat(t[:, None], degree, axis=1)]), axis=1)
-    down = np.cumprod(np.hstack([ones, np.repeat(1.0 - t[:, None], degree, axis=1)]), axis=1)
-    return coeff * up * down[:, ::-1]
-
-
-def _basis_and_derivative(degree: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Bernstein basis values and their derivatives (n, degree + 1) at ``t`` (n,), from one
-    table of powers: ``d B_i^m / dt = m (B_{i-1}^{m-1} - B_i^{m-1})``."""
-    # powers by running products, column by column: float ** int costs a pow per entry
-    up, down = np.empty((degree + 1, len(t))), np.empty((degree + 1, len(t)))
-    up[0] = down[0] = 1.0
-    s = 1.0 - t
-    for k in range(1, degree + 1):
-        up[k] = up[k - 1] * t
-        down[k] = down[k - 1] * s
-    basis = np.empty((degree + 1, len(t)))
-    lower = np.zeros((degree + 2, len(t)))  # B^{m-1}, padded with a zero at either end
+def _to_power(degree: int) -> np.ndarray:
+    """The matrix M (degree + 1, degree + 1) with ``B_i(t) = Σ_k M_ik t^k`` for the Bernstein
+    basis of ``degree``: ``M_ik = C(d, i) C(d - i, k - i) (-1)^(k - i)`` for ``k >= i``."""
+    out = np.zeros((degree + 1, degree + 1))
     for i in range(degree + 1):
-        basis[i] = comb(degree, i) * up[i] * down[degree - i]
-        if i < degree:
-            lower[i + 1] = comb(degree - 1, i) * up[i] * down[degree - 1 - i]
-    return basis.T, degree * (lower[:-1] - lower[1:]).T
+        for k in range(i, degree + 1):
+            out[i, k] = comb(degree, i) * comb(degree - i, k - i) * (-1.0) ** (k - i)
+    return out
+
+
+def _powers(t: np.ndarray, count: int) -> np.ndarray:
+    """The powers ``t^0 .. t^(count - 1)`` as rows (count, n) of parameters ``t`` (n,)."""
+    out = np.empty((count, len(t)))
+    out[0] = 1.0
+    for j in range(1, count):
+        np.multiply(out[j - 1], t, out=out[j])
+    return out
 
 
 def pillow_patch(
