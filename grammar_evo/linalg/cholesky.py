@@ -9,6 +9,8 @@ gridshell, see ``analysis/benchmarks/bench_frame.py``). A :class:`BandedPattern`
 entries of a sparsity pattern to their band slots once; each set of values is then a
 ``bincount`` into the band and one factorisation. Scattering entries straight into the band
 skips building and permuting a CSC matrix, which costs more than the scatter itself.
+A frame's stiffness is laid out by its 6 × 6 node blocks instead, which is cheaper still
+(:mod:`grammar_evo.linalg.node_blocks`); both end in the same factorisation.
 
 A pole's fan makes one node adjacent to dozens: in a band it would double the bandwidth (40
 against 21 nodes on the centre-pole pillow), so such hubs form a dense border eliminated last

@@ -3,10 +3,11 @@
 A frame's stiffness couples the ``d = 6`` DOFs of a node with each other and with those of its
 neighbours: it is a matrix of ``d × d`` node blocks. Numbering the unknowns node by node, with
 the fixed DOFs kept as unit rows, every element's entries land at band slots that are one
-per-element offset plus a table shared by all elements, which costs a fraction of mapping
-each of the ``78 m`` entries one by one (:meth:`grammar_evo.linalg.cholesky.BandedPattern.
-from_elements`, 1.4 ms against 0.3 ms on a 1168-bar frame). The unit rows change neither the
-solution nor the factor of the free DOFs, since nothing couples to them.
+per-element offset plus a table shared by all elements, instead of a position looked up for
+each of the ``78 m`` entries (:meth:`grammar_evo.linalg.cholesky.BandedPattern.from_elements`):
+the assembly into the band takes 1.5 ms instead of 2.35 ms on the 1020-bar pillow design A.
+The unit rows change neither the solution nor the factor of the free DOFs, since nothing
+couples to them.
 """
 
 from __future__ import annotations
