@@ -4,7 +4,10 @@ For both scalable families (the pillow one, ``scale``, and ``scale_gridshell``) 
 and 32 and for the registered gridshell and pillow problems, draws random genomes (seeded),
 decodes each (strip deletion, topology checks, density reduction, topology and design keys)
 and prints the median decode time over all genomes and over the valid ones; at g = 16 and 32
-with the ratio to the targets (0.3 ms and 1 ms, ≤ 1 meets them). It also prints the median
+with the ratio to the targets (0.3 ms and 1 ms, ≤ 1 meets them). Over the valid genomes it
+splits the decode into its three phases, each timed on its own (the strip deletion with its
+checks, the density reduction, the two keys with the anchors) and prints their medians, so
+that what a target waits on is plain. It also prints the median
 evaluation time (``problem.evaluator.evaluate(design.mesh)``) over a few valid designs and the
 share of decoding in it. Times are CPU seconds of this process (other load on the shared
 machine matters less than to wall time), the least of a few calls per genome or design. BLAS
@@ -26,7 +29,9 @@ import numpy as np
 from analysis.benchmarks.common import report, tune_process
 from grammar_evo.design.problem import DesignProblem
 from grammar_evo.design.registry import get_problem
-from grammar_evo.design.space import decode
+from grammar_evo.design.space import DesignSpace, decode, delete_cleared
+from grammar_evo.grammar.density import reduce_density
+from grammar_evo.mesh.isomorphism import design_keys
 
 TARGETS = {16: 0.3e-3, 32: 1e-3}
 """Median decode-and-key seconds of a random genome by number of genes (#17.4)."""
@@ -51,6 +56,24 @@ def _best_seconds(fn, repeats: int) -> tuple[float, object]:
         out = fn()
         best = min(best, time.process_time() - t0)
     return best, out
+
+
+def phase_seconds(space: DesignSpace, genome, repeats: int) -> tuple[float, float, float]:
+    """The least CPU seconds, over ``repeats`` fresh decodings of a valid ``genome``, of its
+    strip deletion, its density reduction and its keys (as :func:`decode` makes them: each
+    decoding deletes afresh, so no phase reuses another decoding's meshes)."""
+    best = [float("inf")] * 3
+    reduce = space.reduce or reduce_density
+    for _ in range(repeats):
+        t0 = time.process_time()
+        mesh, _ = delete_cleared(space, genome)
+        t1 = time.process_time()
+        reduced = reduce(mesh)
+        t2 = time.process_time()
+        design_keys(reduced, None if space.anchors is None else space.anchors(reduced))
+        t3 = time.process_time()
+        best = [min(b, t) for b, t in zip(best, (t1 - t0, t2 - t1, t3 - t2), strict=True)]
+    return best[0], best[1], best[2]
 
 
 def bench_problem(
@@ -78,6 +101,9 @@ def bench_problem(
         return lines
     decode_valid = statistics.median(valid_times)
     lines.append(report("  decode + key, valid genomes", decode_valid))
+    phases = np.array([phase_seconds(space, design.genome, repeats) for design in valid])
+    for name, column in zip(("deletion", "density reduction", "keys"), phases.T, strict=True):
+        lines.append(report(f"    phase: {name}", statistics.median(column)))
     if not n_designs:
         return lines
     evaluations = []
