@@ -262,6 +262,7 @@ def test_gridshell_supermesh_reaches_the_tolerance_that_projections_did_not():
 def test_newton_curvature_is_the_hessian_of_the_volumes():
     # the curvature blocks against central differences of the volumes' gradient, written out
     # with numpy's cross products
+    from grammar_evo.geometry.planar_newton import NewtonCorrection
     from grammar_evo.geometry.planarise import _Constraints
 
     rng = np.random.default_rng(3)
@@ -273,7 +274,8 @@ def test_newton_curvature_is_the_hessian_of_the_volumes():
     system.gradients(np.ascontiguousarray(xyz.T))
     mu = rng.normal(size=len(quads))
     d = rng.normal(size=(3, system.moved.size))
-    product = (system._curvature(mu) @ d.reshape(-1)).reshape(3, -1)
+    curvature = NewtonCorrection(system).curvature(mu, system.edges)
+    product = (curvature @ d.reshape(-1)).reshape(3, -1)
 
     def weighted_gradient(points):
         p = points[quads]

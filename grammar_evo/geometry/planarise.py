@@ -33,12 +33,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.linalg.lapack import dpbtrs
-from scipy.sparse._sparsetools import csc_matvec, csr_matvec
 
 from grammar_evo.geometry.anderson import AndersonMixer
 from grammar_evo.geometry.dense import DenseMesh
+from grammar_evo.geometry.planar_newton import NewtonCorrection
 from grammar_evo.geometry.planes import quad_planes, quad_warps
 from grammar_evo.linalg.cholesky import BandedPattern
 from grammar_evo.linalg.ordering import rcm_order
@@ -57,10 +55,6 @@ _NEWTON_END = 1e-7
 setting up the Newton steps costs."""
 _FAST = 0.1
 """Mixed Gauss–Newton steps that shrink faster than this per step go on without Newton's."""
-_NEWTON_ITERATIONS = 50
-"""Cap on the conjugate-gradient iterations of one Newton step."""
-_NEWTON_FORCING = 0.1
-"""Largest residual reduction asked of a Newton step's conjugate gradients."""
 _DIVERGED = 1e3
 """A Gauss–Newton step this many times the shortest so far ends the Newton steps."""
 _TRUST = (2.5, 1.0, 32.0)
@@ -180,12 +174,8 @@ class _Constraints:
         self.group = np.repeat(np.arange(first.size), size)  # moved vertex of each incidence
         self.inv_moved_weight = 1.0 / weight[self.moved]
         self.n = len(moving)
-        self._hessian: tuple | None = None
-        self._jacobian: tuple | None = None
         self._values = np.empty(left.size + m)  # the factorisation's input, filled per step
-        # the weights over the moved vertices' coordinates, flat as the Newton steps' vectors
-        self.inv_flat = np.tile(self.inv_moved_weight, 3)
-        self.weight_flat = 1.0 / self.inv_flat
+        self._newton: NewtonCorrection | None = None  # laid out at the first Newton step
 
     def gradients(self, xyz_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Constraint values (k,) and gradients (3, 4 k) at ``xyz_t`` (3, n): the gradient
@@ -220,7 +210,7 @@ class _Constraints:
         Newton step, whose Hessian adds the constraints' curvature ``Σ μ_q ∇²c_q`` to ``W``
         (``μ = λ``, the Gauss–Newton multipliers): projected conjugate gradients in the null
         space of ``J`` (Gould, Hribar and Nocedal 2001), preconditioned by ``W`` through the
-        factorisation already made, until the residual has shrunk by :data:`_NEWTON_FORCING`
+        factorisation already made, until the residual has shrunk by :data:`NEWTON_FORCING`
         or the correction reaches ``trust`` times the Gauss–Newton step.
         """
         c, grads = self.gradients(y_t)
@@ -251,195 +241,16 @@ class _Constraints:
         if trust > 0:
             mu = np.zeros(len(self.scale))
             mu[self.active] = lam * self.scale[self.active]
-            moved += self._curvature_correction(d0, mu, g, factor, trust * size)
+            if self._newton is None:
+                self._newton = NewtonCorrection(self)
+            moved += self._newton.correction(d0, mu, g, self.edges, factor, trust * size)
         out = start_t.copy()
         out[:, self.moved] = moved
         return out, size
 
-    def _curvature(self, mu: np.ndarray) -> sp.csr_matrix:
-        """``Σ_q μ_q ∇²det_q`` on the moved vertices' coordinates (index ``r · moved + i`` for
-        coordinate ``r`` of moved vertex ``i``), ``det_q = a · (b × c)`` with the edges
-        ``a, b, c`` from corner 0 to corners 1, 2, 3.
-
-        The volume is affine in each corner, so the blocks of a corner with itself vanish;
-        block ``(i, j)`` is the cross-product matrix of ``w_ij`` (see :data:`_PAIRS`), with
-        ``w_ji = -w_ij``.
-        """
-        if self._hessian is None:
-            self._hessian = self._hessian_layout()
-        matrix, source, table = self._hessian
-        a, b, c = self.edges
-        k = mu.size
-        # the table holds the pair vectors, their negatives and a 0: the entries' values are
-        # one gather from it (the pattern is the same at every step)
-        w = table[: 18 * k].reshape(6, 3, k)
-        np.subtract(b, c, out=w[0])
-        np.subtract(c, a, out=w[1])
-        np.subtract(a, b, out=w[2])
-        np.negative(c, out=w[3])
-        w[4] = b
-        np.negative(a, out=w[5])
-        w *= mu
-        np.negative(table[: 18 * k], out=table[18 * k : 36 * k])
-        np.take(table, source, out=matrix.data)
-        return matrix
-
-    def _hessian_layout(self) -> tuple[np.ndarray, ...]:
-        """The curvature as a CSR matrix to be given values, the index of each entry's value
-        in the table of :meth:`_curvature` and that table (duplicate entries are summed by
-        the products)."""
-        nm, k = self.moved.size, self.quads_t.shape[1]
-        where = np.full(self.n, -1)
-        where[self.moved] = np.arange(nm)
-        corner = where[self.quads_t].reshape(-1)  # (4 k)
-        # row r of the incidence of a moved vertex at corner u of quad f holds the entries
-        # _ROW_TEMPLATE[:, r, u]; the incidences come grouped by vertex and then by quad, so
-        # coordinate by coordinate they list the rows in order, with no sort
-        # (np.take, as fancy indexing in the middle axis gives a strided, slow result)
-        other, col, value = np.take(_ROW_TEMPLATE, self.slot // k, axis=2)  # each (3, i, 6)
-        face = self.face[:, None]
-        target = corner[other * k + face]  # the moved vertex of each entry's column
-        # six entries a row: those of a held column vertex read the table's 0 (adding 0
-        # leaves the products' sums as they were)
-        held = (target < 0).reshape(-1)
-        cols = (col * nm + target).reshape(-1)
-        cols[held] = 0
-        source = (value * k + face).reshape(-1)
-        source[held] = 36 * k
-        per_row = 6 * np.diff(np.r_[self.first, self.face.size])
-        indptr = np.r_[0, np.cumsum(np.tile(per_row, 3))]
-        matrix = sp.csr_matrix((np.zeros(cols.size), cols, indptr), shape=(3 * nm, 3 * nm))
-        return matrix, source, np.zeros(36 * k + 1)
-
-    def _curvature_correction(
-        self, d0: np.ndarray, mu: np.ndarray, g: np.ndarray, factor, radius: float
-    ) -> np.ndarray:
-        """The correction ``e`` (``J e = 0``) of the Gauss–Newton step ``d0`` (3, moved)
-        towards the solution of ``(W + M) (d0 + e) + Jᵀ λ' = W (start - y)``, ``M`` the
-        curvature, within a trust region ``|e|_W <= radius`` (Steihaug's conjugate
-        gradients: a direction of non-positive curvature, or one leaving the region, is
-        followed to its boundary). Near a saddle or a nearly flat valley the Newton step is
-        far longer than the Gauss–Newton one and would leap to another, farther planar mesh.
-        """
-        weight, inv = self.weight_flat, self.inv_flat
-        m = self.active.size
-
-        if self._jacobian is None:
-            # the rows in the factorisation's elimination order, so that the projections
-            # solve with its band directly
-            by_row = np.argsort(self.position[self.row], kind="stable")
-            columns = (np.arange(3)[:, None] * self.moved.size + self.group[by_row]).T
-            indptr = np.r_[0, np.cumsum(3 * np.bincount(self.row, minlength=m)[self.order])]
-            matrix = sp.csr_matrix(
-                (np.zeros(columns.size), columns.reshape(-1), indptr),
-                shape=(m, 3 * self.moved.size),
-            )
-            self._jacobian = (by_row, matrix)
-        by_row, jacobian = self._jacobian
-        # scaled as the factorisation scales the unknowns: (S J) u is the right-hand side
-        # it solves for, and (S J)ᵀ the map back
-        scaled = g[:, by_row] * factor.scale[self.row[by_row]]
-        jacobian.data[:] = scaled.T.reshape(-1)
-        band = factor.factor
-
-        def project(r: np.ndarray) -> np.ndarray:
-            # W⁻¹ r minus its part in the range of W⁻¹ Jᵀ
-            u = r * inv
-            t, _ = dpbtrs(band, _product(jacobian, u), lower=0, overwrite_b=1)
-            back = _product(jacobian, t, transpose=True)
-            back *= inv
-            u -= back
-            return u
-
-        def to_boundary(e: np.ndarray, p: np.ndarray) -> np.ndarray:
-            # the τ >= 0 with |e + τ p|_W = radius
-            pp, ep = float(np.vdot(p, weight * p)), float(np.vdot(e, weight * p))
-            ee = float(np.vdot(e, weight * e))
-            tau = (np.sqrt(max(ep * ep + pp * (radius2 - ee), 0.0)) - ep) / pp
-            return (e + tau * p).reshape(3, -1)
-
-        radius2 = radius * radius
-        curvature = self._curvature(mu)
-        # the vectors of the iteration are flat, (3 · moved,), as the matrices take them
-        e = np.zeros(d0.size)
-        r = _product(curvature, d0.reshape(-1))
-        z = project(r)
-        p = -z
-        rz = rz0 = float(np.vdot(r, z))
-        for _ in range(_NEWTON_ITERATIONS):
-            if not rz > _NEWTON_FORCING**2 * rz0:
-                break
-            hp = _product(curvature, p)
-            hp += weight * p
-            along = float(np.vdot(p, hp))
-            if not along > 0:
-                return to_boundary(e, p)
-            alpha = rz / along
-            step = e + alpha * p
-            if float(np.vdot(step, weight * step)) > radius2:
-                return to_boundary(e, p)
-            e = step
-            r += alpha * hp
-            z = project(r)
-            rz, previous = float(np.vdot(r, z)), rz
-            p *= rz / previous
-            p -= z
-        return e.reshape(3, -1)
-
-
-def _product(matrix: sp.csr_matrix, x: np.ndarray, transpose: bool = False) -> np.ndarray:
-    """``matrix @ x`` (or ``matrix.T @ x``) by scipy's compiled kernel: the conjugate
-    gradients make a dozen products per step, and the operator's checks cost more than the
-    product of these small matrices."""
-    rows, cols = matrix.shape
-    if transpose:
-        out = np.zeros(cols)
-        csc_matvec(cols, rows, matrix.indptr, matrix.indices, matrix.data, x, out)
-    else:
-        out = np.zeros(rows)
-        csr_matvec(rows, cols, matrix.indptr, matrix.indices, matrix.data, x, out)
-    return out
-
-
-def _block_layout() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Where the cross-product matrices of the pair vectors go in a quad's 12 × 12 block."""
-    slot, source, sign = [], [], []
-    # [w]× has (x, y) = -w_z, (x, z) = w_y, (y, z) = -w_x and the skew mirrors
-    entries = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 2, 0, -1.0))
-    for pair, (i, j) in enumerate(_PAIRS):
-        for r, col, comp, sgn in entries:
-            for (u, v), s in (((i, j), sgn), ((j, i), -sgn)):
-                # block (u, v) holds [w]× for (i, j) and its transpose -[w]× for (j, i)
-                slot += [(3 * u + r) * 12 + 3 * v + col, (3 * u + col) * 12 + 3 * v + r]
-                source += [3 * pair + comp] * 2
-                sign += [s, -s]
-    return np.array(slot), np.array(source), np.array(sign)
-
 
 _NEXT, _PREVIOUS = np.array([1, 2, 0]), np.array([2, 0, 1])
 """Cyclic shifts of three: ``(u × v)_i = u_{i+1} v_{i+2} - u_{i+2} v_{i+1}``."""
-_PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
-"""Corner pairs of a quad, in the order of the pair vectors of ``_Constraints._curvature``."""
-_BLOCK_SLOT, _BLOCK_SOURCE, _BLOCK_SIGN = _block_layout()
-
-
-def _row_template() -> np.ndarray:
-    """Per row ``3 u + r`` of a quad's 12 × 12 block, its six entries in the order of the
-    block layout: column corner, column coordinate and value (``i`` for component ``i`` of
-    the pair vectors, ``18 + i`` for its negative), as an array (3, 3, 4, 6) indexed
-    (field, r, u, entry)."""
-    template = np.empty((3, 3, 4, 6), dtype=np.int64)
-    block_row = _BLOCK_SLOT // 12
-    for u in range(4):
-        for r in range(3):
-            entries = np.flatnonzero(block_row == 3 * u + r)
-            column = _BLOCK_SLOT[entries] % 12
-            value = _BLOCK_SOURCE[entries] + 18 * (_BLOCK_SIGN[entries] < 0)
-            template[:, r, u] = column // 3, column % 3, value
-    return template
-
-
-_ROW_TEMPLATE = _row_template()
 
 
 def planarise(

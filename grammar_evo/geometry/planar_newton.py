@@ -1,0 +1,232 @@
+"""The Newton corrections of the planarisation's Gauss–Newton steps (see
+:mod:`grammar_evo.geometry.planarise`).
+
+The Hessian of the Lagrangian adds the constraints' curvature ``Σ μ_q ∇²c_q`` to the weights
+``W``; the correction of a Gauss–Newton step towards the Newton step is found by projected
+conjugate gradients in the null space of the constraints' Jacobian ``J`` (Gould, Hribar and
+Nocedal 2001), preconditioned by ``W`` through the factorisation of ``J W⁻¹ Jᵀ`` the
+Gauss–Newton step made, in a trust region (Steihaug). The curvature is a CSR matrix of fixed
+pattern whose values are one gather per step; the products use scipy's compiled kernels.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.linalg.lapack import dpbtrs
+from scipy.sparse._sparsetools import csc_matvec, csr_matvec
+
+from grammar_evo.linalg.cholesky import BandedCholesky
+
+NEWTON_ITERATIONS = 50
+"""Cap on the conjugate-gradient iterations of one Newton step."""
+NEWTON_FORCING = 0.1
+"""Largest residual reduction asked of a Newton step's conjugate gradients."""
+
+
+class NewtonCorrection:
+    """The curvature and the trust-region Newton corrections of the planarity constraints
+    ``system`` (a ``planarise._Constraints``: its quads, incidences of moved vertices grouped
+    by vertex, Jacobian rows and elimination order), laid out once for all steps."""
+
+    def __init__(self, system):
+        self._hessian = self._hessian_layout(system)
+        self._jacobian = self._jacobian_layout(system)
+        self.row_by_row = system.row[self._jacobian[0]]
+        # the weights over the moved vertices' coordinates, flat as the iteration's vectors
+        self.inv_weight = np.tile(system.inv_moved_weight, 3)
+        self.weight = 1.0 / self.inv_weight
+
+    def curvature(self, mu: np.ndarray, edges: tuple[np.ndarray, ...]) -> sp.csr_matrix:
+        """``Σ_q μ_q ∇²det_q`` on the moved vertices' coordinates (index ``r · moved + i`` for
+        coordinate ``r`` of moved vertex ``i``), ``det_q = a · (b × c)`` with the edges
+        ``a, b, c`` from corner 0 to corners 1, 2, 3.
+
+        The volume is affine in each corner, so the blocks of a corner with itself vanish;
+        block ``(i, j)`` is the cross-product matrix of ``w_ij`` (see :data:`_PAIRS`), with
+        ``w_ji = -w_ij``. ``edges`` are the edges ``a, b, c`` (each (3, k)) at the iterate.
+        """
+        matrix, source, table = self._hessian
+        a, b, c = edges
+        k = mu.size
+        # the table holds the pair vectors, their negatives and a 0: the entries' values are
+        # one gather from it (the pattern is the same at every step)
+        w = table[: 18 * k].reshape(6, 3, k)
+        np.subtract(b, c, out=w[0])
+        np.subtract(c, a, out=w[1])
+        np.subtract(a, b, out=w[2])
+        np.negative(c, out=w[3])
+        w[4] = b
+        np.negative(a, out=w[5])
+        w *= mu
+        np.negative(table[: 18 * k], out=table[18 * k : 36 * k])
+        np.take(table, source, out=matrix.data)
+        return matrix
+
+    def _hessian_layout(self, system) -> tuple[np.ndarray, ...]:
+        """The curvature as a CSR matrix to be given values, the index of each entry's value
+        in the table of :meth:`curvature` and that table (duplicate entries are summed by
+        the products)."""
+        nm, k = system.moved.size, system.quads_t.shape[1]
+        where = np.full(system.n, -1)
+        where[system.moved] = np.arange(nm)
+        corner = where[system.quads_t].reshape(-1)  # (4 k)
+        # row r of the incidence of a moved vertex at corner u of quad f holds the entries
+        # _ROW_TEMPLATE[:, r, u]; the incidences come grouped by vertex and then by quad, so
+        # coordinate by coordinate they list the rows in order, with no sort
+        # (np.take, as fancy indexing in the middle axis gives a strided, slow result)
+        other, col, value = np.take(_ROW_TEMPLATE, system.slot // k, axis=2)  # each (3, i, 6)
+        face = system.face[:, None]
+        target = corner[other * k + face]  # the moved vertex of each entry's column
+        # six entries a row: those of a held column vertex read the table's 0 (adding 0
+        # leaves the products' sums as they were)
+        held = (target < 0).reshape(-1)
+        cols = (col * nm + target).reshape(-1)
+        cols[held] = 0
+        source = (value * k + face).reshape(-1)
+        source[held] = 36 * k
+        per_row = 6 * np.diff(np.r_[system.first, system.face.size])
+        indptr = np.r_[0, np.cumsum(np.tile(per_row, 3))]
+        matrix = sp.csr_matrix((np.zeros(cols.size), cols, indptr), shape=(3 * nm, 3 * nm))
+        return matrix, source, np.zeros(36 * k + 1)
+
+    def _jacobian_layout(self, system) -> tuple[np.ndarray, sp.csr_matrix]:
+        """The order of the incidences by row of the Jacobian and that Jacobian as a CSR
+        matrix to be given values, its rows in the factorisation's elimination order (so
+        that the projections solve with its band directly)."""
+        m = system.active.size
+        by_row = np.argsort(system.position[system.row], kind="stable")
+        columns = (np.arange(3)[:, None] * system.moved.size + system.group[by_row]).T
+        indptr = np.r_[0, np.cumsum(3 * np.bincount(system.row, minlength=m)[system.order])]
+        matrix = sp.csr_matrix(
+            (np.zeros(columns.size), columns.reshape(-1), indptr),
+            shape=(m, 3 * system.moved.size),
+        )
+        return by_row, matrix
+
+    def correction(
+        self,
+        d0: np.ndarray,
+        mu: np.ndarray,
+        g: np.ndarray,
+        edges: tuple[np.ndarray, ...],
+        factor: BandedCholesky,
+        radius: float,
+    ) -> np.ndarray:
+        """The correction ``e`` (``J e = 0``) of the Gauss–Newton step ``d0`` (3, moved)
+        towards the solution of ``(W + M) (d0 + e) + Jᵀ λ' = W (start - y)``, ``M`` the
+        curvature (:meth:`curvature` of the multipliers ``mu`` at the ``edges``), ``g`` the
+        constraints' gradients at the incidences and ``factor`` that of ``J W⁻¹ Jᵀ``, within
+        a trust region ``|e|_W <= radius`` (Steihaug's conjugate gradients: a direction of
+        non-positive curvature, or one leaving the region, is followed to its boundary).
+        Near a saddle or a nearly flat valley the Newton step is far longer than the
+        Gauss–Newton one and would leap to another, farther planar mesh.
+
+        Returns
+        -------
+        ndarray, shape (3, moved)
+        """
+        weight, inv = self.weight, self.inv_weight
+        by_row, jacobian = self._jacobian
+        # scaled as the factorisation scales the unknowns: (S J) u is the right-hand side
+        # it solves for, and (S J)ᵀ the map back
+        scaled = g[:, by_row] * factor.scale[self.row_by_row]
+        jacobian.data[:] = scaled.T.reshape(-1)
+        band = factor.factor
+
+        def project(r: np.ndarray) -> np.ndarray:
+            # W⁻¹ r minus its part in the range of W⁻¹ Jᵀ
+            u = r * inv
+            t, _ = dpbtrs(band, _product(jacobian, u), lower=0, overwrite_b=1)
+            back = _product(jacobian, t, transpose=True)
+            back *= inv
+            u -= back
+            return u
+
+        def to_boundary(e: np.ndarray, p: np.ndarray) -> np.ndarray:
+            # the τ >= 0 with |e + τ p|_W = radius
+            pp, ep = float(np.vdot(p, weight * p)), float(np.vdot(e, weight * p))
+            ee = float(np.vdot(e, weight * e))
+            tau = (np.sqrt(max(ep * ep + pp * (radius2 - ee), 0.0)) - ep) / pp
+            return (e + tau * p).reshape(3, -1)
+
+        radius2 = radius * radius
+        curvature = self.curvature(mu, edges)
+        # the vectors of the iteration are flat, (3 · moved,), as the matrices take them
+        e = np.zeros(d0.size)
+        r = _product(curvature, d0.reshape(-1))
+        z = project(r)
+        p = -z
+        rz = rz0 = float(np.vdot(r, z))
+        for _ in range(NEWTON_ITERATIONS):
+            if not rz > NEWTON_FORCING**2 * rz0:
+                break
+            hp = _product(curvature, p)
+            hp += weight * p
+            along = float(np.vdot(p, hp))
+            if not along > 0:
+                return to_boundary(e, p)
+            alpha = rz / along
+            step = e + alpha * p
+            if float(np.vdot(step, weight * step)) > radius2:
+                return to_boundary(e, p)
+            e = step
+            r += alpha * hp
+            z = project(r)
+            rz, previous = float(np.vdot(r, z)), rz
+            p *= rz / previous
+            p -= z
+        return e.reshape(3, -1)
+
+
+def _product(matrix: sp.csr_matrix, x: np.ndarray, transpose: bool = False) -> np.ndarray:
+    """``matrix @ x`` (or ``matrix.T @ x``) by scipy's compiled kernel: the conjugate
+    gradients make a dozen products per step, and the operator's checks cost more than the
+    product of these small matrices."""
+    rows, cols = matrix.shape
+    if transpose:
+        out = np.zeros(cols)
+        csc_matvec(cols, rows, matrix.indptr, matrix.indices, matrix.data, x, out)
+    else:
+        out = np.zeros(rows)
+        csr_matvec(rows, cols, matrix.indptr, matrix.indices, matrix.data, x, out)
+    return out
+
+
+def _block_layout() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where the cross-product matrices of the pair vectors go in a quad's 12 × 12 block."""
+    slot, source, sign = [], [], []
+    # [w]× has (x, y) = -w_z, (x, z) = w_y, (y, z) = -w_x and the skew mirrors
+    entries = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 2, 0, -1.0))
+    for pair, (i, j) in enumerate(_PAIRS):
+        for r, col, comp, sgn in entries:
+            for (u, v), s in (((i, j), sgn), ((j, i), -sgn)):
+                # block (u, v) holds [w]× for (i, j) and its transpose -[w]× for (j, i)
+                slot += [(3 * u + r) * 12 + 3 * v + col, (3 * u + col) * 12 + 3 * v + r]
+                source += [3 * pair + comp] * 2
+                sign += [s, -s]
+    return np.array(slot), np.array(source), np.array(sign)
+
+
+_PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
+"""Corner pairs of a quad, in the order of :meth:`NewtonCorrection.curvature`'s pair vectors."""
+_BLOCK_SLOT, _BLOCK_SOURCE, _BLOCK_SIGN = _block_layout()
+
+
+def _row_template() -> np.ndarray:
+    """Per row ``3 u + r`` of a quad's 12 × 12 block, its six entries in the order of the
+    block layout: column corner, column coordinate and value (``i`` for component ``i`` of
+    the pair vectors, ``18 + i`` for its negative), as an array (3, 3, 4, 6) indexed
+    (field, r, u, entry)."""
+    template = np.empty((3, 3, 4, 6), dtype=np.int64)
+    block_row = _BLOCK_SLOT // 12
+    for u in range(4):
+        for r in range(3):
+            entries = np.flatnonzero(block_row == 3 * u + r)
+            column = _BLOCK_SLOT[entries] % 12
+            value = _BLOCK_SOURCE[entries] + 18 * (_BLOCK_SIGN[entries] < 0)
+            template[:, r, u] = column // 3, column % 3, value
+    return template
+
+
+_ROW_TEMPLATE = _row_template()
