@@ -3,8 +3,9 @@
 A 24 × 24-node doubly curved grid (576 nodes, 1104 rigid-jointed bars, 3444 free DOFs) spans
 30 m × 30 m with a 6 m rise, is pinned at its four corners and carries the paper's two load
 cases: 2 kN/m² lumped to plan tributary areas, and a 100 kN point load off the centre. Prints
-medians of ``time.perf_counter`` over the repeats and the ratio to the frame's share (25 ms) of
-the 40 ms evaluation budget.
+medians of the process CPU time (``time.process_time``: on a shared machine the wall time
+mostly measures the other processes) over the repeats and the ratio to the frame's share
+(25 ms) of the 40 ms evaluation budget.
 
 Run with ``python -m analysis.benchmarks.bench_frame [--repeats 20]``.
 """
@@ -78,14 +79,14 @@ def gridshell(span: float = 10.0, rise: float = 2.0) -> tuple[FrameModel, np.nda
 
 
 def median_times(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
-    """Median wall time in seconds of each function, run round-robin so that a change in the
+    """Median CPU time in seconds of each function, run round-robin so that a change in the
     machine's load affects all of them alike."""
     times: dict[str, list[float]] = {name: [] for name in fns}
     for _ in range(repeats):
         for name, fn in fns.items():
-            start = time.perf_counter()
+            start = time.process_time()
             fn()
-            times[name].append(time.perf_counter() - start)
+            times[name].append(time.process_time() - start)
     return {name: statistics.median(t) for name, t in times.items()}
 
 
@@ -144,7 +145,7 @@ def main(argv: list[str] | None = None) -> None:
         f"{np.abs(second.displacements[..., :3]).max() * 1e3:.1f} mm"
     )
     print(
-        f"medians of {args.repeats} round-robin runs; budget for the frame part "
+        f"CPU time, medians of {args.repeats} round-robin runs; budget for the frame part "
         f"{FRAME_BUDGET_S * 1e3:.0f} ms"
     )
     for name, seconds in rows.items():
