@@ -162,6 +162,17 @@ class TestSolves:
             chol.solve(rhs), spsolve(asm.stiffness, rhs), rtol=1e-8, atol=1e-14
         )
 
+    def test_frame_factor_in_halves_gives_the_energy_norm_and_the_solution(self):
+        # the wheel is pinned at every third rim node (fixed DOFs kept as unit rows), its hub in the
+        # border: the forward half's squared norms are rᵀK⁻¹r, the back half completes the solve
+        asm = assemble(star_frame(48))
+        chol = factorise(asm)
+        rhs = np.random.default_rng(1).standard_normal((asm.n_free, 2))
+        expected = spsolve(asm.stiffness, rhs)
+        half = chol.half_solve(rhs)
+        np.testing.assert_allclose(half.T @ half, rhs.T @ expected, rtol=1e-8)
+        np.testing.assert_allclose(chol.back_solve(half), expected, rtol=1e-8, atol=1e-14)
+
     def test_scale_of_the_matrix_does_not_matter(self):
         # the tolerance is relative: a well-posed system in tiny or huge units still solves
         edges = np.array([[0, 1], [1, 2], [2, 3]])
