@@ -61,6 +61,8 @@ _TRUST = (2.5, 1.0, 32.0)
 """Trust region of the Newton corrections, in the W-norm relative to their Gauss–Newton step:
 the first, and the bounds of its adaptation (doubled after a Newton step that shortens the
 next Gauss–Newton step, halved after one that lengthens it)."""
+_NEXT, _PREVIOUS = np.array([1, 2, 0]), np.array([2, 0, 1])
+"""Cyclic shifts of three: ``(u × v)_i = u_{i+1} v_{i+2} - u_{i+2} v_{i+1}``."""
 
 
 @dataclass(frozen=True)
@@ -247,10 +249,6 @@ class _Constraints:
         out = start_t.copy()
         out[:, self.moved] = moved
         return out, size
-
-
-_NEXT, _PREVIOUS = np.array([1, 2, 0]), np.array([2, 0, 1])
-"""Cyclic shifts of three: ``(u × v)_i = u_{i+1} v_{i+2} - u_{i+2} v_{i+1}``."""
 
 
 def planarise(
