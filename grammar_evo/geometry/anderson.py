@@ -16,32 +16,37 @@ class AndersonMixer:
 
     def __init__(self, depth: int):
         self.depth = depth
-        self._f: list[np.ndarray] = []
-        self._g: list[np.ndarray] = []
+        self._last: tuple[np.ndarray, np.ndarray] | None = None  # the last (f, g)
+        self._df: list[np.ndarray] = []  # differences of consecutive residuals f_i
+        self._dg: list[np.ndarray] = []  # and of the map values g_i
 
     def reset(self) -> None:
         """Forget the history (after a step that went astray)."""
-        self._f.clear()
-        self._g.clear()
+        self._last = None
+        self._df.clear()
+        self._dg.clear()
 
     def mix(self, z: np.ndarray, g: np.ndarray) -> np.ndarray:
         """Return the next iterate from the current one ``z`` and its map value ``g``."""
         if self.depth == 0:
             return g
-        self._f.append(g - z)
-        self._g.append(g)
-        if len(self._f) > self.depth + 1:
-            del self._f[0], self._g[0]
-        if len(self._f) < 2:
+        f = g - z
+        # the differences kept as they come: the history is not restacked and subtracted
+        # at every call
+        if self._last is not None:
+            self._df.append(f - self._last[0])
+            self._dg.append(g - self._last[1])
+            if len(self._df) > self.depth:
+                del self._df[0], self._dg[0]
+        self._last = f, g
+        if not self._df:
             return g
-        f = np.array(self._f)
-        df = f[1:] - f[:-1]
+        df = np.array(self._df)
         # least squares min |f_k - dfᵀ γ| by its (tiny, regularised) normal equations
         gram = df @ df.T
         gram.flat[:: gram.shape[0] + 1] += 1e-12 * np.trace(gram) + 1e-300
-        gamma = np.linalg.solve(gram, df @ f[-1])
-        gs = np.array(self._g)
-        mixed = g - gamma @ (gs[1:] - gs[:-1])
+        gamma = np.linalg.solve(gram, df @ f)
+        mixed = g - gamma @ np.array(self._dg)
         if not np.isfinite(mixed).all():
             self.reset()
             return g

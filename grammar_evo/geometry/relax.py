@@ -283,10 +283,10 @@ def relax(
         slopes = None
         if surface is not None:
             # the energy is measured on the surface; a vertex the mixing pushes past the
-            # boundary is measured at the patch's edge (were it left there, its faces would
-            # be found inverted)
+            # boundary is measured at the patch's edge (height_and_slopes clamps: were it left
+            # there, its faces would be found inverted)
             points[:, :2] = at
-            points[:, 2], slopes = surface.height_and_slopes(surface.clamp(at))
+            points[:, 2], slopes = surface.height_and_slopes(at)
         area, gradient = system.areas_and_gradient(points, slopes)
         tangents = curves.tangent(s)
         # the areas settle after the first few steps: refactorising after that only costs

@@ -27,7 +27,7 @@ steps then solve with the plan matrix (the height term is a quasi-Newton right-h
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg.lapack import dpotrf, dpotrs
+from scipy.linalg.lapack import dpotrf, dpotrs, dtbtrs
 
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.linalg.cholesky import BandedPattern
@@ -160,6 +160,8 @@ class SmoothingSystem:
         nf, ns = self.free.size, self.sliding.size
         if ns == 0:
             return None
+        if nf and interior.n_border:
+            raise ValueError("coupled_step solves with the band alone: the interior has a border")
         value = self._sign * weights[self._pair]
         coupling = np.bincount(self._fs_slot, value[self._fs], nf * ns).reshape(nf, ns)
         schur = np.bincount(self._ss_slot, value[self._ss], ns * ns).reshape(ns, ns)
@@ -181,19 +183,31 @@ class SmoothingSystem:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Moves (nf, 2) of the free vertices and shifts (ns,) of the sliding ones that zero
         the plan ``gradient`` (n, 2) of the joint equations (see :meth:`coupled_factor`)."""
-        rhs = -np.take(gradient, self.free, 0)
-        if coupled is None:
-            return (interior.solve(rhs) if self.free.size else rhs), np.zeros(0)
+        if coupled is None or not self.free.size:
+            rhs = -np.take(gradient, self.free, 0)
+            if coupled is None:
+                return (interior.solve(rhs) if self.free.size else rhs), np.zeros(0)
+            return rhs, self._shift(gradient, tangents, coupled[1], 0.0)
         half, schur = coupled
-        # with A = RᵀR, the coupling enters as R⁻ᵀ L_fs (``half``): one solve split in two
-        forward = interior.half_solve(rhs) if self.free.size else rhs
-        pull = half.T @ forward
-        shift, _ = dpotrs(
-            schur,
-            -np.sum(np.take(gradient, self.sliding, 0) * tangents, axis=1)
-            - np.sum(pull * tangents, axis=1),
-            lower=0,
+        # with A = RᵀR, the coupling enters as R⁻ᵀ L_fs (``half``): one solve split in two.
+        # The interior pattern has no border (see __init__), so both halves are one LAPACK
+        # banded solve each, the Jacobi scaling and the elimination order folded into one
+        # gather (BandedCholesky's general solves cost as much again here)
+        order, scale = interior.order, interior.scale[interior.order, None]
+        rhs = gradient[self.free[order]]
+        rhs *= -scale
+        forward, _ = dtbtrs(interior.factor, rhs, uplo="U", trans="T", overwrite_b=1)
+        shift = self._shift(gradient, tangents, schur, half.T @ forward)
+        back, _ = dtbtrs(
+            interior.factor, forward - half @ (shift[:, None] * tangents), uplo="U", overwrite_b=1
         )
-        if not self.free.size:
-            return rhs, shift
-        return interior.back_solve(forward - half @ (shift[:, None] * tangents)), shift
+        move = np.empty_like(back)
+        move[order] = back * scale
+        return move, shift
+
+    def _shift(self, gradient, tangents, schur, pull) -> np.ndarray:
+        """The sliding vertices' shifts from the Schur complement's factor ``schur`` and the
+        interior's pull on them (half-solved, ``half.T @ forward``; 0 without free vertices)."""
+        along = np.einsum("ij,ij->i", np.take(gradient, self.sliding, 0) + pull, tangents)
+        shift, _ = dpotrs(schur, -along, lower=0)
+        return shift
