@@ -4,15 +4,22 @@ differences, the Bernstein sums written out."""
 
 from __future__ import annotations
 
+import importlib
 from math import comb
 
 import numpy as np
 import pytest
 
-from grammar_evo.geometry.curves import Ellipse, Polygon
+from grammar_evo.geometry.curves import Ellipse, Polygon, square
 from grammar_evo.geometry.dense import DenseMesh
+from grammar_evo.geometry.densify import densify
+from grammar_evo.geometry.relax import RelaxConfig, relax
 from grammar_evo.geometry.smoothing import SmoothingSystem
 from grammar_evo.geometry.surface import BezierPatch
+from grammar_evo.mesh.primitives import grid
+
+# the module, not the function the package exports under its name
+relax_module = importlib.import_module("grammar_evo.geometry.relax")
 
 NET = ((0.0, 0.4, 1.1, 0.3, 0.0), (0.5, 2.0, -0.7, 1.5, 0.2), (0.1, 0.9, 1.3, 0.6, 0.0))
 """Control heights of a patch of degree 2 in x and 4 in y."""
@@ -130,3 +137,36 @@ def test_ellipse_tangents_are_the_unit_derivatives():
     d = np.column_stack([-3.0 * np.sin(angle), 2.0 * np.cos(angle)])
     expected = d / np.hypot(d[:, 0], d[:, 1])[:, None]
     np.testing.assert_allclose(ellipse.tangent(s), expected, atol=1e-9)
+
+
+def test_settled_areas_skip_the_scheduled_refactorisations(monkeypatch):
+    # counted through the interior factorisations: with the areas settled (changed by at
+    # most _REFRESH_CHANGE) a scheduled refresh is skipped, and the fixed point stays
+    dense = densify(shifted_grid(), 4)
+    made = []
+    factorise = SmoothingSystem.interior_factor
+
+    def counted(self, weights):
+        made.append(1)
+        return factorise(self, weights)
+
+    monkeypatch.setattr(SmoothingSystem, "interior_factor", counted)
+    config = RelaxConfig(tolerance=1e-10)
+    skipping = relax(dense, square(10.0), config)
+    n_skipping = len(made)
+    made.clear()
+    monkeypatch.setattr(relax_module, "_REFRESH_CHANGE", -1.0)  # refresh at every scheduled one
+    full = relax(dense, square(10.0), config)
+    assert skipping.converged and full.converged
+    assert len(made) == sum(i <= full.iterations for i in relax_module._REFRESH)
+    assert 1 <= n_skipping < len(made)
+    assert np.abs(skipping.mesh.vertices - full.mesh.vertices).max() < 1e-8
+
+
+def shifted_grid():
+    """A 3 x 3 grid over [0, 10]² with its inner vertices drawn off their places."""
+    mesh = grid(3, 3, (10.0, 10.0))
+    xyz = mesh.vertices.copy()
+    inner = [v for v in range(len(xyz)) if v not in mesh.boundary_vertices]
+    xyz[inner, :2] += np.random.default_rng(4).uniform(-0.8, 0.8, (len(inner), 2))
+    return mesh.with_vertices(xyz)
