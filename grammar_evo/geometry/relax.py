@@ -15,9 +15,9 @@ one exact solve of the frozen-area equations over the interior and the sliding b
 together (:mod:`grammar_evo.geometry.smoothing`; solving them in turn leaves the pattern
 sliding round the curve a slow mode), damped (undamped, area weighting makes the step
 overshoot and oscillate) and accelerated by Anderson mixing of the last few iterates. The
-factors are refreshed with the current areas on a schedule only, and there only while the
-areas still change (:data:`_REFRESH_CHANGE`): a stale factor makes a quasi-Newton step with the
-same fixed point.
+factors are refreshed with the current areas on a schedule only, and in the first iterations
+only while the areas still change (:data:`_REFRESH_CHANGE`): a stale factor makes a
+quasi-Newton step with the same fixed point.
 
 Given a surface (a height field over the plan, like the pillow's Bézier patch), the mesh is
 relaxed on it (Oval et al., section 3.2.2: surface mapping and relaxation): the weights are
@@ -68,18 +68,24 @@ from grammar_evo.geometry.untangle import Untangled, Untangler, corners_of, unta
 _REFRESH = frozenset({1, 2, 3, 5, 8, 13, 21, 34, 55, 89})
 """Iterations that may refactorise the equations with the current weights."""
 
-_REFRESH_CHANGE = 0.05
+_REFRESH_CHANGE = 0.1
 """Largest relative change of a face area since the last factorisation at which an iteration
-of :data:`_REFRESH` keeps the factors (past it, it refactorises): the areas have settled.
+of :data:`_REFRESH` up to :data:`_SETTLING` keeps the factors (past it, it refactorises): the
+areas have settled.
 
 Chosen over the benchmark designs and members of the scalable families (20 relaxations, in
-plan and on the pillow): refactorising at every iteration of the schedule made 120
-factorisations in 336 iterations; past a 0.01, 0.05, 0.1 or 0.25 change, 97, 87, 79 and 72
-in 336, 337, 332 and 335. A larger threshold is not safe: at 0.25 a slow design of the
-``scale_gridshell`` family (83 iterations on the full schedule, 80 at 0.05) spent its budget
-of 100. Off the schedule, refreshing at any iteration the areas moved by more than a fraction,
-some folding meshes with holes (``tests/test_holes_untangle.py``) refactorised at nearly every
-step and never settled."""
+plan and on the pillow) and two slow ``scale_gridshell`` designs (83 and 74 iterations on the
+full schedule): refactorising at every iteration of the schedule made 120 factorisations in
+336 iterations; skipping past a 0.05, 0.1 or 0.25 change, 88, 80 and 73 in 336, 332 and 335,
+the slow designs taking 85 and 69 iterations (0.25 slowed a folding mesh with a hole, below,
+from 74 to 111). Off the schedule, refreshing at any iteration the areas moved by more than a
+fraction, some folding meshes with holes (``tests/test_holes_untangle.py``) refactorised at
+nearly every step and never settled."""
+
+_SETTLING = 20
+"""Iterations within which a scheduled refactorisation may be skipped (see
+:data:`_REFRESH_CHANGE`); a slow design keeps every later one: skipping those too sent one of
+the slow designs from 74 to 100 iterations, its budget, and another from 83 to 91."""
 
 _NEXT, _PREVIOUS = [1, 2, 3, 0], [3, 0, 1, 2]
 """The next and the previous corner of each corner of a face."""
@@ -273,10 +279,10 @@ def relax(
     points = np.zeros((len(xy), 3)) if surface is not None else at
     factors: list = []  # the areas last factorised, and their two factors
 
-    def step(z: np.ndarray, refresh: bool) -> np.ndarray:
-        """One joint solve of the interior and the sliding boundary from the state ``z``,
-        with factors of the current areas if ``refresh`` and those have changed, else the
-        last ones."""
+    def step(z: np.ndarray, iteration: int) -> np.ndarray:
+        """One joint solve of the interior and the sliding boundary from the state ``z``, at
+        ``iteration`` (counted from 1), with factors of the current areas on the schedule
+        (unless they have settled), else the last ones."""
         s = z[2 * nf :]
         at[system.free] = z[: 2 * nf].reshape(nf, 2)
         at[system.sliding] = curves.point(s)
@@ -290,8 +296,12 @@ def relax(
         area, gradient = system.areas_and_gradient(points, slopes)
         tangents = curves.tangent(s)
         # the areas settle after the first few steps: refactorising after that only costs
-        # time (the fixed point does not depend on the factor used); areas are positive
-        if not factors or (refresh and np.abs(area / factors[0] - 1.0).max() > _REFRESH_CHANGE):
+        # time (the fixed point does not depend on the factor used), except for a slow
+        # design, which keeps the later ones; areas are positive
+        refresh = not factors or iteration in _REFRESH
+        if refresh and factors and iteration <= _SETTLING:
+            refresh = np.abs(area / factors[0] - 1.0).max() > _REFRESH_CHANGE
+        if refresh:
             w = system.pair_weights(area)
             interior = system.interior_factor(w)
             factors[:] = area, interior, system.coupled_factor(w, tangents, interior)
@@ -311,7 +321,7 @@ def relax(
     try:
         while done < config.iterations:
             done += 1
-            g = step(z, done in _REFRESH)
+            g = step(z, done)
             move = g - z
             residual = float(np.abs(move).max(initial=0.0))
             if residual <= stop:
