@@ -223,11 +223,14 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
     reach isomorphic results. (Should a deletion not map the other strips one to one onto
     the new mesh's, the new mesh's strips are ordered afresh by its canonical labels.)
 
-    Only the strips near a deleted one can change status, so after a deletion only they are
-    checked again; simple strips are checked and deleted in place on a
-    :class:`~grammar_evo.grammar._density_patch.WorkingMesh`, the others on the full mesh.
-    A strip that merges two singular vertices or takes another along is never checked
-    again: no density-only deletion changes that (see :func:`_never_density`).
+    The order only matters once two strips are density only at one step: until then the
+    strips are checked in any order and the labelling, often the larger part of the work
+    on a small mesh, is not made. Only the strips near a deleted one can change status,
+    so after a deletion only they are checked again; simple strips are checked and deleted
+    in place on a :class:`~grammar_evo.grammar._density_patch.WorkingMesh`, the others on
+    the full mesh. A strip that merges two singular vertices or takes another along is
+    never checked again: no density-only deletion changes that (see
+    :func:`_never_density`).
 
     Examples
     --------
@@ -237,15 +240,44 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
     4
     """
     work = WorkingMesh(mesh)
-    rank = {s: i for i, s in enumerate(_canonical_strip_order(mesh))}
     never = _never_density(mesh)
-    queued = set(rank) - never
+    queued = set(work.strips) - never
+    far: set[int] = set()  # strips rejected for a reason a deletion anywhere can change
+    known = _first_candidate(work, queued, never, far)
+    if not known:
+        return mesh  # no strip is density only: the order never mattered
+    rank = {s: i for i, s in enumerate(_canonical_strip_order(mesh))}
+    return _ordered_reduction(work, rank, queued, never, far, known)
+
+
+def _first_candidate(work: WorkingMesh, queued: set[int], never: set[int], far: set[int]):
+    """Check the ``queued`` strips of ``work``, in an order of no consequence, until one is
+    density only or needs the full mesh; return its verdict (strip → Change or None; empty
+    if there is none), having taken every rejected strip out of ``queued`` (into ``never``
+    or ``far`` as its verdict says).
+
+    Longer strips first: on the problems' meshes they are more often density only, and the
+    strips checked here before one is found may have to be checked again after it goes."""
+    for s in sorted(queued, key=lambda t: (-len(work.strip_faces[t]), t)):
+        verdict = work.check(s)
+        if verdict is None or (verdict and verdict not in (NEVER, GLOBAL)):
+            return {s: verdict}
+        if verdict is NEVER:
+            never.add(s)
+        elif verdict is GLOBAL:
+            far.add(s)
+        queued.discard(s)
+    return {}
+
+
+def _ordered_reduction(work, rank, queued, never, far, known) -> QuadMesh:
+    """The reduction from ``work`` on, strips taken in ``rank`` order: ``queued`` the strips
+    to check, ``known`` the verdicts already found on ``work`` as it is."""
     heap = sorted((rank[s], s) for s in queued)
-    far = set()  # strips rejected for a reason a deletion anywhere can change
     while heap:
         _, s = heapq.heappop(heap)
         queued.discard(s)
-        verdict = work.check(s)
+        verdict = known.pop(s) if s in known else work.check(s)
         if verdict is None:
             current = work.mesh()
             t = work.mesh_strip(s)
@@ -255,6 +287,7 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
             if not is_density_deletion(current, deletion):
                 far.add(s)
                 continue
+            known.clear()
             moved = _carried(current, deletion, work, s)
             work = WorkingMesh(deletion.mesh)
             never = _never_density(deletion.mesh)
@@ -280,6 +313,7 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
         elif verdict is GLOBAL:
             far.add(s)
         elif verdict:
+            known.clear()
             del rank[s]
             for t in (work.apply(verdict) | far) - queued - never:
                 heapq.heappush(heap, (rank[t], t))
