@@ -77,6 +77,12 @@ def _fan(w: int, faces) -> tuple[int, bool] | None:
         if before in after:
             return None
         after[before] = nxt
+    return _fan_shape(after)
+
+
+def _fan_shape(after: dict[int, int]) -> tuple[int, bool] | None:
+    """``(valence, on boundary)`` of a vertex whose faces go from the corner before it to
+    the corner after it as in ``after``, or None when they are not one fan."""
     n = len(after)
     starts = after.keys() - set(after.values())
     if len(starts) > 1:
@@ -88,6 +94,59 @@ def _fan(w: int, faces) -> tuple[int, bool] | None:
     if steps != n:
         return None
     return (n + 1, True) if starts else (n, False)
+
+
+def _merge_faces(faces, root: dict[int, int], around: set[int]):
+    """The faces ``around`` the rungs, their corners merged as in ``root`` (a rung vertex →
+    its class), in one pass.
+
+    Returns None when a face loses a corner (the strip is not simple), else ``(mapped,
+    runs, fans, poles)``: each face → its merged corners; the directed edges run by them
+    (None if one is run twice or a class meets a corner twice: no valid mesh); each class
+    → its fan as {corner before it in a face: corner after}; the vertices at the doubled
+    corner of a pseudo-quad.
+    """
+    get = root.get
+    mapped = {}
+    runs: set[tuple[int, int]] | None = set()
+    n_runs = 0
+    fans: dict[int, dict[int, int]] = {}
+    poles = set()
+    for f in around:
+        a, b, c, d = faces[f]
+        A, B, C, D = get(a, a), get(b, b), get(c, c), get(d, d)
+        if c == d:
+            if A == B or B == C or C == A:
+                return None
+            mapped[f] = (A, B, C, D)
+            if runs is None:
+                continue  # no valid mesh, but a later face may still lose a corner
+            poles.add(C)
+            n_runs += 3
+            runs.update(((C, A), (A, B), (B, C)))
+            corners = ((a, C, A, B), (b, A, B, C), (c, B, C, A))
+        else:
+            if len({A, B, C, D}) != 4:
+                return None
+            mapped[f] = (A, B, C, D)
+            if runs is None:
+                continue
+            n_runs += 4
+            runs.update(((D, A), (A, B), (B, C), (C, D)))
+            corners = ((a, D, A, B), (b, A, B, C), (c, B, C, D), (d, C, D, A))
+        for v, before, w, after in corners:
+            if v in root:
+                fan = fans.get(w)
+                if fan is None:
+                    fans[w] = {before: after}
+                elif before in fan:
+                    runs = None
+                    break
+                else:
+                    fan[before] = after
+    if runs is not None and len(runs) != n_runs:
+        runs = None
+    return mapped, runs, fans, poles
 
 
 @dataclass
@@ -199,23 +258,13 @@ class WorkingMesh:
             for t in self.face_strips[g]:
                 if t != s and self.strip_faces[t] <= gone:
                     return NEVER  # a collateral deletion
-        mapped = {}
-        get = root.get
-        for f in {f for v in root for f in self.vertex_faces[v]} - gone:
-            a, b, c, d = faces[f]
-            face = (get(a, a), get(b, b), get(c, c), get(d, d))
-            if len(set(face)) != (3 if c == d else 4):
-                return None
-            mapped[f] = face
-        runs = set()
-        for face in mapped.values():
-            c = _cycle(face)
-            for i in range(len(c)):
-                edge = (c[i - 1], c[i])
-                if edge in runs:
-                    return False  # an edge run twice: not a valid mesh
-                runs.add(edge)
-        signatures = self._new_signatures(root, gone, mapped)
+        merged = _merge_faces(faces, root, set().union(*map(self.vertex_faces.get, root)) - gone)
+        if merged is None:
+            return None
+        mapped, runs, fans, poles = merged
+        if runs is None:
+            return False  # an edge run twice, or a vertex met twice around a merged one
+        signatures = self._new_signatures(root, rungs, fans, poles, mapped)
         if signatures is None:
             return False
         classes = set(root.values())
@@ -255,60 +304,44 @@ class WorkingMesh:
                 seen.add(classes[v])
         return False
 
-    def _new_signatures(self, root, gone, mapped):
+    def _new_signatures(self, root, rungs, fans, poles, mapped):
         """New signature of each merged class with a face and each corner beside the strip
-        whose fan changes; None if one of them is not one fan, or if the deletion changes a
-        singular vertex: two merge, one vanishes with its class or takes another signature,
-        or a regular vertex turns singular.
+        whose fan changes, from the fans :func:`_merge_faces` found; None if one of them is
+        not one fan, or if the deletion changes a singular vertex: one vanishes with its
+        class or takes another signature, or a regular vertex turns singular.
 
-        A corner off the rungs keeps its fan, renamed, unless two of its neighbours merge:
-        only then can an edge of it double or its boundary change. The classes with a
-        singular member are judged first, as most rejections are theirs: a rejected strip
-        costs few fans."""
-        members: dict[int, list[int]] = {}
-        for v, r in root.items():
-            members.setdefault(r, []).append(v)
+        A corner off the rungs keeps its fan, renamed, unless it is next to both ends of a
+        rung: only then can an edge of it double or its boundary change. With no edge run
+        twice (which :func:`_merge_faces` rules out first) both edges are then on the
+        boundary, each in one face (an edge inside, in two faces, would run twice with the
+        other), so the corner is the boundary vertex between the rung's ends."""
         old = self.signatures
-        special: dict[int, tuple[int, bool, bool]] = {}  # class -> its singular member's
-        for r, group in members.items():
-            singular = [v for v in group if not _is_regular(old[v])]
-            if len(singular) > 1:
-                return None
-            if singular:
-                special[r] = old[singular[0]]
         out: dict[int, tuple[int, bool, bool]] = {}
-        classes = sorted(members, key=lambda r: r not in special)
-        for c in classes:
-            fs = set().union(*(self.vertex_faces[m] for m in members[c])) - gone
-            if not fs:
-                if c in special:
-                    return None  # a singular vertex vanishes with its class
-                continue  # a class left without a face vanishes
-            sig = self._signature(c, fs, mapped)
-            if (
-                sig is None
-                or sig != special.get(c, sig)
-                or (c not in special and not _is_regular(sig))
-            ):
-                return None
-            out[c] = sig
-        beside: dict[int, set[int]] = {}  # corner off the rungs -> its neighbours on them
-        for f in mapped:
-            c = _cycle(self.faces[f])
-            k = len(c)
-            for i, x in enumerate(c):
-                if x not in root:
-                    for y in (c[i - 1], c[(i + 1) % k]):
-                        if y in root:
-                            beside.setdefault(x, set()).add(y)
-        for x, ys in beside.items():
-            if len({root[y] for y in ys}) < len(ys) and self.vertex_faces[x]:
-                sig = self._signature(x, self.vertex_faces[x], mapped)
-                if sig is None or (
-                    sig != old[x] if not _is_regular(old[x]) else not _is_regular(sig)
-                ):
+        step = self.next_boundary.get
+        beside = set()
+        for a, b in rungs:  # the class of a rung is named by its lesser end, a
+            for u, v in ((a, b), (b, a)):
+                x = step(u)
+                if x is not None and x not in root and step(x) == v:
+                    beside.add(x)
+            special = old[b] if _is_regular(old[a]) else old[a]  # no two singular here
+            after = fans.get(a)
+            if after is None:  # a class left without a face vanishes
+                if not _is_regular(special):
                     return None
-                out[x] = sig
+                continue
+            fan = _fan_shape(after)
+            if fan is None:
+                return None
+            sig = (*fan, a in poles)
+            if sig != special and (not _is_regular(special) or not _is_regular(sig)):
+                return None
+            out[a] = sig
+        for x in beside:
+            sig = self._signature(x, self.vertex_faces[x], mapped)
+            if sig is None or (sig != old[x] if not _is_regular(old[x]) else not _is_regular(sig)):
+                return None
+            out[x] = sig
         return out
 
     def _signature(self, w: int, fs, mapped) -> tuple[int, bool, bool] | None:
@@ -392,13 +425,17 @@ class WorkingMesh:
 
     def near(self, vertices) -> set[int]:
         """The strips with a face within two rings of the faces of ``vertices``."""
-        faces, around = self.faces, self.vertex_faces
+        faces, around, face_strips = self.faces, self.vertex_faces, self.face_strips
         ring = {f for v in vertices for f in around.get(v, ())}
+        found = {t for f in ring for t in face_strips[f]}
         frontier = ring
         for _ in range(2):  # a ring's new faces touch the faces added last
+            if len(found) == len(self.strip_faces):
+                break  # on a small mesh the rings soon meet every strip
             frontier = {f for g in frontier for v in faces[g] for f in around[v]} - ring
             ring |= frontier
-        return {t for f in ring for t in self.face_strips[f]}
+            found.update(t for f in frontier for t in face_strips[f])
+        return found
 
     def _merge_positions(self, change: Change) -> None:
         """Place each merged vertex at the mean of its members of highest priority, summed in
