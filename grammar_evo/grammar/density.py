@@ -214,6 +214,13 @@ def _never_density(mesh: QuadMesh) -> set[int]:
     return never
 
 
+LOOK_FIRST_FACES = 40
+"""Up to this many faces, :func:`reduce_density` looks for a density-only strip before it
+labels the mesh. On larger meshes of the problems there nearly always is one, and the strips
+checked before it is found are often checked again after it goes: labelling first is faster.
+Either way the result is the same."""
+
+
 def reduce_density(mesh: QuadMesh) -> QuadMesh:
     """Return ``mesh`` with density-only strips deleted until none is left.
 
@@ -223,14 +230,14 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
     reach isomorphic results. (Should a deletion not map the other strips one to one onto
     the new mesh's, the new mesh's strips are ordered afresh by its canonical labels.)
 
-    The order only matters once two strips are density only at one step: until then the
-    strips are checked in any order and the labelling, often the larger part of the work
-    on a small mesh, is not made. Only the strips near a deleted one can change status,
-    so after a deletion only they are checked again; simple strips are checked and deleted
-    in place on a :class:`~grammar_evo.grammar._density_patch.WorkingMesh`, the others on
-    the full mesh. A strip that merges two singular vertices or takes another along is
-    never checked again: no density-only deletion changes that (see
-    :func:`_never_density`).
+    The order matters only when a strip is density only: on a small mesh (up to
+    :data:`LOOK_FIRST_FACES` faces) the strips are first checked in any order, and the
+    labelling, the larger part of the work there, is made only once one is found. Only the
+    strips near a deleted one can change status, so after a deletion only they are checked
+    again; simple strips are checked and deleted in place on a
+    :class:`~grammar_evo.grammar._density_patch.WorkingMesh`, the others on the full mesh.
+    A strip that merges two singular vertices or takes another along is never checked
+    again: no density-only deletion changes that (see :func:`_never_density`).
 
     Examples
     --------
@@ -243,9 +250,11 @@ def reduce_density(mesh: QuadMesh) -> QuadMesh:
     never = _never_density(mesh)
     queued = set(work.strips) - never
     far: set[int] = set()  # strips rejected for a reason a deletion anywhere can change
-    known = _first_candidate(work, queued, never, far)
-    if not known:
-        return mesh  # no strip is density only: the order never mattered
+    known = {}
+    if mesh.n_faces <= LOOK_FIRST_FACES:
+        known = _first_candidate(work, queued, never, far)
+        if not known:
+            return mesh  # no strip is density only: the order never mattered
     rank = {s: i for i, s in enumerate(_canonical_strip_order(mesh))}
     return _ordered_reduction(work, rank, queued, never, far, known)
 
