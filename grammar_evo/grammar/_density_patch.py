@@ -426,30 +426,33 @@ class WorkingMesh:
     def near(self, vertices) -> set[int]:
         """The strips with a face within two rings of the faces of ``vertices``."""
         faces, around, face_strips = self.faces, self.vertex_faces, self.face_strips
-        ring = {f for v in vertices for f in around.get(v, ())}
+        n_strips = len(self.strip_faces)
+        layer = seen = set(vertices)
+        ring = {f for v in layer for f in around.get(v, ())}
         found = {t for f in ring for t in face_strips[f]}
-        frontier = ring
-        for _ in range(2):  # a ring's new faces touch the faces added last
-            if len(found) == len(self.strip_faces):
+        new = ring
+        for _ in range(2):  # the next ring: the faces of the corners the last one added
+            if len(found) == n_strips:
                 break  # on a small mesh the rings soon meet every strip
-            frontier = {f for g in frontier for v in faces[g] for f in around[v]} - ring
-            ring |= frontier
-            found.update(t for f in frontier for t in face_strips[f])
+            layer = {v for f in new for v in faces[f]} - seen
+            seen = seen | layer
+            new = {f for v in layer for f in around[v]} - ring
+            ring |= new
+            found.update(t for f in new for t in face_strips[f])
         return found
 
     def _merge_positions(self, change: Change) -> None:
         """Place each merged vertex at the mean of its members of highest priority, summed in
         vertex order from -0.0, as ``delete_strips`` does."""
+        positions, signatures = self.positions, self.signatures
         for a, b in change.rungs:
-            pb = self.positions.pop(b)
+            pb = positions.pop(b)
             if a in change.gone:
-                del self.positions[a]
+                del positions[a]
                 continue
-            ranks = (_rank(self.signatures[a]), _rank(self.signatures[b]))
-            best = max(ranks)
-            members = [p for p, k in zip((self.positions[a], pb), ranks, strict=True) if k == best]
-            x = y = z = -0.0
-            for px, py, pz in members:
-                x, y, z = x + px, y + py, z + pz
-            n = len(members)
-            self.positions[a] = [x / n, y / n, z / n]
+            ra, rb = _rank(signatures[a]), _rank(signatures[b])
+            if ra < rb:
+                positions[a] = pb
+            elif ra == rb:  # (-0.0 + pa + pb) / 2, bit for bit: -0.0 + p is p
+                pa = positions[a]
+                positions[a] = [(pa[0] + pb[0]) / 2, (pa[1] + pb[1]) / 2, (pa[2] + pb[2]) / 2]
