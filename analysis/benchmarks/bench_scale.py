@@ -23,6 +23,7 @@ rest of the file (other scripts' sections, hand-written ones) as it is. Run
 from __future__ import annotations
 
 import argparse
+import json
 import random
 import re
 import resource
@@ -40,6 +41,7 @@ from grammar_evo.config import AlgorithmConfig, TerminationConfig, parse_config
 from grammar_evo.design.pareto import non_dominated_mask
 from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import as_genome, decode
+from grammar_evo.errors import ConfigError
 from grammar_evo.mesh.isomorphism import canonical_key
 from grammar_evo.search import run_search
 from grammar_evo.search.enumeration import enumeration_dir, run_enumeration
@@ -142,6 +144,25 @@ def _front_after(designs: pd.DataFrame, objectives, budget: int) -> np.ndarray:
     return F[non_dominated_mask(F)]
 
 
+TIMING = "timing.json"
+"""Beside a growth run's store: the wall and worker CPU seconds of the session that made it."""
+
+
+def _stored_run(out: Path, budget: int) -> tuple[pd.DataFrame, float, float] | None:
+    """The designs, wall and worker CPU seconds (NaN if not recorded) of a finished run
+    stored in ``out`` that has evaluated ``budget`` unique designs, or None."""
+    try:
+        designs = read_table(out, "designs")
+        status = read_table(out, "run").iloc[0]["status"]
+    except ConfigError:  # no store there yet
+        return None
+    if status != "completed" or len(designs) < budget:
+        return None
+    timing = out / TIMING
+    t = json.loads(timing.read_text()) if timing.exists() else {}
+    return designs, t.get("wall", np.nan), t.get("worker_cpu", np.nan)
+
+
 def growth_rows(family: str, g: int, budgets, seeds, workers: int) -> list[dict]:
     """Screened NSGA-II and random search with real evaluations; the front after each budget."""
     problem = get_problem(family, g=g)
@@ -156,14 +177,16 @@ def growth_rows(family: str, g: int, budgets, seeds, workers: int) -> list[dict]
                 algorithm=algorithm,
                 termination=TerminationConfig(unique_evaluations=max(budgets)),
             )
+            done = _stored_run(out, max(budgets))
+            if done is not None:  # replaying a finished run would only decode it again
+                runs[label, seed] = done
+                continue
             t0, c0 = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
             run_search(cfg, seed, resume=True)
             c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-            runs[label, seed] = (
-                read_table(out, "designs"),
-                time.perf_counter() - t0,
-                c1.ru_utime - c0.ru_utime,
-            )
+            wall, cpu = time.perf_counter() - t0, c1.ru_utime - c0.ru_utime
+            (out / TIMING).write_text(json.dumps({"wall": wall, "worker_cpu": cpu}))
+            runs[label, seed] = (read_table(out, "designs"), wall, cpu)
     union = np.vstack([_front_after(d, objectives, max(budgets)) for d, _, _ in runs.values()])
     union = union[non_dominated_mask(union)]
     union_set = {tuple(r) for r in union}
@@ -182,11 +205,21 @@ def growth_rows(family: str, g: int, budgets, seeds, workers: int) -> list[dict]
                     "in union front": sum(tuple(r) in union_set for r in F),
                     "union front": len(union),
                     "hv vs union": hypervolume_ratio(F, union),
-                    "run wall s": round(wall),
-                    "worker CPU s": round(worker_cpu),
+                    "run wall s": np.round(wall),
+                    "worker CPU s": np.round(worker_cpu),
                 }
             )
     return rows
+
+
+def growth_medians(table: pd.DataFrame) -> pd.DataFrame:
+    """Per member, method and budget: the median over seeds of the front, its designs on the
+    union front and its hypervolume against that front, with the number of seeds."""
+    keys = ["g", "method", "budget"]
+    cols = ["front", "in union front", "union front", "hv vs union"]
+    out = table.groupby(keys)[cols].median()
+    out["seeds"] = table.groupby(keys).size()
+    return out.reset_index().round(4)
 
 
 def decode_share(g: int, samples: int = 30) -> dict:
@@ -253,9 +286,13 @@ def main(argv: list[str] | None = None) -> int:
                     family, g, _ints(args.budgets), _ints(args.seeds), args.workers
                 )
             ]
+            table = pd.DataFrame(rows)
             text = (
                 f"## {family}: members too large to enumerate (real evaluations, seeds "
-                f"{args.seeds})\n\n" + pd.DataFrame(rows).round(4).to_markdown(index=False)
+                f"{args.seeds})\n\nMedians over the seeds:\n\n"
+                + growth_medians(table).to_markdown(index=False)
+                + "\n\nEvery run:\n\n"
+                + table.round(4).to_markdown(index=False)
             )
             write_section(f"growth-{family}", text)
     else:
