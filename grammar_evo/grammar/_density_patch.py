@@ -304,9 +304,10 @@ class WorkingMesh:
         return before != after
 
     # ------------------------------------------------------------------ changing
-    def apply(self, change: Change) -> set[int]:
+    def apply(self, change: Change, wanted=None) -> set[int]:
         """Make the deletion; return the strips whose status may have changed: those with a
-        face within two rings of the faces beside the deleted strip."""
+        face within two rings of the faces beside the deleted strip (at least those of
+        ``wanted``, if given: see :meth:`near`)."""
         self._mesh = None
         self._merge_positions(change)
         for g in change.faces:
@@ -330,18 +331,21 @@ class WorkingMesh:
         for u, v in change.new_boundary:
             self.next_boundary[u] = v
             self.prev_boundary[v] = u
-        return self.near(a for a, _ in change.rungs)
+        return self.near((a for a, _ in change.rungs), wanted)
 
-    def near(self, vertices) -> set[int]:
-        """The strips with a face within two rings of the faces of ``vertices``."""
+    def near(self, vertices, wanted=None) -> set[int]:
+        """The strips with a face within two rings of the faces of ``vertices``; given
+        ``wanted`` (strips), only those of them are sure to be there, and the rings stop
+        growing once they are."""
         faces, around, face_strips = self.faces, self.vertex_faces, self.face_strips
-        n_strips = len(self.strip_faces)
+        if wanted is None:
+            wanted = self.strip_faces.keys()
         layer = seen = set(vertices)
         ring = {f for v in layer for f in around.get(v, ())}
         found = {t for f in ring for t in face_strips[f]}
         new = ring
         for _ in range(2):  # the next ring: the faces of the corners the last one added
-            if len(found) == n_strips:
+            if found.issuperset(wanted):
                 break  # on a small mesh the rings soon meet every strip
             layer = {v for f in new for v in faces[f]} - seen
             seen = seen | layer

@@ -324,7 +324,8 @@ def _ordered_reduction(work, rank, queued, never, far, known) -> QuadMesh:
         elif verdict:
             known.clear()
             del rank[s]
-            for t in (work.apply(verdict) | far) - queued - never:
+            wanted = work.strip_faces.keys() - queued - never - far - {s}
+            for t in (work.apply(verdict, wanted) | far) - queued - never:
                 heapq.heappush(heap, (rank[t], t))
                 queued.add(t)
             far.clear()
