@@ -107,4 +107,11 @@ def test_near_reaches_two_rings_of_faces():
 
     expected = {(axis, k + 0.5) for axis in "xy" for k in range(1, 7)}
     assert lines(work.near([vertex(4, 4)])) == expected
+    # given wanted strips, the rings may stop early, but only once they hold all of them
+    # that two rings hold: columns 1 and 6 are two rings out, column 0 beyond
+    column = {lines([s]).pop(): s for s in range(mesh.n_strips)}
+    wanted = {column["x", 1.5], column["x", 6.5], column["x", 0.5]}
+    found = work.near([vertex(4, 4)], wanted)
+    assert wanted & found == wanted - {column["x", 0.5]}
+    assert lines(found) <= expected
     assert lines(work.near([vertex(0, 0)])) == {(axis, k + 0.5) for axis in "xy" for k in range(3)}
