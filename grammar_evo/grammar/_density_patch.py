@@ -183,7 +183,7 @@ class WorkingMesh:
         old_boundary = {(u, w) for u in root if (w := self.next_boundary.get(u)) is not None}
         old_boundary |= {(u, v) for v in root if (u := self.prev_boundary.get(v)) is not None}
         new_boundary = {
-            (u, v) for u, v in runs if (v, u) not in runs and (u in classes or v in classes)
+            (u, v) for u, v in runs if (u in classes or v in classes) and (v, u) not in runs
         }
         loops = self._loops_changed(old_boundary, new_boundary)
         if loops is None:

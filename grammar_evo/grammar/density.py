@@ -205,11 +205,13 @@ def _never_density(mesh: QuadMesh) -> set[int]:
     face_strips = structure.face_strips
     never = set()
     for t, strip in enumerate(structure.strips):
-        if any(a != b and a in singular and b in singular for a, b in strip.rungs):
+        if any(a in singular and b in singular and a != b for a, b in strip.rungs):
             never.add(t)
         around = set(face_strips[strip.faces[0]])
         for f in strip.faces[1:]:
             around.intersection_update(face_strips[f])
+            if len(around) == 1:
+                break  # t alone: no strip crosses every face of t
         never.update(around - {t})  # a strip crossing every face of t
     return never
 
