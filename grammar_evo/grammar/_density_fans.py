@@ -51,13 +51,13 @@ def _merge_faces(faces, root: dict[int, int], around: set[int]):
 
     Returns None when a face loses a corner (the strip is not simple), else ``(mapped,
     runs, fans, poles)``: each face → its merged corners; the directed edges run by them
-    (None if one is run twice or a class meets a corner twice: no valid mesh); each class
-    → its fan as {corner before it in a face: corner after}; the vertices at the doubled
-    corner of a pseudo-quad.
+    (None if one is run twice: no valid mesh); each class → its fan as {corner before it
+    in a face: corner after}; the vertices at the doubled corner of a pseudo-quad. A class
+    that meets a corner before it twice runs that edge twice, so its fan is then moot.
     """
     get = root.get
     mapped = {}
-    runs: set[tuple[int, int]] | None = set()
+    runs: set[tuple[int, int]] = set()
     n_runs = 0
     fans: dict[int, dict[int, int]] = {}
     poles = set()
@@ -68,8 +68,6 @@ def _merge_faces(faces, root: dict[int, int], around: set[int]):
             if A == B or B == C or C == A:
                 return None
             mapped[f] = (A, B, C, D)
-            if runs is None:
-                continue  # no valid mesh, but a later face may still lose a corner
             poles.add(C)
             n_runs += 3
             runs.update(((C, A), (A, B), (B, C)))
@@ -78,8 +76,6 @@ def _merge_faces(faces, root: dict[int, int], around: set[int]):
             if len({A, B, C, D}) != 4:
                 return None
             mapped[f] = (A, B, C, D)
-            if runs is None:
-                continue
             n_runs += 4
             runs.update(((D, A), (A, B), (B, C), (C, D)))
             corners = ((a, D, A, B), (b, A, B, C), (c, B, C, D), (d, C, D, A))
@@ -88,11 +84,6 @@ def _merge_faces(faces, root: dict[int, int], around: set[int]):
                 fan = fans.get(w)
                 if fan is None:
                     fans[w] = {before: after}
-                elif before in fan:
-                    runs = None
-                    break
                 else:
                     fan[before] = after
-    if runs is not None and len(runs) != n_runs:
-        runs = None
-    return mapped, runs, fans, poles
+    return mapped, runs if len(runs) == n_runs else None, fans, poles

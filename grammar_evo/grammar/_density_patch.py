@@ -172,7 +172,7 @@ class WorkingMesh:
             return None
         mapped, runs, fans, poles = merged
         if runs is None:
-            return False  # an edge run twice, or a vertex met twice around a merged one
+            return False  # an edge run twice: no valid mesh
         signatures = self._new_signatures(root, rungs, fans, poles, mapped)
         if signatures is None:
             return False
