@@ -163,8 +163,12 @@ def _stored_run(out: Path, budget: int) -> tuple[pd.DataFrame, float, float] | N
     return designs, t.get("wall", np.nan), t.get("worker_cpu", np.nan)
 
 
-def growth_rows(family: str, g: int, budgets, seeds, workers: int) -> list[dict]:
-    """Screened NSGA-II and random search with real evaluations; the front after each budget."""
+def growth_rows(
+    family: str, g: int, budgets, seeds, workers: int, stored: bool = False
+) -> list[dict]:
+    """Screened NSGA-II and random search with real evaluations; the front after each budget.
+
+    With ``stored``, only the runs already finished are read (none is run or resumed)."""
     problem = get_problem(family, g=g)
     objectives = list(problem.objectives)
     methods = {"screened NSGA-II": SHIPPED, "random": AlgorithmConfig(name="random", pop_size=24)}
@@ -181,12 +185,16 @@ def growth_rows(family: str, g: int, budgets, seeds, workers: int) -> list[dict]
             if done is not None:  # replaying a finished run would only decode it again
                 runs[label, seed] = done
                 continue
+            if stored:
+                continue
             t0, c0 = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
             run_search(cfg, seed, resume=True)
             c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
             wall, cpu = time.perf_counter() - t0, c1.ru_utime - c0.ru_utime
             (out / TIMING).write_text(json.dumps({"wall": wall, "worker_cpu": cpu}))
             runs[label, seed] = (read_table(out, "designs"), wall, cpu)
+    if not runs:
+        return []
     union = np.vstack([_front_after(d, objectives, max(budgets)) for d, _, _ in runs.values()])
     union = union[non_dominated_mask(union)]
     union_set = {tuple(r) for r in union}
@@ -263,7 +271,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--budgets", default="1000,5000")
     parser.add_argument("--seeds", default="1")
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--stored", action="store_true", help="enumerate: read stored stores only")
+    parser.add_argument(
+        "--stored", action="store_true", help="read stored stores (finished runs) only"
+    )
     args = parser.parse_args(argv)
     tune_process()  # as in a search worker
     families = args.families.split(",")
@@ -283,13 +293,14 @@ def main(argv: list[str] | None = None) -> int:
                 r
                 for g in _ints(args.large)
                 for r in growth_rows(
-                    family, g, _ints(args.budgets), _ints(args.seeds), args.workers
+                    family, g, _ints(args.budgets), _ints(args.seeds), args.workers, args.stored
                 )
             ]
             table = pd.DataFrame(rows)
             text = (
                 f"## {family}: members too large to enumerate (real evaluations, seeds "
-                f"{args.seeds})\n\nMedians over the seeds:\n\n"
+                f"{args.seeds}; `seeds`: the runs each median is over)\n\nMedians over the "
+                "seeds:\n\n"
                 + growth_medians(table).to_markdown(index=False)
                 + "\n\nEvery run:\n\n"
                 + table.round(4).to_markdown(index=False)
