@@ -168,7 +168,8 @@ def growth_rows(
 ) -> list[dict]:
     """Screened NSGA-II and random search with real evaluations; the front after each budget.
 
-    With ``stored``, only the runs already finished are read (none is run or resumed)."""
+    With ``stored``, only the runs already finished are read (none is run or resumed), each
+    for the budgets it reached. The union front is that of every run at its largest budget."""
     problem = get_problem(family, g=g)
     objectives = list(problem.objectives)
     methods = {"screened NSGA-II": SHIPPED, "random": AlgorithmConfig(name="random", pop_size=24)}
@@ -181,7 +182,7 @@ def growth_rows(
                 algorithm=algorithm,
                 termination=TerminationConfig(unique_evaluations=max(budgets)),
             )
-            done = _stored_run(out, max(budgets))
+            done = _stored_run(out, min(budgets) if stored else max(budgets))
             if done is not None:  # replaying a finished run would only decode it again
                 runs[label, seed] = done
                 continue
@@ -195,12 +196,12 @@ def growth_rows(
             runs[label, seed] = (read_table(out, "designs"), wall, cpu)
     if not runs:
         return []
-    union = np.vstack([_front_after(d, objectives, max(budgets)) for d, _, _ in runs.values()])
+    union = np.vstack([_front_after(d, objectives, len(d)) for d, _, _ in runs.values()])
     union = union[non_dominated_mask(union)]
     union_set = {tuple(r) for r in union}
     rows = []
     for (label, seed), (designs, wall, worker_cpu) in runs.items():
-        for b in budgets:
+        for b in (b for b in budgets if b <= len(designs)):
             F = _front_after(designs, objectives, b)
             rows.append(
                 {
