@@ -39,6 +39,11 @@ point, which does not depend on the start; two drawings of a courtyard design en
 boundary, keeps the fixed point: the paper's relaxation, bit for bit as before. Surface
 relaxations are untangled in plan and lifted onto the surface.
 
+Some starts are ones the smoothing does not come back from (faces collapse on the way: the
+equations turn singular, or the budget runs out) while other drawings of the same design
+converge: where the start fails, the relaxation starts again from the Tutte embedding of the
+placed boundaries (:func:`tutte_interior`, uniform weights), a start of the design alone.
+
 The fixed point does not depend on the start. With the loop held at corners or pinned
 vertices, the default tolerance (1e-9 × the curve length, 40 nm on the ellipse) puts the
 results of two starts within a few 1e-9 × the curve length of each other; a loop that nothing
@@ -53,6 +58,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from grammar_evo.errors import GeometryError
 from grammar_evo.geometry.anderson import AndersonMixer
@@ -311,30 +318,49 @@ def relax(
         np.clip(s + shift, lo, hi, out=out[2 * nf :])
         return out
 
-    z = np.concatenate(
-        [np.take(xy, system.free, 0).reshape(-1)]
-        + [r.params[~held] for r, held in zip(rings, anchors, strict=True)]
-    )
     stop = config.tolerance * curve.length
-    mixer = AndersonMixer(config.history)
-    done, residual, best = 0, np.inf, np.inf
-    try:
+
+    def settle(z: np.ndarray) -> tuple[np.ndarray, int, float]:
+        """Iterate from ``z``: the last iterate, the iterations run and the last residual."""
+        factors.clear()
+        mixer = AndersonMixer(config.history)
+        done, residual, best = 0, np.inf, np.inf
         while done < config.iterations:
             done += 1
             g = step(z, done)
             move = g - z
             residual = float(np.abs(move).max(initial=0.0))
             if residual <= stop:
-                z = g
-                break
+                return g, done, residual
             if residual > 10.0 * best:
                 # the mixing went astray: restart it from the plain damped step
                 mixer.reset()
             best = min(best, residual)
             z = mixer.mix(z, z + config.damping * move)
             z[2 * nf :] = np.clip(z[2 * nf :], lo, hi)
+        return z, done, residual
+
+    placed_params = [r.params[~held] for r, held in zip(rings, anchors, strict=True)]
+    z = np.concatenate([np.take(xy, system.free, 0).reshape(-1), *placed_params])
+    try:
+        z, done, residual = settle(z)
+        failure = None
     except np.linalg.LinAlgError as err:
-        raise GeometryError(f"the smoothing equations are singular: {err}") from err
+        failure, done, residual = err, 0, np.inf
+    if not residual <= stop:
+        # some decoded placements are starts the smoothing does not come back from (faces
+        # collapse on the way: singular equations, or no convergence within the budget) while
+        # other genomes of the same design converge to its fixed point; the uniform-weight
+        # (Tutte) embedding of the placed boundaries depends on the design alone
+        try:
+            tutte = tutte_interior(mesh, system.free, xy).reshape(-1)
+            again, more, residual_again = settle(np.concatenate([tutte, *placed_params]))
+        except (np.linalg.LinAlgError, GeometryError) as err:
+            if failure is not None:
+                raise GeometryError(f"the smoothing equations are singular: {failure}") from err
+        else:
+            if residual_again <= stop or failure is not None:
+                z, done, residual = again, done + more, residual_again
     xy = unpack(z)
     untangled = None
     if len(rings) > 1 and orientation_defects(xy, mesh)[0].size:
@@ -364,6 +390,29 @@ def relax(
         holes=tuple(placed[1:]),
         untangled=0 if untangled is None else untangled.rounds,
     )
+
+
+def tutte_interior(mesh: DenseMesh, free: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Plan positions (len(free), 2) of the ``free`` vertices at the mean of their neighbours
+    (uniform weights), every other vertex held at ``xy``: the Tutte embedding.
+
+    Raises
+    ------
+    GeometryError
+        If a connected part of the free vertices touches no held vertex.
+    """
+    n = mesh.n_vertices
+    i, j = mesh.edges[:, 0], mesh.edges[:, 1]
+    adjacency = sp.coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n))
+    adjacency = (adjacency + adjacency.T).tocsr()
+    laplacian = sp.diags(np.asarray(adjacency.sum(axis=1)).ravel()) - adjacency
+    held = np.setdiff1d(np.arange(n), free)
+    lhs = laplacian[free][:, free].tocsc()
+    rhs = -(laplacian[free][:, held] @ xy[held])
+    solved = spla.spsolve(lhs, rhs)
+    if not np.all(np.isfinite(solved)):
+        raise GeometryError("the Tutte embedding is singular: free vertices hold to nothing")
+    return solved.reshape(len(free), 2)
 
 
 def _untangle(mesh, system, curves, xy, z, limits, stop) -> Untangled:
