@@ -259,12 +259,19 @@ def test_working_mesh_judges_each_strip_as_a_full_deletion(mesh, density):
     # where the working mesh gives a verdict (None defers to the full mesh), it is the one
     # deleting the strip in full gives
     for m in (mesh, dense_version(mesh, density)):
-        work = WorkingMesh(m)
-        for s in range(m.n_strips):
-            verdict = work.check(s)
-            if verdict is not None:
-                full = is_density_deletion(m, delete_strips(m, [s]))
-                assert full == (verdict not in (False, GLOBAL, NEVER)), s
+        assert_verdicts_are_full_deletions(m)
+
+
+def assert_verdicts_are_full_deletions(mesh):
+    """Each verdict of the working mesh of ``mesh`` (None defers to the full mesh) is that of
+    deleting the strip in full; checking leaves the mesh as it was."""
+    work = WorkingMesh(mesh)
+    for s in range(mesh.n_strips):
+        verdict = work.check(s)
+        if verdict is not None:
+            full = is_density_deletion(mesh, delete_strips(mesh, [s]))
+            assert full == (verdict not in (False, GLOBAL, NEVER)), s
+    np.testing.assert_array_equal(work.mesh().vertices, mesh.vertices)
 
 
 def never_density(mesh):

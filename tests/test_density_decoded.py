@@ -17,11 +17,10 @@ from hypothesis import strategies as st
 
 from grammar_evo.design.registry import get_problem
 from grammar_evo.design.space import delete_cleared
-from grammar_evo.grammar._density_patch import GLOBAL, NEVER, WorkingMesh
-from grammar_evo.grammar.deletion import delete_strips
-from grammar_evo.grammar.density import LOOK_FIRST_FACES, is_density_deletion, reduce_density
+from grammar_evo.grammar._density_patch import WorkingMesh
+from grammar_evo.grammar.density import LOOK_FIRST_FACES, reduce_density
 from grammar_evo.mesh.primitives import grid
-from tests.test_density import reference_reduction
+from tests.test_density import assert_verdicts_are_full_deletions, reference_reduction
 
 PROBLEMS = [("pillow", None), ("gridshell", None), ("scale", 16), ("scale_gridshell", 16)]
 LARGER = [("scale", 24), ("scale_gridshell", 24)]
@@ -77,13 +76,7 @@ def test_working_mesh_verdicts_on_decoded_meshes_are_the_full_deletions(name, g,
     mesh = decoded(name, g, data)
     if mesh is None:
         return
-    work = WorkingMesh(mesh)
-    for s in range(mesh.n_strips):
-        verdict = work.check(s)
-        if verdict is not None:
-            full = is_density_deletion(mesh, delete_strips(mesh, [s]))
-            assert full == (verdict not in (False, GLOBAL, NEVER)), s
-    assert np.array_equal(work.mesh().vertices, mesh.vertices)  # checking changes nothing
+    assert_verdicts_are_full_deletions(mesh)
 
 
 def test_near_reaches_two_rings_of_faces():

@@ -12,7 +12,12 @@ from grammar_evo.grammar.density import is_density_deletion, reduce_density
 from grammar_evo.mesh.isomorphism import is_isomorphic
 from grammar_evo.mesh.primitives import annulus, grid
 from grammar_evo.mesh.quadmesh import QuadMesh
-from tests.test_density import assert_same_mesh, dense_version, reference_reduction
+from tests.test_density import (
+    assert_same_mesh,
+    assert_verdicts_are_full_deletions,
+    dense_version,
+    reference_reduction,
+)
 
 
 def grid_with_holes(nx, ny, holes):
@@ -93,10 +98,5 @@ def meshes_with_holes(draw):
 @given(meshes_with_holes())
 def test_meshes_with_holes_reduce_as_the_reference(mesh):
     assert mesh.n_boundaries >= 2
-    work = WorkingMesh(mesh)
-    for s in range(mesh.n_strips):
-        verdict = work.check(s)
-        if verdict is not None:
-            full = is_density_deletion(mesh, delete_strips(mesh, [s]))
-            assert full == (verdict not in (False, GLOBAL, NEVER)), s
+    assert_verdicts_are_full_deletions(mesh)
     assert_same_mesh(reduce_density(mesh), reference_reduction(mesh))
