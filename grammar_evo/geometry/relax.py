@@ -71,6 +71,7 @@ from grammar_evo.geometry.holes import LoopPlacement, match_holes, place_hole
 from grammar_evo.geometry.smoothing import SmoothingSystem
 from grammar_evo.geometry.surface import BezierPatch
 from grammar_evo.geometry.untangle import Untangled, Untangler, corners_of, untangle
+from grammar_evo.linalg.ordering import adjacency
 
 _REFRESH = frozenset({1, 2, 3, 5, 8, 13, 21, 34, 55, 89})
 """Iterations that may refactorise the equations with the current weights."""
@@ -401,14 +402,12 @@ def tutte_interior(mesh: DenseMesh, free: np.ndarray, xy: np.ndarray) -> np.ndar
     GeometryError
         If a connected part of the free vertices touches no held vertex.
     """
-    n = mesh.n_vertices
-    i, j = mesh.edges[:, 0], mesh.edges[:, 1]
-    adjacency = sp.coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n))
-    adjacency = (adjacency + adjacency.T).tocsr()
-    laplacian = sp.diags(np.asarray(adjacency.sum(axis=1)).ravel()) - adjacency
-    held = np.setdiff1d(np.arange(n), free)
-    lhs = laplacian[free][:, free].tocsc()
-    rhs = -(laplacian[free][:, held] @ xy[held])
+    graph = adjacency(mesh.n_vertices, mesh.edges)
+    held = np.setdiff1d(np.arange(mesh.n_vertices), free)
+    rows = graph[free]
+    degree = np.asarray(rows.sum(axis=1)).ravel()
+    lhs = (sp.diags(degree) - rows[:, free]).tocsc()
+    rhs = rows[:, held] @ xy[held]
     solved = spla.spsolve(lhs, rhs)
     if not np.all(np.isfinite(solved)):
         raise GeometryError("the Tutte embedding is singular: free vertices hold to nothing")

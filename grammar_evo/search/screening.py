@@ -164,7 +164,6 @@ class Screened(Algorithm):
         self.exact_refit = exact_refit
         self.model = None
         self.fitted_on = 0
-        self.n_fits = 0
         self.found = Population.empty()
         self.candidates = Population.empty()
 
@@ -249,7 +248,6 @@ class Screened(Algorithm):
         if self.model is None or n <= self.exact_refit or n >= (1 + REFIT_GROWTH) * self.fitted_on:
             self.model = fit_surrogate(*self._features(feasible), target)
             self.fitted_on = n
-            self.n_fits += 1
         return self.model
 
     def _initialize_advance(self, infills=None, **kwargs):
