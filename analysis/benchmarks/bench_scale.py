@@ -146,6 +146,20 @@ def _front_after(designs: pd.DataFrame, objectives, budget: int) -> np.ndarray:
 
 TIMING = "timing.json"
 """Beside a growth run's store: the wall and worker CPU seconds of the session that made it."""
+FIRST_BUDGET = 1_000
+"""Growth runs of up to this many evaluations live in ``<method>-<seed>``, longer ones in
+``<method>-<seed>-<budget>``: resuming a stored run replays it, and the first 1 000-evaluation
+stores are not all replayable by the current search (seed 1 ran before the screened pool was
+bounded), so a longer run starts afresh beside them instead of resuming or overwriting them."""
+
+
+def run_dir(family: str, g: int, method: str, seed: int, budget: int) -> Path:
+    """The directory of the growth run of ``method`` (a label of :func:`growth_rows`) and
+    ``seed`` on member g up to ``budget`` unique evaluations."""
+    name = f"{method.split()[0]}-{seed}"
+    if budget > FIRST_BUDGET:
+        name += f"-{budget}"
+    return ROOT / "runs" / "out" / f"{family}{g}" / name
 
 
 def _stored_run(out: Path, budget: int) -> tuple[pd.DataFrame, float, float] | None:
@@ -176,17 +190,24 @@ def growth_rows(
     runs = {}
     for label, algorithm in methods.items():
         for seed in seeds:
-            out = ROOT / "runs" / "out" / f"{family}{g}" / f"{label.split()[0]}-{seed}"
+            if stored:  # the longest finished run of the seed
+                outs = dict.fromkeys(
+                    run_dir(family, g, label, seed, b) for b in sorted(budgets, reverse=True)
+                )
+                found = (_stored_run(out, min(budgets)) for out in outs)
+                done = next((d for d in found if d is not None), None)
+                if done is not None:
+                    runs[label, seed] = done
+                continue
+            out = run_dir(family, g, label, seed, max(budgets))
             cfg = replace(
                 config_for(family, g, workers, out),
                 algorithm=algorithm,
                 termination=TerminationConfig(unique_evaluations=max(budgets)),
             )
-            done = _stored_run(out, min(budgets) if stored else max(budgets))
+            done = _stored_run(out, max(budgets))
             if done is not None:  # replaying a finished run would only decode it again
                 runs[label, seed] = done
-                continue
-            if stored:
                 continue
             t0, c0 = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
             run_search(cfg, seed, resume=True)
