@@ -177,18 +177,30 @@ def _stored_run(out: Path, budget: int) -> tuple[pd.DataFrame, float, float] | N
     return designs, t.get("wall", np.nan), t.get("worker_cpu", np.nan)
 
 
+METHODS = {"screened NSGA-II": SHIPPED, "random": AlgorithmConfig(name="random", pop_size=24)}
+"""The growth runs' searches by label; a label's first word names it on the command line."""
+
+
 def growth_rows(
-    family: str, g: int, budgets, seeds, workers: int, stored: bool = False
+    family: str,
+    g: int,
+    budgets,
+    seeds,
+    workers: int,
+    stored: bool = False,
+    methods=("screened", "random"),
 ) -> list[dict]:
     """Screened NSGA-II and random search with real evaluations; the front after each budget.
 
     With ``stored``, only the runs already finished are read (none is run or resumed), each
-    for the budgets it reached. The union front is that of every run at its largest budget."""
+    for the budgets it reached. ``methods`` (first words of :data:`METHODS`' labels) picks the
+    searches. The union front is that of every run at its largest budget."""
     problem = get_problem(family, g=g)
     objectives = list(problem.objectives)
-    methods = {"screened NSGA-II": SHIPPED, "random": AlgorithmConfig(name="random", pop_size=24)}
     runs = {}
-    for label, algorithm in methods.items():
+    for label, algorithm in METHODS.items():
+        if label.split()[0] not in methods:
+            continue
         for seed in seeds:
             if stored:  # the longest finished run of the seed
                 outs = dict.fromkeys(
@@ -293,6 +305,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--budgets", default="1000,5000")
     parser.add_argument("--seeds", default="1")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--methods", default="screened,random", help="growth searches to run")
     parser.add_argument(
         "--stored", action="store_true", help="read stored stores (finished runs) only"
     )
@@ -315,7 +328,13 @@ def main(argv: list[str] | None = None) -> int:
                 r
                 for g in _ints(args.large)
                 for r in growth_rows(
-                    family, g, _ints(args.budgets), _ints(args.seeds), args.workers, args.stored
+                    family,
+                    g,
+                    _ints(args.budgets),
+                    _ints(args.seeds),
+                    args.workers,
+                    args.stored,
+                    args.methods.split(","),
                 )
             ]
             table = pd.DataFrame(rows)
