@@ -26,9 +26,12 @@ steps then solve with the plan matrix (the height term is a quasi-Newton right-h
 
 from __future__ import annotations
 
-import numpy as np
-from scipy.linalg.lapack import dpotrf, dpotrs, dtbtrs
+from dataclasses import dataclass
 
+import numpy as np
+from scipy.linalg.lapack import dpotrf
+
+from grammar_evo.geometry import _relax_kernels as kernels
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.linalg.cholesky import BandedPattern
 
@@ -60,7 +63,7 @@ class SmoothingSystem:
         n = mesh.n_vertices
         self.n = n
         self.faces = mesh.faces
-        self.inv_corners = 1.0 / mesh.corner_count
+        self.inv_corners = np.ascontiguousarray(1.0 / mesh.corner_count, dtype=float)
         self.pair_a, self.pair_b, self.pair_face = corner_pairs(mesh)
         self.free = np.flatnonzero(~mesh.boundary_mask)
         self.sliding = np.asarray(sliding, dtype=np.int64)
@@ -83,15 +86,12 @@ class SmoothingSystem:
         ss = np.flatnonzero((slide_index[va] >= 0) & (slide_index[vb] >= 0))
         self._ss = ss
         self._ss_a, self._ss_b = slide_index[va[ss]], slide_index[vb[ss]]
-        ns = self.sliding.size
-        # the coupling of free and sliding vertices and the sliding block, as dense tables
+        # the coupling of free and sliding vertices, entry by entry
         fs = np.flatnonzero((free_index[va] >= 0) & (slide_index[vb] >= 0))
         self._fs = fs
-        self._fs_slot = free_index[va[fs]] * ns + slide_index[vb[fs]]
-        self._ss_slot = self._ss_a * ns + self._ss_b
+        self._fs_rows, self._fs_cols = free_index[va[fs]], slide_index[vb[fs]]
         # the corners as rows (4, F); a triangle's padding corner weighs nothing
-        self._corners = np.ascontiguousarray(mesh.faces.T)
-        self._corner_index = self._corners.reshape(-1)
+        self._corners = np.ascontiguousarray(mesh.faces.T, dtype=np.int64)
         self._quad = (~mesh.is_triangle).astype(float)
 
     def weights(self, points: np.ndarray) -> np.ndarray:
@@ -111,34 +111,20 @@ class SmoothingSystem:
         field (points (n, 3)) with ``slopes`` (n, 2) ``(∂z/∂x, ∂z/∂y)``, by the chain rule.
 
         The gradient is summed by corners, ``Σ_f A_f (x_v - c_f)``, which equals the sum over
-        the corner pairs of ``E`` (a third as many terms); areas and gradient share the
-        gathered corner coordinates.
+        the corner pairs of ``E`` (a third as many terms), in one compiled pass over the faces.
         """
-        cols = [points[:, k][self._corners] for k in range(points.shape[1])]  # (4, F) each
-        d1 = [c[2] - c[0] for c in cols]
-        d2 = [c[3] - c[1] for c in cols]
-        if len(cols) == 2:
-            area = 0.5 * np.abs(d1[0] * d2[1] - d1[1] * d2[0])
-        else:
-            ax = d1[1] * d2[2] - d1[2] * d2[1]
-            ay = d1[2] * d2[0] - d1[0] * d2[2]
-            az = d1[0] * d2[1] - d1[1] * d2[0]
-            area = 0.5 * np.sqrt(ax * ax + ay * ay + az * az)
-        area = np.maximum(area, 1e-12 * area.mean())
-        quad = self._quad
-        grad = []
-        for c in cols:
-            last = c[3] * quad
-            centre = (c[0] + c[1] + c[2] + last) * self.inv_corners
-            part = np.empty_like(c)
-            np.subtract(c[:3], centre, out=part[:3])
-            part[3] = last - centre * quad
-            part *= area
-            grad.append(np.bincount(self._corner_index, part.reshape(-1), self.n))
-        out = np.column_stack(grad[:2])
-        if slopes is not None:
-            out += slopes * grad[2][:, None]
-        return area, out
+        area = np.empty(self.faces.shape[0])
+        gradient = np.empty((self.n, 2))
+        kernels.areas_and_gradient(
+            np.ascontiguousarray(points, dtype=float),
+            self._corners,
+            self.inv_corners,
+            self._quad,
+            _NO_SLOPES if slopes is None else np.ascontiguousarray(slopes, dtype=float),
+            area,
+            gradient,
+        )
+        return area, gradient
 
     def interior_factor(self, weights: np.ndarray):
         """The Cholesky factor of the interior equations with ``weights`` (None if there is
@@ -147,67 +133,98 @@ class SmoothingSystem:
             return None
         return self.pattern.factorise((self._sign * weights[self._pair])[self._ff])
 
-    def coupled_factor(self, weights: np.ndarray, tangents: np.ndarray, interior):
+    def coupled_factor(self, weights: np.ndarray, tangents: np.ndarray, interior) -> Coupled:
         """The factors of the joint equations of the free vertices and the sliding vertices'
         arc-length shifts with ``weights`` and the curve's ``tangents`` (ns, 2) (the curve
         replaced by its tangents); ``interior`` is :meth:`interior_factor` of the same
-        weights. None if no vertex slides.
+        weights.
 
         The sliding block is eliminated through its dense Schur complement, so that a shift
         of the boundary carries the interior with it in one step (solving the two blocks in
-        turn leaves the pattern sliding round the curve as a whole a slow mode).
+        turn leaves the pattern sliding round the curve a slow mode).
+
+        Raises
+        ------
+        numpy.linalg.LinAlgError
+            If the Schur complement is not positive definite.
         """
-        nf, ns = self.free.size, self.sliding.size
-        if ns == 0:
-            return None
-        if nf and interior.n_border:
+        if interior is not None and interior.n_border:
             raise ValueError("coupled_step solves with the band alone: the interior has a border")
+        band, order, scale = _band(interior)
         value = self._sign * weights[self._pair]
-        coupling = np.bincount(self._fs_slot, value[self._fs], nf * ns).reshape(nf, ns)
-        schur = np.bincount(self._ss_slot, value[self._ss], ns * ns).reshape(ns, ns)
-        half = interior.half_solve(coupling) if nf else coupling
-        schur -= half.T @ half
-        schur *= tangents @ tangents.T
-        # a loop that nothing pins may turn as a whole: keep that mode determined
-        schur.flat[:: ns + 1] += 1e-10 * np.abs(schur.diagonal()).max(initial=0.0)
-        # LAPACK directly: scipy's checking wrappers cost as much as the factorisation here
-        factor, info = dpotrf(schur, lower=0, clean=0, overwrite_a=1)
-        if info:
-            raise np.linalg.LinAlgError(
-                f"the sliding block is not positive definite (leading minor {info})"
-            )
-        return half, factor
+        tangents = np.ascontiguousarray(tangents, dtype=float)
+        half, rank, first, active = kernels.coupling_half(
+            band, order, scale, self._fs_rows, self._fs_cols, value[self._fs], self.sliding.size
+        )
+        schur = kernels.sliding_block(
+            half.T @ half, rank, self._ss_a, self._ss_b, value[self._ss], tangents
+        )
+        if schur.size:
+            # LAPACK directly: scipy's checking wrappers cost as much as the factorisation here
+            schur, info = dpotrf(schur, lower=1, clean=0, overwrite_a=1)
+            if info:
+                raise np.linalg.LinAlgError(
+                    f"the sliding block is not positive definite (leading minor {info})"
+                )
+        # (dpotrf returns Fortran order; the kernels take C order, one signature)
+        return Coupled(
+            kernels.by_rows(band),
+            (half, np.ascontiguousarray(half.T), rank, first, active, np.ascontiguousarray(schur)),
+        )
 
     def coupled_step(
-        self, gradient: np.ndarray, tangents: np.ndarray, interior, coupled
+        self, gradient: np.ndarray, tangents: np.ndarray, interior, coupled: Coupled
     ) -> tuple[np.ndarray, np.ndarray]:
         """Moves (nf, 2) of the free vertices and shifts (ns,) of the sliding ones that zero
-        the plan ``gradient`` (n, 2) of the joint equations (see :meth:`coupled_factor`)."""
-        if coupled is None or not self.free.size:
-            rhs = -np.take(gradient, self.free, 0)
-            if coupled is None:
-                return (interior.solve(rhs) if self.free.size else rhs), np.zeros(0)
-            return rhs, self._shift(gradient, tangents, coupled[1], 0.0)
-        half, schur = coupled
-        # with A = RᵀR, the coupling enters as R⁻ᵀ L_fs (``half``): one solve split in two.
-        # The interior pattern has no border (see __init__), so both halves are one LAPACK
-        # banded solve each, the Jacobi scaling and the elimination order folded into one
-        # gather (BandedCholesky's general solves cost as much again here)
-        order, scale = interior.order, interior.scale[interior.order, None]
-        rhs = gradient[self.free[order]]
-        rhs *= -scale
-        forward, _ = dtbtrs(interior.factor, rhs, uplo="U", trans="T", overwrite_b=1)
-        shift = self._shift(gradient, tangents, schur, half.T @ forward)
-        back, _ = dtbtrs(
-            interior.factor, forward - half @ (shift[:, None] * tangents), uplo="U", overwrite_b=1
-        )
-        move = np.empty_like(back)
-        move[order] = back * scale
-        return move, shift
+        the plan ``gradient`` (n, 2) of the joint equations (see :meth:`coupled_factor`).
 
-    def _shift(self, gradient, tangents, schur, pull) -> np.ndarray:
-        """The sliding vertices' shifts from the Schur complement's factor ``schur`` and the
-        interior's pull on them (half-solved, ``half.T @ forward``; 0 without free vertices)."""
-        along = np.einsum("ij,ij->i", np.take(gradient, self.sliding, 0) + pull, tangents)
-        shift, _ = dpotrs(schur, -along, lower=0)
-        return shift
+        With ``A = RᵀR``, the coupling enters as ``R⁻ᵀ L_fs`` (the factor's ``half``): one
+        interior solve split in two around the boundary shift, in one compiled pass.
+        """
+        band, order, scale = _band(interior)
+        return kernels.coupled_step(
+            np.ascontiguousarray(gradient, dtype=float),
+            self.free,
+            (band, coupled.rows),
+            order,
+            scale,
+            coupled.coupling,
+            self.sliding,
+            np.ascontiguousarray(tangents, dtype=float),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class Coupled:
+    """The factors of the joint equations (:meth:`SmoothingSystem.coupled_factor`).
+
+    Attributes
+    ----------
+    rows : ndarray, shape (nf, bandwidth + 1)
+        The interior factor ``R`` row by row (see :func:`~grammar_evo.geometry.
+        _relax_kernels.by_rows`).
+    coupling : tuple of ndarray
+        ``R⁻ᵀ L_fs`` (nf, ns) with rows in elimination order and columns sorted by their
+        first non-zero, its transpose, the sorted rank of each sliding vertex, each sorted
+        column's first non-zero row, the count of non-zero columns of each row, and the
+        lower Cholesky factor of the sliding block's Schur complement in the sorted order
+        (see :func:`~grammar_evo.geometry._relax_kernels.coupled_step`).
+    """
+
+    rows: np.ndarray
+    coupling: tuple[np.ndarray, ...]
+
+
+_NO_SLOPES = np.zeros((0, 2))
+_NO_BAND = (np.zeros((0, 1)), np.zeros(0, dtype=np.int64), np.zeros(0))
+for _empty in _NO_BAND:
+    # read-only like a factor's arrays, so that the kernels see one signature
+    _empty.setflags(write=False)
+
+
+def _band(interior) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The interior factor as the kernels read it: ``(band, order, scale)`` (see
+    :mod:`grammar_evo.geometry._relax_kernels`); empty without free vertices."""
+    if interior is None:
+        return _NO_BAND
+    return interior.factor.T, interior.order, interior.scale

@@ -1,0 +1,267 @@
+"""Compiled per-face and per-row loops of the relaxation (:mod:`grammar_evo.geometry.smoothing`,
+:mod:`grammar_evo.geometry.anderson`).
+
+The arrays are small (a few hundred faces, a band of a few dozen): numpy's per-call overhead,
+not arithmetic, is what these loops save. Each kernel takes contiguous float64 / int64 arrays
+so that it compiles once (cached in ``__pycache__``).
+
+Banded factors are LAPACK's upper band storage transposed, ``band[j, w + i - j] = U[i, j]``
+(the C-ordered view of ``BandedCholesky.factor.T``), so that a column of ``U`` is a row here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def areas_and_gradient(points, corners, inv_corners, quad, slopes, area, gradient):
+    """Fill ``area`` (F,) with the face areas of ``points`` (n, 2) or (n, 3), floored at 1e-12
+    of their mean, and ``gradient`` (n, 2) with ``Σ_f A_f (x_v - c_f)`` in plan, plus
+    ``slopes`` (n, 2) times its height part where ``slopes`` has n rows (else it has none).
+
+    ``corners`` (4, F) are the face corners, a triangle's last repeated (``quad`` 0 there);
+    the sums run over the corners in the order of numpy's ``bincount`` over ``corners``
+    flattened, so that they round as it does.
+    """
+    dims = points.shape[1]
+    n_faces = corners.shape[1]
+    total = 0.0
+    for f in range(n_faces):
+        c0, c1, c2, c3 = corners[0, f], corners[1, f], corners[2, f], corners[3, f]
+        if dims == 2:
+            d1x, d1y = points[c2, 0] - points[c0, 0], points[c2, 1] - points[c0, 1]
+            d2x, d2y = points[c3, 0] - points[c1, 0], points[c3, 1] - points[c1, 1]
+            a = 0.5 * abs(d1x * d2y - d1y * d2x)
+        else:
+            d1x, d1y = points[c2, 0] - points[c0, 0], points[c2, 1] - points[c0, 1]
+            d1z = points[c2, 2] - points[c0, 2]
+            d2x, d2y = points[c3, 0] - points[c1, 0], points[c3, 1] - points[c1, 1]
+            d2z = points[c3, 2] - points[c1, 2]
+            ax = d1y * d2z - d1z * d2y
+            ay = d1z * d2x - d1x * d2z
+            az = d1x * d2y - d1y * d2x
+            a = 0.5 * np.sqrt(ax * ax + ay * ay + az * az)
+        area[f] = a
+        total += a
+    floor = 1e-12 * (total / n_faces) if n_faces else 0.0
+    for f in range(n_faces):
+        if area[f] < floor:  # NaN stays NaN, as under np.maximum
+            area[f] = floor
+    height = np.zeros(points.shape[0])
+    gradient[:] = 0.0
+    # corner by corner over all faces (each coordinate's sums in bincount's order)
+    for j in range(4):
+        for f in range(n_faces):
+            q, a, v = quad[f], area[f], corners[j, f]
+            for k in range(dims):
+                last = points[corners[3, f], k] * q
+                centre = (
+                    points[corners[0, f], k] + points[corners[1, f], k] + points[corners[2, f], k]
+                ) + last
+                centre = centre * inv_corners[f]
+                part = points[v, k] - centre if j < 3 else last - centre * q
+                if k < 2:
+                    gradient[v, k] += part * a
+                else:
+                    height[v] += part * a
+    if dims == 3 and slopes.shape[0] == points.shape[0]:
+        for v in range(points.shape[0]):
+            gradient[v, 0] += slopes[v, 0] * height[v]
+            gradient[v, 1] += slopes[v, 1] * height[v]
+
+
+@njit(cache=True)
+def _forward_rows(band, rhs, columns):
+    """Solve ``Uᵀ Y = rhs`` in place, row by row; row ``i`` of the solution is solved in its
+    first ``columns[i]`` columns only (the others are zero there)."""
+    w = band.shape[1] - 1
+    for i in range(rhs.shape[0]):
+        m = columns[i]
+        for k in range(max(0, i - w), i):
+            u = band[i, w + k - i]
+            for c in range(m):
+                rhs[i, c] -= u * rhs[k, c]
+        pivot = band[i, w]
+        for c in range(m):
+            rhs[i, c] /= pivot
+
+
+@njit(cache=True)
+def by_rows(band):
+    """The band factor ``U`` row by row: ``rows[k, d] = U[k, k + d]`` (zero past the end)."""
+    nb, w = band.shape[0], band.shape[1] - 1
+    rows = np.zeros((nb, w + 1))
+    for k in range(nb):
+        for d in range(min(w + 1, nb - k)):
+            rows[k, d] = band[k + d, w - d]
+    return rows
+
+
+@njit(cache=True)
+def _forward_pair(rows, x, y):
+    """Solve ``Uᵀ [x y] = [x y]`` in place with ``U`` by rows (:func:`by_rows`): each entry
+    takes its terms in the order of LAPACK's reference ``dtbsv``, a row of ``U`` at a time so
+    that the updates run along contiguous slices (which LLVM vectorises) and no sum waits on
+    the last."""
+    nb, w = rows.shape[0], rows.shape[1] - 1
+    for k in range(nb):
+        pivot = rows[k, 0]
+        xk, yk = x[k] / pivot, y[k] / pivot
+        x[k], y[k] = xk, yk
+        m = min(w, nb - 1 - k)
+        u, xs, ys = rows[k, 1 : m + 1], x[k + 1 : k + 1 + m], y[k + 1 : k + 1 + m]
+        for d in range(m):
+            xs[d] -= u[d] * xk
+        for d in range(m):
+            ys[d] -= u[d] * yk
+
+
+@njit(cache=True)
+def _back_pair(band, x, y):
+    """Solve ``U [x y] = [x y]`` in place, in the order of LAPACK's reference ``dtbsv`` (a
+    column of ``U``, a row of ``band``, at a time)."""
+    nb, w = band.shape[0], band.shape[1] - 1
+    for i in range(nb - 1, -1, -1):
+        pivot = band[i, w]
+        xi, yi = x[i] / pivot, y[i] / pivot
+        x[i], y[i] = xi, yi
+        lo = max(0, i - w)
+        u, xs, ys = band[i, w - i + lo : w], x[lo:i], y[lo:i]
+        for k in range(i - lo):
+            xs[k] -= u[k] * xi
+        for k in range(i - lo):
+            ys[k] -= u[k] * yi
+
+
+@njit(cache=True)
+def coupling_half(band, order, scale, rows, cols, values, n_cols):
+    """Return ``(half, rank, first, active)``: ``half = R⁻ᵀ P S C`` of the coupling block
+    ``C`` (n, n_cols) with ``values`` at ``(rows, cols)`` (duplicates summed) for the scaled
+    banded factor ``band`` of the elimination ``order`` and Jacobi ``scale``; its columns
+    sorted by the position ``first`` of their first non-zero (``half[:, rank[j]]`` is column
+    ``j``), so that row ``i`` of ``half`` is non-zero in its first ``active[i]`` columns only.
+
+    The solve then skips the leading zeros of each column, which the sparse coupling of the
+    boundary has all along the band.
+    """
+    n = order.size
+    position = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        position[order[i]] = i
+    start = np.full(n_cols, n, dtype=np.int64)
+    for e in range(rows.size):
+        p = position[rows[e]]
+        if p < start[cols[e]]:
+            start[cols[e]] = p
+    by_start = np.argsort(start, kind="mergesort")
+    rank = np.empty(n_cols, dtype=np.int64)
+    for r in range(n_cols):
+        rank[by_start[r]] = r
+    half = np.zeros((n, n_cols))
+    for e in range(rows.size):
+        half[position[rows[e]], rank[cols[e]]] += values[e]
+    active = np.zeros(n, dtype=np.int64)
+    r = 0
+    for i in range(n):
+        while r < n_cols and start[by_start[r]] <= i:
+            r += 1
+        active[i] = r
+        s = scale[order[i]]
+        for c in range(r):
+            half[i, c] *= s
+    _forward_rows(band, half, active)
+    first = np.empty(n_cols, dtype=np.int64)
+    for r in range(n_cols):
+        first[r] = start[by_start[r]]
+    return half, rank, first, active
+
+
+@njit(cache=True)
+def sliding_block(gram, rank, a, b, values, tangents):
+    """Return the Schur complement ``(L_ss - gram) ∘ (T Tᵀ)`` of the sliding shifts, in the
+    sorted order of ``gram`` (``rank``), from the sliding block's ``values`` at ``(a, b)``
+    (duplicates summed) and the unit ``tangents`` (ns, 2) in the original order, with a
+    1e-10 × its largest diagonal entry added to the diagonal (a loop that nothing pins may
+    turn as a whole: that mode stays determined)."""
+    ns = rank.size
+    schur = np.zeros((ns, ns))
+    for e in range(a.size):
+        schur[rank[a[e]], rank[b[e]]] += values[e]
+    for i in range(ns):
+        ri = rank[i]
+        for j in range(ns):
+            rj = rank[j]
+            dot = tangents[i, 0] * tangents[j, 0] + tangents[i, 1] * tangents[j, 1]
+            schur[ri, rj] = (schur[ri, rj] - gram[ri, rj]) * dot
+    largest = 0.0
+    for i in range(ns):
+        largest = max(largest, abs(schur[i, i]))
+    for i in range(ns):
+        schur[i, i] += 1e-10 * largest
+    return schur
+
+
+@njit(cache=True)
+def coupled_step(gradient, free, factor, order, scale, coupling, sliding, tangents):
+    """Return the moves (nf, 2) of the ``free`` vertices and the shifts (ns,) of the
+    ``sliding`` ones that zero the plan ``gradient`` (n, 2) of the joint equations.
+
+    ``factor = (band, rows)`` is the interior's factor (:func:`by_rows`), its elimination
+    ``order`` and Jacobi ``scale`` per free vertex; ``coupling = (half, half_t, rank, first,
+    active, lower)`` holds :func:`coupling_half`'s results, ``half`` transposed and the lower
+    Cholesky factor of the sliding block's Schur complement in the sorted order; ``tangents``
+    (ns, 2) are the unit tangents of the sliding vertices.
+    """
+    band, rows = factor
+    half, half_t, rank, first, active, lower = coupling
+    nf, ns = order.size, rank.size
+    x, y = np.empty(nf), np.empty(nf)
+    for i in range(nf):
+        v, s = free[order[i]], -scale[order[i]]
+        x[i] = gradient[v, 0] * s
+        y[i] = gradient[v, 1] * s
+    _forward_pair(rows, x, y)
+    # the shifts: the pull of the interior on each sliding vertex, along its tangent, through
+    # the Schur complement's two triangular solves (in the sorted order)
+    pull_x, pull_y = np.zeros(ns), np.zeros(ns)
+    for i in range(nf):
+        xi, yi = x[i], y[i]
+        for r in range(active[i]):
+            pull_x[r] += half[i, r] * xi
+            pull_y[r] += half[i, r] * yi
+    shift = np.empty(ns)
+    for j in range(ns):
+        r, v = rank[j], sliding[j]
+        along = (gradient[v, 0] + pull_x[r]) * tangents[j, 0]
+        shift[r] = -(along + (gradient[v, 1] + pull_y[r]) * tangents[j, 1])
+    for r in range(ns):
+        acc = shift[r]
+        for k in range(r):
+            acc -= lower[r, k] * shift[k]
+        shift[r] = acc / lower[r, r]
+    for r in range(ns - 1, -1, -1):
+        shift[r] /= lower[r, r]
+        sr = shift[r]
+        for k in range(r):
+            shift[k] -= lower[r, k] * sr
+    # the interior carried by the shifts, then the back half of the interior solve
+    for j in range(ns):
+        r = rank[j]
+        cx, cy = shift[r] * tangents[j, 0], shift[r] * tangents[j, 1]
+        h, xs, ys = half_t[r, first[r] :], x[first[r] :], y[first[r] :]
+        for i in range(h.size):
+            xs[i] -= h[i] * cx
+        for i in range(h.size):
+            ys[i] -= h[i] * cy
+    _back_pair(band, x, y)
+    move = np.empty((nf, 2))
+    for i in range(nf):
+        s = scale[order[i]]
+        move[order[i], 0] = x[i] * s
+        move[order[i], 1] = y[i] * s
+    out = np.empty(ns)
+    for j in range(ns):
+        out[j] = shift[rank[j]]
+    return move, out
