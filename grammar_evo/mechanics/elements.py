@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from grammar_evo.mechanics._frame_kernels import rotate_blocks
+
 VERTICAL_TOL = 1e-6
 """A bar is vertical when the horizontal part of its unit axis is shorter than this (below
 it, orthogonalising global Z would amplify rounding in the local z axis)."""
@@ -164,9 +166,12 @@ def local_geometric_stiffness(
 
 
 def to_global(k_local: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """Rotate stacked local 12×12 matrices to global axes: ``Tᵀ k T``, ``T = diag(R, R, R, R)``."""
-    t = np.zeros(k_local.shape)
-    for b in range(4):
-        t[:, 3 * b : 3 * b + 3, 3 * b : 3 * b + 3] = rotation
-    # batched 12×12 matmuls beat a blockwise einsum by ~3x at m ≈ 1000
-    return np.swapaxes(t, 1, 2) @ k_local @ t
+    """Rotate stacked local 12×12 matrices to global axes: ``Tᵀ k T``, ``T = diag(R, R, R, R)``.
+
+    Returns a new array of shape (m, 12, 12).
+    """
+    out = np.empty(np.shape(k_local))
+    rotate_blocks(
+        np.ascontiguousarray(k_local, dtype=float), np.ascontiguousarray(rotation, dtype=float), out
+    )
+    return out

@@ -22,6 +22,7 @@ from typing import Protocol
 import numpy as np
 
 from grammar_evo.errors import AnalysisError
+from grammar_evo.mechanics._frame_kernels import element_products
 
 FORCING = 0.1
 """Inner CG runs until its residual is this fraction of the residual after the last update."""
@@ -44,7 +45,8 @@ class HalfSolver(Protocol):
 class ElementOperators:
     """Products with stacked element matrices on blocks of reduced vectors (n_free, k).
 
-    Element-side arrays are laid out (m, 12, k) so each product is one batched matmul.
+    Element-side arrays are laid out (m, 12, k); the products with the element matrices and
+    their assembly are one compiled loop over the elements.
 
     Parameters
     ----------
@@ -74,9 +76,12 @@ class ElementOperators:
     ):
         self.n_free = n_free
         # fixed DOFs gather from / scatter to a trailing dummy slot
-        self.slots = np.where(element_reduced >= 0, element_reduced, self.n_free)
-        self.k = stiffness
-        self.g = geometric
+        self.slots = np.ascontiguousarray(
+            np.where(element_reduced >= 0, element_reduced, self.n_free), dtype=np.int64
+        )
+        self.k = np.ascontiguousarray(stiffness, dtype=float)
+        self.g = None if geometric is None else np.ascontiguousarray(geometric, dtype=float)
+        self._no_forces = np.zeros((len(lengths), 0))
         self.ea = axial_rigidity[:, None]
         x = axis * (axial_rigidity / lengths)[:, None]
         self.axial = np.zeros((len(lengths), 12, 1))
@@ -87,16 +92,20 @@ class ElementOperators:
         """Element DOF values (m, 12, k) of reduced vectors u (n_free, k)."""
         return np.vstack([u, np.zeros((1, u.shape[1]))])[self.slots]
 
-    def scatter(self, local: np.ndarray) -> np.ndarray:
-        """Assemble element vectors (m, 12, k) into reduced vectors (n_free, k)."""
-        flat = self.slots.ravel()
-        return np.stack(
-            [
-                np.bincount(flat, local[:, :, c].ravel(), minlength=self.n_free + 1)
-                for c in range(local.shape[2])
-            ],
-            axis=1,
-        )[:-1]
+    def _products(self, local: np.ndarray, forces: np.ndarray | None, elastic: bool):
+        out = np.zeros((self.n_free + 1, local.shape[2]))
+        geometric = forces is not None
+        element_products(
+            self.slots,
+            np.ascontiguousarray(local, dtype=float),
+            self.k,
+            self.g if geometric else self.k,
+            np.ascontiguousarray(forces, dtype=float) if geometric else self._no_forces,
+            elastic,
+            geometric,
+            out,
+        )
+        return out[:-1]
 
     def axial_forces(self, local: np.ndarray, geometric: bool = False) -> np.ndarray:
         """Axial forces (m, k), tension positive, of element displacements (m, 12, k).
@@ -113,15 +122,15 @@ class ElementOperators:
 
     def stiffness(self, u: np.ndarray) -> np.ndarray:
         """``K u`` for reduced vectors u (n_free, k)."""
-        return self.scatter(self.k @ self.gather(u))
+        return self._products(self.gather(u), None, True)
 
     def tangent(self, forces: np.ndarray, local: np.ndarray) -> np.ndarray:
         """``(K + Kg(N)) u`` from element displacements (m, 12, k) and forces (m, k)."""
-        return self.scatter(self.k @ local + forces[:, None, :] * (self.g @ local))
+        return self._products(local, forces, True)
 
     def geometric(self, forces: np.ndarray, local: np.ndarray) -> np.ndarray:
         """``Kg(N) u`` from element displacements (m, 12, k) and forces (m, k)."""
-        return self.scatter(forces[:, None, :] * (self.g @ local))
+        return self._products(local, forces, False)
 
 
 def _anderson(inputs: list[np.ndarray], outputs: list[np.ndarray]) -> np.ndarray:
