@@ -265,3 +265,88 @@ def coupled_step(gradient, free, factor, order, scale, coupling, sliding, tangen
     for j in range(ns):
         out[j] = shift[rank[j]]
     return move, out
+
+
+@njit(cache=True)
+def _dot(a, b):
+    """``a · b`` by four interleaved partial sums (a fixed order: the same result every run),
+    so that the additions do not wait on each other."""
+    n = a.size
+    s0 = s1 = s2 = s3 = 0.0
+    for k in range(0, n - 3, 4):
+        s0 += a[k] * b[k]
+        s1 += a[k + 1] * b[k + 1]
+        s2 += a[k + 2] * b[k + 2]
+        s3 += a[k + 3] * b[k + 3]
+    for k in range(n - n % 4, n):
+        s0 += a[k] * b[k]
+    return (s0 + s1) + (s2 + s3)
+
+
+@njit(cache=True)
+def anderson_mix(z, g, last_f, last_g, df, dg, gram, count, head):
+    """One Anderson mix (:class:`~grammar_evo.geometry.anderson.AndersonMixer`): return
+    ``(f, mixed, count, head)`` with the residual ``f = g - z`` and the mixed iterate (empty
+    where there is no history yet or the mix is not finite).
+
+    The differences of the residuals and map values since ``(last_f, last_g)`` (empty: none)
+    go into the ring of rows ``df``, ``dg`` (depth, n), ``count`` of them held from row
+    ``head`` on (the oldest), the newest replacing the oldest once the ring is full; ``gram``
+    (depth, depth) holds their inner products by row, so that only the newest one's are
+    computed.
+    """
+    depth = df.shape[0]
+    f = g - z
+    if last_f.size:
+        if count < depth:
+            new = (head + count) % depth
+            count += 1
+        else:
+            new = head
+            head = (head + 1) % depth
+        df[new] = f - last_f
+        dg[new] = g - last_g
+        for i in range(count):
+            slot = (head + i) % depth
+            gram[new, slot] = gram[slot, new] = _dot(df[new], df[slot])
+    if count == 0:
+        return f, np.empty(0), count, head
+    slots = (head + np.arange(count)) % depth
+    # least squares min |f - dfᵀ γ| by its (tiny, regularised) normal equations, by Gaussian
+    # elimination with partial pivoting
+    system = np.empty((count, count + 1))
+    trace = 0.0
+    for i in range(count):
+        trace += gram[slots[i], slots[i]]
+    for i in range(count):
+        for j in range(count):
+            system[i, j] = gram[slots[i], slots[j]]
+        system[i, i] += 1e-12 * trace + 1e-300
+        system[i, count] = _dot(df[slots[i]], f)
+    for c in range(count):
+        best = c
+        for r in range(c + 1, count):
+            if abs(system[r, c]) > abs(system[best, c]):
+                best = r
+        for j in range(count + 1):
+            system[c, j], system[best, j] = system[best, j], system[c, j]
+        pivot = system[c, c]
+        if pivot == 0.0:  # no mix (a NaN one fails the finiteness test below)
+            return f, np.empty(0), count, head
+        for r in range(c + 1, count):
+            factor = system[r, c] / pivot
+            for j in range(c, count + 1):
+                system[r, j] -= factor * system[c, j]
+    mixed = g.copy()
+    for c in range(count - 1, -1, -1):
+        acc = system[c, count]
+        for j in range(c + 1, count):
+            acc -= system[c, j] * system[j, count]
+        system[c, count] = gamma = acc / system[c, c]
+        row = dg[slots[c]]
+        for k in range(mixed.size):
+            mixed[k] -= gamma * row[k]
+    for k in range(mixed.size):
+        if not np.isfinite(mixed[k]):
+            return f, np.empty(0), count, head
+    return f, mixed, count, head

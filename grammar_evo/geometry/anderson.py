@@ -10,6 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from grammar_evo.geometry import _relax_kernels as kernels
+
+_NONE = np.zeros(0)
+
 
 class AndersonMixer:
     """Mix the last ``depth`` + 1 iterates of a fixed-point iteration (0: no mixing)."""
@@ -17,37 +21,36 @@ class AndersonMixer:
     def __init__(self, depth: int):
         self.depth = depth
         self._last: tuple[np.ndarray, np.ndarray] | None = None  # the last (f, g)
-        self._df: list[np.ndarray] = []  # differences of consecutive residuals f_i
-        self._dg: list[np.ndarray] = []  # and of the map values g_i
+        # differences of consecutive residuals f_i and map values g_i, as a ring of rows
+        # (compiled, see _relax_kernels.anderson_mix), and their inner products
+        self._df = self._dg = _NONE.reshape(0, 0)
+        self._gram = np.zeros((depth, depth))
+        self._count = self._head = 0
 
     def reset(self) -> None:
         """Forget the history (after a step that went astray)."""
         self._last = None
-        self._df.clear()
-        self._dg.clear()
+        self._count = self._head = 0
 
     def mix(self, z: np.ndarray, g: np.ndarray) -> np.ndarray:
-        """Return the next iterate from the current one ``z`` and its map value ``g``."""
+        """Return the next iterate from the current one ``z`` and its map value ``g`` (``g``
+        itself while there is no history, or where the mix is not finite, which also forgets
+        the history)."""
         if self.depth == 0:
             return g
-        f = g - z
-        # the differences kept as they come: the history is not restacked and subtracted
-        # at every call
-        if self._last is not None:
-            self._df.append(f - self._last[0])
-            self._dg.append(g - self._last[1])
-            if len(self._df) > self.depth:
-                del self._df[0], self._dg[0]
-        self._last = f, g
-        if not self._df:
-            return g
-        df = np.array(self._df)
-        # least squares min |f_k - dfᵀ γ| by its (tiny, regularised) normal equations
-        gram = df @ df.T
-        gram.flat[:: gram.shape[0] + 1] += 1e-12 * np.trace(gram) + 1e-300
-        gamma = np.linalg.solve(gram, df @ f)
-        mixed = g - gamma @ np.array(self._dg)
-        if not np.isfinite(mixed).all():
+        z, g = np.ascontiguousarray(z, dtype=float), np.ascontiguousarray(g, dtype=float)
+        if self._df.shape[1] != g.size:
+            self._df, self._dg = np.empty((2, self.depth, g.size))
             self.reset()
-            return g
-        return mixed
+        # the last map value is read when the differences are taken, at the next call: a
+        # caller that clips the returned g in place clips the history's too
+        last_f, last_g = (_NONE, _NONE) if self._last is None else self._last
+        f, mixed, self._count, self._head = kernels.anderson_mix(
+            z, g, last_f, last_g, self._df, self._dg, self._gram, self._count, self._head
+        )
+        self._last = f, g
+        if mixed.size == g.size:
+            return mixed
+        if self._count:
+            self.reset()
+        return g
