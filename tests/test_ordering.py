@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -153,3 +155,74 @@ class TestOtherOrders:
         order, n_border = dof_order(BorderedOrder(np.array([2, 0]), np.array([1])), free)
         assert order.tolist() == [9, 10, 11, 12, 13, 0, 1, 2, 3, 4, 5, 6, 7, 8]
         assert n_border == 6
+
+
+def reference_rcm(n: int, edges: np.ndarray) -> tuple[list[int], dict[int, int]]:
+    """Reverse Cuthill–McKee by the textbook definition, in plain Python: neighbours by
+    (degree, index), each component (by least node) from George and Liu's pseudo-peripheral
+    node found from its least-degree node (least index among ties; components of one or two
+    nodes in index order). Returns the order and each start's pseudo-peripheral node."""
+    neighbours: list[list[int]] = [[] for _ in range(n)]
+    for a, b in edges.tolist():
+        neighbours[a].append(b)
+        neighbours[b].append(a)
+    degree = [len(x) for x in neighbours]
+    for x in neighbours:
+        x.sort(key=lambda v: (degree[v], v))
+
+    def distances(root: int) -> dict[int, int]:
+        found, queue = {root: 0}, deque([root])
+        while queue:
+            v = queue.popleft()
+            for w in neighbours[v]:
+                if w not in found:
+                    found[w] = found[v] + 1
+                    queue.append(w)
+        return found
+
+    def peripheral(start: int) -> int:
+        node, level = start, distances(start)
+        while True:
+            height = max(level.values())
+            candidate = min((v for v in level if level[v] == height), key=lambda v: (degree[v], v))
+            candidate_level = distances(candidate)
+            if max(candidate_level.values()) <= height:
+                return node
+            node, level = candidate, candidate_level
+
+    order: list[int] = []
+    roots: dict[int, int] = {}
+    placed: set[int] = set()
+    for first in range(n):
+        if first in placed:
+            continue
+        members = sorted(distances(first))
+        placed.update(members)
+        for v in members:
+            roots[v] = peripheral(v)
+        if len(members) <= 2:
+            order += members
+            continue
+        root = roots[min(members, key=lambda v: (degree[v], v))]
+        visit, queue, seen = [root], deque([root]), {root}
+        while queue:
+            for w in neighbours[queue.popleft()]:
+                if w not in seen:
+                    seen.add(w)
+                    visit.append(w)
+                    queue.append(w)
+        order += visit
+    return order[::-1], roots
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 30), st.lists(st.tuples(st.integers(0, 29), st.integers(0, 29)), max_size=70))
+def test_rcm_and_peripheral_nodes_match_the_textbook_definition(n, pairs):
+    edges = np.array([(a % n, b % n) for a, b in pairs if a % n != b % n], dtype=np.int64)
+    edges = edges.reshape(-1, 2)
+    order, roots = reference_rcm(n, edges)
+    graph = adjacency(n, edges)
+    assert reverse_cuthill_mckee(graph).tolist() == order
+    assert rcm_order(n, edges[:, 0], edges[:, 1]).tolist() == order
+    for start, root in roots.items():
+        assert pseudo_peripheral_node(graph, start) == root

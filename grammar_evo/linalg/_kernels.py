@@ -76,3 +76,97 @@ def assemble_blocks(
                     coupling[d * lo + r, d * (hi - nbn) + c] += value
                 else:
                     schur[d * (lo - nbn) + r, d * (hi - nbn) + c] += value
+
+
+@njit(cache=True)
+def _breadth_first(
+    indptr: np.ndarray, indices: np.ndarray, root: int, level: np.ndarray, queue: np.ndarray
+) -> int:
+    """Breadth-first search from ``root`` over the CSR graph: write the visit order into
+    ``queue`` and each reached node's distance into ``level`` (which must hold −1 for every
+    node on entry); return the number of nodes reached. Neighbours are visited in CSR order."""
+    level[root] = 0
+    queue[0] = root
+    head, tail = 0, 1
+    while head < tail:
+        node = queue[head]
+        head += 1
+        for k in range(indptr[node], indptr[node + 1]):
+            other = indices[k]
+            if level[other] < 0:
+                level[other] = level[node] + 1
+                queue[tail] = other
+                tail += 1
+    return tail
+
+
+@njit(cache=True)
+def _peripheral(indptr: np.ndarray, indices: np.ndarray, start: int, level: np.ndarray) -> int:
+    """George and Liu's pseudo-peripheral node of the component of ``start`` (see
+    :func:`grammar_evo.linalg.ordering.pseudo_peripheral_node`); ``level`` is scratch (−1)."""
+    n = indptr.size - 1
+    queue = np.empty(n, dtype=np.int64)
+    node = start
+    reached = _breadth_first(indptr, indices, node, level, queue)
+    height = level[queue[reached - 1]]
+    while True:
+        # the least-degree node of the last level, the least index among ties
+        candidate = -1
+        for i in range(reached):
+            v = queue[i]
+            if level[v] == height:
+                degree = indptr[v + 1] - indptr[v]
+                best = indptr[candidate + 1] - indptr[candidate] if candidate >= 0 else 0
+                if candidate < 0 or degree < best or (degree == best and v < candidate):
+                    candidate = v
+        for i in range(reached):
+            level[queue[i]] = -1
+        reached = _breadth_first(indptr, indices, candidate, level, queue)
+        candidate_height = level[queue[reached - 1]]
+        if candidate_height <= height:
+            for i in range(reached):
+                level[queue[i]] = -1
+            return node
+        node, height = candidate, candidate_height
+
+
+@njit(cache=True)
+def peripheral_node(indptr: np.ndarray, indices: np.ndarray, start: int) -> int:
+    """Pseudo-peripheral node of the component of ``start`` in the CSR graph."""
+    level = np.full(indptr.size - 1, -1, dtype=np.int64)
+    return _peripheral(indptr, indices, start, level)
+
+
+@njit(cache=True)
+def cuthill_mckee(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """Cuthill–McKee order (not reversed) of every component of the CSR graph, components in
+    order of their least node, each breadth first from a pseudo-peripheral node found from
+    its least-degree node (components of one or two nodes in index order)."""
+    n = indptr.size - 1
+    order = np.empty(n, dtype=np.int64)
+    level = np.full(n, -1, dtype=np.int64)
+    seen = np.zeros(n, dtype=np.bool_)
+    queue = np.empty(n, dtype=np.int64)
+    filled = 0
+    for first in range(n):
+        if seen[first]:
+            continue
+        size = _breadth_first(indptr, indices, first, level, queue)
+        start = first
+        for i in range(size):
+            v = queue[i]
+            seen[v] = True
+            level[v] = -1
+            degree, best = indptr[v + 1] - indptr[v], indptr[start + 1] - indptr[start]
+            if degree < best or (degree == best and v < start):
+                start = v
+        if size <= 2:
+            members = np.sort(queue[:size])
+            order[filled : filled + size] = members
+        else:
+            root = _peripheral(indptr, indices, start, level)
+            _breadth_first(indptr, indices, root, level, order[filled:])
+            for i in range(filled, filled + size):
+                level[order[i]] = -1
+        filled += size
+    return order

@@ -8,7 +8,9 @@ on the corner-pole pillow — i.e. a factorisation about 1.5× slower. A pole's 
 also widens any band, because its many neighbours cannot all be numbered close to it:
 :func:`bordered_order` moves such hubs to a dense border eliminated last, when a cost model
 says the narrower band pays for the border. :func:`dof_order` turns a node order into an
-order of a frame's degrees of freedom; :func:`zigzag_order` numbers a path or a cycle.
+order of a frame's degrees of freedom; :func:`zigzag_order` numbers a path or a cycle. The
+breadth-first searches are compiled loops (:mod:`grammar_evo.linalg._kernels`), which take a
+tenth of the time of scipy's csgraph calls on these graphs of a few hundred nodes.
 """
 
 from __future__ import annotations
@@ -17,12 +19,25 @@ from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import breadth_first_order, connected_components, dijkstra
+
+from grammar_evo.linalg._kernels import cuthill_mckee, peripheral_node
 
 MAX_BORDER = 16
 """Most hub nodes moved to the border; more would make its dense Schur complement costly."""
 MIN_HUB_DEGREE = 8
 """Fewest neighbours of a hub, whatever the size of the graph."""
+
+
+def _neighbour_lists(n: int, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """CSR ``indptr`` and ``indices`` (int64) of :func:`adjacency`."""
+    edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    rows = np.concatenate([edges[:, 0], edges[:, 1]])
+    cols = np.concatenate([edges[:, 1], edges[:, 0]])
+    degree = np.bincount(rows, minlength=n)
+    # one integer key (row, degree of column, column) sorts faster than a lexsort
+    entries = np.argsort((rows * (degree.max(initial=0) + 1) + degree[cols]) * n + cols)
+    indptr = np.concatenate([[0], np.cumsum(degree)]).astype(np.int64)
+    return indptr, cols[entries]
 
 
 def adjacency(n: int, edges: np.ndarray) -> sp.csr_matrix:
@@ -32,36 +47,22 @@ def adjacency(n: int, edges: np.ndarray) -> sp.csr_matrix:
     search over it visits siblings in Cuthill–McKee order. A repeated edge is listed twice
     (and counts twice in the degree), which only changes the order of ties.
     """
-    edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-    rows = np.concatenate([edges[:, 0], edges[:, 1]])
-    cols = np.concatenate([edges[:, 1], edges[:, 0]])
-    degree = np.bincount(rows, minlength=n)
-    # one integer key (row, degree of column, column) sorts faster than a lexsort
-    entries = np.argsort((rows * (degree.max(initial=0) + 1) + degree[cols]) * n + cols)
-    indptr = np.concatenate([[0], np.cumsum(degree)])
-    return sp.csr_matrix((np.ones(rows.size), cols[entries], indptr), shape=(n, n))
+    indptr, indices = _neighbour_lists(n, edges)
+    return sp.csr_matrix((np.ones(indices.size), indices, indptr), shape=(n, n))
 
 
-def _levels(graph: sp.csr_matrix, root: int) -> np.ndarray:
-    distance = dijkstra(graph, indices=root, unweighted=True)
-    return np.where(np.isfinite(distance), distance, -1).astype(np.int64)
+def _csr_arrays(graph: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
+    return np.asarray(graph.indptr, dtype=np.int64), np.asarray(graph.indices, dtype=np.int64)
 
 
 def pseudo_peripheral_node(graph: sp.csr_matrix, start: int) -> int:
     """A node of (nearly) greatest eccentricity in the component of ``start``.
 
-    George and Liu's iteration: from the current node, take a least-degree node of the last
-    level of its breadth-first level structure; repeat while the eccentricity grows.
+    George and Liu's iteration: from the current node, take a least-degree node (the least
+    index among ties) of the last level of its breadth-first level structure; repeat while
+    the eccentricity grows.
     """
-    degree = np.diff(graph.indptr)
-    node, levels = start, _levels(graph, start)
-    while True:
-        last = np.flatnonzero(levels == levels.max())
-        candidate = int(last[np.argmin(degree[last])])
-        candidate_levels = _levels(graph, candidate)
-        if candidate_levels.max() <= levels.max():
-            return node
-        node, levels = candidate, candidate_levels
+    return int(peripheral_node(*_csr_arrays(graph), start))
 
 
 def reverse_cuthill_mckee(graph: sp.csr_matrix) -> np.ndarray:
@@ -69,28 +70,22 @@ def reverse_cuthill_mckee(graph: sp.csr_matrix) -> np.ndarray:
 
     ``graph`` must come from :func:`adjacency`, whose neighbour lists are sorted by degree:
     breadth-first order over them is then the Cuthill–McKee order. Components follow each
-    other in order of their least node index.
+    other in order of their least node index; a component of one or two nodes is taken in
+    index order.
     """
-    n_components, labels = connected_components(graph, directed=False)
-    degree = np.diff(graph.indptr)
-    parts = []
-    for c in range(n_components):
-        members = np.flatnonzero(labels == c)
-        if members.size <= 2:
-            parts.append(members)
-            continue
-        start = int(members[np.argmin(degree[members])])
-        root = pseudo_peripheral_node(graph, start)
-        parts.append(breadth_first_order(graph, root, directed=False, return_predecessors=False))
-    order = np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
-    return order[::-1].astype(np.int64)
+    return cuthill_mckee(*_csr_arrays(graph))[::-1].copy()
+
+
+def _rcm(n: int, edges: np.ndarray) -> np.ndarray:
+    """:func:`reverse_cuthill_mckee` of :func:`adjacency` without building the sparse matrix."""
+    return cuthill_mckee(*_neighbour_lists(n, edges))[::-1].copy()
 
 
 def rcm_order(n: int, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
     """Return the reverse Cuthill–McKee order (from pseudo-peripheral nodes) of the graph with
     edges ``(rows[i], cols[i])``; diagonal entries are ignored."""
     edges = np.column_stack([rows, cols])
-    return reverse_cuthill_mckee(adjacency(n, edges[edges[:, 0] != edges[:, 1]]))
+    return _rcm(n, edges[edges[:, 0] != edges[:, 1]])
 
 
 def zigzag_order(n: int) -> np.ndarray:
@@ -138,14 +133,14 @@ def bordered_order(n: int, edges: np.ndarray) -> BorderedOrder:
     degree = np.bincount(edges.ravel(), minlength=n)
     hubs = np.flatnonzero(degree > max(MIN_HUB_DEGREE, np.sqrt(n) / 2))
     if hubs.size == 0:
-        return BorderedOrder(reverse_cuthill_mckee(adjacency(n, edges)), np.zeros(0, np.int64))
+        return BorderedOrder(_rcm(n, edges), np.zeros(0, np.int64))
     hubs = hubs[np.argsort(-degree[hubs], kind="stable")][:MAX_BORDER]
     hubs = np.sort(hubs)
     is_hub = np.zeros(n, dtype=bool)
     is_hub[hubs] = True
     on_hub = is_hub[edges]
     inner = edges[~on_hub.any(axis=1)]
-    band = reverse_cuthill_mckee(adjacency(n, inner))
+    band = _rcm(n, inner)
     band = band[~is_hub[band]]
     plain = _with_hubs_back(band, hubs, edges[on_hub.any(axis=1)], n)
     b0, b, h = bandwidth(plain, edges), bandwidth(band, inner), hubs.size
