@@ -104,13 +104,22 @@ def run_all(problems, settings, seeds: int) -> pd.DataFrame:
         else set()
     )
     for name in problems:
+        todo = {
+            (setting, share, seed)
+            for setting in settings
+            for share in SHARES
+            for seed in range(1, seeds + 1)
+            if (name, setting, share, seed) not in have
+        }
+        if not todo:  # its enumeration need not even be stored any more
+            continue
         enum = load(name)
         for setting in settings:
             for share in SHARES:
                 rows = [
                     one_run(enum, setting, share, seed)
                     for seed in range(1, seeds + 1)
-                    if (name, setting, share, seed) not in have
+                    if (setting, share, seed) in todo
                 ]
                 if rows:
                     pd.DataFrame(rows).to_csv(
