@@ -170,3 +170,26 @@ def cuthill_mckee(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
                 level[order[i]] = -1
         filled += size
     return order
+
+
+@njit(cache=True)
+def component_labels(n: int, edges: np.ndarray) -> np.ndarray:
+    """Label (n,) of each vertex's connected component under the undirected ``edges`` (m, 2):
+    the least vertex of the component (union–find, each root the least vertex of its set)."""
+    parent = np.arange(n)
+    for e in range(edges.shape[0]):
+        a, b = edges[e, 0], edges[e, 1]
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        while parent[b] != b:
+            parent[b] = parent[parent[b]]
+            b = parent[b]
+        if a < b:
+            parent[b] = a
+        elif b < a:
+            parent[a] = b
+    for v in range(n):
+        # parents are less than their children, so a vertex's parent already holds its root
+        parent[v] = parent[parent[v]]
+    return parent

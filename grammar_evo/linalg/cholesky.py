@@ -27,6 +27,7 @@ second line, for singular systems that no graph shows (a frame free to spin abou
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.linalg.lapack import dpbtrf, dpbtrs, dpotrf, dtbtrs, dtrtrs
@@ -88,6 +89,11 @@ class BandedCholesky:
     def n_border(self) -> int:
         return self.border.shape[0]
 
+    @cached_property
+    def _scale_in_order(self) -> np.ndarray:
+        # (scale * rhs)[order] as rhs[order] * scale[order]: the same products, one gather less
+        return self.scale[self.order][:, None]
+
     def half_solve(self, rhs: np.ndarray, groups: int = 8) -> np.ndarray:
         """Return ``Z = R⁻ᵀ P S rhs`` for a block (n, k), so that ``ZᵀZ = rhsᵀ A⁻¹ rhs``: the
         Schur complement of a coupling block at half the cost of :meth:`solve`.
@@ -97,12 +103,21 @@ class BandedCholesky:
         falls, each batch over the trailing rows only: a sparse coupling block, whose columns
         start all along the band, costs about half as much.
         """
-        scaled = (self.scale[:, None] * np.asarray(rhs, dtype=float))[self.order]
+        scaled = np.asarray(rhs, dtype=float)[self.order] * self._scale_in_order
         nb = self.factor.shape[1]
         z = scaled[:nb]
         if nb and z.shape[1] and (z[0] != 0).all():
             # every column starts at the top (a dense right-hand side): one solve, unbatched
             z, _ = dtbtrs(self.factor, z, uplo="U", trans="T")
+        elif nb and z.shape[1] == 1:
+            # (one column is one batch: no sort)
+            nonzero = np.flatnonzero(z[:, 0])
+            z = np.zeros_like(z)
+            if nonzero.size:
+                start = int(nonzero[0])
+                z[start:], _ = dtbtrs(
+                    self.factor[:, start:], scaled[start:nb], uplo="U", trans="T", overwrite_b=1
+                )
         elif nb and z.shape[1]:
             nonzero = z != 0
             first = np.where(nonzero.any(axis=0), nonzero.argmax(axis=0), nb)
@@ -144,7 +159,7 @@ class BandedCholesky:
         """Return the solution of ``A x = rhs`` for a vector (n,) or a block (n, k)."""
         rhs = np.asarray(rhs, dtype=float)
         block = rhs.reshape(rhs.shape[0], -1)
-        scaled = (self.scale[:, None] * block)[self.order]
+        scaled = block[self.order] * self._scale_in_order
         if self.n_border == 0:
             y, _ = dpbtrs(self.factor, scaled, lower=0, overwrite_b=1)
         else:

@@ -11,8 +11,8 @@ keep the pivot tolerance as a second line.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
+
+from grammar_evo.linalg._kernels import component_labels
 
 
 def unheld_part(n: int, edges: np.ndarray, held: np.ndarray) -> np.ndarray:
@@ -38,17 +38,8 @@ def unheld_part(n: int, edges: np.ndarray, held: np.ndarray) -> np.ndarray:
     if edges.size and (edges.min() < 0 or edges.max() >= n):
         bad = np.flatnonzero(((edges < 0) | (edges >= n)).any(axis=1))[0]
         raise ValueError(f"edge {bad} {edges[bad].tolist()} names a vertex outside 0..{n - 1}")
-    # both directions of every edge once, as a canonical CSR built here: on a symmetric graph
-    # the strongly connected components are the connected ones, and scipy finds them without
-    # converting and transposing the graph (2x faster on a 529-vertex mesh); its strong search
-    # never returns on a repeated entry, hence the deduplication
-    key = np.sort(np.concatenate([edges[:, 0] * n + edges[:, 1], edges[:, 1] * n + edges[:, 0]]))
-    key = key[np.concatenate([[True], key[1:] != key[:-1]])] if key.size else key
-    indptr = np.zeros(n + 1, dtype=np.int32)
-    np.cumsum(np.bincount(key // n, minlength=n), out=indptr[1:])
-    graph = sp.csr_matrix((np.ones(key.size), (key % n).astype(np.int32), indptr), shape=(n, n))
-    n_parts, label = connected_components(graph, directed=True, connection="strong")
-    anchored = np.zeros(n_parts, dtype=bool)
+    label = component_labels(n, np.ascontiguousarray(edges))
+    anchored = np.zeros(n, dtype=bool)
     anchored[label[held]] = True
     loose = np.flatnonzero(~anchored[label])
     if loose.size == 0:
