@@ -350,3 +350,121 @@ def anderson_mix(z, g, last_f, last_g, df, dg, gram, count, head):
         if not np.isfinite(mixed[k]):
             return f, np.empty(0), count, head
     return f, mixed, count, head
+
+
+@njit(cache=True)
+def _wrap(s, length):
+    """``s`` modulo ``length`` as ``numpy.mod`` rounds it (the sign of ``length``)."""
+    mod = np.fmod(s, length)
+    if mod == 0.0:
+        return 0.0
+    if (mod < 0.0) != (length < 0.0):
+        mod += length
+    return mod
+
+
+@njit(cache=True)
+def _after(xp, x):
+    """``numpy.searchsorted(xp, x, side="right")`` for one ``x``."""
+    lo, hi = 0, xp.size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if x < xp[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+@njit(cache=True)
+def _interp(x, xp, fp):
+    """``numpy.interp(x, xp, fp)`` for one ``x`` in ``[xp[0], xp[-1]]``, by its arithmetic."""
+    last = xp.size - 1
+    if x >= xp[last]:
+        return fp[last]
+    j = _after(xp, x) - 1
+    if j < 0:
+        return fp[0]
+    if xp[j] == x:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    out = slope * (x - xp[j]) + fp[j]
+    if np.isnan(out):
+        out = slope * (x - xp[j + 1]) + fp[j + 1]
+        if np.isnan(out) and fp[j] == fp[j + 1]:
+            out = fp[j]
+    return out
+
+
+@njit(cache=True)
+def ellipse_points(s, length, lengths, angles, axes, centre, tangents):
+    """Points (n, 2) of the ellipse with semi-axes ``axes`` about ``centre`` at arc-length
+    parameters ``s`` (the angle interpolated in the table ``lengths`` -> ``angles``), or with
+    ``tangents`` its unit tangents there."""
+    out = np.empty((s.size, 2))
+    a, b = axes[0], axes[1]
+    for i in range(s.size):
+        t = _interp(_wrap(s[i], length), lengths, angles)
+        if tangents:
+            dx, dy = -a * np.sin(t), b * np.cos(t)
+            speed = np.hypot(dx, dy)
+            out[i, 0], out[i, 1] = dx / speed, dy / speed
+        else:
+            out[i, 0], out[i, 1] = centre[0] + a * np.cos(t), centre[1] + b * np.sin(t)
+    return out
+
+
+@njit(cache=True)
+def polygon_points(s, lengths, xy, unit, tangents):
+    """Points (n, 2) of the closed polyline through ``xy`` (its start repeated at the end) at
+    arc-length parameters ``s`` (``lengths`` at its points), or with ``tangents`` the unit
+    direction ``unit`` of the side each lies on (the outgoing one at a corner)."""
+    out = np.empty((s.size, 2))
+    length = lengths[lengths.size - 1]
+    for i in range(s.size):
+        x = _wrap(s[i], length)
+        if tangents:
+            j = min(max(_after(lengths, x) - 1, 0), unit.shape[0] - 1)
+            out[i, 0], out[i, 1] = unit[j, 0], unit[j, 1]
+        else:
+            out[i, 0] = _interp(x, lengths, xy[:, 0])
+            out[i, 1] = _interp(x, lengths, xy[:, 1])
+    return out
+
+
+@njit(cache=True)
+def patch_heights(xy, origin, size, power, du, slopes):
+    """Heights (n,) of the power-basis patch ``Σ power[k, l] u^k v^l`` over plan points
+    ``xy`` (n, 2), clamped to the patch rectangle (``origin``, ``size``); with ``slopes``
+    (n, 2) (else (0, 2)) also filled with ``(∂z/∂x, ∂z/∂y)``, ``du = ∂power/∂u``."""
+    m, n = power.shape
+    height = np.empty(xy.shape[0])
+    along = np.empty(n)  # the polynomial in v at this u
+    for p in range(xy.shape[0]):
+        u = min(max((xy[p, 0] - origin[0]) / size[0], 0.0), 1.0)
+        v = min(max((xy[p, 1] - origin[1]) / size[1], 0.0), 1.0)
+        for ll in range(n):
+            acc, uk = 0.0, 1.0
+            for k in range(m):
+                acc += power[k, ll] * uk
+                uk *= u
+            along[ll] = acc
+        z, vl = 0.0, 1.0
+        for ll in range(n):
+            z += along[ll] * vl
+            vl *= v
+        height[p] = z
+        if slopes.shape[0]:
+            dx, dy, vl, vd = 0.0, 0.0, 1.0, 1.0
+            for ll in range(n):
+                acc, uk = 0.0, 1.0
+                for k in range(m - 1):
+                    acc += du[k, ll] * uk
+                    uk *= u
+                dx += acc * vl
+                if ll:
+                    dy += along[ll] * (vd * ll)
+                    vd *= v
+                vl *= v
+            slopes[p, 0], slopes[p, 1] = dx / size[0], dy / size[1]
+    return height

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from grammar_evo.errors import ConfigError
+from grammar_evo.geometry import _relax_kernels as kernels
 
 _ELLIPSE_SAMPLES = 4096
 
@@ -81,20 +82,23 @@ class Ellipse(BoundaryCurve):
     def length(self) -> float:
         return float(self._lengths[-1])
 
-    def _angle(self, s: np.ndarray) -> np.ndarray:
-        return np.interp(np.mod(s, self.length), self._lengths, self._angles)
-
     def point(self, s: np.ndarray) -> np.ndarray:
-        t = self._angle(s)
-        return np.column_stack(
-            [self.centre[0] + self.a * np.cos(t), self.centre[1] + self.b * np.sin(t)]
-        )
+        return self._points(s, False)
 
     def tangent(self, s: np.ndarray) -> np.ndarray:
-        t = self._angle(s)
-        dx, dy = -self.a * np.sin(t), self.b * np.cos(t)
-        speed = np.hypot(dx, dy)
-        return np.column_stack([dx / speed, dy / speed])
+        return self._points(s, True)
+
+    def _points(self, s: np.ndarray, tangents: bool) -> np.ndarray:
+        # compiled: the numpy version's dozen calls cost more than the points at these sizes
+        return kernels.ellipse_points(
+            np.ascontiguousarray(s, dtype=float).reshape(-1),
+            self.length,
+            self._lengths,
+            self._angles,
+            np.array([self.a, self.b], dtype=float),
+            np.array(self.centre, dtype=float),
+            tangents,
+        )
 
     def project(self, xy: np.ndarray) -> np.ndarray:
         p = np.asarray(xy, dtype=float).reshape(-1, 2) - self.centre
@@ -184,18 +188,19 @@ class Polygon(BoundaryCurve):
         return self._corners
 
     def point(self, s: np.ndarray) -> np.ndarray:
-        s = np.mod(s, self.length)
-        return np.column_stack(
-            [
-                np.interp(s, self._lengths, self._xy[:, 0]),
-                np.interp(s, self._lengths, self._xy[:, 1]),
-            ]
-        )
+        return self._points(s, False)
 
     def tangent(self, s: np.ndarray) -> np.ndarray:
-        s = np.mod(s, self.length)
-        i = np.searchsorted(self._lengths, s, side="right") - 1
-        return self._unit[np.clip(i, 0, len(self._unit) - 1)]
+        return self._points(s, True)
+
+    def _points(self, s: np.ndarray, tangents: bool) -> np.ndarray:
+        return kernels.polygon_points(
+            np.ascontiguousarray(s, dtype=float).reshape(-1),
+            self._lengths,
+            self._xy,
+            self._unit,
+            tangents,
+        )
 
     def project(self, xy: np.ndarray) -> np.ndarray:
         p = np.asarray(xy, dtype=float).reshape(-1, 2)

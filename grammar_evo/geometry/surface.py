@@ -21,6 +21,7 @@ from math import comb
 import numpy as np
 
 from grammar_evo.errors import ConfigError, GeometryError
+from grammar_evo.geometry import _relax_kernels as kernels
 from grammar_evo.geometry.dense import DenseMesh
 
 
@@ -42,6 +43,8 @@ class BezierPatch:
     _net: np.ndarray = field(init=False, repr=False, compare=False)
     _power: np.ndarray = field(init=False, repr=False, compare=False)
     _du: np.ndarray = field(init=False, repr=False, compare=False)
+    _origin: np.ndarray = field(init=False, repr=False, compare=False)
+    _size: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         net = np.array(self.control_z, dtype=float)
@@ -61,6 +64,8 @@ class BezierPatch:
         power = _to_power(net.shape[0] - 1).T @ net @ _to_power(net.shape[1] - 1)
         object.__setattr__(self, "_power", power)
         object.__setattr__(self, "_du", np.arange(1.0, power.shape[0])[:, None] * power[1:])
+        object.__setattr__(self, "_origin", np.array(self.origin))
+        object.__setattr__(self, "_size", np.array(self.size))
 
     def parameters(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Parameters ``(u, v)`` in [0, 1] of plan points (n, 2)."""
@@ -90,12 +95,7 @@ class BezierPatch:
             raise GeometryError(
                 f"plan point {i} {np.asarray(xy)[i].tolist()} lies outside the surface patch"
             )
-        u, v = np.clip(u, 0.0, 1.0), np.clip(v, 0.0, 1.0)
-        return np.einsum(
-            "jk,jk->k",
-            self._power.T @ _powers(u, self._power.shape[0]),
-            _powers(v, self._power.shape[1]),
-        )
+        return self._heights(xy, _NO_SLOPES)
 
     def slopes(self, xy: np.ndarray) -> np.ndarray:
         """Slopes ``(∂z/∂x, ∂z/∂y)`` (n, 2) at plan points (n, 2) (clamped to the patch).
@@ -112,24 +112,28 @@ class BezierPatch:
     def height_and_slopes(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Heights (n,) and slopes (n, 2) at plan points (n, 2) clamped to the patch, from
         one evaluation of the basis (the relaxation needs both at every step)."""
-        u, v = self.parameters(xy)
-        u, v = np.clip(u, 0.0, 1.0), np.clip(v, 0.0, 1.0)
-        power = self._power
-        m, n = power.shape
-        # bases as rows (degree + 1, k): whole-row products are the fast ones here
-        pu, pv = _powers(u, m), _powers(v, n)
-        along_v = power.T @ pu  # (n, k): the polynomial in v at each u
-        height = np.einsum("jk,jk->k", along_v, pv)
-        slopes = np.empty((len(u), 2))
-        slopes[:, 0] = np.einsum("jk,jk->k", (self._du.T @ pu[: m - 1]), pv)
-        slopes[:, 1] = np.einsum("jk,jk->k", along_v[1:], pv[: n - 1] * np.arange(1.0, n)[:, None])
-        slopes /= self.size
-        return height, slopes
+        slopes = np.empty((len(xy), 2))
+        return self._heights(xy, slopes), slopes
+
+    def _heights(self, xy: np.ndarray, slopes: np.ndarray) -> np.ndarray:
+        # compiled, point by point: the numpy version's small products and temporaries cost
+        # more than the arithmetic at a few hundred points
+        return kernels.patch_heights(
+            np.ascontiguousarray(xy, dtype=float).reshape(-1, 2),
+            self._origin,
+            self._size,
+            self._power,
+            self._du,
+            slopes,
+        )
 
     def lift(self, mesh: DenseMesh) -> DenseMesh:
         """Return ``mesh`` with each vertex raised to the surface above its plan position."""
         xy = mesh.vertices[:, :2]
         return mesh.with_vertices(np.column_stack([xy, self.height(xy)]))
+
+
+_NO_SLOPES = np.zeros((0, 2))
 
 
 def _to_power(degree: int) -> np.ndarray:
@@ -139,15 +143,6 @@ def _to_power(degree: int) -> np.ndarray:
     for i in range(degree + 1):
         for k in range(i, degree + 1):
             out[i, k] = comb(degree, i) * comb(degree - i, k - i) * (-1.0) ** (k - i)
-    return out
-
-
-def _powers(t: np.ndarray, count: int) -> np.ndarray:
-    """The powers ``t^0 .. t^(count - 1)`` as rows (count, n) of parameters ``t`` (n,)."""
-    out = np.empty((count, len(t)))
-    out[0] = 1.0
-    for j in range(1, count):
-        np.multiply(out[j - 1], t, out=out[j])
     return out
 
 
