@@ -22,23 +22,21 @@ def areas_and_gradient(points, corners, inv_corners, quad, slopes, area, gradien
     ``slopes`` (n, 2) times its height part where ``slopes`` has n rows (else it has none).
 
     ``corners`` (4, F) are the face corners, a triangle's last repeated (``quad`` 0 there);
-    the sums run over the corners in the order of numpy's ``bincount`` over ``corners``
-    flattened, so that they round as it does.
+    each term is the numpy version's, ``(x_v - c_f) A_f`` with ``c_f = (x_0 + x_1 + x_2 +
+    q x_3) / k_f``, and the sums run over the corners in the order of numpy's ``bincount``
+    over ``corners`` flattened, so that the results are bit for bit the same.
     """
     dims = points.shape[1]
     n_faces = corners.shape[1]
     total = 0.0
     for f in range(n_faces):
         c0, c1, c2, c3 = corners[0, f], corners[1, f], corners[2, f], corners[3, f]
+        d1x, d1y = points[c2, 0] - points[c0, 0], points[c2, 1] - points[c0, 1]
+        d2x, d2y = points[c3, 0] - points[c1, 0], points[c3, 1] - points[c1, 1]
         if dims == 2:
-            d1x, d1y = points[c2, 0] - points[c0, 0], points[c2, 1] - points[c0, 1]
-            d2x, d2y = points[c3, 0] - points[c1, 0], points[c3, 1] - points[c1, 1]
             a = 0.5 * abs(d1x * d2y - d1y * d2x)
         else:
-            d1x, d1y = points[c2, 0] - points[c0, 0], points[c2, 1] - points[c0, 1]
-            d1z = points[c2, 2] - points[c0, 2]
-            d2x, d2y = points[c3, 0] - points[c1, 0], points[c3, 1] - points[c1, 1]
-            d2z = points[c3, 2] - points[c1, 2]
+            d1z, d2z = points[c2, 2] - points[c0, 2], points[c3, 2] - points[c1, 2]
             ax = d1y * d2z - d1z * d2y
             ay = d1z * d2x - d1x * d2z
             az = d1x * d2y - d1y * d2x
@@ -46,26 +44,29 @@ def areas_and_gradient(points, corners, inv_corners, quad, slopes, area, gradien
         area[f] = a
         total += a
     floor = 1e-12 * (total / n_faces) if n_faces else 0.0
+    # the terms of each face and corner, then their sums in bincount's order
+    parts = np.empty((4, n_faces, dims))
     for f in range(n_faces):
         if area[f] < floor:  # NaN stays NaN, as under np.maximum
             area[f] = floor
-    height = np.zeros(points.shape[0])
+        q, a, w = quad[f], area[f], inv_corners[f]
+        c0, c1, c2, c3 = corners[0, f], corners[1, f], corners[2, f], corners[3, f]
+        for k in range(dims):
+            last = points[c3, k] * q
+            centre = (points[c0, k] + points[c1, k] + points[c2, k] + last) * w
+            parts[0, f, k] = (points[c0, k] - centre) * a
+            parts[1, f, k] = (points[c1, k] - centre) * a
+            parts[2, f, k] = (points[c2, k] - centre) * a
+            parts[3, f, k] = (last - centre * q) * a
     gradient[:] = 0.0
-    # corner by corner over all faces (each coordinate's sums in bincount's order)
+    height = np.zeros(points.shape[0])
     for j in range(4):
         for f in range(n_faces):
-            q, a, v = quad[f], area[f], corners[j, f]
-            for k in range(dims):
-                last = points[corners[3, f], k] * q
-                centre = (
-                    points[corners[0, f], k] + points[corners[1, f], k] + points[corners[2, f], k]
-                ) + last
-                centre = centre * inv_corners[f]
-                part = points[v, k] - centre if j < 3 else last - centre * q
-                if k < 2:
-                    gradient[v, k] += part * a
-                else:
-                    height[v] += part * a
+            v = corners[j, f]
+            gradient[v, 0] += parts[j, f, 0]
+            gradient[v, 1] += parts[j, f, 1]
+            if dims == 3:
+                height[v] += parts[j, f, 2]
     if dims == 3 and slopes.shape[0] == points.shape[0]:
         for v in range(points.shape[0]):
             gradient[v, 0] += slopes[v, 0] * height[v]
