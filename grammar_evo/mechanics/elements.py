@@ -48,8 +48,48 @@ def local_axes(start: np.ndarray, end: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return length, np.stack([x, y, z], axis=1)
 
 
-def _fill_symmetric(values: dict[tuple[int, int], np.ndarray], m: int) -> np.ndarray:
-    k = np.zeros((m, 12, 12))
+TERM_NAMES = ("axial", "torsion", "xy12", "xy6", "xy4", "xy2", "xz12", "xz6", "xz4", "xz2")
+"""The ten distinct entries of a local beam matrix (see :func:`element_matrices`)."""
+
+
+def element_matrices(terms: np.ndarray) -> np.ndarray:
+    """Local 12 × 12 beam matrices, shape (m, 12, 12), from their ten terms (m, 10).
+
+    The terms ``(a, t, z12, z6, z4, z2, y12, y6, y4, y2)`` (:data:`TERM_NAMES`) are the axial
+    ``±a`` and torsional ``±t`` couplings and the four bending terms of the local x-y plane
+    (uy with rz) and of the x-z plane (uz with ry, opposite sign coupling); the elastic and the
+    geometric stiffness share this pattern.
+    """
+    a, t, z12, z6, z4, z2, y12, y6, y4, y2 = np.moveaxis(np.asarray(terms, dtype=float), 1, 0)
+    values = {
+        (0, 0): a,
+        (6, 6): a,
+        (0, 6): -a,
+        (3, 3): t,
+        (9, 9): t,
+        (3, 9): -t,
+        (1, 1): z12,
+        (7, 7): z12,
+        (1, 7): -z12,
+        (1, 5): z6,
+        (1, 11): z6,
+        (5, 7): -z6,
+        (7, 11): -z6,
+        (5, 5): z4,
+        (11, 11): z4,
+        (5, 11): z2,
+        (2, 2): y12,
+        (8, 8): y12,
+        (2, 8): -y12,
+        (2, 4): -y6,
+        (2, 10): -y6,
+        (4, 8): y6,
+        (8, 10): y6,
+        (4, 4): y4,
+        (10, 10): y4,
+        (4, 10): y2,
+    }
+    k = np.zeros((a.shape[0], 12, 12))
     for (i, j), v in values.items():
         k[:, i, j] = v
         k[:, j, i] = v
@@ -62,6 +102,26 @@ def _bending(
     """The four bending stiffness terms of one plane, with shear parameter ``phi`` (0: none)."""
     c = EI / (1.0 + phi)
     return 12 * c / L**3, 6 * c / L**2, (4 + phi) * c / L, (2 - phi) * c / L
+
+
+def stiffness_terms(
+    E: np.ndarray,
+    G: np.ndarray,
+    A: np.ndarray,
+    Iy: np.ndarray,
+    Iz: np.ndarray,
+    J: np.ndarray,
+    length: np.ndarray,
+    Asy: np.ndarray | None = None,
+    Asz: np.ndarray | None = None,
+) -> np.ndarray:
+    """The terms (m, 10) of :func:`local_stiffness` (see :func:`element_matrices`)."""
+    L = length
+    phi_y = 0.0 if Asy is None else 12 * E * Iz / (G * Asy * L**2)
+    phi_z = 0.0 if Asz is None else 12 * E * Iy / (G * Asz * L**2)
+    return np.column_stack(
+        [E * A / L, G * J / L, *_bending(E * Iz, L, phi_y), *_bending(E * Iy, L, phi_z)]
+    )
 
 
 def local_stiffness(
@@ -82,43 +142,17 @@ def local_stiffness(
     the exact stiffness of a prismatic beam with shear deformation, through the shear
     parameters ``Φy = 12 E Iz / (G Asy L²)`` and ``Φz = 12 E Iy / (G Asz L²)``.
     """
+    return element_matrices(stiffness_terms(E, G, A, Iy, Iz, J, length, Asy, Asz))
+
+
+def geometric_terms(
+    A: np.ndarray, Iy: np.ndarray, Iz: np.ndarray, length: np.ndarray
+) -> np.ndarray:
+    """The terms (m, 10) of :func:`local_geometric_stiffness` (see :func:`element_matrices`)."""
     L = length
-    ea, gj = E * A / L, G * J / L
-    phi_y = 0.0 if Asy is None else 12 * E * Iz / (G * Asy * L**2)
-    phi_z = 0.0 if Asz is None else 12 * E * Iy / (G * Asz * L**2)
-    z12, z6, z4, z2 = _bending(E * Iz, L, phi_y)
-    y12, y6, y4, y2 = _bending(E * Iy, L, phi_z)
-    values = {
-        (0, 0): ea,
-        (6, 6): ea,
-        (0, 6): -ea,
-        (3, 3): gj,
-        (9, 9): gj,
-        (3, 9): -gj,
-        # bending in the local x-y plane: uy with rz
-        (1, 1): z12,
-        (7, 7): z12,
-        (1, 7): -z12,
-        (1, 5): z6,
-        (1, 11): z6,
-        (5, 7): -z6,
-        (7, 11): -z6,
-        (5, 5): z4,
-        (11, 11): z4,
-        (5, 11): z2,
-        # bending in the local x-z plane: uz with ry (opposite sign coupling)
-        (2, 2): y12,
-        (8, 8): y12,
-        (2, 8): -y12,
-        (2, 4): -y6,
-        (2, 10): -y6,
-        (4, 8): y6,
-        (8, 10): y6,
-        (4, 4): y4,
-        (10, 10): y4,
-        (4, 10): y2,
-    }
-    return _fill_symmetric(values, L.shape[0])
+    inv = 1.0 / L
+    bending = [1.2 * inv, 0.1 * np.ones_like(L), 2.0 * L / 15.0, -L / 30.0]
+    return np.column_stack([inv, (Iy + Iz) / A * inv, *bending, *bending])
 
 
 def local_geometric_stiffness(
@@ -130,39 +164,7 @@ def local_geometric_stiffness(
     analysis uses: the cubic-Hermite bending terms ``N/L·[6/5, L/10, 2L²/15, −L²/30]`` in both
     planes, an axial term ``N/L·[1, −1]`` and a torsional term ``N/L·(Iy + Iz)/A·[1, −1]``.
     """
-    L = length
-    inv = 1.0 / L
-    a, b, c, d = 1.2 * inv, 0.1 * np.ones_like(L), 2.0 * L / 15.0, -L / 30.0
-    tor = (Iy + Iz) / A * inv
-    values = {
-        (0, 0): inv,
-        (6, 6): inv,
-        (0, 6): -inv,
-        (3, 3): tor,
-        (9, 9): tor,
-        (3, 9): -tor,
-        (1, 1): a,
-        (7, 7): a,
-        (1, 7): -a,
-        (1, 5): b,
-        (1, 11): b,
-        (5, 7): -b,
-        (7, 11): -b,
-        (5, 5): c,
-        (11, 11): c,
-        (5, 11): d,
-        (2, 2): a,
-        (8, 8): a,
-        (2, 8): -a,
-        (2, 4): -b,
-        (2, 10): -b,
-        (4, 8): b,
-        (8, 10): b,
-        (4, 4): c,
-        (10, 10): c,
-        (4, 10): d,
-    }
-    return _fill_symmetric(values, L.shape[0])
+    return element_matrices(geometric_terms(A, Iy, Iz, length))
 
 
 def to_global(k_local: np.ndarray, rotation: np.ndarray) -> np.ndarray:

@@ -18,9 +18,10 @@ from grammar_evo.linalg.connectivity import unheld_part
 from grammar_evo.linalg.node_blocks import factorise_node_blocks
 from grammar_evo.linalg.ordering import BorderedOrder, bordered_order
 from grammar_evo.mechanics.elements import (
+    element_matrices,
+    geometric_terms,
     local_axes,
-    local_geometric_stiffness,
-    local_stiffness,
+    stiffness_terms,
     to_global,
 )
 from grammar_evo.mechanics.model import (
@@ -66,6 +67,9 @@ class Assembly:
         Reduced DOF indices of each element, −1 where the DOF is fixed.
     element_stiffness : ndarray, shape (m, 12, 12)
         Elastic stiffness of each element in global axes.
+    stiffness_terms : ndarray, shape (m, 10)
+        The terms of each element's local elastic stiffness
+        (:func:`grammar_evo.mechanics.elements.stiffness_terms`).
     lengths : ndarray, shape (m,)
     rotations : ndarray, shape (m, 3, 3)
         Local axes, see :func:`grammar_evo.mechanics.elements.local_axes`.
@@ -76,6 +80,7 @@ class Assembly:
     element_dofs: np.ndarray
     element_reduced: np.ndarray
     element_stiffness: np.ndarray
+    stiffness_terms: np.ndarray
     lengths: np.ndarray
     rotations: np.ndarray
 
@@ -105,7 +110,7 @@ def assemble(model: FrameModel) -> Assembly:
     m = model.n_elements
     start, end = model.nodes[model.elements[:, 0]], model.nodes[model.elements[:, 1]]
     lengths, rotations = local_axes(start, end)
-    k_local = local_stiffness(
+    terms = stiffness_terms(
         model.E, model.G, model.A, model.Iy, model.Iz, model.J, lengths, model.Asy, model.Asz
     )
     dofs = (6 * model.elements[:, :, None] + np.arange(6)).reshape(m, 12)
@@ -116,7 +121,8 @@ def assemble(model: FrameModel) -> Assembly:
         free=free,
         element_dofs=dofs,
         element_reduced=reduced[dofs],
-        element_stiffness=to_global(k_local, rotations),
+        element_stiffness=to_global(element_matrices(terms), rotations),
+        stiffness_terms=terms,
         lengths=lengths,
         rotations=rotations,
     )
@@ -258,16 +264,13 @@ def _operators(assembly: Assembly, second_order: bool) -> ElementOperators:
     model = assembly.model
     geometric = None
     if second_order:
-        geometric = to_global(
-            local_geometric_stiffness(model.A, model.Iy, model.Iz, assembly.lengths),
-            assembly.rotations,
-        )
+        geometric = geometric_terms(model.A, model.Iy, model.Iz, assembly.lengths)
     return ElementOperators(
         assembly.element_reduced,
         assembly.n_free,
-        assembly.element_stiffness,
+        assembly.rotations,
+        assembly.stiffness_terms,
         geometric,
-        assembly.rotations[:, 0, :],
         assembly.lengths,
         model.E * model.A,
     )

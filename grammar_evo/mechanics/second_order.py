@@ -42,11 +42,19 @@ class HalfSolver(Protocol):
         """``K⁻¹ rhs`` from ``half = half_solve(rhs)``."""
 
 
-class ElementOperators:
-    """Products with stacked element matrices on blocks of reduced vectors (n_free, k).
+def _readonly_view(array: np.ndarray | None) -> np.ndarray | None:
+    if array is None:
+        return None
+    view = np.ascontiguousarray(array, dtype=float).view()
+    view.setflags(write=False)
+    return view
 
-    Element-side arrays are laid out (m, 12, k); the products with the element matrices and
-    their assembly are one compiled loop over the elements.
+
+class ElementOperators:
+    """Products with the element matrices on blocks of reduced vectors (n_free, k).
+
+    Element-side arrays are laid out (m, 12, k); each product is one compiled loop over the
+    elements, in local axes (:func:`grammar_evo.mechanics._frame_kernels.element_products`).
 
     Parameters
     ----------
@@ -54,12 +62,14 @@ class ElementOperators:
         Reduced DOF index of each element DOF, −1 where fixed.
     n_free : int
         Number of reduced DOFs.
-    stiffness : ndarray, shape (m, 12, 12)
-        Elastic element stiffness in global axes.
-    geometric : ndarray, shape (m, 12, 12) or None
-        Geometric element stiffness per unit axial force in global axes.
-    axis : ndarray, shape (m, 3)
-        Unit element axes (local x).
+    rotations : ndarray, shape (m, 3, 3)
+        Local axes (rows x, y, z), see :func:`grammar_evo.mechanics.elements.local_axes`.
+    stiffness : ndarray, shape (m, 10)
+        Terms of the local elastic stiffness
+        (:func:`grammar_evo.mechanics.elements.stiffness_terms`).
+    geometric : ndarray, shape (m, 10) or None
+        Terms of the local geometric stiffness per unit axial force
+        (:func:`grammar_evo.mechanics.elements.geometric_terms`).
     lengths, axial_rigidity : ndarray, shape (m,)
         Lengths and ``EA``.
     """
@@ -68,9 +78,9 @@ class ElementOperators:
         self,
         element_reduced: np.ndarray,
         n_free: int,
+        rotations: np.ndarray,
         stiffness: np.ndarray,
         geometric: np.ndarray | None,
-        axis: np.ndarray,
         lengths: np.ndarray,
         axial_rigidity: np.ndarray,
     ):
@@ -79,11 +89,13 @@ class ElementOperators:
         self.slots = np.ascontiguousarray(
             np.where(element_reduced >= 0, element_reduced, self.n_free), dtype=np.int64
         )
-        self.k = np.ascontiguousarray(stiffness, dtype=float)
-        self.g = None if geometric is None else np.ascontiguousarray(geometric, dtype=float)
+        # read-only views, so that the kernel sees one array type whatever the caller's flags
+        self.rotations, self.k, self.g = (
+            _readonly_view(a) for a in (rotations, stiffness, geometric)
+        )
         self._no_forces = np.zeros((len(lengths), 0))
         self.ea = axial_rigidity[:, None]
-        x = axis * (axial_rigidity / lengths)[:, None]
+        x = self.rotations[:, 0, :] * (axial_rigidity / lengths)[:, None]
         self.axial = np.zeros((len(lengths), 12, 1))
         self.axial[:, 0:3, 0] = -x
         self.axial[:, 6:9, 0] = x
@@ -97,10 +109,11 @@ class ElementOperators:
         geometric = forces is not None
         element_products(
             self.slots,
-            np.ascontiguousarray(local, dtype=float),
+            self.rotations,
             self.k,
-            self.g if geometric else self.k,
+            self.k if self.g is None else self.g,
             np.ascontiguousarray(forces, dtype=float) if geometric else self._no_forces,
+            np.ascontiguousarray(local, dtype=float),
             elastic,
             geometric,
             out,
