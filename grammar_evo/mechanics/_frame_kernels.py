@@ -115,3 +115,20 @@ def element_products(
                     out[slots[e, b + j], col] += (r[0, j] * f[b] + r[1, j] * f[b + 1]) + r[
                         2, j
                     ] * f[b + 2]
+
+
+@njit(cache=True)
+def bar_forces(
+    axial: np.ndarray, rigidity: np.ndarray, local: np.ndarray, geometric: bool, out: np.ndarray
+) -> None:
+    """Write the axial forces ``N = Σ_i axial[e, i] local[e, i, c]``, or with ``geometric``
+    ``N / (1 − N / EA)``, into ``out`` (m, c); ``rigidity`` is ``EA`` (m,)."""
+    m, d, n_cols = local.shape
+    for e in range(m):
+        for col in range(n_cols):
+            force = 0.0
+            for i in range(d):
+                force += axial[e, i] * local[e, i, col]
+            if geometric:
+                force = force / (1.0 - force / rigidity[e])
+            out[e, col] = force

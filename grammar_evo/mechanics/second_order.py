@@ -22,7 +22,7 @@ from typing import Protocol
 import numpy as np
 
 from grammar_evo.errors import AnalysisError
-from grammar_evo.mechanics._frame_kernels import element_products
+from grammar_evo.mechanics._frame_kernels import bar_forces, element_products
 
 FORCING = 0.1
 """Inner CG runs until its residual is this fraction of the residual after the last update."""
@@ -94,11 +94,11 @@ class ElementOperators:
             _readonly_view(a) for a in (rotations, stiffness, geometric)
         )
         self._no_forces = np.zeros((len(lengths), 0))
-        self.ea = axial_rigidity[:, None]
+        self.ea = _readonly_view(axial_rigidity)
         x = self.rotations[:, 0, :] * (axial_rigidity / lengths)[:, None]
-        self.axial = np.zeros((len(lengths), 12, 1))
-        self.axial[:, 0:3, 0] = -x
-        self.axial[:, 6:9, 0] = x
+        self.axial = np.zeros((len(lengths), 12))
+        self.axial[:, 0:3] = -x
+        self.axial[:, 6:9] = x
 
     def gather(self, u: np.ndarray) -> np.ndarray:
         """Element DOF values (m, 12, k) of reduced vectors u (n_free, k)."""
@@ -128,9 +128,8 @@ class ElementOperators:
         ``N = EA·ε/(1 − ε)``, which keeps a compressed column's force equal to its load
         instead of exceeding it by the factor ``1 + P/EA``.
         """
-        forces = np.sum(self.axial * local, axis=1)
-        if geometric:
-            forces = forces / (1.0 - forces / self.ea)
+        forces = np.empty((local.shape[0], local.shape[2]))
+        bar_forces(self.axial, self.ea, np.ascontiguousarray(local, dtype=float), geometric, forces)
         return forces
 
     def stiffness(self, u: np.ndarray) -> np.ndarray:
