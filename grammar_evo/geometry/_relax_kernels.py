@@ -469,3 +469,89 @@ def patch_heights(xy, origin, size, power, du, slopes):
                 vl *= v
             slopes[p, 0], slopes[p, 1] = dx / size[0], dy / size[1]
     return height
+
+
+@njit(cache=True)
+def ellipse_project(p, axes, samples, angles, lengths):
+    """Arc-length parameters of the points of the ellipse with semi-axes ``axes`` (about the
+    origin) closest to ``p`` (n, 2): Newton on the angle from the closest of the ``samples``
+    (k, 3: angle, ``a cos``, ``b sin``), all points stepping until every step is below 1e-13
+    (at most 30 steps), then the angle interpolated in the table ``angles`` -> ``lengths``."""
+    a, b = axes[0], axes[1]
+    n = p.shape[0]
+    t = np.empty(n)
+    for i in range(n):
+        best, where = np.inf, 0
+        for j in range(samples.shape[0]):
+            dx, dy = samples[j, 1] - p[i, 0], samples[j, 2] - p[i, 1]
+            dist = dx * dx + dy * dy
+            if dist < best:
+                best, where = dist, j
+        t[i] = samples[where, 0]
+    for _ in range(30):
+        settled = True
+        for i in range(n):
+            c, s = np.cos(t[i]), np.sin(t[i])
+            ex, ey = a * c - p[i, 0], b * s - p[i, 1]
+            # d/dt of |P(t) - p|² / 2 and its derivative
+            g = ex * (-a * s) + ey * (b * c)
+            h = (a * s) * (a * s) + (b * c) * (b * c) + ex * (-a * c) + ey * (-b * s)
+            step = g / h if h > 0 else 0.1 * np.sign(g)
+            t[i] = t[i] - min(max(step, -0.5), 0.5)
+            settled = settled and abs(step) < 1e-13
+        if settled:
+            break
+    out = np.empty(n)
+    for i in range(n):
+        out[i] = _interp(_wrap(t[i], 2 * np.pi), angles, lengths)
+    return out
+
+
+@njit(cache=True)
+def orientation_masks(xy, faces, is_triangle, tol):
+    """``(inverted, reflex)`` masks of the faces (F, 4) of plan points ``xy`` (n, 2) (see
+    :func:`grammar_evo.geometry.relax.orientation_defects`; reflex faces may be inverted)."""
+    n_faces = faces.shape[0]
+    area = np.empty(n_faces)
+    edge = np.empty((n_faces, 4))
+    cross = np.empty((n_faces, 4))
+    total_area, total_edge, n_edges = 0.0, 0.0, 0
+    for f in range(n_faces):
+        x0, x1, x2, x3 = (
+            xy[faces[f, 0], 0],
+            xy[faces[f, 1], 0],
+            xy[faces[f, 2], 0],
+            xy[faces[f, 3], 0],
+        )
+        y0, y1, y2, y3 = (
+            xy[faces[f, 0], 1],
+            xy[faces[f, 1], 1],
+            xy[faces[f, 2], 1],
+            xy[faces[f, 3], 1],
+        )
+        area[f] = 0.5 * ((x2 - x0) * (y3 - y1) - (y2 - y0) * (x3 - x1))
+        total_area += abs(area[f])
+        xs, ys = (x0, x1, x2, x3), (y0, y1, y2, y3)
+        for j in range(4):
+            nxt, prv = (j + 1) % 4, (j + 3) % 4
+            out_x, out_y = xs[nxt] - xs[j], ys[nxt] - ys[j]
+            in_x, in_y = xs[j] - xs[prv], ys[j] - ys[prv]
+            edge[f, j] = np.hypot(out_x, out_y)
+            cross[f, j] = in_x * out_y - in_y * out_x
+            # a triangle's padding edge (c, c) is no edge
+            if not (is_triangle[f] and j == 2) and np.isfinite(edge[f, j]):
+                total_edge += edge[f, j]
+                n_edges += 1
+    mean_edge = total_edge / n_edges if n_edges else 1.0
+    mean_area = total_area / n_faces if n_faces else 1.0
+    inverted = np.zeros(n_faces, dtype=np.bool_)
+    reflex = np.zeros(n_faces, dtype=np.bool_)
+    for f in range(n_faces):
+        bad = area[f] <= tol * mean_area
+        for j in range(4):
+            if not (is_triangle[f] and j == 2) and edge[f, j] <= tol * mean_edge:
+                bad = True
+            if cross[f, j] < -tol * (edge[f, (j + 3) % 4] * edge[f, j]):
+                reflex[f] = not is_triangle[f]
+        inverted[f] = bad
+    return inverted, reflex

@@ -59,6 +59,7 @@ class Ellipse(BoundaryCurve):
     centre: tuple[float, float] = (0.0, 0.0)
     _angles: np.ndarray = field(init=False, repr=False, compare=False)
     _lengths: np.ndarray = field(init=False, repr=False, compare=False)
+    _samples: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not (self.a > 0 and self.b > 0 and np.isfinite(self.a) and np.isfinite(self.b)):
@@ -77,6 +78,12 @@ class Ellipse(BoundaryCurve):
         )
         object.__setattr__(self, "_angles", angles)
         object.__setattr__(self, "_lengths", lengths)
+        samples = np.linspace(0.0, 2 * np.pi, 256, endpoint=False)
+        object.__setattr__(
+            self,
+            "_samples",
+            np.column_stack([samples, self.a * np.cos(samples), self.b * np.sin(samples)]),
+        )
 
     @property
     def length(self) -> float:
@@ -101,31 +108,13 @@ class Ellipse(BoundaryCurve):
         )
 
     def project(self, xy: np.ndarray) -> np.ndarray:
-        p = np.asarray(xy, dtype=float).reshape(-1, 2) - self.centre
-        a, b = self.a, self.b
         # Newton on the angle from the closest of 256 samples, so that it settles on the
         # nearest point and not on another stationary one (the farthest, for a point near
-        # the centre)
-        samples = np.linspace(0.0, 2 * np.pi, 256, endpoint=False)
-        dist = (a * np.cos(samples)[None] - p[:, :1]) ** 2 + (
-            b * np.sin(samples)[None] - p[:, 1:]
-        ) ** 2
-        t = samples[np.argmin(dist, axis=1)]
-        for _ in range(30):
-            c, s = np.cos(t), np.sin(t)
-            # d/dt of |P(t) - p|² / 2 and its derivative
-            g = (a * c - p[:, 0]) * (-a * s) + (b * s - p[:, 1]) * (b * c)
-            h = (
-                (a * s) ** 2
-                + (b * c) ** 2
-                + (a * c - p[:, 0]) * (-a * c)
-                + (b * s - p[:, 1]) * (-b * s)
-            )
-            step = np.where(h > 0, g / np.where(h > 0, h, 1.0), 0.1 * np.sign(g))
-            t = t - np.clip(step, -0.5, 0.5)
-            if np.max(np.abs(step)) < 1e-13:
-                break
-        return np.interp(np.mod(t, 2 * np.pi), self._angles, self._lengths)
+        # the centre); compiled, all points stepping together as the numpy version did
+        p = np.asarray(xy, dtype=float).reshape(-1, 2) - self.centre
+        return kernels.ellipse_project(
+            p, np.array([self.a, self.b]), self._samples, self._angles, self._lengths
+        )
 
 
 @dataclass(frozen=True)

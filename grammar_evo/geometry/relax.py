@@ -62,6 +62,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from grammar_evo.errors import GeometryError
+from grammar_evo.geometry import _relax_kernels as kernels
 from grammar_evo.geometry.anderson import AndersonMixer
 from grammar_evo.geometry.areas import signed_plan_areas
 from grammar_evo.geometry.boundary import place_boundary, slide_bounds
@@ -94,9 +95,6 @@ _SETTLING = 20
 """Iterations within which a scheduled refactorisation may be skipped (see
 :data:`_REFRESH_CHANGE`); a slow design keeps every later one: skipping those too sent one of
 the slow designs from 74 to 100 iterations, its budget, and another from 83 to 91."""
-
-_NEXT, _PREVIOUS = [1, 2, 3, 0], [3, 0, 1, 2]
-"""The next and the previous corner of each corner of a face."""
 
 
 @dataclass(frozen=True)
@@ -200,20 +198,12 @@ def orientation_defects(
     inverted but a corner turns clockwise by more than ``tol`` radians. A triangle is never
     concave.
     """
-    area = signed_plan_areas(xy, mesh.faces)
-    # by coordinate columns (F, 4): strided (F, 4, 2) blocks cost several times as much
-    x, y = xy[:, 0][mesh.faces], xy[:, 1][mesh.faces]
-    out_x, out_y = x[:, _NEXT] - x, y[:, _NEXT] - y
-    edge = np.hypot(out_x, out_y)
-    length = edge.copy()
-    length[mesh.is_triangle, 2] = np.inf  # the padding edge (c, c)
-    finite = length[np.isfinite(length)]
-    collapsed = (length <= tol * (finite.mean() if finite.size else 1.0)).any(axis=1)
-    inverted = (area <= tol * (np.abs(area).mean() if area.size else 1.0)) | collapsed
-    in_x, in_y = out_x[:, _PREVIOUS], out_y[:, _PREVIOUS]
-    cross = in_x * out_y - in_y * out_x
-    size = edge[:, _PREVIOUS] * edge
-    reflex = (cross < -tol * size).any(axis=1) & ~mesh.is_triangle
+    inverted, reflex = kernels.orientation_masks(
+        np.ascontiguousarray(xy, dtype=float),
+        np.ascontiguousarray(mesh.faces, dtype=np.int64),
+        np.ascontiguousarray(mesh.is_triangle, dtype=np.bool_),
+        float(tol),
+    )
     return np.flatnonzero(inverted), np.flatnonzero(reflex & ~inverted)
 
 
