@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.sparse
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -262,6 +263,7 @@ def test_gridshell_supermesh_reaches_the_tolerance_that_projections_did_not():
 def test_newton_curvature_is_the_hessian_of_the_volumes():
     # the curvature blocks against central differences of the volumes' gradient, written out
     # with numpy's cross products
+    from grammar_evo.geometry._planar_kernels import curvature_values
     from grammar_evo.geometry.planar_newton import NewtonCorrection
     from grammar_evo.geometry.planarise import _Constraints
 
@@ -274,7 +276,10 @@ def test_newton_curvature_is_the_hessian_of_the_volumes():
     system.gradients(np.ascontiguousarray(xyz.T))
     mu = rng.normal(size=len(quads))
     d = rng.normal(size=(3, system.moved.size))
-    curvature = NewtonCorrection(system).curvature(mu, system.edges)
+    (indptr, indices, data), source = NewtonCorrection(system)._hessian
+    curvature_values(mu, system.edges, source, data)
+    size = 3 * system.moved.size
+    curvature = scipy.sparse.csr_matrix((data, indices, indptr), shape=(size, size))
     product = (curvature @ d.reshape(-1)).reshape(3, -1)
 
     def weighted_gradient(points):
@@ -344,3 +349,15 @@ def test_newton_correction_keeps_the_linearised_constraints():
     correction = newton.T - gauss_newton.T
     assert np.abs(correction).max() > 1e-3 * size
     assert np.abs(linear(correction)).max() < 1e-10 * np.abs(correction).max()
+
+
+def test_kernel_sums_add_as_numpy_reductions():
+    # the planarisation's compiled loops reproduce numpy's iterates bit for bit only if their
+    # sums add in numpy's pairwise order (blocks of 8 running sums, halves above 128 terms):
+    # numpy's own sum of the same terms is the reference, across those boundaries
+    from grammar_evo.geometry._planar_kernels import _pairwise_sum
+
+    rng = np.random.default_rng(11)
+    for n in (0, 1, 7, 8, 9, 17, 128, 129, 136, 257, 1000, 3001):
+        x = rng.normal(size=n + 3) * 10.0 ** rng.uniform(-6, 6, n + 3)
+        assert _pairwise_sum(x, 3, n) == x[3:].sum()

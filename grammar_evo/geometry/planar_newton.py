@@ -6,17 +6,17 @@ The Hessian of the Lagrangian adds the constraints' curvature ``Σ μ_q ∇²c_q
 conjugate gradients in the null space of the constraints' Jacobian ``J`` (Gould, Hribar and
 Nocedal 2001), preconditioned by ``W`` through the factorisation of ``J W⁻¹ Jᵀ`` the
 Gauss–Newton step made, in a trust region (Steihaug). The curvature is a CSR matrix of fixed
-pattern whose values are one gather per step; the products use scipy's compiled kernels.
+pattern whose values are one gather per step; the products and the iteration's vector updates
+are compiled loops (:mod:`grammar_evo.geometry._planar_kernels`), the projections' solves
+LAPACK's.
 """
 
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 from scipy.linalg.lapack import dpbtrs
-from scipy.sparse._sparsetools import csc_matvec, csr_matvec
 
-from grammar_evo.linalg.cholesky import BandedCholesky
+from grammar_evo.geometry import _planar_kernels as _kernels
 
 NEWTON_ITERATIONS = 50
 """Cap on the conjugate-gradient iterations of one Newton step."""
@@ -32,41 +32,23 @@ class NewtonCorrection:
     def __init__(self, system):
         self._hessian = self._hessian_layout(system)
         self._jacobian = self._jacobian_layout(system)
-        self.row_by_row = system.row[self._jacobian[0]]
+        # the elimination position of each Jacobian entry's constraint, for its scale
+        self.position_by_row = system.position[system.row[self._jacobian[0]]]
         # the weights over the moved vertices' coordinates, flat as the iteration's vectors
         self.inv_weight = np.tile(system.inv_moved_weight, 3)
         self.weight = 1.0 / self.inv_weight
 
-    def curvature(self, mu: np.ndarray, edges: tuple[np.ndarray, ...]) -> sp.csr_matrix:
-        """``Σ_q μ_q ∇²det_q`` on the moved vertices' coordinates (index ``r · moved + i`` for
-        coordinate ``r`` of moved vertex ``i``), ``det_q = a · (b × c)`` with the edges
-        ``a, b, c`` from corner 0 to corners 1, 2, 3.
+    def _hessian_layout(self, system) -> tuple[tuple[np.ndarray, ...], np.ndarray]:
+        """The curvature ``Σ_q μ_q ∇²det_q`` on the moved vertices' coordinates as CSR arrays
+        ``(indptr, indices, data)`` to be given values, and the index of each entry's value in
+        the table of the pair vectors (see ``_planar_kernels.curvature_values``; duplicate
+        entries are summed by the products).
 
-        The volume is affine in each corner, so the blocks of a corner with itself vanish;
+        With ``det_q = a · (b × c)``, the edges ``a, b, c`` from corner 0 to corners 1, 2, 3,
+        the volume is affine in each corner, so the blocks of a corner with itself vanish;
         block ``(i, j)`` is the cross-product matrix of ``w_ij`` (see :data:`_PAIRS`), with
-        ``w_ji = -w_ij``. ``edges`` are the edges ``a, b, c`` (each (3, k)) at the iterate.
+        ``w_ji = -w_ij``.
         """
-        matrix, source, table = self._hessian
-        a, b, c = edges
-        k = mu.size
-        # the table holds the pair vectors, their negatives and a 0: the entries' values are
-        # one gather from it (the pattern is the same at every step)
-        w = table[: 18 * k].reshape(6, 3, k)
-        np.subtract(b, c, out=w[0])
-        np.subtract(c, a, out=w[1])
-        np.subtract(a, b, out=w[2])
-        np.negative(c, out=w[3])
-        w[4] = b
-        np.negative(a, out=w[5])
-        w *= mu
-        np.negative(table[: 18 * k], out=table[18 * k : 36 * k])
-        np.take(table, source, out=matrix.data)
-        return matrix
-
-    def _hessian_layout(self, system) -> tuple[np.ndarray, ...]:
-        """The curvature as a CSR matrix to be given values, the index of each entry's value
-        in the table of :meth:`curvature` and that table (duplicate entries are summed by
-        the products)."""
         nm, k = system.moved.size, system.quads_t.shape[1]
         where = np.full(system.n, -1)
         where[system.moved] = np.arange(nm)
@@ -87,20 +69,21 @@ class NewtonCorrection:
         source[held] = 36 * k
         per_row = 6 * np.diff(np.r_[system.first, system.face.size])
         indptr = np.r_[0, np.cumsum(np.tile(per_row, 3))]
-        matrix = sp.csr_matrix((np.zeros(cols.size), cols, indptr), shape=(3 * nm, 3 * nm))
-        return matrix, source, np.zeros(36 * k + 1)
+        data = np.empty(cols.size)  # given values at each Newton step
+        return (indptr.astype(np.int64), cols.astype(np.int64), data), source.astype(np.int64)
 
-    def _jacobian_layout(self, system) -> tuple[np.ndarray, sp.csr_matrix]:
-        """The order of the incidences by row of the Jacobian and that Jacobian as a CSR
-        matrix to be given values, its rows in the factorisation's elimination order (so
-        that the projections solve with its band directly)."""
+    def _jacobian_layout(self, system) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+        """The order of the incidences by row of the Jacobian and that Jacobian as CSR arrays
+        ``(indptr, indices, data)`` to be given values, its rows in the factorisation's
+        elimination order (so that the projections solve with its band directly)."""
         m = system.active.size
         by_row = np.argsort(system.position[system.row], kind="stable")
         columns = (np.arange(3)[:, None] * system.moved.size + system.group[by_row]).T
         indptr = np.r_[0, np.cumsum(3 * np.bincount(system.row, minlength=m)[system.order])]
-        matrix = sp.csr_matrix(
-            (np.zeros(columns.size), columns.reshape(-1), indptr),
-            shape=(m, 3 * system.moved.size),
+        matrix = (
+            indptr.astype(np.int64),
+            columns.reshape(-1).astype(np.int64),
+            np.empty(columns.size),
         )
         return by_row, matrix
 
@@ -109,39 +92,37 @@ class NewtonCorrection:
         d0: np.ndarray,
         mu: np.ndarray,
         g: np.ndarray,
-        edges: tuple[np.ndarray, ...],
-        factor: BandedCholesky,
+        edges: np.ndarray,
+        band: np.ndarray,
+        unit: np.ndarray,
         radius: float,
     ) -> np.ndarray:
         """The correction ``e`` (``J e = 0``) of the Gauss–Newton step ``d0`` (3, moved)
         towards the solution of ``(W + M) (d0 + e) + Jᵀ λ' = W (start - y)``, ``M`` the
-        curvature (:meth:`curvature` of the multipliers ``mu`` at the ``edges``), ``g`` the
-        constraints' gradients at the incidences and ``factor`` that of ``J W⁻¹ Jᵀ``, within
-        a trust region ``|e|_W <= radius`` (Steihaug's conjugate gradients: a direction of
-        non-positive curvature, or one leaving the region, is followed to its boundary).
-        Near a saddle or a nearly flat valley the Newton step is far longer than the
-        Gauss–Newton one and would leap to another, farther planar mesh.
+        constraints' curvature weighted by the multipliers ``mu`` at the quads' ``edges`` (3,
+        3, k) (see :meth:`_hessian_layout`), ``g`` the constraints' gradients at the
+        incidences and ``band`` the upper band factor of ``J W⁻¹ Jᵀ`` scaled by ``unit`` (by
+        elimination position), within a trust region ``|e|_W <= radius`` (Steihaug's
+        conjugate gradients: a direction of non-positive curvature, or one leaving the
+        region, is followed to its boundary). Near a saddle or a nearly flat valley the
+        Newton step is far longer than the Gauss–Newton one and would leap to another,
+        farther planar mesh.
 
         Returns
         -------
         ndarray, shape (3, moved)
         """
         weight, inv = self.weight, self.inv_weight
+        curvature, source = self._hessian
         by_row, jacobian = self._jacobian
-        # scaled as the factorisation scales the unknowns: (S J) u is the right-hand side
-        # it solves for, and (S J)ᵀ the map back
-        scaled = g[:, by_row] * factor.scale[self.row_by_row]
-        jacobian.data[:] = scaled.T.reshape(-1)
-        band = factor.factor
-
-        def project(r: np.ndarray) -> np.ndarray:
-            # W⁻¹ r minus its part in the range of W⁻¹ Jᵀ
-            u = r * inv
-            t, _ = dpbtrs(band, _product(jacobian, u), lower=0, overwrite_b=1)
-            back = _product(jacobian, t, transpose=True)
-            back *= inv
-            u -= back
-            return u
+        # the vectors of the iteration are flat, (3 · moved,), as the matrices take them;
+        # the projection of r is z = W⁻¹ r minus its part in the range of W⁻¹ Jᵀ, u holds it
+        # (the Jacobian scaled as the factorisation scales the unknowns: (S J) u is the
+        # right-hand side it solves for, and (S J)ᵀ the map back)
+        r, u, right = _kernels.newton_start(
+            mu, edges, source, g, by_row, self.position_by_row, unit, curvature, jacobian,
+            inv, d0.reshape(-1),
+        )  # fmt: skip
 
         def to_boundary(e: np.ndarray, p: np.ndarray) -> np.ndarray:
             # the τ >= 0 with |e + τ p|_W = radius
@@ -151,46 +132,20 @@ class NewtonCorrection:
             return (e + tau * p).reshape(3, -1)
 
         radius2 = radius * radius
-        curvature = self.curvature(mu, edges)
-        # the vectors of the iteration are flat, (3 · moved,), as the matrices take them
-        e = np.zeros(d0.size)
-        r = _product(curvature, d0.reshape(-1))
-        z = project(r)
-        p = -z
-        rz = rz0 = float(np.vdot(r, z))
+        e, p = np.zeros(d0.size), np.zeros(d0.size)
+        t, _ = dpbtrs(band, right, lower=0, overwrite_b=1)
+        rz = rz0 = _kernels.cg_direction(jacobian, inv, u, t, r, p, 1.0)
         for _ in range(NEWTON_ITERATIONS):
             if not rz > NEWTON_FORCING**2 * rz0:
                 break
-            hp = _product(curvature, p)
-            hp += weight * p
-            along = float(np.vdot(p, hp))
-            if not along > 0:
+            outside, right = _kernels.cg_step(
+                curvature, weight, inv, jacobian, e, p, r, u, rz, radius2
+            )
+            if outside:
                 return to_boundary(e, p)
-            alpha = rz / along
-            step = e + alpha * p
-            if float(np.vdot(step, weight * step)) > radius2:
-                return to_boundary(e, p)
-            e = step
-            r += alpha * hp
-            z = project(r)
-            rz, previous = float(np.vdot(r, z)), rz
-            p *= rz / previous
-            p -= z
+            t, _ = dpbtrs(band, right, lower=0, overwrite_b=1)
+            rz = _kernels.cg_direction(jacobian, inv, u, t, r, p, rz)
         return e.reshape(3, -1)
-
-
-def _product(matrix: sp.csr_matrix, x: np.ndarray, transpose: bool = False) -> np.ndarray:
-    """``matrix @ x`` (or ``matrix.T @ x``) by scipy's compiled kernel: the conjugate
-    gradients make a dozen products per step, and the operator's checks cost more than the
-    product of these small matrices."""
-    rows, cols = matrix.shape
-    if transpose:
-        out = np.zeros(cols)
-        csc_matvec(cols, rows, matrix.indptr, matrix.indices, matrix.data, x, out)
-    else:
-        out = np.zeros(rows)
-        csr_matvec(rows, cols, matrix.indptr, matrix.indices, matrix.data, x, out)
-    return out
 
 
 def _block_layout() -> tuple[np.ndarray, np.ndarray, np.ndarray]:

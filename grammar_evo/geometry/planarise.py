@@ -33,12 +33,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dpbtrf, dpbtrs
 
+from grammar_evo.geometry import _planar_kernels as _kernels
 from grammar_evo.geometry.anderson import AndersonMixer
 from grammar_evo.geometry.dense import DenseMesh
 from grammar_evo.geometry.planar_newton import NewtonCorrection
 from grammar_evo.geometry.planes import quad_planes, quad_warps
-from grammar_evo.linalg.cholesky import BandedPattern
+from grammar_evo.linalg.cholesky import PIVOT_TOL, BandedPattern
 from grammar_evo.linalg.ordering import rcm_order
 
 __all__ = ["PlanariseConfig", "PlanariseResult", "planarise", "quad_planes", "quad_warps"]
@@ -61,8 +63,6 @@ _TRUST = (2.5, 1.0, 32.0)
 """Trust region of the Newton corrections, in the W-norm relative to their Gauss–Newton step:
 the first, and the bounds of its adaptation (doubled after a Newton step that shortens the
 next Gauss–Newton step, halved after one that lengthens it)."""
-_NEXT, _PREVIOUS = np.array([1, 2, 0]), np.array([2, 0, 1])
-"""Cyclic shifts of three: ``(u × v)_i = u_{i+1} v_{i+2} - u_{i+2} v_{i+1}``."""
 
 
 @dataclass(frozen=True)
@@ -132,6 +132,7 @@ class _Constraints:
     vertex)."""
 
     def __init__(self, quads: np.ndarray, moving: np.ndarray, weight: np.ndarray):
+        quads = np.asarray(quads, dtype=np.int64)  # the kernels' one signature
         self.quads_t = np.ascontiguousarray(quads.T)  # (4, k)
         k = len(quads)
         corner_moves = moving[quads]
@@ -166,12 +167,13 @@ class _Constraints:
         left, right, rows, cols = left[upper], right[upper], rows[upper], cols[upper]
         self.left, self.right = left, right
         self.inv_weight = 1.0 / weight[vertex[left]]
-        self.diagonal = np.flatnonzero(left == right)
         self.row = index[face]
         self.pattern = BandedPattern(
             m, np.r_[rows, np.arange(m)], np.r_[cols, np.arange(m)], order=order
         )
         self.order, self.position = order, position
+        self.band_rows = np.r_[position[rows], position]  # the pattern's entries by position
+        self.band_cols = np.r_[position[cols], position]
         self.moved, self.first = vertex[first], first
         self.group = np.repeat(np.arange(first.size), size)  # moved vertex of each incidence
         self.inv_moved_weight = 1.0 / weight[self.moved]
@@ -183,23 +185,31 @@ class _Constraints:
         """Constraint values (k,) and gradients (3, 4 k) at ``xyz_t`` (3, n): the gradient
         of corner ``j`` of quad ``f`` in column ``j k + f`` (row-scaled by the diagonals'
         cross product, frozen)."""
-        corners = np.take(xyz_t, self.quads_t, axis=1)  # (3, 4, k)
-        edges = corners[:, 1:] - corners[:, :1]  # (3, 3, k): a, b, c from corner 0
-        # the cross products b × c, c × a, a × b at once, by cyclic shifts of the coordinates
-        # and of the edges
-        ahead, behind = edges[_NEXT], edges[_PREVIOUS]
-        cross = ahead[:, _NEXT] * behind[:, _PREVIOUS] - behind[:, _NEXT] * ahead[:, _PREVIOUS]
-        volume = (edges[:, 0] * cross[:, 0]).sum(axis=0)
-        # |b × (c - a)| = |b × c + a × b|: the cross product of the diagonals
-        diagonals = cross[:, 0] + cross[:, 2]
-        span = np.sqrt((diagonals * diagonals).sum(axis=0))
-        scale = 1.0 / np.where(span > 0, span, 1.0)
-        grads = np.empty((3, 4, scale.size))
-        np.multiply(cross, scale, out=grads[:, 1:])
-        grads[:, 0] = -(grads[:, 1] + grads[:, 2] + grads[:, 3])
-        self.edges = (edges[:, 0], edges[:, 1], edges[:, 2])
-        self.scale = scale
-        return volume * scale, grads.reshape(3, -1)
+        values, grads, self.edges, self.scale = _kernels.constraint_gradients(xyz_t, self.quads_t)
+        return values, grads
+
+    def factorise(self, band: np.ndarray, unit: np.ndarray, ok: bool) -> np.ndarray:
+        """The upper band factor (LAPACK storage) of the scaled ``J W⁻¹ Jᵀ`` from its band
+        (n, w + 1) and scale ``unit`` (by elimination position) as
+        ``_planar_kernels.linearise`` lays them out (``ok`` if the diagonal is positive),
+        and the scale.
+
+        Raises
+        ------
+        SingularMatrixError
+            From :meth:`BandedPattern.factorise` (naming the constraint), if a diagonal entry
+            is not positive, LAPACK finds the matrix not positive definite or a scaled pivot
+            is below ``PIVOT_TOL``.
+        """
+        w = band.shape[1] - 1
+        if ok:
+            factor, info = dpbtrf(band.T, lower=0, overwrite_ab=1)
+            ok = info == 0 and bool((factor[w] ** 2 >= PIVOT_TOL).all())
+        if not ok:
+            # the pattern's factorisation meets the same failure and names its constraint
+            cholesky = self.pattern.factorise(self._values)
+            factor, unit = cholesky.factor, cholesky.scale[self.order]
+        return factor, unit
 
     def step(
         self, y_t: np.ndarray, start_t: np.ndarray, trust: float = 0.0
@@ -216,39 +226,30 @@ class _Constraints:
         or the correction reaches ``trust`` times the Gauss–Newton step.
         """
         c, grads = self.gradients(y_t)
-        g = np.take(grads, self.slot, axis=1)  # (3, i): the gradient at each incidence
-        y_moved = y_t[:, self.moved]
-        start_moved = start_t[:, self.moved]
-        gap = np.take(start_moved - y_moved, self.group, axis=1)
-        rhs = c[self.active] + np.bincount(
-            self.row, np.einsum("ij,ij->j", g, gap), self.active.size
-        )
-        values, n_pairs = self._values, self.left.size
-        coupling = values[:n_pairs]
-        np.multiply(
-            np.einsum("ij,ij->j", np.take(g, self.left, axis=1), np.take(g, self.right, axis=1)),
-            self.inv_weight,
-            out=coupling,
-        )
+        # the band as BandedPattern.factorise lays it out, without its per-call overhead
+        g, rhs, band, unit, ok = _kernels.linearise(
+            c, grads, y_t, start_t, self.slot, self.vertex, self.active, self.row,
+            self.left, self.right, self.inv_weight, self._values, self.band_rows,
+            self.band_cols, self.pattern.bandwidth,
+        )  # fmt: skip
+        factor, unit = self.factorise(band, unit, ok)
         m = self.active.size
-        # a small ridge keeps dependent or unmeetable constraints from blowing the step up
-        values[n_pairs:] = 1e-12 * (coupling[self.diagonal].sum() / m if m else 1.0) + 1e-300
-        factor = self.pattern.factorise(values)
-        lam = factor.solve(rhs)
-        # the incidences come grouped by vertex: their pushes add up group by group
-        push = np.add.reduceat(g * lam[self.row], self.first, axis=1)
-        moved = start_moved - push * self.inv_moved_weight
-        d0 = moved - y_moved
-        size = float(np.sqrt(np.vdot(d0, d0 / self.inv_moved_weight)))
+        # λ = S (S A S)⁻¹ S rhs, in elimination order
+        scaled, _ = dpbtrs(factor, unit * rhs[self.order], lower=0, overwrite_b=1)
+        lam = np.empty(m)
+        lam[self.order] = unit * scaled
+        moved, d0, size = _kernels.moves(
+            g, lam, self.row, self.first, self.moved, start_t, y_t, self.inv_moved_weight
+        )
         if trust > 0:
             mu = np.zeros(len(self.scale))
             mu[self.active] = lam * self.scale[self.active]
             if self._newton is None:
                 self._newton = NewtonCorrection(self)
-            moved += self._newton.correction(d0, mu, g, self.edges, factor, trust * size)
+            moved += self._newton.correction(d0, mu, g, self.edges, factor, unit, trust * size)
         out = start_t.copy()
         out[:, self.moved] = moved
-        return out, size
+        return out, float(size)
 
 
 def planarise(
