@@ -11,7 +11,8 @@
    by the shipped screened NSGA-II and by random search for ``--seeds`` seeds, up to the last
    of ``--budgets`` unique evaluations; the front after the first b evaluations of each run
    for every budget b: its size, how many designs of the union front (all runs of that member
-   at the largest budget) it holds, and its hypervolume against that union.
+   at their largest budgets, each design once: :func:`union_front`) it holds, and its
+   hypervolume against that union.
 3. ``decode``: the share of decode + key in the time per design at g = 32.
 
 Each writes its own section of ``analysis/scale_results.md`` between the markers
@@ -138,10 +139,35 @@ def enumerated_row(family: str, g: int, workers: int, stored: bool = False) -> d
     }
 
 
-def _front_after(designs: pd.DataFrame, objectives, budget: int) -> np.ndarray:
+def front_after(designs: pd.DataFrame, objectives, budget: int) -> pd.DataFrame:
+    """The rows of the valid designs among a run's first ``budget`` evaluations that none of
+    them dominates."""
     first = designs.sort_values("eval_order").head(budget)
-    F = first.loc[first["valid"], objectives].to_numpy(dtype=float)
-    return F[non_dominated_mask(F)]
+    valid = first[first["valid"]]
+    return valid[non_dominated_mask(valid[objectives].to_numpy(dtype=float))]
+
+
+def against_union(front: pd.DataFrame, union: pd.DataFrame, objectives) -> dict:
+    """A run's front (rows) against the union front: its size, its designs on the union
+    (by key), the union's size and the hypervolume ratio of the front to the union's."""
+    keys = set(union["key"])
+    F, U = (t[objectives].to_numpy(dtype=float) for t in (front, union))
+    return {
+        "front": len(front),
+        # not Series.isin: it compares bytes as numpy strings, which drop trailing NULs
+        "in union front": sum(k in keys for k in front["key"]),
+        "union front": len(union),
+        "hv vs union": hypervolume_ratio(F, U),
+    }
+
+
+def union_front(fronts, objectives) -> pd.DataFrame:
+    """The designs of ``fronts`` (run fronts' rows) that none of them dominates, one row per
+    design key (the first front's metrics): runs that found one design evaluated it from
+    different genomes, so its copies agree only within the solvers' tolerances, are mostly
+    mutually non-dominated and would each count as a point of the union."""
+    rows = pd.concat(fronts).drop_duplicates("key")
+    return rows[non_dominated_mask(rows[objectives].to_numpy(dtype=float))]
 
 
 TIMING = "timing.json"
@@ -229,13 +255,13 @@ def growth_rows(
             runs[label, seed] = (read_table(out, "designs"), wall, cpu)
     if not runs:
         return []
-    union = np.vstack([_front_after(d, objectives, len(d)) for d, _, _ in runs.values()])
-    union = union[non_dominated_mask(union)]
-    union_set = {tuple(r) for r in union}
+    union = union_front(
+        [front_after(d, objectives, len(d)) for d, _, _ in runs.values()], objectives
+    )
     rows = []
     for (label, seed), (designs, wall, worker_cpu) in runs.items():
         for b in (b for b in budgets if b <= len(designs)):
-            F = _front_after(designs, objectives, b)
+            front = front_after(designs, objectives, b)
             rows.append(
                 {
                     "family": family,
@@ -243,10 +269,7 @@ def growth_rows(
                     "method": label,
                     "seed": seed,
                     "budget": b,
-                    "front": len(F),
-                    "in union front": sum(tuple(r) in union_set for r in F),
-                    "union front": len(union),
-                    "hv vs union": hypervolume_ratio(F, union),
+                    **against_union(front, union, objectives),
                     "run wall s": np.round(wall),
                     "worker CPU s": np.round(worker_cpu),
                 }
