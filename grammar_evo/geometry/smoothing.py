@@ -74,22 +74,21 @@ class SmoothingSystem:
         a, b = self.pair_a, self.pair_b
         # Laplacian entries (v, w) with value ±weight of their pair
         va, vb = np.concatenate([a, b, a, b]), np.concatenate([a, b, b, a])
-        self._sign = np.repeat([1.0, 1.0, -1.0, -1.0], a.size)
-        self._pair = np.tile(np.arange(a.size), 4)
-        ff = np.flatnonzero((free_index[va] >= 0) & (free_index[vb] >= 0))
-        self._ff = ff
+        sign = np.repeat([1.0, 1.0, -1.0, -1.0], a.size)
+        pair = np.tile(np.arange(a.size), 4)
+        fa, fb, sa, sb = free_index[va], free_index[vb], slide_index[va], slide_index[vb]
+        ff = np.flatnonzero((fa >= 0) & (fb >= 0))
+        self._ff = pair[ff], sign[ff]
         order = mesh.vertex_order
         order = free_index[order[free_index[order] >= 0]]
-        self.pattern = BandedPattern(
-            self.free.size, free_index[va[ff]], free_index[vb[ff]], order=order
-        )
-        ss = np.flatnonzero((slide_index[va] >= 0) & (slide_index[vb] >= 0))
-        self._ss = ss
-        self._ss_a, self._ss_b = slide_index[va[ss]], slide_index[vb[ss]]
+        self.pattern = BandedPattern(self.free.size, fa[ff], fb[ff], order=order)
+        ss = np.flatnonzero((sa >= 0) & (sb >= 0))
+        self._ss = pair[ss], sign[ss]
+        self._ss_a, self._ss_b = sa[ss], sb[ss]
         # the coupling of free and sliding vertices, entry by entry
-        fs = np.flatnonzero((free_index[va] >= 0) & (slide_index[vb] >= 0))
-        self._fs = fs
-        self._fs_rows, self._fs_cols = free_index[va[fs]], slide_index[vb[fs]]
+        fs = np.flatnonzero((fa >= 0) & (sb >= 0))
+        self._fs = pair[fs], sign[fs]
+        self._fs_rows, self._fs_cols = fa[fs], sb[fs]
         # the corners as rows (4, F); a triangle's padding corner weighs nothing
         self._corners = np.ascontiguousarray(mesh.faces.T, dtype=np.int64)
         self._quad = (~mesh.is_triangle).astype(float)
@@ -131,7 +130,7 @@ class SmoothingSystem:
         no free vertex)."""
         if self.free.size == 0:
             return None
-        return self.pattern.factorise((self._sign * weights[self._pair])[self._ff])
+        return self.pattern.factorise(_entries(weights, self._ff))
 
     def coupled_factor(self, weights: np.ndarray, tangents: np.ndarray, interior) -> Coupled:
         """The factors of the joint equations of the free vertices and the sliding vertices'
@@ -151,13 +150,18 @@ class SmoothingSystem:
         if interior is not None and interior.n_border:
             raise ValueError("coupled_step solves with the band alone: the interior has a border")
         band, order, scale = _band(interior)
-        value = self._sign * weights[self._pair]
         tangents = np.ascontiguousarray(tangents, dtype=float)
         half, rank, first, active = kernels.coupling_half(
-            band, order, scale, self._fs_rows, self._fs_cols, value[self._fs], self.sliding.size
+            band,
+            order,
+            scale,
+            self._fs_rows,
+            self._fs_cols,
+            _entries(weights, self._fs),
+            self.sliding.size,
         )
         schur = kernels.sliding_block(
-            half.T @ half, rank, self._ss_a, self._ss_b, value[self._ss], tangents
+            half.T @ half, rank, self._ss_a, self._ss_b, _entries(weights, self._ss), tangents
         )
         if schur.size:
             # LAPACK directly: scipy's checking wrappers cost as much as the factorisation here
@@ -220,6 +224,12 @@ _NO_BAND = (np.zeros((0, 1)), np.zeros(0, dtype=np.int64), np.zeros(0))
 for _empty in _NO_BAND:
     # read-only like a factor's arrays, so that the kernels see one signature
     _empty.setflags(write=False)
+
+
+def _entries(weights: np.ndarray, entries: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """The Laplacian's values ``±weight`` at ``entries``, the pair and sign of each."""
+    pair, sign = entries
+    return sign * weights[pair]
 
 
 def _band(interior) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
