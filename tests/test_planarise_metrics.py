@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import scipy.sparse
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -263,7 +262,7 @@ def test_gridshell_supermesh_reaches_the_tolerance_that_projections_did_not():
 def test_newton_curvature_is_the_hessian_of_the_volumes():
     # the curvature blocks against central differences of the volumes' gradient, written out
     # with numpy's cross products
-    from grammar_evo.geometry._planar_kernels import curvature_values
+    from grammar_evo.geometry._planar_kernels import curvature_product, pair_vectors
     from grammar_evo.geometry.planar_newton import NewtonCorrection
     from grammar_evo.geometry.planarise import _Constraints
 
@@ -276,11 +275,9 @@ def test_newton_curvature_is_the_hessian_of_the_volumes():
     system.gradients(np.ascontiguousarray(xyz.T))
     mu = rng.normal(size=len(quads))
     d = rng.normal(size=(3, system.moved.size))
-    (indptr, indices, data), source = NewtonCorrection(system)._hessian
-    curvature_values(mu, system.edges, source, data)
-    size = 3 * system.moved.size
-    curvature = scipy.sparse.csr_matrix((data, indices, indptr), shape=(size, size))
-    product = (curvature @ d.reshape(-1)).reshape(3, -1)
+    layout = NewtonCorrection(system)._curvature
+    product = curvature_product(pair_vectors(mu, system.edges), layout, d.reshape(-1))
+    product = product.reshape(3, -1)
 
     def weighted_gradient(points):
         p = points[quads]

@@ -210,7 +210,14 @@ def moves(g, lam, row, first, moved, start_t, y_t, inv_weight):
         for i in range(nm):
             begin = first[i]
             end = first[i + 1] if i + 1 < nm else n_inc
-            push = pushes[begin] + _pairwise_sum(pushes, begin + 1, end - begin - 1)
+            if end - begin <= 8:
+                # (inlined: a call per vertex costs more than its few additions)
+                rest = 0.0
+                for t in range(begin + 1, end):
+                    rest += pushes[t]
+            else:
+                rest = _pairwise_sum(pushes, begin + 1, end - begin - 1)
+            push = pushes[begin] + rest
             v = moved[i]
             out[r, i] = start_t[r, v] - push * inv_weight[i]
             step[r, i] = out[r, i] - y_t[r, v]
@@ -220,46 +227,81 @@ def moves(g, lam, row, first, moved, start_t, y_t, inv_weight):
 
 
 @njit(cache=True)
-def newton_start(mu, edges, source, g, by_row, position_by_row, unit, curvature, jacobian, inv, d0):
-    """Fill the values of the curvature's and the Jacobian's CSR arrays ``(indptr, indices,
-    data)``, and return the residual ``r = M d0`` of the Newton correction's conjugate
-    gradients, ``u = W⁻¹ r`` and ``J u`` (the right-hand side of the solve that projects
-    ``r``).
-
-    The curvature's values are :func:`curvature_values`; the Jacobian's are the gradients
-    ``g`` of the incidences ``by_row`` (in row order), three coordinates each, times the
-    ``unit`` scale of their rows' elimination positions.
+def newton_start(mu, edges, g, by_row, position_by_row, unit, jacobian, inv, curvature, d0):
+    """Return the pair vectors of the curvature (:func:`pair_vectors`), the residual ``r = M
+    d0`` of the Newton correction's conjugate gradients, ``u = W⁻¹ r`` and ``J u`` (the
+    right-hand side of the solve that projects ``r``); fill the values of the Jacobian's CSR
+    arrays ``(indptr, indices, data)``: the gradients ``g`` of the incidences ``by_row`` (in
+    row order), three coordinates each, times the ``unit`` scale of their rows' elimination
+    positions. ``curvature`` is the layout ``(quads_t, where, template)`` of
+    :func:`curvature_product`.
     """
-    curvature_values(mu, edges, source, curvature[2])
     values = jacobian[2]
     for t in range(by_row.size):
         s = unit[position_by_row[t]]
         for r in range(3):
             values[3 * t + r] = g[r, by_row[t]] * s
-    residual = _product(curvature, d0)
+    pairs = pair_vectors(mu, edges)
+    residual = curvature_product(pairs, curvature, d0)
     u = np.empty(residual.size)
-    return residual, u, _project_in(jacobian, inv, residual, u)
+    return pairs, residual, u, _project_in(jacobian, inv, residual, u)
 
 
 @njit(cache=True)
-def curvature_values(mu, edges, source, data):
-    """Fill ``data`` with the values of the curvature's CSR entries: entry ``e`` reads
-    ``source[e]`` in the table of the pair vectors ``w`` (6, 3, k) of the quads' ``edges``
-    (3, 3, k) times ``mu``, their negatives and a 0 (see
-    ``NewtonCorrection._hessian_layout``)."""
+def pair_vectors(mu, edges):
+    """Return the pair vectors ``μ_q w`` (6, 3, k) of the quads' curvature blocks from their
+    ``edges`` (3, 3, k) ``a, b, c``: ``b - c, c - a, a - b, -c, b, -a`` for the corner pairs
+    ``(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)``."""
     k = mu.size
-    table = np.empty(36 * k + 1)
+    pairs = np.empty((6, 3, k))
     for r in range(3):
         for f in range(k):
             a, b, c, m = edges[r, 0, f], edges[r, 1, f], edges[r, 2, f], mu[f]
-            pair = ((b - c) * m, (c - a) * m, (a - b) * m, -c * m, b * m, -a * m)
-            for q in range(6):
-                slot = (3 * q + r) * k + f
-                table[slot] = pair[q]
-                table[18 * k + slot] = -pair[q]
-    table[36 * k] = 0.0
-    for e in range(source.size):
-        data[e] = table[source[e]]
+            pairs[0, r, f] = (b - c) * m
+            pairs[1, r, f] = (c - a) * m
+            pairs[2, r, f] = (a - b) * m
+            pairs[3, r, f] = -c * m
+            pairs[4, r, f] = b * m
+            pairs[5, r, f] = -a * m
+    return pairs
+
+
+@njit(cache=True)
+def curvature_product(pairs, curvature, x):
+    """Return ``M x``, ``M = Σ_q μ_q ∇²det_q`` on the moved vertices' coordinates, from the
+    quads' ``pairs`` (:func:`pair_vectors`).
+
+    ``curvature`` is ``(quads_t, where, template)``: the quads (4, k), each vertex's moved
+    index (-1 if held) and the entries of row ``r`` of corner ``u`` in a quad's 12 × 12
+    block, ``template[:, r, u]`` (3, 3, 4, 6): column corner, column coordinate and pair
+    component (``i`` for component ``i``, ``18 + i`` for its negative). Each row adds its
+    quads' entries quad by quad, as a CSR product over the incidences grouped by vertex
+    would.
+    """
+    quads_t, where, template = curvature
+    k = quads_t.shape[1]
+    nm = x.size // 3
+    out = np.zeros(x.size)
+    flat = pairs.reshape(-1)
+    corner = np.empty(4, dtype=np.int64)
+    for f in range(k):
+        for u in range(4):
+            corner[u] = where[quads_t[u, f]]
+        for u in range(4):
+            i = corner[u]
+            if i < 0:
+                continue
+            for r in range(3):
+                total = out[r * nm + i]
+                for entry in range(6):
+                    j = corner[template[0, r, u, entry]]
+                    if j < 0:
+                        continue
+                    value = template[2, r, u, entry]
+                    w = flat[value * k + f] if value < 18 else -flat[(value - 18) * k + f]
+                    total += w * x[template[1, r, u, entry] * nm + j]
+                out[r * nm + i] = total
+    return out
 
 
 @njit(cache=True)
@@ -286,15 +328,16 @@ def _project_in(jacobian, inv, r, u):
 
 
 @njit(cache=True)
-def cg_step(curvature, weight, inv, jacobian, e, p, r, u, rz, radius2):
+def cg_step(pairs, curvature, weight, inv, jacobian, e, p, r, u, rz, radius2):
     """Advance the projected conjugate gradients by one step along ``p``: update ``e`` and the
     residual ``r`` and return 0 and ``J W⁻¹ r`` (with ``u = W⁻¹ r``) for the projection of
     the new residual; or return 1 (and ``e`` unchanged) if ``p`` has non-positive
     curvature or the step leaves the trust region ``|e|_W² <= radius2``.
 
-    ``curvature`` and ``jacobian`` are the CSR arrays ``(indptr, indices, data)``.
+    ``pairs`` and ``curvature`` give the curvature (see :func:`curvature_product`),
+    ``jacobian`` is the CSR arrays ``(indptr, indices, data)``.
     """
-    hp = _product(curvature, p)
+    hp = curvature_product(pairs, curvature, p)
     for i in range(hp.size):
         hp[i] += weight[i] * p[i]
     along = np.dot(p, hp)

@@ -5,10 +5,10 @@ The Hessian of the Lagrangian adds the constraints' curvature ``Σ μ_q ∇²c_q
 ``W``; the correction of a Gauss–Newton step towards the Newton step is found by projected
 conjugate gradients in the null space of the constraints' Jacobian ``J`` (Gould, Hribar and
 Nocedal 2001), preconditioned by ``W`` through the factorisation of ``J W⁻¹ Jᵀ`` the
-Gauss–Newton step made, in a trust region (Steihaug). The curvature is a CSR matrix of fixed
-pattern whose values are one gather per step; the products and the iteration's vector updates
-are compiled loops (:mod:`grammar_evo.geometry._planar_kernels`), the projections' solves
-LAPACK's.
+Gauss–Newton step made, in a trust region (Steihaug). The curvature's products run quad by
+quad over the pair vectors of each quad's 12 × 12 block, and the Jacobian is a CSR matrix of
+fixed pattern; the products and the iteration's vector updates are compiled loops
+(:mod:`grammar_evo.geometry._planar_kernels`), the projections' solves LAPACK's.
 """
 
 from __future__ import annotations
@@ -30,47 +30,19 @@ class NewtonCorrection:
     by vertex, Jacobian rows and elimination order), laid out once for all steps."""
 
     def __init__(self, system):
-        self._hessian = self._hessian_layout(system)
+        # the curvature Σ_q μ_q ∇²det_q, det_q = a · (b × c) with the edges a, b, c from
+        # corner 0 to corners 1, 2, 3: the volume is affine in each corner, so the blocks of
+        # a corner with itself vanish; block (i, j) is the cross-product matrix of w_ij (see
+        # _PAIRS), with w_ji = -w_ij; its products run quad by quad over this layout
+        where = np.full(system.n, -1, dtype=np.int64)
+        where[system.moved] = np.arange(system.moved.size)
+        self._curvature = (system.quads_t, where, _ROW_TEMPLATE)
         self._jacobian = self._jacobian_layout(system)
         # the elimination position of each Jacobian entry's constraint, for its scale
         self.position_by_row = system.position[system.row[self._jacobian[0]]]
         # the weights over the moved vertices' coordinates, flat as the iteration's vectors
         self.inv_weight = np.tile(system.inv_moved_weight, 3)
         self.weight = 1.0 / self.inv_weight
-
-    def _hessian_layout(self, system) -> tuple[tuple[np.ndarray, ...], np.ndarray]:
-        """The curvature ``Σ_q μ_q ∇²det_q`` on the moved vertices' coordinates as CSR arrays
-        ``(indptr, indices, data)`` to be given values, and the index of each entry's value in
-        the table of the pair vectors (see ``_planar_kernels.curvature_values``; duplicate
-        entries are summed by the products).
-
-        With ``det_q = a · (b × c)``, the edges ``a, b, c`` from corner 0 to corners 1, 2, 3,
-        the volume is affine in each corner, so the blocks of a corner with itself vanish;
-        block ``(i, j)`` is the cross-product matrix of ``w_ij`` (see :data:`_PAIRS`), with
-        ``w_ji = -w_ij``.
-        """
-        nm, k = system.moved.size, system.quads_t.shape[1]
-        where = np.full(system.n, -1)
-        where[system.moved] = np.arange(nm)
-        corner = where[system.quads_t].reshape(-1)  # (4 k)
-        # row r of the incidence of a moved vertex at corner u of quad f holds the entries
-        # _ROW_TEMPLATE[:, r, u]; the incidences come grouped by vertex and then by quad, so
-        # coordinate by coordinate they list the rows in order, with no sort
-        # (np.take, as fancy indexing in the middle axis gives a strided, slow result)
-        other, col, value = np.take(_ROW_TEMPLATE, system.slot // k, axis=2)  # each (3, i, 6)
-        face = system.face[:, None]
-        target = corner[other * k + face]  # the moved vertex of each entry's column
-        # six entries a row: those of a held column vertex read the table's 0 (adding 0
-        # leaves the products' sums as they were)
-        held = (target < 0).reshape(-1)
-        cols = (col * nm + target).reshape(-1)
-        cols[held] = 0
-        source = (value * k + face).reshape(-1)
-        source[held] = 36 * k
-        per_row = 6 * np.diff(np.r_[system.first, system.face.size])
-        indptr = np.r_[0, np.cumsum(np.tile(per_row, 3))]
-        data = np.empty(cols.size)  # given values at each Newton step
-        return (indptr.astype(np.int64), cols.astype(np.int64), data), source.astype(np.int64)
 
     def _jacobian_layout(self, system) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
         """The order of the incidences by row of the Jacobian and that Jacobian as CSR arrays
@@ -100,7 +72,7 @@ class NewtonCorrection:
         """The correction ``e`` (``J e = 0``) of the Gauss–Newton step ``d0`` (3, moved)
         towards the solution of ``(W + M) (d0 + e) + Jᵀ λ' = W (start - y)``, ``M`` the
         constraints' curvature weighted by the multipliers ``mu`` at the quads' ``edges`` (3,
-        3, k) (see :meth:`_hessian_layout`), ``g`` the constraints' gradients at the
+        3, k), ``g`` the constraints' gradients at the
         incidences and ``band`` the upper band factor of ``J W⁻¹ Jᵀ`` scaled by ``unit`` (by
         elimination position), within a trust region ``|e|_W <= radius`` (Steihaug's
         conjugate gradients: a direction of non-positive curvature, or one leaving the
@@ -113,15 +85,15 @@ class NewtonCorrection:
         ndarray, shape (3, moved)
         """
         weight, inv = self.weight, self.inv_weight
-        curvature, source = self._hessian
+        curvature = self._curvature
         by_row, jacobian = self._jacobian
         # the vectors of the iteration are flat, (3 · moved,), as the matrices take them;
         # the projection of r is z = W⁻¹ r minus its part in the range of W⁻¹ Jᵀ, u holds it
         # (the Jacobian scaled as the factorisation scales the unknowns: (S J) u is the
         # right-hand side it solves for, and (S J)ᵀ the map back)
-        r, u, right = _kernels.newton_start(
-            mu, edges, source, g, by_row, self.position_by_row, unit, curvature, jacobian,
-            inv, d0.reshape(-1),
+        pairs, r, u, right = _kernels.newton_start(
+            mu, edges, g, by_row, self.position_by_row, unit, jacobian, inv, curvature,
+            d0.reshape(-1),
         )  # fmt: skip
 
         def to_boundary(e: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -139,7 +111,7 @@ class NewtonCorrection:
             if not rz > NEWTON_FORCING**2 * rz0:
                 break
             outside, right = _kernels.cg_step(
-                curvature, weight, inv, jacobian, e, p, r, u, rz, radius2
+                pairs, curvature, weight, inv, jacobian, e, p, r, u, rz, radius2
             )
             if outside:
                 return to_boundary(e, p)
@@ -164,7 +136,8 @@ def _block_layout() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 _PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
-"""Corner pairs of a quad, in the order of :meth:`NewtonCorrection.curvature`'s pair vectors."""
+"""Corner pairs of a quad, in the order of the pair vectors of
+:func:`grammar_evo.geometry._planar_kernels.pair_vectors`."""
 _BLOCK_SLOT, _BLOCK_SOURCE, _BLOCK_SIGN = _block_layout()
 
 
