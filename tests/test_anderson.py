@@ -40,3 +40,38 @@ def test_no_history_is_plain_iteration_and_reset_forgets():
     w = a @ z + b
     # with the history gone, the first mix returns the map value unchanged
     assert np.array_equal(mixer.mix(w, a @ w + b), a @ w + b)
+
+
+def reference_mix(pairs: list[tuple[np.ndarray, np.ndarray]], depth: int) -> np.ndarray:
+    """The type-II Anderson mix of the last ``depth`` differences of the iterates and map
+    values ``pairs`` [(z_i, g_i)] by numpy's least squares: ``g_k - ΔG γ`` with ``γ``
+    minimising ``|f_k - ΔF γ|``."""
+    f = [g - z for z, g in pairs]
+    g = [g for _, g in pairs]
+    m = min(depth, len(pairs) - 1)
+    if m == 0:
+        return g[-1]
+    k = len(pairs) - 1
+    df = np.array([f[i + 1] - f[i] for i in range(k - m, k)])
+    dg = np.array([g[i + 1] - g[i] for i in range(k - m, k)])
+    gamma = np.linalg.lstsq(df.T, f[-1], rcond=None)[0]
+    return g[-1] - gamma @ dg
+
+
+def test_mixes_follow_the_last_depth_differences_past_a_full_history_and_a_reset():
+    # more mixes than the depth holds (the oldest differences dropped in turn), and a reset
+    # after which the history starts again from the next pair
+    a, b, _ = linear_map(30, 0.98, seed=3)
+    depth = 3
+    mixer = AndersonMixer(depth)
+    z = np.zeros(30)
+    since_reset: list[tuple[np.ndarray, np.ndarray]] = []
+    for step in range(14):
+        if step == 8:
+            mixer.reset()
+            since_reset = []
+        g = a @ z + b
+        since_reset.append((z, g))
+        mixed = mixer.mix(z, g)
+        np.testing.assert_allclose(mixed, reference_mix(since_reset, depth), rtol=1e-9, atol=1e-12)
+        z = mixed

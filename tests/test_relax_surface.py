@@ -115,15 +115,22 @@ def reference_smoothing(dense: DenseMesh, pinned, sweeps: int) -> np.ndarray:
     return xy
 
 
-def test_joint_step_solves_the_dense_frozen_area_equations():
+@pytest.mark.parametrize("case", ["dense ones slide", "none slides", "no interior"])
+def test_joint_step_solves_the_dense_frozen_area_equations(case):
     # the energy E = Σ_pairs w |x_a - x_b|² / 2 assembled densely from the corner pairs, its
     # minimiser over the free vertices and the sliding vertices' tangential shifts solved by
-    # numpy: the joint step must be that minimiser
-    dense = densify(centred_grid(2, 2), 3)
+    # numpy: the joint step must be that minimiser (also with no sliding vertex, and with
+    # every vertex on the boundary, all sliding)
+    if case == "no interior":
+        dense = densify(centred_grid(2, 1), 1)
+    else:
+        dense = densify(centred_grid(2, 2), 3)
     rng = np.random.default_rng(3)
     xy = dense.vertices[:, :2] + 0.2 * rng.standard_normal((dense.n_vertices, 2))
     loop = dense.boundary_vertices
-    sliding = np.array([v for v in loop if v not in dense.coarse_vertices])
+    sliding = np.array([v for v in loop if v not in dense.coarse_vertices], dtype=np.int64)
+    if case != "dense ones slide":
+        sliding = np.zeros(0, dtype=np.int64) if case == "none slides" else loop
     system = SmoothingSystem(dense, sliding)
     w = system.weights(xy)
     n, nf, ns = dense.n_vertices, system.free.size, sliding.size
@@ -247,6 +254,15 @@ def test_orientation_defects_by_hand():
     dart[4] = [0.2, 0.2]  # a reflex corner at vertex 4 of face 0
     inverted, concave = orientation_defects(dart, mesh)
     assert inverted.tolist() == [] and concave.tolist() == [0]
+    # vertex 4 dragged onto vertex 1: both faces keep a positive area (face 0 is the triangle
+    # 0-1-3, face 1 the triangle 1-2-5) but have collapsed the edge 1-4
+    pinched = xy.copy()
+    pinched[4] = [1.0, 1e-9]
+    inverted, concave = orientation_defects(pinched, mesh)
+    assert inverted.tolist() == [0, 1] and concave.tolist() == []
+    # a triangle (a, b, c, c): its padding edge is no collapsed edge, nor its corner reflex
+    mixed = DenseMesh.from_polygons(np.column_stack([xy, np.zeros(6)]), [[0, 1, 4, 3], [1, 2, 4]])
+    assert [a.size for a in orientation_defects(xy, mixed)] == [0, 0]
 
 
 def test_relax_pinned_vertex_must_be_on_boundary():
