@@ -226,3 +226,30 @@ def test_rcm_and_peripheral_nodes_match_the_textbook_definition(n, pairs):
     assert rcm_order(n, edges[:, 0], edges[:, 1]).tolist() == order
     for start, root in roots.items():
         assert pseudo_peripheral_node(graph, start) == root
+
+
+def test_bordered_order_takes_the_narrower_level_structure_of_a_spider():
+    # node 1 holds the leaves 0, 4, 5 and the path 2-3: with four neighbours it needs a band
+    # of 2 (e.g. 3, 2, 0, 1, 4, 5). Cuthill–McKee from the leaf 0 numbers 1's children by
+    # degree, 4 and 5 before 2, so 2 comes three places after 1; the level structures from
+    # both ends of the diameter 0 ... 3 put 2 in a level of its own and reach the band of 2
+    edges = np.array([[0, 1], [1, 2], [1, 4], [1, 5], [2, 3]])
+    assert bandwidth(rcm_order(6, edges[:, 0], edges[:, 1]), edges) == 3
+    nodes = bordered_order(6, edges)
+    assert nodes.border.size == 0
+    assert sorted(nodes.band.tolist()) == list(range(6))
+    assert bandwidth(nodes.band, edges) == 2
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 40), st.lists(st.tuples(st.integers(0, 39), st.integers(0, 39)), max_size=90))
+def test_bordered_order_is_never_wider_than_rcm(n, pairs):
+    edges = np.array([(a % n, b % n) for a, b in pairs if a % n != b % n], dtype=np.int64)
+    edges = edges.reshape(-1, 2)
+    nodes = bordered_order(n, edges)
+    order = np.concatenate([nodes.band, nodes.border])
+    assert sorted(order.tolist()) == list(range(n))
+    if nodes.border.size == 0:
+        assert bandwidth(nodes.band, edges) <= bandwidth(
+            rcm_order(n, edges[:, 0], edges[:, 1]), edges
+        )

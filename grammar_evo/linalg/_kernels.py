@@ -193,3 +193,185 @@ def component_labels(n: int, edges: np.ndarray) -> np.ndarray:
         # parents are less than their children, so a vertex's parent already holds its root
         parent[v] = parent[parent[v]]
     return parent
+
+
+@njit(cache=True)
+def _widest_level(level: np.ndarray, queue: np.ndarray, reached: int, depth: int) -> int:
+    counts = np.zeros(depth + 1, dtype=np.int64)
+    for i in range(reached):
+        counts[level[queue[i]]] += 1
+    return counts.max()
+
+
+@njit(cache=True)
+def _gps_levels(indptr, indices, u, lu, qu, reached, level):
+    """Gibbs–Poole–Stockmeyer level of each node of the component of ``u`` (written into
+    ``level``, −1 elsewhere) from the level structures of ``u`` (``lu``, visit order ``qu``)
+    and of the node ``v`` of its last level whose structure is narrowest; False if no node of
+    the last level has the eccentricity of ``u``."""
+    n = indptr.size - 1
+    depth = lu[qu[reached - 1]]
+    lv, qv, best = (
+        np.full(n, -1, dtype=np.int64),
+        np.empty(n, dtype=np.int64),
+        np.empty(0, np.int64),
+    )
+    best_width = n + 1
+    for i in range(reached):
+        candidate = qu[i]
+        if lu[candidate] != depth:
+            continue
+        lv[:] = -1
+        r = _breadth_first(indptr, indices, candidate, lv, qv)
+        if lv[qv[r - 1]] != depth:
+            continue
+        width = _widest_level(lv, qv, r, depth)
+        if width < best_width:
+            best_width, best = width, lv.copy()
+    if best.size == 0:
+        return False
+    width_u = _widest_level(lu, qu, reached, depth)
+    counts = np.zeros(depth + 1, dtype=np.int64)
+    for i in range(reached):
+        x = qu[i]
+        if lu[x] == depth - best[x]:
+            level[x] = lu[x]
+            counts[lu[x]] += 1
+    # the other nodes split into connected parts, placed largest first by the levels of u or
+    # those of v, whichever keeps the widest level they touch narrower
+    part = np.full(n, -1, dtype=np.int64)
+    members = np.empty(reached, dtype=np.int64)
+    starts, sizes = np.zeros(reached + 1, np.int64), np.zeros(reached, np.int64)
+    n_parts, filled = 0, 0
+    for i in range(reached):
+        x = qu[i]
+        if level[x] >= 0 or part[x] >= 0:
+            continue
+        starts[n_parts] = filled
+        part[x] = n_parts
+        members[filled] = x
+        head, filled = filled, filled + 1
+        while head < filled:
+            y = members[head]
+            head += 1
+            for k in range(indptr[y], indptr[y + 1]):
+                z = indices[k]
+                if level[z] < 0 and part[z] < 0:
+                    part[z] = n_parts
+                    members[filled] = z
+                    filled += 1
+        sizes[n_parts] = filled - starts[n_parts]
+        n_parts += 1
+    add_u, add_v = np.zeros(depth + 1, np.int64), np.zeros(depth + 1, np.int64)
+    for p in np.argsort(-sizes[:n_parts], kind="mergesort"):
+        add_u[:] = 0
+        add_v[:] = 0
+        for i in range(starts[p], starts[p] + sizes[p]):
+            add_u[lu[members[i]]] += 1
+            add_v[depth - best[members[i]]] += 1
+        high_u, high_v = 0, 0
+        for j in range(depth + 1):
+            if add_u[j] > 0:
+                high_u = max(high_u, counts[j] + add_u[j])
+            if add_v[j] > 0:
+                high_v = max(high_v, counts[j] + add_v[j])
+        by_u = high_u < high_v or (high_u == high_v and width_u <= best_width)
+        for i in range(starts[p], starts[p] + sizes[p]):
+            x = members[i]
+            level[x] = lu[x] if by_u else depth - best[x]
+            counts[level[x]] += 1
+    return True
+
+
+@njit(cache=True)
+def _number_by_levels(indptr, indices, u, level, qu, reached, out):
+    """Number the nodes level by level from ``u`` into ``out``: in each level first the
+    neighbours of the previous level's nodes in their order, then the neighbours of the level's
+    own numbered nodes, then its least-degree unnumbered node, until the level is done
+    (neighbours in CSR order)."""
+    n = indptr.size - 1
+    numbered = np.zeros(n, dtype=np.bool_)
+    depth = 0
+    for i in range(reached):
+        depth = max(depth, level[qu[i]])
+    out[0] = u
+    numbered[u] = True
+    filled, previous = 1, 0  # out[previous:level_start] is the previous level
+    level_start = 0
+    for current in range(depth + 1):
+        if current > 0:
+            for i in range(previous, level_start):
+                p = out[i]
+                for k in range(indptr[p], indptr[p + 1]):
+                    z = indices[k]
+                    if level[z] == current and not numbered[z]:
+                        numbered[z] = True
+                        out[filled] = z
+                        filled += 1
+        scan = level_start
+        while True:
+            while scan < filled:
+                p = out[scan]
+                scan += 1
+                for k in range(indptr[p], indptr[p + 1]):
+                    z = indices[k]
+                    if level[z] == current and not numbered[z]:
+                        numbered[z] = True
+                        out[filled] = z
+                        filled += 1
+            pick = -1
+            for i in range(reached):
+                z = qu[i]
+                if level[z] == current and not numbered[z]:
+                    dz = indptr[z + 1] - indptr[z]
+                    if (
+                        pick < 0
+                        or dz < indptr[pick + 1] - indptr[pick]
+                        or (dz == indptr[pick + 1] - indptr[pick] and z < pick)
+                    ):
+                        pick = z
+            if pick < 0:
+                break
+            numbered[pick] = True
+            out[filled] = pick
+            filled += 1
+        previous, level_start = level_start, filled
+
+
+@njit(cache=True)
+def level_order(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """Gibbs–Poole–Stockmeyer order of every component of the CSR graph (components and roots
+    as :func:`cuthill_mckee`): nodes numbered by a level structure of (near) least width; a
+    component whose last level has no node of the root's eccentricity is numbered as by
+    :func:`cuthill_mckee`."""
+    n = indptr.size - 1
+    order = np.empty(n, dtype=np.int64)
+    scratch = np.full(n, -1, dtype=np.int64)
+    seen = np.zeros(n, dtype=np.bool_)
+    queue = np.empty(n, dtype=np.int64)
+    level = np.full(n, -1, dtype=np.int64)
+    filled = 0
+    for first in range(n):
+        if seen[first]:
+            continue
+        size = _breadth_first(indptr, indices, first, scratch, queue)
+        start = first
+        for i in range(size):
+            v = queue[i]
+            seen[v] = True
+            scratch[v] = -1
+            degree, best = indptr[v + 1] - indptr[v], indptr[start + 1] - indptr[start]
+            if degree < best or (degree == best and v < start):
+                start = v
+        if size <= 2:
+            order[filled : filled + size] = np.sort(queue[:size])
+        else:
+            root = _peripheral(indptr, indices, start, scratch)
+            lu = np.full(n, -1, dtype=np.int64)
+            reached = _breadth_first(indptr, indices, root, lu, queue)
+            if _gps_levels(indptr, indices, root, lu, queue, reached, level):
+                _number_by_levels(indptr, indices, root, level, queue, reached, order[filled:])
+            else:
+                order[filled : filled + size] = queue[:size]
+        filled += size
+    return order

@@ -7,7 +7,12 @@ wider than starting from a pseudo-peripheral node (George & Liu, 1979) — 50 ag
 on the corner-pole pillow — i.e. a factorisation about 1.5× slower. A pole's fan of triangles
 also widens any band, because its many neighbours cannot all be numbered close to it:
 :func:`bordered_order` moves such hubs to a dense border eliminated last, when a cost model
-says the narrower band pays for the border. :func:`dof_order` turns a node order into an
+says the narrower band pays for the border. George and Liu's root makes the longest level
+structure, not the narrowest: where a mesh's middle is wider than its ends, as on the
+corner-pole pillow (levels of up to 38 nodes), Gibbs, Poole and Stockmeyer's levels, taken
+from both ends of a diameter, are narrower (30 there; a band of 36 against 40 nodes, a
+factorisation 1.4 ms faster), so :func:`bordered_order` numbers by them where that pays; the
+orders of :func:`rcm_order` stay Cuthill–McKee's. :func:`dof_order` turns a node order into an
 order of a frame's degrees of freedom; :func:`zigzag_order` numbers a path or a cycle. The
 breadth-first searches are compiled loops (:mod:`grammar_evo.linalg._kernels`), which take a
 tenth of the time of scipy's csgraph calls on these graphs of a few hundred nodes.
@@ -20,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
-from grammar_evo.linalg._kernels import cuthill_mckee, peripheral_node
+from grammar_evo.linalg._kernels import cuthill_mckee, level_order, peripheral_node
 
 MAX_BORDER = 16
 """Most hub nodes moved to the border; more would make its dense Schur complement costly."""
@@ -81,6 +86,15 @@ def _rcm(n: int, edges: np.ndarray) -> np.ndarray:
     return cuthill_mckee(*_neighbour_lists(n, edges))[::-1].copy()
 
 
+def _narrow_order(n: int, edges: np.ndarray) -> np.ndarray:
+    """The reverse Cuthill–McKee order of the graph, or its reversed Gibbs–Poole–Stockmeyer
+    order if that has a narrower band (:func:`grammar_evo.linalg._kernels.level_order`)."""
+    indptr, indices = _neighbour_lists(n, edges)
+    rcm = cuthill_mckee(indptr, indices)[::-1].copy()
+    gps = level_order(indptr, indices)[::-1].copy()
+    return gps if bandwidth(gps, edges) < bandwidth(rcm, edges) else rcm
+
+
 def rcm_order(n: int, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
     """Return the reverse Cuthill–McKee order (from pseudo-peripheral nodes) of the graph with
     edges ``(rows[i], cols[i])``; diagonal entries are ignored."""
@@ -118,7 +132,8 @@ class BorderedOrder(NamedTuple):
 
 
 def bordered_order(n: int, edges: np.ndarray) -> BorderedOrder:
-    """Node order for a bordered band: RCM of the graph without its hubs, the hubs last.
+    """Node order for a bordered band: the graph without its hubs in reverse Cuthill–McKee
+    order, or in reversed Gibbs–Poole–Stockmeyer order where that is narrower, the hubs last.
 
     A node of ``k`` neighbours forces a band of at least ``k/2``; on a mesh, whose band is
     about ``√n``, it matters once ``k > √n / 2``. Hubs are such nodes with more than
@@ -133,14 +148,14 @@ def bordered_order(n: int, edges: np.ndarray) -> BorderedOrder:
     degree = np.bincount(edges.ravel(), minlength=n)
     hubs = np.flatnonzero(degree > max(MIN_HUB_DEGREE, np.sqrt(n) / 2))
     if hubs.size == 0:
-        return BorderedOrder(_rcm(n, edges), np.zeros(0, np.int64))
+        return BorderedOrder(_narrow_order(n, edges), np.zeros(0, np.int64))
     hubs = hubs[np.argsort(-degree[hubs], kind="stable")][:MAX_BORDER]
     hubs = np.sort(hubs)
     is_hub = np.zeros(n, dtype=bool)
     is_hub[hubs] = True
     on_hub = is_hub[edges]
     inner = edges[~on_hub.any(axis=1)]
-    band = _rcm(n, inner)
+    band = _narrow_order(n, inner)
     band = band[~is_hub[band]]
     plain = _with_hubs_back(band, hubs, edges[on_hub.any(axis=1)], n)
     b0, b, h = bandwidth(plain, edges), bandwidth(band, inner), hubs.size
