@@ -93,6 +93,7 @@ class ElementOperators:
         self.rotations, self.k, self.g = (
             _readonly_view(a) for a in (rotations, stiffness, geometric)
         )
+        # the kernel's forces and geometric terms when a product has no geometric part (unread)
         self._no_forces = np.zeros((len(lengths), 0))
         self.ea = _readonly_view(axial_rigidity)
         x = self.rotations[:, 0, :] * (axial_rigidity / lengths)[:, None]
@@ -105,13 +106,15 @@ class ElementOperators:
         return np.vstack([u, np.zeros((1, u.shape[1]))])[self.slots]
 
     def _products(self, local: np.ndarray, forces: np.ndarray | None, elastic: bool):
-        out = np.zeros((self.n_free + 1, local.shape[2]))
         geometric = forces is not None
+        if geometric and self.g is None:
+            raise ValueError("these operators have no geometric stiffness (first order)")
+        out = np.zeros((self.n_free + 1, local.shape[2]))
         element_products(
             self.slots,
             self.rotations,
             self.k,
-            self.k if self.g is None else self.g,
+            self.g if geometric else self.k,
             np.ascontiguousarray(forces, dtype=float) if geometric else self._no_forces,
             np.ascontiguousarray(local, dtype=float),
             elastic,
