@@ -156,7 +156,16 @@ def coupling_half(band, order, scale, rows, cols, values, n_cols):
         p = position[rows[e]]
         if p < start[cols[e]]:
             start[cols[e]] = p
-    by_start = np.argsort(start, kind="mergesort")
+    # the columns by start, ties in column order (an insertion sort: a few dozen columns,
+    # and numpy's sorts take seconds to compile)
+    by_start = np.arange(n_cols)
+    for r in range(1, n_cols):
+        c, key = by_start[r], start[by_start[r]]
+        q = r
+        while q > 0 and start[by_start[q - 1]] > key:
+            by_start[q] = by_start[q - 1]
+            q -= 1
+        by_start[q] = c
     rank = np.empty(n_cols, dtype=np.int64)
     for r in range(n_cols):
         rank[by_start[r]] = r
@@ -296,8 +305,12 @@ def anderson_mix(z, g, last_f, last_g, df, dg, gram, count, head):
     (depth, depth) holds their inner products by row, so that only the newest one's are
     computed.
     """
-    depth = df.shape[0]
-    f = g - z
+    depth, n = df.shape
+    # explicit loops rather than array expressions throughout: each of those compiles a
+    # loop nest of its own, which costs seconds at the first call
+    f = np.empty(n)
+    for k in range(n):
+        f[k] = g[k] - z[k]
     if last_f.size:
         if count < depth:
             new = (head + count) % depth
@@ -305,14 +318,17 @@ def anderson_mix(z, g, last_f, last_g, df, dg, gram, count, head):
         else:
             new = head
             head = (head + 1) % depth
-        df[new] = f - last_f
-        dg[new] = g - last_g
+        for k in range(n):
+            df[new, k] = f[k] - last_f[k]
+            dg[new, k] = g[k] - last_g[k]
         for i in range(count):
             slot = (head + i) % depth
             gram[new, slot] = gram[slot, new] = _dot(df[new], df[slot])
     if count == 0:
         return f, np.empty(0), count, head
-    slots = (head + np.arange(count)) % depth
+    slots = np.empty(count, dtype=np.int64)
+    for i in range(count):
+        slots[i] = (head + i) % depth
     # least squares min |f - dfᵀ γ| by its (tiny, regularised) normal equations, by Gaussian
     # elimination with partial pivoting
     system = np.empty((count, count + 1))
@@ -330,7 +346,9 @@ def anderson_mix(z, g, last_f, last_g, df, dg, gram, count, head):
             if abs(system[r, c]) > abs(system[best, c]):
                 best = r
         for j in range(count + 1):
-            system[c, j], system[best, j] = system[best, j], system[c, j]
+            swap = system[c, j]
+            system[c, j] = system[best, j]
+            system[best, j] = swap
         pivot = system[c, c]
         if pivot == 0.0:  # no mix (a NaN one fails the finiteness test below)
             return f, np.empty(0), count, head
@@ -338,7 +356,9 @@ def anderson_mix(z, g, last_f, last_g, df, dg, gram, count, head):
             factor = system[r, c] / pivot
             for j in range(c, count + 1):
                 system[r, j] -= factor * system[c, j]
-    mixed = g.copy()
+    mixed = np.empty(n)
+    for k in range(n):
+        mixed[k] = g[k]
     for c in range(count - 1, -1, -1):
         acc = system[c, count]
         for j in range(c + 1, count):
