@@ -233,7 +233,7 @@ def newton_start(mu, edges, g, by_row, position_by_row, unit, jacobian, inv, cur
     right-hand side of the solve that projects ``r``); fill the values of the Jacobian's CSR
     arrays ``(indptr, indices, data)``: the gradients ``g`` of the incidences ``by_row`` (in
     row order), three coordinates each, times the ``unit`` scale of their rows' elimination
-    positions. ``curvature`` is the layout ``(quads_t, where, template)`` of
+    positions. ``curvature`` is the layout ``(quads_t, where)`` of
     :func:`curvature_product`.
     """
     values = jacobian[2]
@@ -271,18 +271,17 @@ def curvature_product(pairs, curvature, x):
     """Return ``M x``, ``M = Σ_q μ_q ∇²det_q`` on the moved vertices' coordinates, from the
     quads' ``pairs`` (:func:`pair_vectors`).
 
-    ``curvature`` is ``(quads_t, where, template)``: the quads (4, k), each vertex's moved
-    index (-1 if held) and the entries of row ``r`` of corner ``u`` in a quad's 12 × 12
-    block, ``template[:, r, u]`` (3, 3, 4, 6): column corner, column coordinate and pair
-    component (``i`` for component ``i``, ``18 + i`` for its negative). Each row adds its
-    quads' entries quad by quad, as a CSR product over the incidences grouped by vertex
-    would.
+    ``curvature`` is ``(quads_t, where)``: the quads (4, k) and each vertex's moved index (-1
+    if held). Block ``(u, v)`` of a quad is the cross-product matrix of ``w_uv`` (``w_vu =
+    -w_uv``), so corner ``u`` gets ``Σ_v w_uv × x_v``; each row adds its quads' terms quad
+    by quad, corner ``v`` by corner and the two terms of a cross product one by one, in the
+    order of a CSR product over the incidences grouped by vertex (the order of the
+    planarisation's earlier CSR layout, whose results these reproduce bit for bit).
     """
-    quads_t, where, template = curvature
+    quads_t, where = curvature
     k = quads_t.shape[1]
     nm = x.size // 3
     out = np.zeros(x.size)
-    flat = pairs.reshape(-1)
     corner = np.empty(4, dtype=np.int64)
     for f in range(k):
         for u in range(4):
@@ -291,16 +290,25 @@ def curvature_product(pairs, curvature, x):
             i = corner[u]
             if i < 0:
                 continue
-            for r in range(3):
-                total = out[r * nm + i]
-                for entry in range(6):
-                    j = corner[template[0, r, u, entry]]
-                    if j < 0:
-                        continue
-                    value = template[2, r, u, entry]
-                    w = flat[value * k + f] if value < 18 else -flat[(value - 18) * k + f]
-                    total += w * x[template[1, r, u, entry] * nm + j]
-                out[r * nm + i] = total
+            t0, t1, t2 = out[i], out[nm + i], out[2 * nm + i]
+            for v in range(4):
+                j = corner[v]
+                if v == u or j < 0:
+                    continue
+                # pairs (0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3) in turn
+                low, high = min(u, v), max(u, v)
+                q = low * (5 - low) // 2 + high - 1
+                wx, wy, wz = pairs[q, 0, f], pairs[q, 1, f], pairs[q, 2, f]
+                if v < u:
+                    wx, wy, wz = -wx, -wy, -wz
+                px, py, pz = x[j], x[nm + j], x[2 * nm + j]
+                t0 += -wz * py
+                t0 += wy * pz
+                t1 += wz * px
+                t1 += -wx * pz
+                t2 += -wy * px
+                t2 += wx * py
+            out[i], out[nm + i], out[2 * nm + i] = t0, t1, t2
     return out
 
 

@@ -32,11 +32,12 @@ class NewtonCorrection:
     def __init__(self, system):
         # the curvature Σ_q μ_q ∇²det_q, det_q = a · (b × c) with the edges a, b, c from
         # corner 0 to corners 1, 2, 3: the volume is affine in each corner, so the blocks of
-        # a corner with itself vanish; block (i, j) is the cross-product matrix of w_ij (see
-        # _PAIRS), with w_ji = -w_ij; its products run quad by quad over this layout
+        # a corner with itself vanish; block (i, j) is the cross-product matrix of a pair
+        # vector w_ij (_planar_kernels.pair_vectors), with w_ji = -w_ij; its products run
+        # quad by quad over this layout
         where = np.full(system.n, -1, dtype=np.int64)
         where[system.moved] = np.arange(system.moved.size)
-        self._curvature = (system.quads_t, where, _ROW_TEMPLATE)
+        self._curvature = (system.quads_t, where)
         self._jacobian = self._jacobian_layout(system)
         # the elimination position of each Jacobian entry's constraint, for its scale
         self.position_by_row = system.position[system.row[self._jacobian[0]]]
@@ -118,43 +119,3 @@ class NewtonCorrection:
             t, _ = dpbtrs(band, right, lower=0, overwrite_b=1)
             rz = _kernels.cg_direction(jacobian, inv, u, t, r, p, rz)
         return e.reshape(3, -1)
-
-
-def _block_layout() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Where the cross-product matrices of the pair vectors go in a quad's 12 × 12 block."""
-    slot, source, sign = [], [], []
-    # [w]× has (x, y) = -w_z, (x, z) = w_y, (y, z) = -w_x and the skew mirrors
-    entries = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 2, 0, -1.0))
-    for pair, (i, j) in enumerate(_PAIRS):
-        for r, col, comp, sgn in entries:
-            for (u, v), s in (((i, j), sgn), ((j, i), -sgn)):
-                # block (u, v) holds [w]× for (i, j) and its transpose -[w]× for (j, i)
-                slot += [(3 * u + r) * 12 + 3 * v + col, (3 * u + col) * 12 + 3 * v + r]
-                source += [3 * pair + comp] * 2
-                sign += [s, -s]
-    return np.array(slot), np.array(source), np.array(sign)
-
-
-_PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
-"""Corner pairs of a quad, in the order of the pair vectors of
-:func:`grammar_evo.geometry._planar_kernels.pair_vectors`."""
-_BLOCK_SLOT, _BLOCK_SOURCE, _BLOCK_SIGN = _block_layout()
-
-
-def _row_template() -> np.ndarray:
-    """Per row ``3 u + r`` of a quad's 12 × 12 block, its six entries in the order of the
-    block layout: column corner, column coordinate and value (``i`` for component ``i`` of
-    the pair vectors, ``18 + i`` for its negative), as an array (3, 3, 4, 6) indexed
-    (field, r, u, entry)."""
-    template = np.empty((3, 3, 4, 6), dtype=np.int64)
-    block_row = _BLOCK_SLOT // 12
-    for u in range(4):
-        for r in range(3):
-            entries = np.flatnonzero(block_row == 3 * u + r)
-            column = _BLOCK_SLOT[entries] % 12
-            value = _BLOCK_SOURCE[entries] + 18 * (_BLOCK_SIGN[entries] < 0)
-            template[:, r, u] = column // 3, column % 3, value
-    return template
-
-
-_ROW_TEMPLATE = _row_template()
