@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from grammar_evo.errors import ConfigError
-from grammar_evo.geometry import _relax_kernels as kernels
+from grammar_evo.geometry import _shape_kernels as kernels
 
 _ELLIPSE_SAMPLES = 4096
 

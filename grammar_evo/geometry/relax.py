@@ -62,7 +62,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from grammar_evo.errors import GeometryError
-from grammar_evo.geometry import _relax_kernels as kernels
+from grammar_evo.geometry import _shape_kernels as kernels
 from grammar_evo.geometry.anderson import AndersonMixer
 from grammar_evo.geometry.areas import signed_plan_areas
 from grammar_evo.geometry.boundary import place_boundary, slide_bounds

@@ -21,7 +21,7 @@ from math import comb
 import numpy as np
 
 from grammar_evo.errors import ConfigError, GeometryError
-from grammar_evo.geometry import _relax_kernels as kernels
+from grammar_evo.geometry import _shape_kernels as kernels
 from grammar_evo.geometry.dense import DenseMesh
 
 
