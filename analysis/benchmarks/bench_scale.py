@@ -363,8 +363,10 @@ def main(argv: list[str] | None = None) -> int:
             table = pd.DataFrame(rows)
             text = (
                 f"## {family}: members too large to enumerate (real evaluations, seeds "
-                f"{args.seeds}; `seeds`: the runs each median is over)\n\nMedians over the "
-                "seeds:\n\n"
+                f"{args.seeds}; `seeds`: the runs each median is over)\n\n`union front`: the "
+                "designs no design of any run of the member dominates, each counted once; each "
+                "seed's longest finished run, read at every budget it reached.\n\nMedians over "
+                "the seeds:\n\n"
                 + growth_medians(table).to_markdown(index=False)
                 + "\n\nEvery run:\n\n"
                 + table.round(4).to_markdown(index=False)
