@@ -19,6 +19,7 @@ from grammar_evo.geometry.metrics import (
     panel_metrics,
 )
 from grammar_evo.geometry.planarise import PlanariseConfig, planarise, quad_planes, quad_warps
+from grammar_evo.geometry.planes import smallest_eigenvectors
 from grammar_evo.geometry.surface import pillow_patch
 from grammar_evo.mesh.primitives import grid
 
@@ -358,3 +359,18 @@ def test_kernel_sums_add_as_numpy_reductions():
     for n in (0, 1, 7, 8, 9, 17, 128, 129, 136, 257, 1000, 3001):
         x = rng.normal(size=n + 3) * 10.0 ** rng.uniform(-6, 6, n + 3)
         assert _pairwise_sum(x, 3, n) == x[3:].sum()
+
+
+def test_plane_of_a_degenerate_quad_is_the_documented_default():
+    # four points on one line (or one point) leave the two smallest eigenvalues of the scatter
+    # equal (0): no unique plane, and the fit says (0, 0, 1), with nothing off it
+    line = np.array([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [3.0, 0.0, 0.0]]])
+    point = np.full((1, 4, 3), 2.0)
+    for quad in (line, point):
+        centroid, normal = quad_planes(quad)
+        assert normal.tolist() == [[0.0, 0.0, 1.0]]
+        assert centroid == pytest.approx(quad.mean(axis=1))
+        assert quad_warps(quad[0], np.array([[0, 1, 2, 3]])).tolist() == [0.0]
+    # a distinct smallest eigenvalue: diag(3, 1, 2) has eigenvector ±(0, 1, 0)
+    x, y, z = smallest_eigenvectors(*map(np.array, ([3.0], [0.0], [0.0], [1.0], [0.0], [2.0])))
+    assert (abs(x[0]), abs(y[0]), abs(z[0])) == pytest.approx((0.0, 1.0, 0.0), abs=1e-12)
