@@ -1,7 +1,9 @@
 """Compiled loops of the linear algebra layer (numba): node-block assembly and orderings.
 
 Each kernel takes C-contiguous float64 / int64 arrays. The assembly adds the entries in the
-order the former ``bincount`` scatters did, so that its band is the same to the last bit.
+order the former ``bincount`` scatters did, so that its band is the same to the last bit. The
+kernels fill arrays element by element, not by slice assignment, whose shape-mismatch error
+path compiles numba's string formatting (seconds on the first, uncached run).
 """
 
 from __future__ import annotations
@@ -80,14 +82,20 @@ def assemble_blocks(
 
 @njit(cache=True)
 def _breadth_first(
-    indptr: np.ndarray, indices: np.ndarray, root: int, level: np.ndarray, queue: np.ndarray
+    indptr: np.ndarray,
+    indices: np.ndarray,
+    root: int,
+    level: np.ndarray,
+    queue: np.ndarray,
+    offset: int,
 ) -> int:
     """Breadth-first search from ``root`` over the CSR graph: write the visit order into
-    ``queue`` and each reached node's distance into ``level`` (which must hold −1 for every
-    node on entry); return the number of nodes reached. Neighbours are visited in CSR order."""
+    ``queue[offset:]`` and each reached node's distance into ``level`` (which must hold −1 for
+    every node on entry); return the number of nodes reached. Neighbours are visited in CSR
+    order."""
     level[root] = 0
-    queue[0] = root
-    head, tail = 0, 1
+    queue[offset] = root
+    head, tail = offset, offset + 1
     while head < tail:
         node = queue[head]
         head += 1
@@ -97,7 +105,16 @@ def _breadth_first(
                 level[other] = level[node] + 1
                 queue[tail] = other
                 tail += 1
-    return tail
+    return tail - offset
+
+
+@njit(cache=True)
+def _index_order_pair(queue: np.ndarray, size: int, out: np.ndarray, offset: int) -> None:
+    """Copy a component of one or two nodes from ``queue`` into ``out[offset:]`` by index."""
+    a = queue[0]
+    b = queue[size - 1]
+    out[offset] = min(a, b)
+    out[offset + size - 1] = max(a, b)
 
 
 @njit(cache=True)
@@ -107,7 +124,7 @@ def _peripheral(indptr: np.ndarray, indices: np.ndarray, start: int, level: np.n
     n = indptr.size - 1
     queue = np.empty(n, dtype=np.int64)
     node = start
-    reached = _breadth_first(indptr, indices, node, level, queue)
+    reached = _breadth_first(indptr, indices, node, level, queue, 0)
     height = level[queue[reached - 1]]
     while True:
         # the least-degree node of the last level, the least index among ties
@@ -121,7 +138,7 @@ def _peripheral(indptr: np.ndarray, indices: np.ndarray, start: int, level: np.n
                     candidate = v
         for i in range(reached):
             level[queue[i]] = -1
-        reached = _breadth_first(indptr, indices, candidate, level, queue)
+        reached = _breadth_first(indptr, indices, candidate, level, queue, 0)
         candidate_height = level[queue[reached - 1]]
         if candidate_height <= height:
             for i in range(reached):
@@ -151,7 +168,7 @@ def cuthill_mckee(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
     for first in range(n):
         if seen[first]:
             continue
-        size = _breadth_first(indptr, indices, first, level, queue)
+        size = _breadth_first(indptr, indices, first, level, queue, 0)
         start = first
         for i in range(size):
             v = queue[i]
@@ -161,11 +178,10 @@ def cuthill_mckee(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
             if degree < best or (degree == best and v < start):
                 start = v
         if size <= 2:
-            members = np.sort(queue[:size])
-            order[filled : filled + size] = members
+            _index_order_pair(queue, size, order, filled)
         else:
             root = _peripheral(indptr, indices, start, level)
-            _breadth_first(indptr, indices, root, level, order[filled:])
+            _breadth_first(indptr, indices, root, level, order, filled)
             for i in range(filled, filled + size):
                 level[order[i]] = -1
         filled += size
@@ -198,9 +214,12 @@ def component_labels(n: int, edges: np.ndarray) -> np.ndarray:
 @njit(cache=True)
 def _widest_level(level: np.ndarray, queue: np.ndarray, reached: int, depth: int) -> int:
     counts = np.zeros(depth + 1, dtype=np.int64)
+    widest = 0
     for i in range(reached):
-        counts[level[queue[i]]] += 1
-    return counts.max()
+        x = level[queue[i]]
+        counts[x] += 1
+        widest = max(widest, counts[x])
+    return widest
 
 
 @njit(cache=True)
@@ -221,8 +240,9 @@ def _gps_levels(indptr, indices, u, lu, qu, reached, level):
         candidate = qu[i]
         if lu[candidate] != depth:
             continue
-        lv[:] = -1
-        r = _breadth_first(indptr, indices, candidate, lv, qv)
+        for i in range(n):
+            lv[i] = -1
+        r = _breadth_first(indptr, indices, candidate, lv, qv, 0)
         if lv[qv[r - 1]] != depth:
             continue
         width = _widest_level(lv, qv, r, depth)
@@ -263,9 +283,18 @@ def _gps_levels(indptr, indices, u, lu, qu, reached, level):
         sizes[n_parts] = filled - starts[n_parts]
         n_parts += 1
     add_u, add_v = np.zeros(depth + 1, np.int64), np.zeros(depth + 1, np.int64)
-    for p in np.argsort(-sizes[:n_parts], kind="mergesort"):
-        add_u[:] = 0
-        add_v[:] = 0
+    # parts by decreasing size, ties in order of discovery (an insertion sort: few parts)
+    by_size = np.arange(n_parts)
+    for i in range(1, n_parts):
+        p, j = by_size[i], i
+        while j > 0 and sizes[by_size[j - 1]] < sizes[p]:
+            by_size[j] = by_size[j - 1]
+            j -= 1
+        by_size[j] = p
+    for p in by_size:
+        for j in range(depth + 1):
+            add_u[j] = 0
+            add_v[j] = 0
         for i in range(starts[p], starts[p] + sizes[p]):
             add_u[lu[members[i]]] += 1
             add_v[depth - best[members[i]]] += 1
@@ -284,20 +313,20 @@ def _gps_levels(indptr, indices, u, lu, qu, reached, level):
 
 
 @njit(cache=True)
-def _number_by_levels(indptr, indices, u, level, qu, reached, out):
+def _number_by_levels(indptr, indices, u, level, qu, reached, out, offset):
     """Number the nodes level by level from ``u`` into ``out``: in each level first the
     neighbours of the previous level's nodes in their order, then the neighbours of the level's
     own numbered nodes, then its least-degree unnumbered node, until the level is done
-    (neighbours in CSR order)."""
+    (neighbours in CSR order); ``out[offset:]`` receives the order."""
     n = indptr.size - 1
     numbered = np.zeros(n, dtype=np.bool_)
     depth = 0
     for i in range(reached):
         depth = max(depth, level[qu[i]])
-    out[0] = u
+    out[offset] = u
     numbered[u] = True
-    filled, previous = 1, 0  # out[previous:level_start] is the previous level
-    level_start = 0
+    filled, previous = offset + 1, offset  # out[previous:level_start] is the previous level
+    level_start = offset
     for current in range(depth + 1):
         if current > 0:
             for i in range(previous, level_start):
@@ -354,7 +383,7 @@ def level_order(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
     for first in range(n):
         if seen[first]:
             continue
-        size = _breadth_first(indptr, indices, first, scratch, queue)
+        size = _breadth_first(indptr, indices, first, scratch, queue, 0)
         start = first
         for i in range(size):
             v = queue[i]
@@ -364,14 +393,15 @@ def level_order(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
             if degree < best or (degree == best and v < start):
                 start = v
         if size <= 2:
-            order[filled : filled + size] = np.sort(queue[:size])
+            _index_order_pair(queue, size, order, filled)
         else:
             root = _peripheral(indptr, indices, start, scratch)
             lu = np.full(n, -1, dtype=np.int64)
-            reached = _breadth_first(indptr, indices, root, lu, queue)
+            reached = _breadth_first(indptr, indices, root, lu, queue, 0)
             if _gps_levels(indptr, indices, root, lu, queue, reached, level):
-                _number_by_levels(indptr, indices, root, level, queue, reached, order[filled:])
+                _number_by_levels(indptr, indices, root, level, queue, reached, order, filled)
             else:
-                order[filled : filled + size] = queue[:size]
+                for i in range(size):
+                    order[filled + i] = queue[i]
         filled += size
     return order
