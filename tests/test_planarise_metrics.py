@@ -374,3 +374,23 @@ def test_plane_of_a_degenerate_quad_is_the_documented_default():
     # a distinct smallest eigenvalue: diag(3, 1, 2) has eigenvector ±(0, 1, 0)
     x, y, z = smallest_eigenvectors(*map(np.array, ([3.0], [0.0], [0.0], [1.0], [0.0], [2.0])))
     assert (abs(x[0]), abs(y[0]), abs(z[0])) == pytest.approx((0.0, 1.0, 0.0), abs=1e-12)
+
+
+def test_a_singular_step_raises_the_banded_patterns_error():
+    # a vertex at NaN gives its quads' constraints NaN rows, and through the ridge (a mean of
+    # the diagonal) every diagonal entry of J W⁻¹ Jᵀ: the compiled assembly gives up and the
+    # banded pattern's factorisation raises, naming the first constraint eliminated
+    from grammar_evo.geometry.planarise import _Constraints
+    from grammar_evo.linalg.cholesky import SingularMatrixError
+
+    mesh = densify(grid(2, 2, (4.0, 4.0)), 3)
+    quads = np.ascontiguousarray(mesh.faces)
+    count = np.bincount(quads.reshape(-1), minlength=mesh.n_vertices).astype(float)
+    system = _Constraints(quads, ~mesh.boundary_mask, count)
+    start_t = np.ascontiguousarray(mesh.vertices.T)
+    bad = int(np.flatnonzero(~mesh.boundary_mask)[3])
+    y_t = start_t.copy()
+    y_t[:, bad] = np.nan
+    with pytest.raises(SingularMatrixError, match="diagonal entry nan") as error:
+        system.step(y_t, start_t)
+    assert error.value.index == system.order[0]

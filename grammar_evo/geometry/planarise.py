@@ -168,12 +168,12 @@ class _Constraints:
         self.left, self.right = left, right
         self.inv_weight = 1.0 / weight[vertex[left]]
         self.row = index[face]
-        self.pattern = BandedPattern(
-            m, np.r_[rows, np.arange(m)], np.r_[cols, np.arange(m)], order=order
-        )
+        # the pattern of J W⁻¹ Jᵀ: the products, then the diagonal's ridge
+        self.rows, self.cols = np.r_[rows, np.arange(m)], np.r_[cols, np.arange(m)]
         self.order, self.position = order, position
-        self.band_rows = np.r_[position[rows], position]  # the pattern's entries by position
-        self.band_cols = np.r_[position[cols], position]
+        self.band_rows = position[self.rows]  # the pattern's entries by position
+        self.band_cols = position[self.cols]
+        self.bandwidth = int(np.max(self.band_cols - self.band_rows, initial=0))
         self.moved, self.first = vertex[first], first
         self.group = np.repeat(np.arange(first.size), size)  # moved vertex of each incidence
         self.inv_moved_weight = 1.0 / weight[self.moved]
@@ -207,7 +207,8 @@ class _Constraints:
             ok = info == 0 and bool((factor[w] ** 2 >= PIVOT_TOL).all())
         if not ok:
             # the pattern's factorisation meets the same failure and names its constraint
-            cholesky = self.pattern.factorise(self._values)
+            pattern = BandedPattern(self.active.size, self.rows, self.cols, order=self.order)
+            cholesky = pattern.factorise(self._values)
             factor, unit = cholesky.factor, cholesky.scale[self.order]
         return factor, unit
 
@@ -230,7 +231,7 @@ class _Constraints:
         g, rhs, band, unit, ok = _kernels.linearise(
             c, grads, y_t, start_t, self.slot, self.vertex, self.active, self.row,
             self.left, self.right, self.inv_weight, self._values, self.band_rows,
-            self.band_cols, self.pattern.bandwidth,
+            self.band_cols, self.bandwidth,
         )  # fmt: skip
         factor, unit = self.factorise(band, unit, ok)
         m = self.active.size
