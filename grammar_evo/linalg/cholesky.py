@@ -16,7 +16,10 @@ A pole's fan makes one node adjacent to dozens: in a band it would double the ba
 against 21 nodes on the centre-pole pillow), so such hubs form a dense border eliminated last
 (see :func:`grammar_evo.linalg.ordering.bordered_order`). Cutting the band into segments of
 their own bandwidth was tried and dropped: each junction's dense coupling block costs as much
-as ``2b`` rows of band, which ate the saving on these 3000-DOF frames.
+as ``2b`` rows of band, which ate the saving on these 3000-DOF frames. So was a compiled
+(numba) envelope Cholesky, which skips the zeros above each column's first entry (59 % of the
+band of the corner-pole pillow): without fastmath its loops ran 1.5–4× slower than
+``dpbtrf``'s BLAS kernels, so LAPACK factorises.
 
 A singular matrix shows up as a pivot that is zero up to rounding, and rounding can leave it
 slightly positive, which LAPACK accepts: hence :data:`PIVOT_TOL`. The solvers check the
