@@ -78,6 +78,30 @@ def areas_and_gradient(points, corners, inv_corners, quad, slopes, area, gradien
 
 
 @njit(cache=True)
+def laplacian_entries(pair_a, pair_b, row_index, col_index):
+    """Return ``(pair, sign, rows, cols)`` of the Laplacian entries ``(v, w)`` of the corner
+    pairs ``(pair_a, pair_b)`` whose ``v`` has a ``row_index`` and ``w`` a ``col_index``
+    (both ``>= 0``): the entries ``(a, a)``, ``(b, b)`` (sign +1), ``(a, b)``, ``(b, a)``
+    (sign -1) of every pair in turn, each kind over all pairs before the next."""
+    n_pairs = pair_a.size
+    pair = np.empty(4 * n_pairs, dtype=np.int64)
+    sign = np.empty(4 * n_pairs)
+    rows = np.empty(4 * n_pairs, dtype=np.int64)
+    cols = np.empty(4 * n_pairs, dtype=np.int64)
+    count = 0
+    for kind in range(4):
+        for p in range(n_pairs):
+            v = pair_a[p] if kind in (0, 2) else pair_b[p]
+            w = pair_a[p] if kind in (0, 3) else pair_b[p]
+            r, c = row_index[v], col_index[w]
+            if r >= 0 and c >= 0:
+                pair[count], sign[count] = p, 1.0 if kind < 2 else -1.0
+                rows[count], cols[count] = r, c
+                count += 1
+    return pair[:count].copy(), sign[:count].copy(), rows[:count].copy(), cols[:count].copy()
+
+
+@njit(cache=True)
 def _forward_rows(band, rhs, columns):
     """Solve ``Uᵀ Y = rhs`` in place, row by row; row ``i`` of the solution is solved in its
     first ``columns[i]`` columns only (the others are zero there)."""

@@ -71,24 +71,17 @@ class SmoothingSystem:
         free_index[self.free] = np.arange(self.free.size)
         slide_index = np.full(n, -1, dtype=np.int64)
         slide_index[self.sliding] = np.arange(self.sliding.size)
-        a, b = self.pair_a, self.pair_b
-        # Laplacian entries (v, w) with value ±weight of their pair
-        va, vb = np.concatenate([a, b, a, b]), np.concatenate([a, b, b, a])
-        sign = np.repeat([1.0, 1.0, -1.0, -1.0], a.size)
-        pair = np.tile(np.arange(a.size), 4)
-        fa, fb, sa, sb = free_index[va], free_index[vb], slide_index[va], slide_index[vb]
-        ff = np.flatnonzero((fa >= 0) & (fb >= 0))
-        self._ff = pair[ff], sign[ff]
+        # the Laplacian's entries of each block: the pair and sign giving each its value, and
+        # its place in the block
+        blocks = ((free_index, free_index), (slide_index, slide_index), (free_index, slide_index))
+        a, b = (np.ascontiguousarray(p, dtype=np.int64) for p in (self.pair_a, self.pair_b))
+        entries = [kernels.laplacian_entries(a, b, rows, cols) for rows, cols in blocks]
+        (self._ff, ff), (self._ss, ss), (self._fs, fs) = ((e[:2], e[2:]) for e in entries)
         order = mesh.vertex_order
         order = free_index[order[free_index[order] >= 0]]
-        self.pattern = BandedPattern(self.free.size, fa[ff], fb[ff], order=order)
-        ss = np.flatnonzero((sa >= 0) & (sb >= 0))
-        self._ss = pair[ss], sign[ss]
-        self._ss_a, self._ss_b = sa[ss], sb[ss]
-        # the coupling of free and sliding vertices, entry by entry
-        fs = np.flatnonzero((fa >= 0) & (sb >= 0))
-        self._fs = pair[fs], sign[fs]
-        self._fs_rows, self._fs_cols = fa[fs], sb[fs]
+        self.pattern = BandedPattern(self.free.size, *ff, order=order)
+        self._ss_a, self._ss_b = ss
+        self._fs_rows, self._fs_cols = fs
         # the corners as rows (4, F); a triangle's padding corner weighs nothing
         self._corners = np.ascontiguousarray(mesh.faces.T, dtype=np.int64)
         self._quad = (~mesh.is_triangle).astype(float)
