@@ -399,3 +399,29 @@ def anderson_mix(z, g, last_f, last_g, df, dg, gram, count, head):
         if not np.isfinite(mixed[k]):
             return f, np.empty(0), count, head
     return f, mixed, count, head
+
+
+@njit(cache=True)
+def advance(z, move, shift, lo, hi, damping):
+    """Return ``(g, damped, residual)`` for the relaxation's unknowns ``z`` (the free
+    vertices' coordinates, then the sliding ones' parameters): the map value ``g``, ``z``
+    moved by ``move`` (nf, 2) and ``shift`` (ns,) with the parameters clipped to
+    ``[lo, hi]``, the damped step ``z + damping (g - z)`` and the largest ``|g - z|`` (NaN
+    if one is); numpy's arithmetic, element by element."""
+    n_moved = move.shape[0] * 2
+    g = np.empty(z.size)
+    for i in range(move.shape[0]):
+        g[2 * i] = z[2 * i] + move[i, 0]
+        g[2 * i + 1] = z[2 * i + 1] + move[i, 1]
+    for j in range(shift.size):
+        x = z[n_moved + j] + shift[j]
+        g[n_moved + j] = x if np.isnan(x) else min(max(x, lo[j]), hi[j])
+    damped = np.empty(z.size)
+    residual = 0.0
+    for k in range(z.size):
+        d = g[k] - z[k]
+        damped[k] = z[k] + damping * d
+        size = abs(d)
+        if size > residual or np.isnan(size):
+            residual = size
+    return g, damped, residual

@@ -62,6 +62,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from grammar_evo.errors import GeometryError
+from grammar_evo.geometry import _relax_kernels as relax_kernels
 from grammar_evo.geometry import _shape_kernels as kernels
 from grammar_evo.geometry.anderson import AndersonMixer
 from grammar_evo.geometry.areas import signed_plan_areas
@@ -277,10 +278,11 @@ def relax(
     points = np.zeros((len(xy), 3)) if surface is not None else at
     factors: list = []  # the areas last factorised, and their two factors
 
-    def step(z: np.ndarray, iteration: int) -> np.ndarray:
+    def step(z: np.ndarray, iteration: int) -> tuple[np.ndarray, np.ndarray, float]:
         """One joint solve of the interior and the sliding boundary from the state ``z``, at
         ``iteration`` (counted from 1), with factors of the current areas on the schedule
-        (unless they have settled), else the last ones."""
+        (unless they have settled), else the last ones: the next state, the damped step to
+        it and the largest move (see ``_relax_kernels.advance``)."""
         s = z[2 * nf :]
         at[system.free] = z[: 2 * nf].reshape(nf, 2)
         at[system.sliding] = curves.point(s)
@@ -304,10 +306,7 @@ def relax(
             interior = system.interior_factor(w)
             factors[:] = area, interior, system.coupled_factor(w, tangents, interior)
         move, shift = system.coupled_step(gradient, tangents, *factors[1:])
-        out = np.empty_like(z)
-        np.add(z[: 2 * nf], move.reshape(-1), out=out[: 2 * nf])
-        np.clip(s + shift, lo, hi, out=out[2 * nf :])
-        return out
+        return relax_kernels.advance(z, move, shift, lo, hi, config.damping)
 
     stop = config.tolerance * curve.length
 
@@ -318,16 +317,14 @@ def relax(
         done, residual, best = 0, np.inf, np.inf
         while done < config.iterations:
             done += 1
-            g = step(z, done)
-            move = g - z
-            residual = float(np.abs(move).max(initial=0.0))
+            g, damped, residual = step(z, done)
             if residual <= stop:
                 return g, done, residual
             if residual > 10.0 * best:
                 # the mixing went astray: restart it from the plain damped step
                 mixer.reset()
             best = min(best, residual)
-            z = mixer.mix(z, z + config.damping * move)
+            z = mixer.mix(z, damped)
             z[2 * nf :] = np.clip(z[2 * nf :], lo, hi)
         return z, done, residual
 
