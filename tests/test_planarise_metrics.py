@@ -394,3 +394,15 @@ def test_a_singular_step_raises_the_banded_patterns_error():
     with pytest.raises(SingularMatrixError, match="diagonal entry nan") as error:
         system.step(y_t, start_t)
     assert error.value.index == system.order[0]
+
+
+def test_curvature_of_parallel_diagonals_and_angles_of_a_triangle():
+    # diagonals (0,0,0)-(2,0,0) and (0,1,0)-(2,1,0) are parallel, one apart: dL = 1 and
+    # C = 2 dL / (L1 + L2) = 2 / 4
+    degenerate = np.array([[0.0, 0, 0], [0.0, 1, 0], [2.0, 0, 0], [2.0, 1, 0]])
+    assert face_curvatures(degenerate, QUAD) == pytest.approx([0.5])
+    # the right isosceles triangle (a, b, c, c): 90°, 45°, 45° and no fourth corner
+    right = np.array([[0.0, 0, 0], [1.0, 0, 0], [0.0, 1, 0]])
+    angles = corner_angles(right, np.array([[0, 1, 2, 2]]))
+    assert angles[0, :3] == pytest.approx([90.0, 45.0, 45.0])
+    assert np.isnan(angles[0, 3])

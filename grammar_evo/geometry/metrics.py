@@ -20,57 +20,30 @@ from __future__ import annotations
 
 import numpy as np
 
+from grammar_evo.geometry import _planar_kernels as _kernels
 from grammar_evo.geometry.areas import face_areas
-
-
-def _corners(xyz: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    return np.take(np.asarray(xyz, dtype=float), faces.reshape(-1), 0).reshape(-1, 4, 3)
 
 
 def face_curvatures(xyz: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Curvature ``C_f`` (F,) of every face (0 for triangles)."""
-    p = _corners(xyz, faces)
-    d1, d2 = p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]
-    n = np.cross(d1, d2)
-    n_len = np.linalg.norm(n, axis=1)
-    offset = p[:, 1] - p[:, 0]
-    l1, l2 = np.linalg.norm(d1, axis=1), np.linalg.norm(d2, axis=1)
-    parallel = n_len <= 1e-12 * l1 * l2
-    # parallel diagonals (a degenerate quad): the distance between the parallel lines
-    across = np.linalg.norm(np.cross(offset, d1), axis=1) / np.where(l1 > 0, l1, 1.0)
-    dl = np.where(
-        parallel, across, np.abs(np.sum(offset * n, axis=1)) / np.where(parallel, 1.0, n_len)
-    )
-    total = l1 + l2
-    c = 2.0 * dl / np.where(total > 0, total, 1.0)
-    return np.where(faces[:, 2] == faces[:, 3], 0.0, c)
+    return _kernels.face_curvatures(*_arrays(xyz, faces))
 
 
 def corner_angles(xyz: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Corner angles in degrees (F, 4) between consecutive edges; NaN in a triangle's unused
     fourth slot."""
-    p = _corners(xyz, faces)
-    tri = faces[:, 2] == faces[:, 3]
-    nxt = np.roll(p, -1, axis=1)
-    prv = np.roll(p, 1, axis=1)
-    # a triangle (a, b, c, c): the corner after c is a, the corner before a is c
-    nxt[tri, 2] = p[tri, 0]
-    u, v = prv - p, nxt - p
-    cross = np.linalg.norm(np.cross(u, v), axis=2)
-    angles = np.degrees(np.arctan2(cross, np.sum(u * v, axis=2)))
-    angles[tri, 3] = np.nan
-    return angles
+    return _kernels.corner_angles(*_arrays(xyz, faces))[0]
 
 
 def face_skewnesses(xyz: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Equiangle skewness ``S_f`` (F,) of every face: against 90° for quads, 60° for
     triangles."""
-    angles = corner_angles(xyz, faces)
-    tri = faces[:, 2] == faces[:, 3]
-    ideal = np.where(tri, 60.0, 90.0)
-    high = (np.nanmax(angles, axis=1) - ideal) / (180.0 - ideal)
-    low = (ideal - np.nanmin(angles, axis=1)) / ideal
-    return np.maximum(high, low)
+    return _kernels.corner_angles(*_arrays(xyz, faces))[1]
+
+
+def _arrays(xyz: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    # the kernels' one signature
+    return np.ascontiguousarray(xyz, dtype=float), np.ascontiguousarray(faces, dtype=np.int64)
 
 
 def area_weighted_mean(values: np.ndarray, areas: np.ndarray) -> float:
