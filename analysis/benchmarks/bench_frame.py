@@ -114,7 +114,7 @@ def main(argv: list[str] | None = None) -> None:
             "  COO -> CSC reduced matrix (not on the solver path)": lambda: (
                 dataclasses.replace(asm).stiffness
             ),
-            "factorisation (node RCM + banded Cholesky)": lambda: factorise(asm),
+            "factorisation (node order + banded Cholesky)": lambda: factorise(asm),
             "  of which: unsupported-part check (node graph)": lambda: unheld_part(
                 model.n_nodes, model.elements, model.supports.any(axis=1)
             ),
@@ -156,7 +156,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     print(f"{'second-order iteration alone (difference)':<54s} {(total - first) * 1e3:8.2f} ms")
     banded = (
-        rows["factorisation (node RCM + banded Cholesky)"]
+        rows["factorisation (node order + banded Cholesky)"]
         + rows["linear solve, 2 load cases (banded)"]
     )
     spsolve = rows["  alternative: spsolve (factorises), 2 load cases"]
