@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from grammar_evo.geometry import _planar_kernels as _kernels
+from grammar_evo.geometry import _metric_kernels as _kernels
 from grammar_evo.geometry.areas import face_areas
 
 
