@@ -118,6 +118,29 @@ def _index_order_pair(queue: np.ndarray, size: int, out: np.ndarray, offset: int
 
 
 @njit(cache=True)
+def _component_start(
+    indptr: np.ndarray,
+    indices: np.ndarray,
+    first: int,
+    level: np.ndarray,
+    queue: np.ndarray,
+    seen: np.ndarray,
+) -> tuple[int, int]:
+    """The size of the component of ``first`` (its nodes left in ``queue``, marked ``seen``,
+    ``level`` reset to −1 on them) and its node of least degree, least index among those."""
+    size = _breadth_first(indptr, indices, first, level, queue, 0)
+    start = first
+    for i in range(size):
+        v = queue[i]
+        seen[v] = True
+        level[v] = -1
+        degree, best = indptr[v + 1] - indptr[v], indptr[start + 1] - indptr[start]
+        if degree < best or (degree == best and v < start):
+            start = v
+    return size, start
+
+
+@njit(cache=True)
 def _peripheral(indptr: np.ndarray, indices: np.ndarray, start: int, level: np.ndarray) -> int:
     """George and Liu's pseudo-peripheral node of the component of ``start`` (see
     :func:`grammar_evo.linalg.ordering.pseudo_peripheral_node`); ``level`` is scratch (−1)."""
@@ -168,15 +191,7 @@ def cuthill_mckee(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
     for first in range(n):
         if seen[first]:
             continue
-        size = _breadth_first(indptr, indices, first, level, queue, 0)
-        start = first
-        for i in range(size):
-            v = queue[i]
-            seen[v] = True
-            level[v] = -1
-            degree, best = indptr[v + 1] - indptr[v], indptr[start + 1] - indptr[start]
-            if degree < best or (degree == best and v < start):
-                start = v
+        size, start = _component_start(indptr, indices, first, level, queue, seen)
         if size <= 2:
             _index_order_pair(queue, size, order, filled)
         else:
@@ -383,15 +398,7 @@ def level_order(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
     for first in range(n):
         if seen[first]:
             continue
-        size = _breadth_first(indptr, indices, first, scratch, queue, 0)
-        start = first
-        for i in range(size):
-            v = queue[i]
-            seen[v] = True
-            scratch[v] = -1
-            degree, best = indptr[v + 1] - indptr[v], indptr[start + 1] - indptr[start]
-            if degree < best or (degree == best and v < start):
-                start = v
+        size, start = _component_start(indptr, indices, first, scratch, queue, seen)
         if size <= 2:
             _index_order_pair(queue, size, order, filled)
         else:
